@@ -1,0 +1,9 @@
+#pragma once
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace granmix::cli {
+// Each register_* adds one subcommand; its callback reports the exit code through set_exit.
+void register_predict(CLI::App& app, std::function<void(int)> set_exit);
+void register_cooling(CLI::App& app, std::function<void(int)> set_exit);
+}  // namespace granmix::cli

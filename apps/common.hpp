@@ -1,0 +1,80 @@
+#pragma once
+// Pieces shared by the granmix subcommands: the model flags, provenance,
+// output formats and the mapping of library errors to exit codes.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "granmix/theory/contact_values.hpp"
+#include "granmix/theory/mixture.hpp"
+
+namespace granmix::cli {
+
+// Exit codes of every subcommand.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;     // unexpected error
+inline constexpr int kExitBadInput = 2;    // a parameter or input file is invalid
+inline constexpr int kExitNoSolution = 3;  // a solver or integrator did not converge
+
+// The mixture / collision / driving flags that every physics subcommand shares.
+struct ModelFlags {
+  double q = 0.476;
+  double xs = 0.5;
+  double alpha = 0.94;
+  std::optional<double> alpha_ss, alpha_ls, alpha_ll;
+  double Tb = 25.0;
+  double gamma = 1.0;
+  std::string driving = "langevin";
+  std::optional<double> mass_ratio;
+  std::optional<double> sigma_ls;
+  bool additive = false;
+
+  void add_to(CLI::App& app);
+  theory::Mixture mixture() const;          // throws ParameterError
+  theory::Restitution restitution() const;  // throws ParameterError
+  theory::Driving driving_model() const;    // throws ParameterError
+  nlohmann::json to_json() const;
+};
+
+// Where chi_ij(phi) comes from: exactly one of --chi, --chi-model, --chi-table.
+struct ChiSourceFlags {
+  std::string chi;
+  std::string chi_model;
+  std::string chi_table;
+  std::string branch;
+  void add_to(CLI::App& app);
+  // Throws ParameterError / InputError. `description` receives the source's name.
+  std::unique_ptr<theory::ContactValueModel> make_model(std::string* description) const;
+  void record(nlohmann::json& parameters) const;
+};
+
+// Parses "START:STOP:COUNT" (COUNT >= 1) into COUNT evenly spaced values.
+std::vector<double> parse_range(const std::string& flag, const std::string& text);
+// Parses "a,b,c" into exactly `count` numbers.
+std::vector<double> parse_list(const std::string& flag, const std::string& text, size_t count);
+
+// {"program","version","git_revision","command","parameters"}.
+nlohmann::json provenance(const std::string& command, const nlohmann::json& parameters);
+
+// Writes text to `path` atomically (temp file + fsync + rename), or to stdout if path is empty.
+void write_output(const std::string& path, const std::string& text);
+
+// Runs a subcommand body, mapping library exceptions to messages and exit codes.
+template <class F>
+int run_guarded(const std::string& command, F&& body);
+int report_error(const std::string& command, const std::exception& e, int code);
+int handle_current_exception(const std::string& command);
+
+template <class F>
+int run_guarded(const std::string& command, F&& body) {
+  try {
+    return body();
+  } catch (...) {
+    return handle_current_exception(command);
+  }
+}
+
+}  // namespace granmix::cli

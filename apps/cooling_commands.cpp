@@ -1,0 +1,109 @@
+// `granmix hcs` (homogeneous cooling state, docs Eqs. 23-25) and
+// `granmix relax` (CVODE transient after a change of driving, Eq. 14).
+#include <fmt/format.h>
+
+#include <sstream>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "granmix/theory/errors.hpp"
+#include "granmix/theory/steady_state.hpp"
+#include "granmix/theory/transient.hpp"
+
+namespace granmix::cli {
+namespace {
+
+struct CoolingFlags {
+  ModelFlags model;
+  ChiSourceFlags chi;
+  double phi = 0.1;
+  // relax only: the driving before t = 0 (the system starts in its steady state)
+  std::optional<double> from_Tb;
+  std::optional<double> from_gamma;
+  std::string times = "0:10:11";
+  std::string output;
+};
+
+int run_hcs(const CoolingFlags& f) {
+  const theory::Mixture mixture = f.model.mixture();
+  std::string chi_description;
+  const auto chi_model = f.chi.make_model(&chi_description);
+  const theory::ContactValues chi = chi_model->evaluate(mixture, f.phi);
+  theory::Driving none = f.model.driving_model();
+  none.gamma = 0.0;
+  const theory::EnergyBalance balance(mixture, f.phi, f.model.restitution(), none, chi);
+  const theory::CoolingState state = theory::homogeneous_cooling_state(balance);
+  nlohmann::json parameters = f.model.to_json();
+  parameters["phi"] = f.phi;
+  f.chi.record(parameters);
+  nlohmann::json j = {{"phi", f.phi},
+                      {"T_ratio", state.temperature_ratio},
+                      {"cooling_coefficient", state.cooling_coefficient},
+                      {"haff_law", "T_L(t) = T_L(0) / (1 + cooling_coefficient sqrt(T_L(0)) t / 2)^2"},
+                      {"chi_SS", chi.SS},
+                      {"chi_LS", chi.LS},
+                      {"chi_LL", chi.LL},
+                      {"provenance", provenance("hcs", parameters)}};
+  write_output(f.output, j.dump(2) + "\n");
+  return kExitOk;
+}
+
+int run_relax(const CoolingFlags& f) {
+  const theory::Mixture mixture = f.model.mixture();
+  const theory::Restitution restitution = f.model.restitution();
+  std::string chi_description;
+  const auto chi_model = f.chi.make_model(&chi_description);
+  const theory::ContactValues chi = chi_model->evaluate(mixture, f.phi);
+  const theory::Driving after = f.model.driving_model();
+  theory::Driving before = after;
+  if (f.from_Tb) before.bath_temperature = *f.from_Tb;
+  if (f.from_gamma) before.gamma = *f.from_gamma;
+  before.validate();
+  const theory::EnergyBalance old_balance(mixture, f.phi, restitution, before, chi);
+  const theory::EnergyBalance new_balance(mixture, f.phi, restitution, after, chi);
+  const auto start = theory::steady_state_temperatures(old_balance);
+  if (!start.converged) throw std::domain_error("initial steady state: " + start.BriefReport());
+  const std::vector<double> times = parse_range("times", f.times);
+  const auto history = theory::integrate_temperatures(new_balance, start.temperatures, times);
+  if (!history.success) throw std::domain_error(history.message);
+  nlohmann::json parameters = f.model.to_json();
+  parameters["phi"] = f.phi;
+  parameters["from_Tb"] = before.bath_temperature;
+  parameters["from_gamma"] = before.gamma;
+  parameters["times"] = f.times;
+  f.chi.record(parameters);
+  std::ostringstream out;
+  out << "# " << provenance("relax", parameters).dump() << '\n' << "t,T_S,T_L,T\n";
+  const double xs = mixture.number_fraction(theory::kSmall);
+  for (size_t k = 0; k < history.times.size(); ++k) {
+    const auto& T = history.temperatures[k];
+    out << fmt::format("{},{},{},{}\n", history.times[k], T[0], T[1], xs * T[0] + (1 - xs) * T[1]);
+  }
+  write_output(f.output, out.str());
+  return kExitOk;
+}
+
+}  // namespace
+
+void register_cooling(CLI::App& app, std::function<void(int)> set_exit) {
+  auto hcs = std::make_shared<CoolingFlags>();
+  CLI::App* sub = app.add_subcommand("hcs", "homogeneous cooling state (no bath): T_S/T_L and Haff's law");
+  hcs->model.add_to(*sub);
+  hcs->chi.add_to(*sub);
+  sub->add_option("--phi", hcs->phi, "area fraction")->capture_default_str();
+  sub->add_option("--output,-o", hcs->output, "write to this file (atomically) instead of stdout");
+  sub->callback([hcs, set_exit] { set_exit(run_guarded("hcs", [&] { return run_hcs(*hcs); })); });
+
+  auto relax = std::make_shared<CoolingFlags>();
+  CLI::App* rsub = app.add_subcommand("relax", "transient T_i(t) after a change of the bath (CVODE)");
+  relax->model.add_to(*rsub);
+  relax->chi.add_to(*rsub);
+  rsub->add_option("--phi", relax->phi, "area fraction")->capture_default_str();
+  rsub->add_option("--from-Tb", relax->from_Tb, "bath temperature before t = 0 (default --Tb)");
+  rsub->add_option("--from-gamma", relax->from_gamma, "friction before t = 0 (default --gamma)");
+  rsub->add_option("--times", relax->times, "output times START:STOP:COUNT")->capture_default_str();
+  rsub->add_option("--output,-o", relax->output, "write to this file (atomically) instead of stdout");
+  rsub->callback([relax, set_exit] { set_exit(run_guarded("relax", [&] { return run_relax(*relax); })); });
+}
+
+}  // namespace granmix::cli

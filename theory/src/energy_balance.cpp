@@ -1,0 +1,126 @@
+#include "granmix/theory/energy_balance.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "granmix/theory/errors.hpp"
+
+namespace granmix::theory {
+
+EnergyBalance::EnergyBalance(const Mixture& mixture, double area_fraction,
+                             const Restitution& restitution, const Driving& driving,
+                             const ContactValues& chi)
+    : mixture_(mixture), area_fraction_(area_fraction), restitution_(restitution),
+      driving_(driving), chi_(chi) {
+  mixture_.validate();
+  restitution_.validate();
+  driving_.validate();
+  chi_.validate();
+  if (!std::isfinite(area_fraction) || !(area_fraction > 0.0 && area_fraction < 1.0))
+    throw ParameterError("phi", area_fraction, "(0, 1)");
+  const double n = mixture_.number_density(area_fraction);
+  for (int i = 0; i < kSpecies; ++i) density_[i] = n * mixture_.number_fraction(i);
+  const double sqrt_2pi = std::sqrt(2.0 * std::numbers::pi);
+  for (int i = 0; i < kSpecies; ++i) {
+    for (int j = 0; j < kSpecies; ++j) {
+      const double mi = mixture_.mass(i), mj = mixture_.mass(j);
+      const double mu_ij = mi / (mi + mj), mu_ji = mj / (mi + mj);
+      const double alpha = restitution_(i, j);
+      pair_[i][j] = {sqrt_2pi * density_[j] * mixture_.contact_distance(i, j) * chi_(i, j) * mu_ij * mu_ji,
+                     1.0 - alpha * alpha, 2.0 * (1.0 + alpha), 1.0 / mi, 1.0 / mj, mj};
+    }
+  }
+}
+
+double EnergyBalance::collisional_loss_rate(int i, int j, const Temperatures& T) const {
+  const PairCoefficients& c = pair_[i][j];
+  const double s2 = T[i] * c.inv_mi + T[j] * c.inv_mj;  // s_ij^2, Eq. (7)
+  return c.K * std::sqrt(s2) * (c.A * c.mj * s2 + c.B * (T[i] - T[j]));
+}
+
+double EnergyBalance::collisional_loss_rate(int i, const Temperatures& T) const {
+  double sum = 0.0;
+  for (int j = 0; j < kSpecies; ++j) sum += collisional_loss_rate(i, j, T);
+  return sum;
+}
+
+double EnergyBalance::bath_input_rate(int i, const Temperatures& T) const {
+  const double input = 2.0 * driving_.gamma * driving_.bath_temperature;
+  return driving_.model == DrivingModel::langevin ? input - 2.0 * driving_.gamma * T[i] : input;
+}
+
+Temperatures EnergyBalance::time_derivative(const Temperatures& T) const {
+  return {bath_input_rate(kSmall, T) - collisional_loss_rate(kSmall, T),
+          bath_input_rate(kLarge, T) - collisional_loss_rate(kLarge, T)};
+}
+
+Jacobian2 EnergyBalance::jacobian(const Temperatures& T) const {
+  Jacobian2 J{};
+  for (int i = 0; i < kSpecies; ++i) {
+    if (driving_.model == DrivingModel::langevin) J[i][i] -= 2.0 * driving_.gamma;
+    for (int j = 0; j < kSpecies; ++j) {
+      const PairCoefficients& c = pair_[i][j];
+      const double s2 = T[i] * c.inv_mi + T[j] * c.inv_mj;
+      const double s = std::sqrt(s2);
+      const double bracket = c.A * c.mj * s2 + c.B * (T[i] - T[j]);
+      // Eq. (15): partial derivatives of Gamma_ij in its two arguments.
+      const double d_first = c.K * (0.5 * bracket * c.inv_mi / s + s * (c.A * c.mj * c.inv_mi + c.B));
+      const double d_second = c.K * (0.5 * bracket * c.inv_mj / s + s * (c.A - c.B));
+      J[i][i] -= d_first;
+      J[i][j] -= d_second;  // for j == i both arguments are T_i: the sum is the total derivative
+    }
+  }
+  return J;
+}
+
+double EnergyBalance::collision_frequency(int i, int j, const Temperatures& T) const {
+  // omega_ij = 2 n_j sigma_ij chi_ij <|g|> with <|g|> = sqrt(pi/2) s_ij, Eq. (9).
+  const double s2 = T[i] / mixture_.mass(i) + T[j] / mixture_.mass(j);
+  return 2.0 * density_[j] * mixture_.contact_distance(i, j) * chi_(i, j) *
+         std::sqrt(0.5 * std::numbers::pi * s2);
+}
+
+bool EnergyBalance::has_steady_state(std::string* reason) const {
+  if (driving_.gamma == 0.0) {
+    if (reason) *reason = "gamma = 0: no energy input, the mixture cools forever (homogeneous cooling state, see `granmix hcs`)";
+    return false;
+  }
+  if (driving_.model == DrivingModel::white_noise) {
+    bool dissipates = false;
+    for (int i = 0; i < kSpecies; ++i)
+      for (int j = 0; j < kSpecies; ++j)
+        if (pair_[i][j].K > 0.0 && pair_[i][j].A > 0.0) dissipates = true;
+    if (!dissipates) {
+      if (reason) *reason = "white-noise thermostat without dissipative collisions (alpha = 1 or chi = 0): the temperature grows without bound";
+      return false;
+    }
+  }
+  return true;
+}
+
+double EnergyBalance::equal_temperature_guess() const {
+  // With T_S = T_L = T every Gamma_ij = c_ij T^{3/2} (the B term vanishes).
+  double C = 0.0;
+  for (int i = 0; i < kSpecies; ++i)
+    for (int j = 0; j < kSpecies; ++j) {
+      const PairCoefficients& c = pair_[i][j];
+      const double s2_per_T = c.inv_mi + c.inv_mj;
+      C += mixture_.number_fraction(i) * c.K * c.A * c.mj * s2_per_T * std::sqrt(s2_per_T);
+    }
+  const double Tb = driving_.bath_temperature, g2 = 2.0 * driving_.gamma;
+  if (C <= 0.0) return Tb;
+  if (driving_.model == DrivingModel::white_noise) return std::cbrt(g2 * Tb / C) * std::cbrt(g2 * Tb / C);
+  // Eq. (16): C y^3 + 2 gamma y^2 - 2 gamma T_b = 0 in y = sqrt(T); convex for y > 0,
+  // so Newton from an upper bound decreases monotonically onto the root.
+  double y = std::min(std::sqrt(Tb), std::cbrt(g2 * Tb / C));
+  for (int k = 0; k < 60; ++k) {
+    const double f = (C * y + g2) * y * y - g2 * Tb;
+    const double df = (3.0 * C * y + 2.0 * g2) * y;
+    const double step = f / df;
+    y -= step;
+    if (std::abs(step) <= 1e-15 * y) break;
+  }
+  return y * y;
+}
+
+}  // namespace granmix::theory

@@ -1,0 +1,96 @@
+#include "granmix/theory/steady_state.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "granmix/theory/errors.hpp"
+#include "steady_state_internal.hpp"
+
+namespace granmix::theory {
+
+std::string to_string(SolverKind kind) {
+  switch (kind) {
+    case SolverKind::newton: return "newton";
+    case SolverKind::gsl: return "gsl";
+    case SolverKind::kinsol: return "kinsol";
+  }
+  return "?";
+}
+
+SolverKind parse_solver_kind(const std::string& name) {
+  if (name == "newton") return SolverKind::newton;
+  if (name == "gsl") return SolverKind::gsl;
+  if (name == "kinsol") return SolverKind::kinsol;
+  throw ParameterError("solver", name, "{newton, gsl, kinsol}");
+}
+
+bool SolverOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  if (max_iterations < 1) return fail("max_iterations = " + std::to_string(max_iterations) + " must be >= 1");
+  if (!(residual_tolerance > 0.0) || !std::isfinite(residual_tolerance))
+    return fail("residual_tolerance = " + format_number(residual_tolerance) + " must be in (0, inf)");
+  if (!(step_tolerance > 0.0) || !std::isfinite(step_tolerance))
+    return fail("step_tolerance = " + format_number(step_tolerance) + " must be in (0, inf)");
+  if (initial_guess)
+    for (double T : *initial_guess)
+      if (!(T > 0.0) || !std::isfinite(T))
+        return fail("initial_guess temperature = " + format_number(T) + " must be in (0, inf)");
+  return true;
+}
+
+std::string SteadyStateSummary::BriefReport() const {
+  std::ostringstream out;
+  out.precision(12);
+  out << "granmix steady state (" << to_string(solver) << "): "
+      << (converged ? "CONVERGED" : "FAILED") << ", T_S = " << T_S() << ", T_L = " << T_L()
+      << ", iterations = " << iterations << ", residual = " << residual_norm;
+  if (!message.empty()) out << " (" << message << ")";
+  return out.str();
+}
+
+namespace detail {
+
+void finish_summary(SteadyStateSummary& summary, const EnergyBalance& balance, const double* u) {
+  LogResidual r(balance);
+  double G[2];
+  r.residual(u, G);
+  summary.temperatures = r.temperatures(u);
+  summary.residual_norm = max_abs(G);
+  const Mixture& m = balance.mixture();
+  summary.mean_temperature = m.number_fraction(kSmall) * summary.temperatures[kSmall] +
+                             m.number_fraction(kLarge) * summary.temperatures[kLarge];
+  if (!std::isfinite(summary.residual_norm) || !std::isfinite(summary.mean_temperature)) {
+    summary.converged = false;
+    summary.message = "non-finite iterate";
+  }
+}
+
+Temperatures starting_point(const EnergyBalance& balance, const SolverOptions& options) {
+  if (options.initial_guess) return *options.initial_guess;
+  const double T = balance.equal_temperature_guess();
+  return {T, T};
+}
+
+}  // namespace detail
+
+std::unique_ptr<SteadyStateSolver> make_steady_state_solver(SolverKind kind) {
+  switch (kind) {
+    case SolverKind::newton: return detail::make_newton_solver();
+    case SolverKind::gsl: return detail::make_gsl_solver();
+    case SolverKind::kinsol: return detail::make_kinsol_solver();
+  }
+  throw std::logic_error("unknown solver kind");
+}
+
+SteadyStateSummary steady_state_temperatures(const EnergyBalance& balance, const SolverOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("solver options: " + why);
+  if (!balance.has_steady_state(&why)) throw std::domain_error(why);
+  return make_steady_state_solver(options.solver)->solve(balance, options);
+}
+
+}  // namespace granmix::theory
