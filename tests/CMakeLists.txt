@@ -1,1 +1,27 @@
+# Catch2 v2 tests. One file per unit, named after it (theory/src/x.cpp -> theory/x_test.cpp).
+add_executable(granmix_theory_tests
+  theory/mixture_test.cpp
+  theory/energy_balance_test.cpp
+  theory/contact_values_test.cpp
+  theory/steady_state_test.cpp
+  theory/transient_test.cpp)
+target_link_libraries(granmix_theory_tests PRIVATE granmix::theory Catch2::Catch2WithMain GSL::gsl)
+target_compile_definitions(granmix_theory_tests PRIVATE GRANMIX_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+granmix_set_warnings(granmix_theory_tests)
+catch_discover_tests(granmix_theory_tests TEST_PREFIX "theory/")
 
+if(GRANMIX_BUILD_APPS)
+  add_test(NAME cli/predict_errors
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/predict_cli_test.sh $<TARGET_FILE:granmix>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data)
+endif()
+
+# Builds tests/package/consumer against an install of this tree into a temporary prefix.
+add_test(NAME package/find_package_consumer
+         COMMAND ${CMAKE_COMMAND}
+                 -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package/consumer
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package-work
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.cmake)
+set_tests_properties(package/find_package_consumer PROPERTIES TIMEOUT 600)

@@ -83,7 +83,7 @@ class NewtonSolver final : public SteadyStateSolver {
         summary.message = "maximum number of iterations reached";
       }
     }
-    finish_summary(summary, balance, u.data());
+    finish_summary(summary, balance, u.data(), T0);
     return summary;
   }
 };

@@ -54,11 +54,23 @@ std::string SteadyStateSummary::BriefReport() const {
 
 namespace detail {
 
-void finish_summary(SteadyStateSummary& summary, const EnergyBalance& balance, const double* u) {
+void finish_summary(SteadyStateSummary& summary, const EnergyBalance& balance, const double* u,
+                    const Temperatures& start) {
   LogResidual r(balance);
   double G[2];
-  r.residual(u, G);
-  summary.temperatures = r.temperatures(u);
+  Temperatures T = r.temperatures(u);
+  double v[2] = {u[0], u[1]};
+  const auto representable = [](double x) { return std::isfinite(x) && x > 0.0; };
+  if (!representable(T[0]) || !representable(T[1])) {
+    summary.converged = false;
+    summary.message += summary.message.empty() ? "" : "; ";
+    summary.message += "iterate left the representable range, reporting the starting point";
+    v[0] = std::log(start[0]);
+    v[1] = std::log(start[1]);
+    T = start;
+  }
+  r.residual(v, G);
+  summary.temperatures = T;
   summary.residual_norm = max_abs(G);
   const Mixture& m = balance.mixture();
   summary.mean_temperature = m.number_fraction(kSmall) * summary.temperatures[kSmall] +

@@ -30,7 +30,11 @@ struct LogResidual {
 
 inline double max_abs(const double* G) { return std::max(std::abs(G[0]), std::abs(G[1])); }
 
-void finish_summary(SteadyStateSummary& summary, const EnergyBalance& balance, const double* u);
+// Fills temperatures, residual and mean from the final log-temperatures u. If the
+// iterate left the representable range (T = 0 or inf), the summary is marked
+// failed and reports the starting point instead, so no caller sees 0, inf or NaN.
+void finish_summary(SteadyStateSummary& summary, const EnergyBalance& balance, const double* u,
+                    const Temperatures& start);
 Temperatures starting_point(const EnergyBalance& balance, const SolverOptions& options);
 
 std::unique_ptr<SteadyStateSolver> make_newton_solver();

@@ -37,7 +37,7 @@ struct SolverOptions {
 struct SteadyStateSummary {
   SolverKind solver = SolverKind::newton;
   bool converged = false;
-  Temperatures temperatures{};  // {T_S, T_L}; finite and positive even on failure (last iterate)
+  Temperatures temperatures{};  // {T_S, T_L}; finite and positive even on failure (last representable iterate)
   double mean_temperature = 0;  // T = x_S T_S + x_L T_L
   int iterations = 0;
   int residual_evaluations = 0;

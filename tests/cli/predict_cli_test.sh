@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# Bad input to `granmix predict` (and hcs/relax) must exit non-zero with a
+# message naming the flag, the value and the allowed range; good input must
+# print a converged steady state. Usage: predict_cli_test.sh GRANMIX DATA_DIR
+set -u
+granmix=$1
+data=$2
+failures=0
+
+expect_error() {  # expect_error "needle" args...
+  local needle=$1; shift
+  local out rc
+  out=$("$granmix" "$@" 2>&1 >/dev/null); rc=$?
+  if [ "$rc" -eq 0 ]; then
+    echo "FAIL: granmix $* exited 0"; failures=$((failures+1)); return
+  fi
+  if [[ "$out" != *"$needle"* ]]; then
+    echo "FAIL: granmix $*: stderr lacks '$needle': $out"; failures=$((failures+1)); return
+  fi
+  echo "ok: granmix $* -> rc=$rc: $out"
+}
+
+p=(predict)
+expect_error "--phi = 0 is outside the allowed range (0, 0.84)" "${p[@]}" --phi 0
+expect_error "--phi = -0.2" "${p[@]}" --phi -0.2
+expect_error "--phi = 0.9 is outside the allowed range (0, 0.84) for chi model 'jenkins-mancini'" "${p[@]}" --phi 0.9
+expect_error "--phi = 0.85" "${p[@]}" --phi 0.85 --chi-model henderson
+expect_error "--phi = 1 is outside the allowed range (0, 1)" "${p[@]}" --phi 1 --chi 1,1,1
+expect_error "--alpha = 1.2 is outside the allowed range (0, 1]" "${p[@]}" --phi 0.1 --alpha 1.2
+expect_error "--alpha = 0 is outside the allowed range (0, 1]" "${p[@]}" --phi 0.1 --alpha 0
+expect_error "--alpha-ls = -0.5" "${p[@]}" --phi 0.1 --alpha-ls -0.5
+expect_error "--q = 1.5 is outside the allowed range (0, 1]" "${p[@]}" --phi 0.1 --q 1.5
+expect_error "--q = 0 is outside" "${p[@]}" --phi 0.1 --q 0
+expect_error "--xs = 1.1 is outside the allowed range [0, 1]" "${p[@]}" --phi 0.1 --xs 1.1
+expect_error "--xs = -0.1" "${p[@]}" --phi 0.1 --xs -0.1
+expect_error "--Tb = 0 is outside the allowed range (0, inf)" "${p[@]}" --phi 0.1 --Tb 0
+expect_error "--Tb = -3" "${p[@]}" --phi 0.1 --Tb -3
+expect_error "--gamma = -1 is outside the allowed range [0, inf)" "${p[@]}" --phi 0.1 --gamma -1
+expect_error "gamma = 0: no energy input" "${p[@]}" --phi 0.1 --gamma 0
+expect_error "--mass-ratio = -1" "${p[@]}" --phi 0.1 --mass-ratio -1
+expect_error "--sigma-ls = 0.2 is outside the allowed range [q, 1]" "${p[@]}" --phi 0.1 --sigma-ls 0.2
+expect_error "--chi = 1,-1,1 is outside the allowed range three values chi_SS,chi_LS,chi_LL each in [0, inf)" "${p[@]}" --phi 0.1 --chi 1,-1,1
+expect_error "--chi = 1,1 is outside the allowed range 3 comma-separated" "${p[@]}" --phi 0.1 --chi 1,1
+expect_error "--chi = a,b,c" "${p[@]}" --phi 0.1 --chi a,b,c
+expect_error "exactly one of --chi, --chi-model, --chi-table" "${p[@]}" --phi 0.1 --chi 1,1,1 --chi-model henderson
+expect_error "--chi-model = carnahan" "${p[@]}" --phi 0.1 --chi-model carnahan
+expect_error "--solver = broyden is outside the allowed range {newton, gsl, kinsol}" "${p[@]}" --phi 0.1 --solver broyden
+expect_error "--format = xml" "${p[@]}" --phi 0.1 --format xml
+expect_error "--driving = vibrated" "${p[@]}" --phi 0.1 --driving vibrated
+expect_error "--phi-range = 0.1:0.5" "${p[@]}" --phi-range 0.1:0.5
+expect_error "--phi-range = 0.1:0.5:0" "${p[@]}" --phi-range 0.1:0.5:0
+expect_error "--phi = missing" "${p[@]}"
+expect_error "white-noise thermostat without dissipative collisions" "${p[@]}" --phi 0.1 --alpha 1 --driving white-noise
+expect_error "missing column 'chi_LS'" "${p[@]}" --phi 0.15 --chi-table "$data/chi_table_missing_column.csv"
+expect_error "chi_table_not_a_number.csv:3: column 'chi_LL' holds 'abc'" "${p[@]}" --phi 0.15 --chi-table "$data/chi_table_not_a_number.csv"
+expect_error "several branches" "${p[@]}" --phi 0.15 --chi-table "$data/chi_table_two_branches.csv"
+expect_error "--phi = 0.8 is outside the allowed range [0.1, 0.7]" "${p[@]}" --phi 0.8 --chi-table "$data/chi_table_two_branches.csv" --branch fluid
+expect_error "--branch = fluid is outside the allowed range (only with --chi-table)" "${p[@]}" --phi 0.1 --branch fluid
+expect_error "Could not convert" "${p[@]}" --phi abc
+expect_error "--phi = 0.9" hcs --phi 0.9
+expect_error "--times = 1:2" relax --phi 0.1 --times 1:2
+
+# Good input: converged JSON with the documented keys, no NaN anywhere.
+out=$("$granmix" predict --phi 0.1 --chi 1,1,1 --format json) || { echo "FAIL: predict --phi 0.1 --chi 1,1,1"; failures=$((failures+1)); }
+for key in '"phi"' '"T_S"' '"T_L"' '"T"' '"T_ratio"' '"chi_SS"' '"chi_LS"' '"chi_LL"' '"converged": true' '"git_revision"' '"version"' '"parameters"'; do
+  [[ "$out" == *$key* ]] || { echo "FAIL: JSON lacks $key"; failures=$((failures+1)); }
+done
+if grep -Eqiw 'nan|inf' <<<"$out"; then echo "FAIL: NaN in output"; failures=$((failures+1)); fi
+# The s1 branch of a two-branch table drives predict at crystal densities.
+"$granmix" predict --phi 0.87 --chi-table "$data/chi_table_two_branches.csv" --branch s1 --format csv >/dev/null \
+  || { echo "FAIL: predict with an s1 table"; failures=$((failures+1)); }
+# --output writes the file atomically and leaves no temporary behind.
+tmp=$(mktemp -d)
+"$granmix" predict --phi-range 0.1:0.5:5 --format csv -o "$tmp/curve.csv" || failures=$((failures+1))
+[ "$(grep -vc '^#' "$tmp/curve.csv")" -eq 6 ] || { echo "FAIL: curve.csv should hold a header and 5 rows"; failures=$((failures+1)); }
+[ "$(ls "$tmp" | wc -l)" -eq 1 ] || { echo "FAIL: temporary files left in $tmp"; failures=$((failures+1)); }
+rm -rf "$tmp"
+
+echo "$failures failures"
+[ "$failures" -eq 0 ]

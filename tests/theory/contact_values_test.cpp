@@ -1,0 +1,109 @@
+// Tests of theory/src/contact_values.cpp: the chi models and the chi table.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <fstream>
+
+#include "granmix/theory/contact_values.hpp"
+#include "granmix/theory/errors.hpp"
+
+using namespace granmix::theory;
+using granmix::InputError;
+using granmix::ParameterError;
+
+namespace {
+std::string data_file(const std::string& name) { return std::string(GRANMIX_TEST_DATA_DIR) + "/" + name; }
+}  // namespace
+
+TEST_CASE("Henderson's contact value reproduces Henderson's equation of state", "[chi]") {
+  // Henderson, Mol. Phys. 30, 971 (1975): Z = (1 + phi^2/8) / (1 - phi)^2, and for
+  // disks Z = 1 + 2 phi chi (contact theorem), so chi = (Z - 1) / (2 phi).
+  const auto model = make_henderson_chi();
+  Mixture m;
+  for (double phi : {0.05, 0.2, 0.4, 0.6, 0.7}) {
+    const double Z = (1 + phi * phi / 8) / ((1 - phi) * (1 - phi));
+    const ContactValues chi = model->evaluate(m, phi);
+    CHECK(chi.LL == Approx((Z - 1) / (2 * phi)).epsilon(1e-13));
+    CHECK(chi.SS == chi.LL);
+  }
+}
+
+TEST_CASE("Jenkins-Mancini reduces to Henderson for equal sizes and orders the pairs", "[chi]") {
+  const auto jm = make_jenkins_mancini_chi();
+  const auto h = make_henderson_chi();
+  Mixture mono;
+  mono.size_ratio = 1.0;
+  mono.small_fraction = 0.37;
+  for (double phi : {0.1, 0.5, 0.75}) {
+    const ContactValues a = jm->evaluate(mono, phi), b = h->evaluate(mono, phi);
+    CHECK(a.SS == Approx(b.LL).epsilon(1e-14));
+    CHECK(a.LS == Approx(b.LL).epsilon(1e-14));
+    CHECK(a.LL == Approx(b.LL).epsilon(1e-14));
+  }
+  Mixture m;  // q = 0.476
+  const ContactValues c = jm->evaluate(m, 0.5);
+  // Larger pairs have larger contact values in an additive mixture.
+  CHECK(c.SS < c.LS);
+  CHECK(c.LS < c.LL);
+  // Dilute limit chi -> 1.
+  const ContactValues d = jm->evaluate(m, 1e-9);
+  CHECK(d.SS == Approx(1.0).epsilon(1e-8));
+  CHECK(d.LL == Approx(1.0).epsilon(1e-8));
+}
+
+TEST_CASE("fluid chi models reject phi outside their range", "[chi][errors]") {
+  Mixture m;
+  for (const char* name : {"henderson", "jenkins-mancini"}) {
+    const auto model = make_chi_model(name);
+    CHECK_THROWS_WITH(model->evaluate(m, 0.9), Catch::Contains("phi = 0.9") && Catch::Contains("(0, 0.84)"));
+    CHECK_THROWS_AS(model->evaluate(m, 0.0), ParameterError);
+    CHECK_THROWS_AS(model->evaluate(m, -0.1), ParameterError);
+    CHECK_THROWS_AS(model->evaluate(m, std::nan("")), ParameterError);
+  }
+  CHECK_THROWS_WITH(make_chi_model("carnahan"), Catch::Contains("chi-model = carnahan"));
+}
+
+TEST_CASE("constant chi model", "[chi]") {
+  const auto model = make_constant_chi({0.0, 2.0, 3.0});
+  const ContactValues c = model->evaluate(Mixture{}, 0.88);
+  CHECK(c.SS == 0.0);
+  CHECK(c.LS == 2.0);
+  CHECK(c.LL == 3.0);
+  CHECK_THROWS_AS(make_constant_chi({1.0, -1.0, 1.0}), ParameterError);
+}
+
+TEST_CASE("chi table: interpolation passes through the nodes and stays in range", "[chi][table]") {
+  const auto rows = read_chi_table(data_file("chi_table_two_branches.csv"), "fluid");
+  REQUIRE(rows.size() == 4);
+  const auto model = make_table_chi(rows, "fluid");
+  Mixture m;
+  for (const auto& r : rows) {
+    const ContactValues c = model->evaluate(m, r.phi);
+    CHECK(c.SS == Approx(r.SS).epsilon(1e-14));
+    CHECK(c.LS == Approx(r.LS).epsilon(1e-14));
+    CHECK(c.LL == Approx(r.LL).epsilon(1e-14));
+  }
+  // Steffen interpolation is monotone: between two nodes the value stays between them.
+  const ContactValues mid = model->evaluate(m, 0.45);
+  CHECK(mid.LL > rows[1].LL);
+  CHECK(mid.LL < rows[2].LL);
+  CHECK_THROWS_WITH(model->evaluate(m, 0.75), Catch::Contains("phi = 0.75") && Catch::Contains("[0.1, 0.7]"));
+  // The s1 branch of the same file has chi_SS = 0.
+  const auto s1 = read_chi_table(data_file("chi_table_two_branches.csv"), "s1");
+  REQUIRE(s1.size() == 3);
+  CHECK(s1[0].SS == 0.0);
+}
+
+TEST_CASE("malformed chi tables are rejected with the file, line and column", "[chi][table][errors]") {
+  const std::string two = data_file("chi_table_two_branches.csv");
+  CHECK_THROWS_WITH(read_chi_table(two), Catch::Contains("several branches") && Catch::Contains("--branch"));
+  CHECK_THROWS_WITH(read_chi_table(two, "hex"), Catch::Contains("no rows with branch 'hex'"));
+  CHECK_THROWS_WITH(read_chi_table(data_file("chi_table_missing_column.csv")),
+                    Catch::Contains("missing column 'chi_LS'"));
+  CHECK_THROWS_WITH(read_chi_table(data_file("chi_table_not_a_number.csv")),
+                    Catch::Contains(":3:") && Catch::Contains("column 'chi_LL'") && Catch::Contains("'abc'"));
+  CHECK_THROWS_WITH(read_chi_table(data_file("chi_table_negative.csv")),
+                    Catch::Contains("chi_SS") && Catch::Contains("negative"));
+  CHECK_THROWS_WITH(read_chi_table(data_file("does_not_exist.csv")), Catch::Contains("cannot open"));
+  CHECK_THROWS_WITH(make_table_chi({{0.1, 1, 1, 1}}), Catch::Contains("at least 2 rows"));
+  CHECK_THROWS_WITH(make_table_chi({{0.1, 1, 1, 1}, {0.1, 2, 2, 2}}), Catch::Contains("appears twice"));
+}
