@@ -18,6 +18,8 @@ target_include_directories(granmix_theory PUBLIC
 target_link_libraries(granmix_theory
   PRIVATE GSL::gsl Eigen3::Eigen SUNDIALS::kinsol SUNDIALS::cvode SUNDIALS::nvecserial)
 target_compile_features(granmix_theory PUBLIC cxx_std_20)
+# granmix never reads errno from libm: let sqrt compile to one instruction.
+target_compile_options(granmix_theory PRIVATE -fno-math-errno)
 granmix_set_warnings(granmix_theory)
 
 install(TARGETS granmix_theory EXPORT granmixTargets

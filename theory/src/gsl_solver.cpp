@@ -66,7 +66,7 @@ class GslSolver final : public SteadyStateSolver {
     int status = gsl_multiroot_fdfsolver_set(solver_, &fdf, x_);
     if (status != GSL_SUCCESS) {
       summary.message = std::string("GSL could not start: ") + gsl_strerror(status);
-      finish_summary(summary, balance, u, T0);
+      finish_summary(summary, balance, from_logs(u), T0);
       return summary;
     }
     summary.residual_evaluations = 1;
@@ -105,7 +105,7 @@ class GslSolver final : public SteadyStateSolver {
     if (!summary.converged && summary.message.empty()) summary.message = "maximum number of iterations reached";
     u[0] = gsl_vector_get(solver_->x, 0);
     u[1] = gsl_vector_get(solver_->x, 1);
-    finish_summary(summary, balance, u, T0);
+    finish_summary(summary, balance, from_logs(u), T0);
     return summary;
   }
 

@@ -103,7 +103,7 @@ class KinsolSolver final : public SteadyStateSolver {
         std::free(name);
       }
     }
-    finish_summary(summary, balance, u, T0);
+    finish_summary(summary, balance, from_logs(u), T0);
     // KIN_STEP_LT_STPTOL can also mean a stall far from a root: check the residual.
     if (summary.converged && flag == KIN_STEP_LT_STPTOL &&
         summary.residual_norm > 1e3 * options.residual_tolerance) {

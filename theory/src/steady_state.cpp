@@ -54,30 +54,26 @@ std::string SteadyStateSummary::BriefReport() const {
 
 namespace detail {
 
-void finish_summary(SteadyStateSummary& summary, const EnergyBalance& balance, const double* u,
-                    const Temperatures& start) {
-  LogResidual r(balance);
-  double G[2];
-  Temperatures T = r.temperatures(u);
-  double v[2] = {u[0], u[1]};
+void finish_summary(SteadyStateSummary& summary, const EnergyBalance& balance, Temperatures T,
+                    const Temperatures& start, const Temperatures* residual) {
   const auto representable = [](double x) { return std::isfinite(x) && x > 0.0; };
   if (!representable(T[0]) || !representable(T[1])) {
     summary.converged = false;
     summary.message += summary.message.empty() ? "" : "; ";
     summary.message += "iterate left the representable range, reporting the starting point";
-    v[0] = std::log(start[0]);
-    v[1] = std::log(start[1]);
     T = start;
+    residual = nullptr;
   }
-  r.residual(v, G);
+  Temperatures F{};
+  if (residual) F = *residual;
+  else balance.evaluate(T, F, nullptr);
   summary.temperatures = T;
-  summary.residual_norm = max_abs(G);
+  summary.residual_norm = std::max(std::abs(F[0]), std::abs(F[1])) / balance.input_scale();
   const Mixture& m = balance.mixture();
-  summary.mean_temperature = m.number_fraction(kSmall) * summary.temperatures[kSmall] +
-                             m.number_fraction(kLarge) * summary.temperatures[kLarge];
+  summary.mean_temperature = m.number_fraction(kSmall) * T[kSmall] + m.number_fraction(kLarge) * T[kLarge];
   if (!std::isfinite(summary.residual_norm) || !std::isfinite(summary.mean_temperature)) {
     summary.converged = false;
-    summary.message = "non-finite iterate";
+    summary.message = "non-finite residual";
   }
 }
 

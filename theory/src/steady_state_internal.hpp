@@ -30,11 +30,13 @@ struct LogResidual {
 
 inline double max_abs(const double* G) { return std::max(std::abs(G[0]), std::abs(G[1])); }
 
-// Fills temperatures, residual and mean from the final log-temperatures u. If the
+// Fills temperatures, residual and mean from the final temperatures T. If the
 // iterate left the representable range (T = 0 or inf), the summary is marked
 // failed and reports the starting point instead, so no caller sees 0, inf or NaN.
-void finish_summary(SteadyStateSummary& summary, const EnergyBalance& balance, const double* u,
-                    const Temperatures& start);
+// `residual`, if given, is F(T) already computed by the caller.
+void finish_summary(SteadyStateSummary& summary, const EnergyBalance& balance, Temperatures T,
+                    const Temperatures& start, const Temperatures* residual = nullptr);
+inline Temperatures from_logs(const double* u) { return {std::exp(u[0]), std::exp(u[1])}; }
 Temperatures starting_point(const EnergyBalance& balance, const SolverOptions& options);
 
 std::unique_ptr<SteadyStateSolver> make_newton_solver();

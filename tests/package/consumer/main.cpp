@@ -16,7 +16,9 @@ int main() {
   std::printf("granmix %s (%s): %s\n", granmix::version(), granmix::git_revision(), s.BriefReport().c_str());
   const bool ok = s.converged && std::abs(s.T_S() - 25.0) < 1e-10 && std::abs(s.T_L() - 25.0) < 1e-10;
   const EnergyBalance inelastic(mixture, 0.5, Restitution::uniform(0.94), Driving{}, chi);
-  const auto t = steady_state_temperatures(inelastic, SolverOptions{SolverKind::kinsol});
+  SolverOptions kinsol;
+  kinsol.solver = SolverKind::kinsol;
+  const auto t = steady_state_temperatures(inelastic, kinsol);
   std::printf("%s\n", t.BriefReport().c_str());
   return ok && t.converged && t.T_L() < 25.0 ? 0 : 1;
 }

@@ -31,6 +31,9 @@ class EnergyBalance {
   Temperatures time_derivative(const Temperatures& T) const;
   // dF_i/dT_k, analytic (Eq. 15).
   Jacobian2 jacobian(const Temperatures& T) const;
+  // Fast path of the Newton solver: F (Eq. 14) and, if J != nullptr, its
+  // Jacobian (Eq. 15) in one pass sharing the three distinct s_ij.
+  void evaluate(const Temperatures& T, Temperatures& F, Jacobian2* J) const;
   // Collision frequency of one i particle with j particles, Eq. (9).
   double collision_frequency(int i, int j, const Temperatures& T) const;
 
@@ -66,6 +69,7 @@ class EnergyBalance {
   ContactValues chi_;
   std::array<double, kSpecies> density_{};
   std::array<std::array<PairCoefficients, kSpecies>, kSpecies> pair_{};
+  double equal_temperature_loss_ = 0.0;  // C of Eq. (16)
 };
 
 }  // namespace granmix::theory
