@@ -93,7 +93,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
         const std::string name = std::string(prefix) + "/" + solver;
         if (!seconds_.count(name)) continue;
         const double t = seconds_.at(name);
-        std::printf("| %s | %.4g %s | %.3g /s | %.2f |\n", name.c_str(), t < 1e-3 ? t * 1e9 : t * 1e3, t < 1e-3 ? "ns" : "ms",
+        const bool small = t < 1e-5;
+        std::printf("| %s | %.4g %s | %.3g /s | %.2f |\n", name.c_str(), small ? t * 1e9 : t * 1e3, small ? "ns" : "ms",
                     (std::string(prefix) == "curve" ? 1000.0 : 1.0) / t, t / seconds_.at(newton));
       }
     }
