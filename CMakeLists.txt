@@ -28,6 +28,7 @@ find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS kinsol cvode nvecserial)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_subdirectory(theory)
+add_subdirectory(sim-lite)
 
 if(GRANMIX_BUILD_APPS)
   find_package(CLI11 REQUIRED)

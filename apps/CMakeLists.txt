@@ -2,7 +2,8 @@ add_executable(granmix
   main.cpp
   common.cpp
   predict_command.cpp
-  cooling_commands.cpp)
-target_link_libraries(granmix PRIVATE granmix::theory CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+  cooling_commands.cpp
+  sample_command.cpp)
+target_link_libraries(granmix PRIVATE granmix::theory granmix::sim CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 granmix_set_warnings(granmix)
 install(TARGETS granmix RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -6,4 +6,5 @@ namespace granmix::cli {
 // Each register_* adds one subcommand; its callback reports the exit code through set_exit.
 void register_predict(CLI::App& app, std::function<void(int)> set_exit);
 void register_cooling(CLI::App& app, std::function<void(int)> set_exit);
+void register_sample(CLI::App& app, std::function<void(int)> set_exit);
 }  // namespace granmix::cli

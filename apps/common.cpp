@@ -8,6 +8,7 @@
 #include <iostream>
 #include <stdexcept>
 
+#include "granmix/sim/model.hpp"
 #include "granmix/theory/errors.hpp"
 #include "granmix/theory/version.hpp"
 
@@ -204,6 +205,11 @@ int handle_current_exception(const std::string& command) {
   } catch (const ParameterError& e) {
     std::cerr << "granmix " << command << ": error: --" << e.what() << '\n';
     return kExitBadInput;
+  } catch (const sim::InvalidParameter& e) {
+    std::cerr << "granmix " << command << ": error: --" << e.what() << '\n';
+    return kExitBadInput;
+  } catch (const sim::SimulationError& e) {
+    return report_error(command, e, kExitNoSolution);
   } catch (const InputError& e) {
     return report_error(command, e, kExitBadInput);
   } catch (const std::domain_error& e) {

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   auto set_exit = [&exit_code](int code) { exit_code = code; };
   granmix::cli::register_predict(app, set_exit);
   granmix::cli::register_cooling(app, set_exit);
+  granmix::cli::register_sample(app, set_exit);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

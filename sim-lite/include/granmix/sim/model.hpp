@@ -1,0 +1,72 @@
+#pragma once
+// The sampled model (docs/sampler.md §1): N_S small and N_L large hard disks in a
+// periodic Lx x Ly box, inelastic collisions (docs/kinetic-theory.md Eq. 3) and a
+// Langevin bath applied as exact Ornstein-Uhlenbeck kicks every bath_interval.
+// Same units and conventions as granmix::theory: sigma_L = m_L = 1, k_B = 1.
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace granmix::sim {
+
+inline constexpr int kSmall = 0;
+inline constexpr int kLarge = 1;
+
+// Bad input: "<parameter> = <value> is outside the allowed range <allowed>" (the
+// same wording as granmix::ParameterError, so the CLI reports both alike).
+class InvalidParameter : public std::invalid_argument {
+ public:
+  InvalidParameter(std::string parameter, const std::string& value, std::string allowed);
+  InvalidParameter(std::string parameter, double value, std::string allowed);
+  const std::string& parameter() const noexcept { return parameter_; }
+
+ private:
+  std::string parameter_;
+};
+
+// A physical or numerical failure during a run (overlap, inelastic collapse, jamming).
+class SimulationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ModelParameters {
+  double size_ratio = 0.476;          // q = sigma_S / sigma_L, (0, 1]
+  std::optional<double> mass_ratio;   // m_S / m_L, default q^2
+  std::optional<double> sigma_LS;     // default sqrt(q) (non-additive geometric rule)
+  bool additive = false;              // sigma_LS = (1 + q) / 2
+  std::array<double, 3> alpha{0.94, 0.94, 0.94};  // restitution SS, LS, LL; (0, 1]
+  double gamma = 1.0;                 // bath friction rate; 0 = no bath (NVE / free cooling)
+  double bath_temperature = 25.0;     // T_b > 0
+  double bath_interval = 0.01;        // dt of the OU kicks, > 0
+  // Collisions with |normal relative velocity| below this (in units of
+  // sqrt(T_b / m_L)) are elastic: the inelastic-collapse guard (docs/sampler.md §4).
+  double elastic_threshold = 1e-7;
+
+  void validate() const;  // throws InvalidParameter
+  double diameter(int species) const { return species == kSmall ? size_ratio : 1.0; }
+  double mass(int species) const { return species == kSmall ? mass_ratio.value_or(size_ratio * size_ratio) : 1.0; }
+  double contact_distance(int a, int b) const;
+  double restitution(int a, int b) const { return alpha[a + b]; }  // 0 SS, 1 LS, 2 LL
+  double max_contact_distance() const;
+};
+
+// Positions, velocities and species of every disk, plus the box. Positions are in
+// [0, Lx) x [0, Ly). `id` is a permanent label (RNG streams are keyed on it).
+struct Configuration {
+  double Lx = 0, Ly = 0;
+  double time = 0;
+  std::vector<std::uint8_t> species;
+  std::vector<double> x, y, vx, vy;
+  std::size_t size() const { return species.size(); }
+  std::size_t count(int s) const;
+  double area_fraction(const ModelParameters& model) const;
+};
+
+// Pair index of a species pair: 0 SS, 1 LS, 2 LL.
+inline int pair_index(int a, int b) { return a + b; }
+
+}  // namespace granmix::sim

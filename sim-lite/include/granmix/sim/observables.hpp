@@ -1,0 +1,43 @@
+#pragma once
+// Snapshot observables (docs/sampler.md §6): bond-orientational order of the
+// large disks, contact histograms for g_ij(r) near contact, x-profiles.
+#include <array>
+#include <vector>
+
+#include "granmix/sim/model.hpp"
+
+namespace granmix::sim {
+
+// q_k of the seed (Eq. q46): large particles only, neighbours = large particles
+// closer than `cutoff` (record it: a cutoff between a and sqrt(2) a of the S1
+// lattice gives q4 = 1, q6 = 0 in a perfect crystal).
+struct BondOrder {
+  double q4 = 0, q6 = 0;
+  double F_S1 = 0;  // fraction of L with q4^m > 0.8 having >= 3 such neighbours
+  std::vector<double> q4_local;  // per particle (S: 0)
+};
+BondOrder bond_order(const Configuration& c, double cutoff, double q4_threshold = 0.8);
+
+// Pair counts in shells [sigma_ij (1 + k w), sigma_ij (1 + (k+1) w)), k < bins.
+struct ContactHistogram {
+  double relative_width = 0.0025;
+  int bins = 8;
+  std::array<std::vector<double>, 3> counts;  // per pair SS, LS, LL
+  void add(const Configuration& c, const ModelParameters& model);
+  void clear();
+  // g_ij at contact by a quadratic least-squares fit over the bins, extrapolated
+  // to r = sigma_ij (Eq. S5); `snapshots` snapshots of configuration-like counts.
+  std::array<double, 3> contact_values(const Configuration& reference, const ModelParameters& model,
+                                       double snapshots) const;
+};
+
+struct ProfileAccumulator {
+  double bin_width = 2.2;  // requested; the actual width divides Lx
+  int bins = 0;
+  double width = 0;
+  std::vector<double> covered, count_S, count_L, q4_sum, kinetic_S, kinetic_L;
+  double snapshots = 0;
+  void add(const Configuration& c, const ModelParameters& model, const BondOrder& order);
+};
+
+}  // namespace granmix::sim

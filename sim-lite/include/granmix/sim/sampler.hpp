@@ -1,0 +1,92 @@
+#pragma once
+// The measurement driver (docs/sampler.md §6-7), freud-style: build with a
+// Simulation and options, run(), read the result. Equilibration, then a
+// production phase split into blocks; every average carries a block-averaging
+// error. Checkpoints are atomic and resuming reproduces the uninterrupted run bit
+// for bit.
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "granmix/sim/observables.hpp"
+#include "granmix/sim/simulation.hpp"
+
+namespace granmix::sim {
+
+struct SampleOptions {
+  double equilibrate = 5.0;       // time before measuring
+  double time = 20.0;             // production time
+  double sample_interval = 0.1;   // between snapshots (rounded so it divides a block)
+  int blocks = 10;                // block averaging
+  double checkpoint_every = 0.0;  // 0: no checkpoints (simulation time between them)
+  std::string checkpoint_path;    // required when checkpoint_every > 0
+  double order_cutoff = 1.25;     // neighbour cutoff of q4/q6 in sigma_L
+  double profile_bin = 2.2;       // x-profile bin width in sigma_L
+  bool IsValid(std::string* error) const;
+};
+
+struct Estimate {
+  double mean = 0, error = 0;
+};
+
+struct TimeSeriesRow {
+  double t, T_S, T_L, T, q4, F_S1;
+};
+
+struct Profiles {
+  std::vector<double> x, phi, x_S, q4, T_S, T_L;
+};
+
+struct SampleResult {
+  Estimate T_S, T_L, T;
+  std::array<Estimate, 3> chi_contact, chi_collision, chi_difference;  // SS, LS, LL
+  Estimate Z;
+  Estimate q4, q6, F_S1;
+  std::array<Estimate, 2> kurtosis;  // excess kurtosis of a velocity component, S and L
+  double phi = 0;
+  std::size_t N = 0, N_S = 0, N_L = 0;
+  double Lx = 0, Ly = 0;
+  std::uint64_t collisions = 0;      // production phase
+  std::uint64_t guarded_elastic = 0; // production collisions made elastic by the collapse guard
+  double collisions_per_second = 0;  // production collisions / production wall-clock seconds
+  double wall_seconds = 0;
+  double production_start = 0, production_end = 0;
+  int blocks = 0, samples_per_block = 0;
+  std::vector<TimeSeriesRow> series;
+  Profiles profiles;
+};
+
+using ProgressCallback = std::function<void(double fraction_done, double collisions_per_second, double eta_seconds)>;
+
+class Sampler {
+ public:
+  Sampler(Simulation simulation, const SampleOptions& options);
+  // Restores a checkpoint written by a Sampler (options included).
+  static Sampler resume(const std::string& checkpoint_path);
+  ~Sampler();
+  Sampler(Sampler&&) noexcept;
+
+  // Runs to the end (from wherever a resumed sampler stands).
+  SampleResult run(const ProgressCallback& progress = nullptr);
+  const Simulation& simulation() const;
+  const SampleOptions& options() const;
+
+  // Stops the run after the next checkpoint is written (tests use it to emulate a kill).
+  void stop_after_checkpoints(int count);
+
+ private:
+  struct State;
+  explicit Sampler(std::unique_ptr<State> state);
+  std::unique_ptr<State> state_;
+};
+
+// Thrown by Sampler::run when stop_after_checkpoints() stopped it.
+class SamplerInterrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace granmix::sim

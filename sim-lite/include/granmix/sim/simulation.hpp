@@ -1,0 +1,83 @@
+#pragma once
+// The event-driven engine (docs/sampler.md §2-4). Free flight and collisions are
+// event-driven; the Langevin bath acts as exact Ornstein-Uhlenbeck kicks, one
+// per particle every bath_interval at a particle-specific phase, each kick an
+// event of its own (so a kick re-predicts one particle, not all N).
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "granmix/sim/model.hpp"
+
+namespace granmix::sim {
+
+// Cumulative counters since construction (or the last reset_statistics()).
+struct CollisionStatistics {
+  std::array<std::uint64_t, 3> collisions{};  // by pair: SS, LS, LL
+  // sum over collisions of sigma_ij * mu_ij m_j (1 + alpha_eff) |g.n| = r_ij . Delta p_i:
+  // the collisional virial (docs/sampler.md Eq. S3)
+  std::array<double, 3> virial{};
+  std::uint64_t guarded_elastic = 0;  // collisions made elastic by the collapse guard
+  std::uint64_t kicks = 0;
+  std::uint64_t cell_crossings = 0;
+  std::uint64_t total_collisions() const { return collisions[0] + collisions[1] + collisions[2]; }
+};
+
+class Simulation {
+ public:
+  // Validates the model and the configuration (N >= 2, box, no overlaps).
+  // `seed` keys every random stream (counter-based Philox, docs/sampler.md §3).
+  // `diameter_scale` < 1 starts with every contact distance shrunk by that factor
+  // (for Lubachevsky-Stillinger growth, see set_diameter_scale).
+  Simulation(const ModelParameters& model, const Configuration& initial, std::uint64_t seed,
+             double diameter_scale = 1.0);
+  ~Simulation();
+  Simulation(Simulation&&) noexcept;
+  Simulation& operator=(Simulation&&) noexcept;
+
+  // Runs the dynamics up to time t >= time().
+  void run_until(double t);
+  double time() const;
+  std::uint64_t seed() const;
+  const ModelParameters& model() const;
+  std::size_t size() const;
+
+  // Every particle at time(), positions wrapped into the box. Does not change
+  // the trajectory (positions are computed, not stored).
+  Configuration configuration() const;
+  const CollisionStatistics& statistics() const;
+  void reset_statistics();
+
+  // Brings every particle to time(), recomputes cells and every event. Part of
+  // the trajectory: a run that resynchronizes at the same times (checkpoints do)
+  // is bit-identical to one restored from a state saved there.
+  void resynchronize();
+
+  // Throws SimulationError naming the first pair closer than
+  // sigma_ij (1 - relative_tolerance). Cell-based, O(N).
+  void check_no_overlaps(double relative_tolerance = 1e-9) const;
+
+  // Lubachevsky-Stillinger growth: every contact distance is sigma_ij * s(t),
+  // s(t) = scale + rate (t - time()). rate = 0 freezes it. scale in (0, 1].
+  void set_diameter_scale(double scale, double rate);
+  double diameter_scale() const;
+  // Multiplies every velocity by factor (> 0) and re-predicts.
+  void scale_velocities(double factor);
+
+  // Exact state (binary, with a checksum) for checkpoints; from_state restores it.
+  std::string state() const;
+  static Simulation from_state(std::string_view state);
+
+  // Collisions per particle per unit time above which a run is stopped as an
+  // inelastic collapse (or jamming during growth).
+  void set_collision_rate_limit(double per_particle_per_time);
+
+ private:
+  struct Engine;
+  explicit Simulation(std::unique_ptr<Engine> engine);
+  std::unique_ptr<Engine> engine_;
+};
+
+}  // namespace granmix::sim

@@ -1,0 +1,188 @@
+#include "granmix/sim/observables.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <numbers>
+
+namespace granmix::sim {
+namespace {
+
+// A throw-away cell grid over a snapshot (cell side >= reach).
+struct Grid {
+  int ncx, ncy;
+  double wx, wy, Lx, Ly;
+  std::vector<std::int32_t> head, next;
+  Grid(const Configuration& c, double reach) : Lx(c.Lx), Ly(c.Ly) {
+    ncx = std::max(1, static_cast<int>(c.Lx / reach));
+    ncy = std::max(1, static_cast<int>(c.Ly / reach));
+    wx = c.Lx / ncx;
+    wy = c.Ly / ncy;
+    head.assign(static_cast<size_t>(ncx) * ncy, -1);
+    next.assign(c.size(), -1);
+    for (std::int32_t i = 0; i < static_cast<std::int32_t>(c.size()); ++i) {
+      const int cx = std::min(ncx - 1, static_cast<int>(c.x[i] / wx));
+      const int cy = std::min(ncy - 1, static_cast<int>(c.y[i] / wy));
+      const int cell = cy * ncx + cx;
+      next[i] = head[cell];
+      head[cell] = i;
+    }
+  }
+  // Calls f(i, j, dx, dy, r2) for each unordered pair closer than reach (j > i).
+  template <class F>
+  void for_pairs(const Configuration& c, double reach, F&& f) const {
+    const double r2max = reach * reach;
+    // With fewer than 3 cells in a direction, visit each neighbour cell once.
+    const int rx = ncx >= 3 ? 1 : 0, ry = ncy >= 3 ? 1 : 0;
+    for (int cy = 0; cy < ncy; ++cy)
+      for (int cx = 0; cx < ncx; ++cx)
+        for (std::int32_t i = head[cy * ncx + cx]; i >= 0; i = next[i])
+          for (int dy = -ry; dy <= ry; ++dy)
+            for (int dx = -rx; dx <= rx; ++dx) {
+              const int cell = ((cy + dy + ncy) % ncy) * ncx + (cx + dx + ncx) % ncx;
+              for (std::int32_t j = head[cell]; j >= 0; j = next[j]) {
+                if (j <= i) continue;
+                double ddx = c.x[j] - c.x[i], ddy = c.y[j] - c.y[i];
+                ddx -= Lx * std::nearbyint(ddx / Lx);
+                ddy -= Ly * std::nearbyint(ddy / Ly);
+                const double r2 = ddx * ddx + ddy * ddy;
+                if (r2 < r2max) f(i, j, ddx, ddy, r2);
+              }
+            }
+  }
+};
+
+}  // namespace
+
+BondOrder bond_order(const Configuration& c, double cutoff, double q4_threshold) {
+  BondOrder out;
+  const size_t n = c.size();
+  std::vector<std::complex<double>> psi4(n), psi6(n);
+  std::vector<int> neighbours(n, 0);
+  std::vector<std::vector<std::int32_t>> large_neighbours(n);
+  Grid grid(c, cutoff);
+  grid.for_pairs(c, cutoff, [&](std::int32_t i, std::int32_t j, double dx, double dy, double) {
+    if (c.species[i] != kLarge || c.species[j] != kLarge) return;  // the seed's rule: L only
+    const double theta = std::atan2(dy, dx);
+    const std::complex<double> e4 = std::polar(1.0, 4.0 * theta), e6 = std::polar(1.0, 6.0 * theta);
+    // theta_ji = theta_ij + pi: e^{4i pi} = e^{6i pi} = 1, the same for both ends.
+    psi4[i] += e4, psi4[j] += e4;
+    psi6[i] += e6, psi6[j] += e6;
+    ++neighbours[i], ++neighbours[j];
+    large_neighbours[i].push_back(j);
+    large_neighbours[j].push_back(i);
+  });
+  out.q4_local.assign(n, 0.0);
+  std::vector<double> q6_local(n, 0.0);
+  size_t NL = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (c.species[i] != kLarge) continue;
+    ++NL;
+    if (neighbours[i] > 0) {
+      out.q4_local[i] = std::abs(psi4[i]) / neighbours[i];
+      q6_local[i] = std::abs(psi6[i]) / neighbours[i];
+    }
+    out.q4 += out.q4_local[i];
+    out.q6 += q6_local[i];
+  }
+  if (NL == 0) return out;
+  out.q4 /= static_cast<double>(NL);
+  out.q6 /= static_cast<double>(NL);
+  size_t s1 = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (c.species[i] != kLarge || out.q4_local[i] <= q4_threshold) continue;
+    int ordered = 0;
+    for (auto j : large_neighbours[i]) ordered += out.q4_local[j] > q4_threshold;
+    if (ordered >= 3) ++s1;
+  }
+  out.F_S1 = static_cast<double>(s1) / static_cast<double>(NL);
+  return out;
+}
+
+void ContactHistogram::clear() {
+  for (auto& v : counts) v.assign(static_cast<size_t>(bins), 0.0);
+}
+
+void ContactHistogram::add(const Configuration& c, const ModelParameters& model) {
+  if (counts[0].size() != static_cast<size_t>(bins)) clear();
+  const double reach = model.max_contact_distance() * (1.0 + relative_width * bins) * 1.0001;
+  Grid grid(c, reach);
+  double sigma[3];
+  for (int a = 0; a < 2; ++a)
+    for (int b = a; b < 2; ++b) sigma[pair_index(a, b)] = model.contact_distance(a, b);
+  grid.for_pairs(c, reach, [&](std::int32_t i, std::int32_t j, double, double, double r2) {
+    const int p = pair_index(c.species[i], c.species[j]);
+    const double x = (std::sqrt(r2) / sigma[p] - 1.0) / relative_width;
+    if (x < 0.0) {  // round-off contact: first bin
+      counts[p][0] += 1.0;
+      return;
+    }
+    const int k = static_cast<int>(x);
+    if (k < bins) counts[p][k] += 1.0;
+  });
+}
+
+std::array<double, 3> ContactHistogram::contact_values(const Configuration& ref, const ModelParameters& model,
+                                                       double snapshots) const {
+  std::array<double, 3> chi{0, 0, 0};
+  if (snapshots <= 0 || counts[0].size() != static_cast<size_t>(bins)) return chi;
+  const double area = ref.Lx * ref.Ly;
+  const double N[2] = {static_cast<double>(ref.count(kSmall)), static_cast<double>(ref.count(kLarge))};
+  for (int a = 0; a < 2; ++a)
+    for (int b = a; b < 2; ++b) {
+      const int p = pair_index(a, b);
+      const double pairs = a == b ? N[a] * (N[a] - 1.0) / 2.0 : N[a] * N[b];
+      if (pairs <= 0) continue;
+      const double sigma = model.contact_distance(a, b);
+      // Quadratic least squares g(r) = c0 + c1 u + c2 u^2, u = (r - sigma)/sigma at bin centres (Eq. S5).
+      double S[5] = {0, 0, 0, 0, 0}, T[3] = {0, 0, 0};
+      for (int k = 0; k < bins; ++k) {
+        const double r0 = sigma * (1.0 + k * relative_width), r1 = sigma * (1.0 + (k + 1) * relative_width);
+        const double shell = std::numbers::pi * (r1 * r1 - r0 * r0);
+        const double g = counts[p][k] / (snapshots * pairs / area * shell);
+        const double u = (k + 0.5) * relative_width;
+        double up = 1.0;
+        for (int m = 0; m < 5; ++m) {
+          S[m] += up;
+          if (m < 3) T[m] += g * up;
+          up *= u;
+        }
+      }
+      // Solve [S0 S1 S2; S1 S2 S3; S2 S3 S4] c = T by Cramer's rule for c0.
+      const double M[3][3] = {{S[0], S[1], S[2]}, {S[1], S[2], S[3]}, {S[2], S[3], S[4]}};
+      auto det3 = [](const double A[3][3]) {
+        return A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) - A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
+               A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
+      };
+      const double D = det3(M);
+      double M0[3][3] = {{T[0], S[1], S[2]}, {T[1], S[2], S[3]}, {T[2], S[3], S[4]}};
+      chi[p] = D != 0.0 ? std::max(0.0, det3(M0) / D) : 0.0;
+    }
+  return chi;
+}
+
+void ProfileAccumulator::add(const Configuration& c, const ModelParameters& model, const BondOrder& order) {
+  if (bins == 0) {
+    bins = std::max(1, static_cast<int>(std::lround(c.Lx / bin_width)));
+    width = c.Lx / bins;
+    for (auto* v : {&covered, &count_S, &count_L, &q4_sum, &kinetic_S, &kinetic_L}) v->assign(bins, 0.0);
+  }
+  for (size_t i = 0; i < c.size(); ++i) {
+    const int k = std::min(bins - 1, static_cast<int>(c.x[i] / width));
+    const int s = c.species[i];
+    const double d = model.diameter(s);
+    covered[k] += 0.25 * std::numbers::pi * d * d;  // centre-based binning
+    const double ke = 0.5 * model.mass(s) * (c.vx[i] * c.vx[i] + c.vy[i] * c.vy[i]);
+    if (s == kSmall) {
+      count_S[k] += 1;
+      kinetic_S[k] += ke;
+    } else {
+      count_L[k] += 1;
+      kinetic_L[k] += ke;
+      q4_sum[k] += order.q4_local[i];
+    }
+  }
+  snapshots += 1;
+}
+
+}  // namespace granmix::sim

@@ -1,0 +1,384 @@
+#include "granmix/sim/sampler.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "binary_io.hpp"
+
+namespace granmix::sim {
+namespace {
+
+constexpr char kCheckpointMagic[] = "granmix-sampler-checkpoint-v1";
+
+struct BlockData {
+  double samples = 0;
+  double sum_TS = 0, sum_TL = 0, sum_T = 0, sum_q4 = 0, sum_q6 = 0, sum_F = 0;
+  double v2[2] = {0, 0}, v4[2] = {0, 0}, vcount[2] = {0, 0};
+  ContactHistogram histogram;
+  CollisionStatistics start, end;
+};
+
+void put_block(detail::BinaryWriter& w, const BlockData& b) {
+  w.put(b.samples);
+  w.put(b.sum_TS), w.put(b.sum_TL), w.put(b.sum_T), w.put(b.sum_q4), w.put(b.sum_q6), w.put(b.sum_F);
+  for (int s = 0; s < 2; ++s) w.put(b.v2[s]), w.put(b.v4[s]), w.put(b.vcount[s]);
+  for (const auto& v : b.histogram.counts) w.put_vector(v);
+  w.put(b.start);
+  w.put(b.end);
+}
+
+BlockData get_block(detail::BinaryReader& r) {
+  BlockData b;
+  b.samples = r.get<double>();
+  b.sum_TS = r.get<double>(), b.sum_TL = r.get<double>(), b.sum_T = r.get<double>();
+  b.sum_q4 = r.get<double>(), b.sum_q6 = r.get<double>(), b.sum_F = r.get<double>();
+  for (int s = 0; s < 2; ++s) b.v2[s] = r.get<double>(), b.v4[s] = r.get<double>(), b.vcount[s] = r.get<double>();
+  for (auto& v : b.histogram.counts) v = r.get_vector<double>();
+  b.start = r.get<CollisionStatistics>();
+  b.end = r.get<CollisionStatistics>();
+  return b;
+}
+
+Estimate estimate(const std::vector<double>& values) {
+  Estimate e;
+  if (values.empty()) return e;
+  for (double v : values) e.mean += v;
+  e.mean /= static_cast<double>(values.size());
+  if (values.size() < 2) return e;
+  double ss = 0;
+  for (double v : values) ss += (v - e.mean) * (v - e.mean);
+  const double B = static_cast<double>(values.size());
+  e.error = std::sqrt(ss / (B * (B - 1.0)));
+  return e;
+}
+
+void write_file_atomically(const std::string& path, const std::string& data) {
+  const std::string tmp = path + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw SimulationError(path + ": cannot write checkpoint (" + std::strerror(errno) + ")");
+  size_t done = 0;
+  while (done < data.size()) {
+    const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
+    if (n <= 0) {
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw SimulationError(path + ": checkpoint write failed");
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (::fsync(fd) != 0) {
+    ::close(fd);
+    throw SimulationError(path + ": fsync failed");
+  }
+  ::close(fd);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw SimulationError(path + ": rename failed");
+}
+
+}  // namespace
+
+bool SampleOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  auto num = [](double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+  };
+  if (!(equilibrate >= 0 && std::isfinite(equilibrate))) return fail("equilibrate = " + num(equilibrate) + " is outside the allowed range [0, inf)");
+  if (!(time > 0 && std::isfinite(time))) return fail("time = " + num(time) + " is outside the allowed range (0, inf)");
+  if (!(sample_interval > 0 && sample_interval <= time)) return fail("sample-interval = " + num(sample_interval) + " is outside the allowed range (0, time]");
+  if (blocks < 2) return fail("blocks = " + std::to_string(blocks) + " is outside the allowed range [2, inf)");
+  if (!(checkpoint_every >= 0)) return fail("checkpoint-every = " + num(checkpoint_every) + " is outside the allowed range [0, inf)");
+  if (checkpoint_every > 0 && checkpoint_path.empty()) return fail("checkpoint-every needs a checkpoint path (--out DIR)");
+  if (!(order_cutoff > 0)) return fail("rc = " + num(order_cutoff) + " is outside the allowed range (0, inf)");
+  if (!(profile_bin > 0)) return fail("profile-bin = " + num(profile_bin) + " is outside the allowed range (0, inf)");
+  return true;
+}
+
+struct Sampler::State {
+  Simulation sim;
+  SampleOptions options;
+  double start_time = 0;
+  // progress
+  bool in_production = false;
+  int block = 0, sample = 0;
+  std::uint64_t checkpoints_done = 0;
+  std::vector<BlockData> blocks;  // completed blocks + the current one
+  std::vector<TimeSeriesRow> series;
+  ProfileAccumulator profiles;
+  double production_wall = 0;
+  int stop_after = -1;
+
+  State(Simulation s, const SampleOptions& o) : sim(std::move(s)), options(o) {}
+
+  double t_eq() const { return start_time + options.equilibrate; }
+  double t_end() const { return t_eq() + options.time; }
+  double block_length() const { return options.time / options.blocks; }
+  int samples_per_block() const {
+    return std::max(1, static_cast<int>(std::lround(block_length() / options.sample_interval)));
+  }
+  double sample_time(int b, int k) const {
+    return t_eq() + b * block_length() + (k + 1) * (block_length() / samples_per_block());
+  }
+  double checkpoint_time(std::uint64_t m) const {
+    return start_time + static_cast<double>(m) * options.checkpoint_every;
+  }
+
+  std::string serialize() const {
+    detail::BinaryWriter w;
+    w.put_string(kCheckpointMagic);
+    w.put(options.equilibrate), w.put(options.time), w.put(options.sample_interval);
+    w.put(options.blocks), w.put(options.checkpoint_every);
+    w.put_string(options.checkpoint_path);
+    w.put(options.order_cutoff), w.put(options.profile_bin);
+    w.put(start_time);
+    w.put<std::uint8_t>(in_production);
+    w.put(block), w.put(sample), w.put(checkpoints_done);
+    w.put<std::uint64_t>(blocks.size());
+    for (const auto& b : blocks) put_block(w, b);
+    w.put_vector(series);
+    w.put(profiles.bin_width), w.put(profiles.bins), w.put(profiles.width), w.put(profiles.snapshots);
+    for (auto* v : {&profiles.covered, &profiles.count_S, &profiles.count_L, &profiles.q4_sum, &profiles.kinetic_S,
+                    &profiles.kinetic_L})
+      w.put_vector(*v);
+    w.put(production_wall);
+    w.put_string(sim.state());
+    w.put(detail::fnv1a(w.buffer()));
+    return std::move(w.buffer());
+  }
+
+  void measure() {
+    const Configuration c = sim.configuration();
+    const ModelParameters& m = sim.model();
+    BlockData& bd = blocks.back();
+    double ke[2] = {0, 0}, count[2] = {0, 0};
+    for (size_t i = 0; i < c.size(); ++i) {
+      const int s = c.species[i];
+      const double mass = m.mass(s);
+      ke[s] += 0.5 * mass * (c.vx[i] * c.vx[i] + c.vy[i] * c.vy[i]);
+      count[s] += 1;
+      for (double v : {c.vx[i], c.vy[i]}) {
+        // Moments of the velocity component in thermal units of the species.
+        const double u2 = mass * v * v;
+        bd.v2[s] += u2;
+        bd.v4[s] += u2 * u2;
+        bd.vcount[s] += 1;
+      }
+    }
+    const double TS = count[0] > 0 ? ke[0] / count[0] : 0.0, TL = count[1] > 0 ? ke[1] / count[1] : 0.0;
+    const double T = (ke[0] + ke[1]) / static_cast<double>(c.size());
+    const BondOrder order = bond_order(c, options.order_cutoff);
+    bd.samples += 1;
+    bd.sum_TS += TS, bd.sum_TL += TL, bd.sum_T += T;
+    bd.sum_q4 += order.q4, bd.sum_q6 += order.q6, bd.sum_F += order.F_S1;
+    bd.histogram.add(c, m);
+    profiles.add(c, m, order);
+    series.push_back({c.time, TS, TL, T, order.q4, order.F_S1});
+  }
+
+  SampleResult result() const {
+    SampleResult r;
+    const Configuration c = sim.configuration();
+    const ModelParameters& m = sim.model();
+    r.N = c.size();
+    r.N_S = c.count(kSmall);
+    r.N_L = c.count(kLarge);
+    r.Lx = c.Lx;
+    r.Ly = c.Ly;
+    r.phi = c.area_fraction(m);
+    r.blocks = options.blocks;
+    r.samples_per_block = samples_per_block();
+    r.production_start = t_eq();
+    r.production_end = t_end();
+    const double area = c.Lx * c.Ly;
+    const double N[2] = {static_cast<double>(r.N_S), static_cast<double>(r.N_L)};
+    const double tau = block_length();
+    std::vector<double> TS, TL, T, q4, q6, F, Z, kurt[2], chi_c[3], chi_k[3], chi_d[3];
+    for (const auto& b : blocks) {
+      if (b.samples <= 0) continue;
+      const double bTS = b.sum_TS / b.samples, bTL = b.sum_TL / b.samples, bT = b.sum_T / b.samples;
+      TS.push_back(bTS), TL.push_back(bTL), T.push_back(bT);
+      q4.push_back(b.sum_q4 / b.samples), q6.push_back(b.sum_q6 / b.samples), F.push_back(b.sum_F / b.samples);
+      for (int s = 0; s < 2; ++s) {
+        const double m2 = b.v2[s] / std::max(1.0, b.vcount[s]), m4 = b.v4[s] / std::max(1.0, b.vcount[s]);
+        kurt[s].push_back(m2 > 0 ? m4 / (m2 * m2) - 3.0 : 0.0);
+      }
+      // Pressure from the collisional virial (Eq. S3): Z = 1 + sum r.dp / (2 tau N T).
+      double virial = 0;
+      for (int p = 0; p < 3; ++p) virial += b.end.virial[p] - b.start.virial[p];
+      Z.push_back(bT > 0 ? 1.0 + virial / (2.0 * tau * static_cast<double>(r.N) * bT) : 0.0);
+      const auto contact = b.histogram.contact_values(c, m, b.samples);
+      const double Tsp[2] = {bTS, bTL};
+      for (int a = 0; a < 2; ++a)
+        for (int bb = a; bb < 2; ++bb) {
+          const int p = pair_index(a, bb);
+          // Collision route (Eq. S4): omega_ab = 2 n_b' sigma_ab chi_ab sqrt(pi/2) s_ab.
+          const double nb = (N[bb] - (a == bb ? 1.0 : 0.0)) / area;
+          const double collisions = static_cast<double>(b.end.collisions[p] - b.start.collisions[p]);
+          double chi = 0;
+          if (N[a] > 0 && nb > 0 && Tsp[a] > 0 && Tsp[bb] > 0) {
+            const double omega = collisions * (a == bb ? 2.0 : 1.0) / (N[a] * tau);
+            const double s = std::sqrt(Tsp[a] / m.mass(a) + Tsp[bb] / m.mass(bb));
+            chi = omega / (2.0 * nb * m.contact_distance(a, bb) * std::sqrt(0.5 * std::numbers::pi) * s);
+          }
+          chi_k[p].push_back(chi);
+          chi_c[p].push_back(contact[p]);
+          chi_d[p].push_back(chi - contact[p]);
+        }
+    }
+    r.T_S = estimate(TS), r.T_L = estimate(TL), r.T = estimate(T);
+    r.q4 = estimate(q4), r.q6 = estimate(q6), r.F_S1 = estimate(F), r.Z = estimate(Z);
+    for (int s = 0; s < 2; ++s) r.kurtosis[s] = estimate(kurt[s]);
+    for (int p = 0; p < 3; ++p) {
+      r.chi_contact[p] = estimate(chi_c[p]);
+      r.chi_collision[p] = estimate(chi_k[p]);
+      r.chi_difference[p] = estimate(chi_d[p]);
+    }
+    if (!blocks.empty()) {
+      const CollisionStatistics& first = blocks.front().start;
+      const CollisionStatistics& last = blocks.back().end;
+      r.collisions = last.total_collisions() - first.total_collisions();
+      r.guarded_elastic = last.guarded_elastic - first.guarded_elastic;
+    }
+    r.wall_seconds = production_wall;
+    r.collisions_per_second = production_wall > 0 ? static_cast<double>(r.collisions) / production_wall : 0.0;
+    r.series = series;
+    const auto& pr = profiles;
+    for (int k = 0; k < pr.bins; ++k) {
+      r.profiles.x.push_back((k + 0.5) * pr.width);
+      r.profiles.phi.push_back(pr.snapshots > 0 ? pr.covered[k] / (pr.snapshots * pr.width * c.Ly) : 0.0);
+      const double n = pr.count_S[k] + pr.count_L[k];
+      r.profiles.x_S.push_back(n > 0 ? pr.count_S[k] / n : 0.0);
+      r.profiles.q4.push_back(pr.count_L[k] > 0 ? pr.q4_sum[k] / pr.count_L[k] : 0.0);
+      r.profiles.T_S.push_back(pr.count_S[k] > 0 ? pr.kinetic_S[k] / pr.count_S[k] : 0.0);
+      r.profiles.T_L.push_back(pr.count_L[k] > 0 ? pr.kinetic_L[k] / pr.count_L[k] : 0.0);
+    }
+    return r;
+  }
+};
+
+Sampler::Sampler(std::unique_ptr<State> state) : state_(std::move(state)) {}
+Sampler::~Sampler() = default;
+Sampler::Sampler(Sampler&&) noexcept = default;
+
+Sampler::Sampler(Simulation simulation, const SampleOptions& options)
+    : state_(std::make_unique<State>(std::move(simulation), options)) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InvalidParameter("sample options", why, "(see granmix sample --help)");
+  state_->start_time = state_->sim.time();
+  state_->profiles.bin_width = options.profile_bin;
+}
+
+Sampler Sampler::resume(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InvalidParameter("resume", path, "(a readable granmix checkpoint)");
+  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (data.size() < 8) throw SimulationError(path + ": checkpoint too short");
+  const std::string_view body(data.data(), data.size() - 8);
+  std::uint64_t stored;
+  std::memcpy(&stored, data.data() + body.size(), 8);
+  if (stored != detail::fnv1a(body)) throw SimulationError(path + ": checkpoint checksum mismatch (corrupted)");
+  detail::BinaryReader r(body);
+  if (r.get_string() != kCheckpointMagic) throw SimulationError(path + ": not a granmix sampler checkpoint");
+  SampleOptions o;
+  o.equilibrate = r.get<double>(), o.time = r.get<double>(), o.sample_interval = r.get<double>();
+  o.blocks = r.get<int>(), o.checkpoint_every = r.get<double>();
+  o.checkpoint_path = r.get_string();
+  o.order_cutoff = r.get<double>(), o.profile_bin = r.get<double>();
+  const double start_time = r.get<double>();
+  const bool in_production = r.get<std::uint8_t>();
+  const int block = r.get<int>(), sample = r.get<int>();
+  const auto checkpoints_done = r.get<std::uint64_t>();
+  const auto nblocks = r.get<std::uint64_t>();
+  std::vector<BlockData> blocks;
+  for (std::uint64_t k = 0; k < nblocks; ++k) blocks.push_back(get_block(r));
+  auto series = r.get_vector<TimeSeriesRow>();
+  ProfileAccumulator profiles;
+  profiles.bin_width = r.get<double>(), profiles.bins = r.get<int>(), profiles.width = r.get<double>();
+  profiles.snapshots = r.get<double>();
+  for (auto* v : {&profiles.covered, &profiles.count_S, &profiles.count_L, &profiles.q4_sum, &profiles.kinetic_S,
+                  &profiles.kinetic_L})
+    *v = r.get_vector<double>();
+  const double wall = r.get<double>();
+  const std::string sim_state = r.get_string();
+  auto state = std::make_unique<State>(Simulation::from_state(sim_state), o);
+  state->options.checkpoint_path = path;  // keep writing where we resumed from
+  state->start_time = start_time;
+  state->in_production = in_production;
+  state->block = block, state->sample = sample, state->checkpoints_done = checkpoints_done;
+  state->blocks = std::move(blocks);
+  state->series = std::move(series);
+  state->profiles = std::move(profiles);
+  state->production_wall = wall;
+  return Sampler(std::move(state));
+}
+
+const Simulation& Sampler::simulation() const { return state_->sim; }
+const SampleOptions& Sampler::options() const { return state_->options; }
+void Sampler::stop_after_checkpoints(int count) { state_->stop_after = count; }
+
+SampleResult Sampler::run(const ProgressCallback& progress) {
+  State& s = *state_;
+  using clock = std::chrono::steady_clock;
+  const double ce = s.options.checkpoint_every;
+  auto wall_start = clock::now();
+  auto last_report = wall_start;
+  const std::uint64_t collisions_at_start = s.sim.statistics().total_collisions();
+  int checkpoints_this_run = 0;
+  while (!(s.in_production && s.block >= s.options.blocks)) {
+    const double milestone = s.in_production ? s.sample_time(s.block, s.sample) : s.t_eq();
+    const double t_ckpt = ce > 0 ? s.checkpoint_time(s.checkpoints_done + 1) : INFINITY;
+    if (t_ckpt < milestone) {
+      s.sim.run_until(t_ckpt);
+      s.sim.resynchronize();  // part of the trajectory, in resumed and uninterrupted runs alike
+      ++s.checkpoints_done;
+      if (s.in_production) s.production_wall += std::chrono::duration<double>(clock::now() - wall_start).count();
+      wall_start = clock::now();
+      write_file_atomically(s.options.checkpoint_path, s.serialize());
+      ++checkpoints_this_run;
+      if (s.stop_after >= 0 && checkpoints_this_run >= s.stop_after)
+        throw SamplerInterrupted("stopped after " + std::to_string(checkpoints_this_run) + " checkpoint(s)");
+      continue;
+    }
+    s.sim.run_until(milestone);
+    if (!s.in_production) {
+      s.in_production = true;
+      s.blocks.emplace_back();
+      s.blocks.back().start = s.sim.statistics();
+      wall_start = clock::now();
+    } else {
+      s.measure();
+      if (++s.sample == s.samples_per_block()) {
+        s.blocks.back().end = s.sim.statistics();
+        s.sample = 0;
+        if (++s.block < s.options.blocks) {
+          s.blocks.emplace_back();
+          s.blocks.back().start = s.sim.statistics();
+        }
+      }
+    }
+    if (progress && std::chrono::duration<double>(clock::now() - last_report).count() > 0.5) {
+      last_report = clock::now();
+      const double total = s.t_end() - s.start_time;
+      const double done = (s.sim.time() - s.start_time) / total;
+      const double elapsed = std::chrono::duration<double>(last_report - wall_start).count();
+      const double rate = elapsed > 0 ? static_cast<double>(s.sim.statistics().total_collisions() - collisions_at_start) / elapsed : 0.0;
+      progress(done, rate, done > 0 ? elapsed * (1.0 - done) / done : 0.0);
+    }
+  }
+  if (s.in_production) s.production_wall += std::chrono::duration<double>(clock::now() - wall_start).count();
+  if (progress) progress(1.0, 0.0, 0.0);
+  return s.result();
+}
+
+}  // namespace granmix::sim
