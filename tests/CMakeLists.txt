@@ -25,3 +25,14 @@ add_test(NAME package/find_package_consumer
                  -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.cmake)
 set_tests_properties(package/find_package_consumer PROPERTIES TIMEOUT 600)
+
+# sim-lite tests (the dilute-limit test also links theory: the sampler judges the theory).
+add_executable(granmix_sim_tests
+  sim/simulation_test.cpp
+  sim/initial_states_test.cpp
+  sim/observables_test.cpp
+  sim/sampler_test.cpp)
+target_link_libraries(granmix_sim_tests PRIVATE granmix::sim granmix::theory Catch2::Catch2WithMain)
+target_include_directories(granmix_sim_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim-lite/src)
+granmix_set_warnings(granmix_sim_tests)
+catch_discover_tests(granmix_sim_tests TEST_PREFIX "sim/")

@@ -103,6 +103,12 @@ void ContactHistogram::clear() {
   for (auto& v : counts) v.assign(static_cast<size_t>(bins), 0.0);
 }
 
+void ContactHistogram::add(const ContactHistogram& other) {
+  if (counts[0].size() != static_cast<size_t>(bins)) clear();
+  for (int p = 0; p < 3; ++p)
+    for (size_t k = 0; k < other.counts[p].size() && k < counts[p].size(); ++k) counts[p][k] += other.counts[p][k];
+}
+
 void ContactHistogram::add(const Configuration& c, const ModelParameters& model) {
   if (counts[0].size() != static_cast<size_t>(bins)) clear();
   const double reach = model.max_contact_distance() * (1.0 + relative_width * bins) * 1.0001;
@@ -113,8 +119,8 @@ void ContactHistogram::add(const Configuration& c, const ModelParameters& model)
   grid.for_pairs(c, reach, [&](std::int32_t i, std::int32_t j, double, double, double r2) {
     const int p = pair_index(c.species[i], c.species[j]);
     const double x = (std::sqrt(r2) / sigma[p] - 1.0) / relative_width;
-    if (x < 0.0) {  // round-off contact: first bin
-      counts[p][0] += 1.0;
+    if (x < 0.0) {
+      if (x > -1e-6) counts[p][0] += 1.0;  // round-off at contact: first bin; true overlaps are not counted
       return;
     }
     const int k = static_cast<int>(x);

@@ -42,6 +42,7 @@ BlockData get_block(detail::BinaryReader& r) {
   b.sum_q4 = r.get<double>(), b.sum_q6 = r.get<double>(), b.sum_F = r.get<double>();
   for (int s = 0; s < 2; ++s) b.v2[s] = r.get<double>(), b.v4[s] = r.get<double>(), b.vcount[s] = r.get<double>();
   for (auto& v : b.histogram.counts) v = r.get_vector<double>();
+  b.histogram.bins = static_cast<int>(b.histogram.counts[0].size());
   b.start = r.get<CollisionStatistics>();
   b.end = r.get<CollisionStatistics>();
   return b;
@@ -101,6 +102,8 @@ bool SampleOptions::IsValid(std::string* error) const {
   if (!(checkpoint_every >= 0)) return fail("checkpoint-every = " + num(checkpoint_every) + " is outside the allowed range [0, inf)");
   if (checkpoint_every > 0 && checkpoint_path.empty()) return fail("checkpoint-every needs a checkpoint path (--out DIR)");
   if (!(order_cutoff > 0)) return fail("rc = " + num(order_cutoff) + " is outside the allowed range (0, inf)");
+  if (!(contact_bin > 0 && contact_bin < 0.5)) return fail("contact-bin = " + num(contact_bin) + " is outside the allowed range (0, 0.5)");
+  if (contact_bins < 3) return fail("contact-bins = " + std::to_string(contact_bins) + " is outside the allowed range [3, inf)");
   if (!(profile_bin > 0)) return fail("profile-bin = " + num(profile_bin) + " is outside the allowed range (0, inf)");
   return true;
 }
@@ -141,6 +144,7 @@ struct Sampler::State {
     w.put(options.blocks), w.put(options.checkpoint_every);
     w.put_string(options.checkpoint_path);
     w.put(options.order_cutoff), w.put(options.profile_bin);
+    w.put(options.contact_bin), w.put(options.contact_bins);
     w.put(start_time);
     w.put<std::uint8_t>(in_production);
     w.put(block), w.put(sample), w.put(checkpoints_done);
@@ -181,6 +185,8 @@ struct Sampler::State {
     bd.samples += 1;
     bd.sum_TS += TS, bd.sum_TL += TL, bd.sum_T += T;
     bd.sum_q4 += order.q4, bd.sum_q6 += order.q6, bd.sum_F += order.F_S1;
+    bd.histogram.relative_width = options.contact_bin;
+    bd.histogram.bins = options.contact_bins;
     bd.histogram.add(c, m);
     profiles.add(c, m, order);
     series.push_back({c.time, TS, TL, T, order.q4, order.F_S1});
@@ -203,7 +209,7 @@ struct Sampler::State {
     const double area = c.Lx * c.Ly;
     const double N[2] = {static_cast<double>(r.N_S), static_cast<double>(r.N_L)};
     const double tau = block_length();
-    std::vector<double> TS, TL, T, q4, q6, F, Z, kurt[2], chi_c[3], chi_k[3], chi_d[3];
+    std::vector<double> TS, TL, T, q4, q6, F, Z, kurt[2], chi_k[3];
     for (const auto& b : blocks) {
       if (b.samples <= 0) continue;
       const double bTS = b.sum_TS / b.samples, bTL = b.sum_TL / b.samples, bT = b.sum_T / b.samples;
@@ -217,7 +223,6 @@ struct Sampler::State {
       double virial = 0;
       for (int p = 0; p < 3; ++p) virial += b.end.virial[p] - b.start.virial[p];
       Z.push_back(bT > 0 ? 1.0 + virial / (2.0 * tau * static_cast<double>(r.N) * bT) : 0.0);
-      const auto contact = b.histogram.contact_values(c, m, b.samples);
       const double Tsp[2] = {bTS, bTL};
       for (int a = 0; a < 2; ++a)
         for (int bb = a; bb < 2; ++bb) {
@@ -232,17 +237,46 @@ struct Sampler::State {
             chi = omega / (2.0 * nb * m.contact_distance(a, bb) * std::sqrt(0.5 * std::numbers::pi) * s);
           }
           chi_k[p].push_back(chi);
-          chi_c[p].push_back(contact[p]);
-          chi_d[p].push_back(chi - contact[p]);
         }
+    }
+    // Contact route: the extrapolation is nonlinear, so pool the histograms and
+    // take the jackknife over blocks for the error.
+    ContactHistogram pooled;
+    pooled.relative_width = options.contact_bin;
+    pooled.bins = options.contact_bins;
+    pooled.clear();
+    double pooled_samples = 0;
+    for (const auto& b : blocks) {
+      pooled.add(b.histogram);
+      pooled_samples += b.samples;
+    }
+    const auto chi_all = pooled.contact_values(c, m, pooled_samples);
+    std::vector<std::array<double, 3>> leave_one_out;
+    for (const auto& b : blocks) {
+      if (b.samples <= 0) continue;
+      ContactHistogram rest = pooled;
+      for (int p = 0; p < 3; ++p)
+        for (size_t k = 0; k < rest.counts[p].size() && k < b.histogram.counts[p].size(); ++k)
+          rest.counts[p][k] -= b.histogram.counts[p][k];
+      leave_one_out.push_back(rest.contact_values(c, m, pooled_samples - b.samples));
     }
     r.T_S = estimate(TS), r.T_L = estimate(TL), r.T = estimate(T);
     r.q4 = estimate(q4), r.q6 = estimate(q6), r.F_S1 = estimate(F), r.Z = estimate(Z);
     for (int s = 0; s < 2; ++s) r.kurtosis[s] = estimate(kurt[s]);
+    const double B = static_cast<double>(leave_one_out.size());
     for (int p = 0; p < 3; ++p) {
-      r.chi_contact[p] = estimate(chi_c[p]);
       r.chi_collision[p] = estimate(chi_k[p]);
-      r.chi_difference[p] = estimate(chi_d[p]);
+      double jk_mean = 0;
+      for (const auto& v : leave_one_out) jk_mean += v[p];
+      double var = 0;
+      if (B > 1) {
+        jk_mean /= B;
+        for (const auto& v : leave_one_out) var += std::pow(v[p] - jk_mean, 2);
+        var *= (B - 1) / B;  // jackknife variance
+      }
+      r.chi_contact[p] = {chi_all[p], std::sqrt(var)};
+      // Error of the difference: both errors added in quadrature (conservative).
+      r.chi_difference[p] = {r.chi_collision[p].mean - chi_all[p], std::sqrt(var + std::pow(r.chi_collision[p].error, 2))};
     }
     if (!blocks.empty()) {
       const CollisionStatistics& first = blocks.front().start;
@@ -295,6 +329,7 @@ Sampler Sampler::resume(const std::string& path) {
   o.blocks = r.get<int>(), o.checkpoint_every = r.get<double>();
   o.checkpoint_path = r.get_string();
   o.order_cutoff = r.get<double>(), o.profile_bin = r.get<double>();
+  o.contact_bin = r.get<double>(), o.contact_bins = r.get<int>();
   const double start_time = r.get<double>();
   const bool in_production = r.get<std::uint8_t>();
   const int block = r.get<int>(), sample = r.get<int>();

@@ -20,10 +20,11 @@ BondOrder bond_order(const Configuration& c, double cutoff, double q4_threshold 
 
 // Pair counts in shells [sigma_ij (1 + k w), sigma_ij (1 + (k+1) w)), k < bins.
 struct ContactHistogram {
-  double relative_width = 0.0025;
-  int bins = 8;
+  double relative_width = 0.005;
+  int bins = 10;
   std::array<std::vector<double>, 3> counts;  // per pair SS, LS, LL
   void add(const Configuration& c, const ModelParameters& model);
+  void add(const ContactHistogram& other);  // same binning
   void clear();
   // g_ij at contact by a quadratic least-squares fit over the bins, extrapolated
   // to r = sigma_ij (Eq. S5); `snapshots` snapshots of configuration-like counts.

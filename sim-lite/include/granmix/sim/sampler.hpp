@@ -25,6 +25,8 @@ struct SampleOptions {
   std::string checkpoint_path;    // required when checkpoint_every > 0
   double order_cutoff = 1.25;     // neighbour cutoff of q4/q6 in sigma_L
   double profile_bin = 2.2;       // x-profile bin width in sigma_L
+  double contact_bin = 0.005;     // g_ij(r) shell width near contact, in units of sigma_ij
+  int contact_bins = 10;          // shells used by the extrapolation to contact (Eq. S5)
   bool IsValid(std::string* error) const;
 };
 
@@ -42,6 +44,9 @@ struct Profiles {
 
 struct SampleResult {
   Estimate T_S, T_L, T;
+  // chi_ij: contact route (g_ij(r) pooled over the run, extrapolated to contact;
+  // jackknife error over blocks) and collision route (Eq. S4, block averages);
+  // chi_difference = collision - contact (jackknife).
   std::array<Estimate, 3> chi_contact, chi_collision, chi_difference;  // SS, LS, LL
   Estimate Z;
   Estimate q4, q6, F_S1;

@@ -1,0 +1,243 @@
+// Tests of sim-lite/src/sampler.cpp: the sampler's physics against independent
+// truths (equipartition at alpha = 1, a published hard-disk equation of state,
+// the contact theorem, the kinetic theory in the dilute limit) and exact restarts.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "granmix/sim/initial_states.hpp"
+#include "granmix/sim/sampler.hpp"
+#include "granmix/theory/steady_state.hpp"
+
+using namespace granmix;
+using namespace granmix::sim;
+
+namespace {
+SampleResult sample_fluid(const ModelParameters& m, std::size_t N, double phi, double xs, const SampleOptions& o,
+                          std::uint64_t seed) {
+  FluidOptions f;
+  f.N = N;
+  f.area_fraction = phi;
+  f.small_fraction = xs;
+  Simulation sim(m, make_fluid(m, f, m.bath_temperature, seed), seed);
+  Sampler sampler(std::move(sim), o);
+  return sampler.run();
+}
+bool within(const Estimate& e, double truth, double sigmas, double relative = 0.0) {
+  return std::abs(e.mean - truth) <= sigmas * e.error + relative * std::abs(truth);
+}
+}  // namespace
+
+TEST_CASE("alpha = 1 with the bath: T_S = T_L = T_b at low and high density", "[sim][sampler][physics]") {
+  // Equipartition at the bath temperature is exact for elastic disks; the exact
+  // Ornstein-Uhlenbeck kick keeps it exact for any dt (docs/sampler.md §3).
+  ModelParameters m;
+  m.alpha = {1, 1, 1};
+  m.bath_temperature = 25;
+  m.bath_interval = 0.05;  // deliberately coarse: exactness must not depend on dt
+  SampleOptions o;
+  o.equilibrate = 1;
+  o.time = 20;
+  o.sample_interval = 0.2;
+  o.blocks = 10;
+  for (double phi : {0.1, 0.75}) {
+    const SampleResult r = sample_fluid(m, 600, phi, 0.5, o, 21);
+    INFO("phi " << phi << " T_S " << r.T_S.mean << " +- " << r.T_S.error << " T_L " << r.T_L.mean << " +- " << r.T_L.error);
+    CHECK(within(r.T_S, 25.0, 4.0));
+    CHECK(within(r.T_L, 25.0, 4.0));
+    CHECK(r.T_S.error < 0.02 * 25.0);  // precise enough to see a per-cent bias
+    CHECK(std::abs(r.kurtosis[1].mean) < 0.1);  // Maxwellian
+  }
+}
+
+TEST_CASE("elastic hard disks: Z(phi) against Henderson's equation of state", "[sim][sampler][physics]") {
+  // Henderson, Mol. Phys. 30, 971 (1975): Z = (1 + phi^2/8)/(1 - phi)^2. Against
+  // MD data it is accurate to about 1% in the stable fluid up to phi ~ 0.6 (Liu's
+  // MD-fitted EOS, arXiv:2010.10624, differs from it by 0.5% at 0.5 and 1.2% at 0.6).
+  // Tolerance: 2% + 3 sigma; finite-size effects at N = 900 are far smaller.
+  ModelParameters m;
+  m.size_ratio = 1.0;
+  m.alpha = {1, 1, 1};
+  m.gamma = 0;  // NVE
+  m.bath_temperature = 1.0;
+  SampleOptions o;
+  o.equilibrate = 2;
+  o.time = 10;
+  o.sample_interval = 0.25;
+  for (double phi : {0.2, 0.4, 0.6}) {
+    const SampleResult r = sample_fluid(m, 900, phi, 0.0, o, 5);
+    const double henderson = (1 + phi * phi / 8) / ((1 - phi) * (1 - phi));
+    INFO("phi " << phi << " Z " << r.Z.mean << " +- " << r.Z.error << " Henderson " << henderson);
+    CHECK(within(r.Z, henderson, 3.0, 0.02));
+    // Contact theorem (one component): Z = 1 + 2 phi chi, with chi from g(r) at contact.
+    const Estimate from_contact{1 + 2 * phi * r.chi_contact[2].mean, 2 * phi * r.chi_contact[2].error};
+    INFO("contact route " << from_contact.mean << " +- " << from_contact.error);
+    CHECK(std::abs(from_contact.mean - r.Z.mean) < 3 * std::hypot(from_contact.error, r.Z.error) + 0.01 * r.Z.mean);
+  }
+}
+
+TEST_CASE("binary elastic mixture: virial pressure equals the contact-value route", "[sim][sampler][physics]") {
+  // Z = 1 + (pi/2) n sum_ij x_i x_j sigma_ij^2 chi_ij (contact theorem, 2D), with
+  // chi_ij from g_ij(r) extrapolated to contact: a second, independent route.
+  ModelParameters m;  // non-additive sigma_LS = sqrt(q)
+  m.alpha = {1, 1, 1};
+  m.gamma = 0;
+  m.bath_temperature = 1.0;
+  SampleOptions o;
+  o.equilibrate = 2;
+  o.time = 10;
+  o.sample_interval = 0.25;
+  const double phi = 0.6;
+  const SampleResult r = sample_fluid(m, 1000, phi, 0.5, o, 8);
+  const double n = r.N / (r.Lx * r.Ly);
+  const double x[2] = {static_cast<double>(r.N_S) / r.N, static_cast<double>(r.N_L) / r.N};
+  double sum = 0, var = 0;
+  for (int a = 0; a < 2; ++a)
+    for (int b = 0; b < 2; ++b) {
+      const double weight = std::numbers::pi / 2 * n * x[a] * x[b] * std::pow(m.contact_distance(a, b), 2);
+      sum += weight * r.chi_contact[pair_index(a, b)].mean;
+      var += std::pow(weight * r.chi_contact[pair_index(a, b)].error, 2);  // (errors of SL, LS are one: conservative)
+    }
+  const double Z_contact = 1 + sum;
+  INFO("Z virial " << r.Z.mean << " +- " << r.Z.error << " contact route " << Z_contact << " +- " << std::sqrt(var));
+  CHECK(std::abs(Z_contact - r.Z.mean) < 3 * std::sqrt(var + r.Z.error * r.Z.error) + 0.01 * r.Z.mean);
+  CHECK(std::sqrt(var) < 0.05 * r.Z.mean);  // precise enough to mean something
+  // In equilibrium the collision-frequency route gives the same contact values.
+  for (int p = 0; p < 3; ++p) {
+    INFO("pair " << p << " contact " << r.chi_contact[p].mean << " +- " << r.chi_contact[p].error << " collision "
+                 << r.chi_collision[p].mean << " +- " << r.chi_collision[p].error);
+    CHECK(std::abs(r.chi_difference[p].mean) < 3 * r.chi_difference[p].error + 0.01 * r.chi_collision[p].mean);
+  }
+}
+
+TEST_CASE("dilute inelastic mixture: T_S and T_L agree with the kinetic theory", "[sim][sampler][physics][theory]") {
+  // The judge of docs/kinetic-theory.md: at phi = 0.02 (chi ~ 1) the derived
+  // balance (Eq. 14) must reproduce the measured temperatures within a few per
+  // cent; the seed's printed equation (cross term twice too large) would not.
+  ModelParameters m;
+  m.alpha = {0.8, 0.8, 0.8};
+  m.gamma = 0.05;  // weak bath: collisions matter even in the dilute gas
+  m.bath_temperature = 25;
+  m.bath_interval = 0.05;  // gamma dt = 0.0025
+  SampleOptions o;
+  o.equilibrate = 40;
+  o.time = 100;
+  o.sample_interval = 0.5;
+  const double phi = 0.02;
+  const SampleResult r = sample_fluid(m, 1000, phi, 0.5, o, 13);
+  theory::Mixture mix;
+  const theory::Driving d{theory::DrivingModel::langevin, 0.05, 25.0};
+  const theory::ContactValues chi{r.chi_collision[0].mean, r.chi_collision[1].mean, r.chi_collision[2].mean};
+  const auto with_measured_chi = theory::steady_state_temperatures(
+      theory::EnergyBalance(mix, phi, theory::Restitution::uniform(0.8), d, chi));
+  const auto with_chi_one = theory::steady_state_temperatures(
+      theory::EnergyBalance(mix, phi, theory::Restitution::uniform(0.8), d, {1, 1, 1}));
+  INFO("sim T_S " << r.T_S.mean << " +- " << r.T_S.error << ", T_L " << r.T_L.mean << " +- " << r.T_L.error
+                  << "; theory " << with_measured_chi.T_S() << ", " << with_measured_chi.T_L() << "; chi = 1: "
+                  << with_chi_one.T_S() << ", " << with_chi_one.T_L());
+  REQUIRE(with_measured_chi.converged);
+  CHECK(within(r.T_S, with_measured_chi.T_S(), 3.0, 0.02));
+  CHECK(within(r.T_L, with_measured_chi.T_L(), 3.0, 0.02));
+  CHECK(within(r.T_S, with_chi_one.T_S(), 3.0, 0.04));
+  CHECK(within(r.T_L, with_chi_one.T_L(), 3.0, 0.04));
+  // The seed's printed equation has the cross term twice too large, i.e. chi_LS
+  // doubled in Eq. (14): it predicts ~15% colder species and must be rejected.
+  const auto misprint = theory::steady_state_temperatures(theory::EnergyBalance(
+      mix, phi, theory::Restitution::uniform(0.8), d, {chi.SS, 2 * chi.LS, chi.LL}));
+  CHECK(std::abs(r.T_S.mean - misprint.T_S()) > 10 * r.T_S.error);
+  CHECK(std::abs(r.T_L.mean - misprint.T_L()) > 10 * r.T_L.error);
+  // Non-equipartition is resolved: the lighter species is measurably colder.
+  CHECK(r.T_L.mean - r.T_S.mean > 5 * std::hypot(r.T_S.error, r.T_L.error));
+}
+
+TEST_CASE("bath interval: results converge as dt -> 0", "[sim][sampler][dt]") {
+  // docs/sampler.md §3: the splitting error is O(gamma dt); at gamma dt = 0.16 the
+  // temperature is visibly off, at gamma dt = 0.01 it agrees with gamma dt = 0.0025.
+  ModelParameters m;
+  m.alpha = {0.8, 0.8, 0.8};
+  m.gamma = 0.1;
+  m.bath_temperature = 25;
+  SampleOptions o;
+  o.equilibrate = 20;
+  o.time = 60;
+  o.sample_interval = 0.5;
+  double T[3], err[3];
+  const double dts[3] = {0.025, 0.1, 1.6};
+  for (int k = 0; k < 3; ++k) {
+    m.bath_interval = dts[k];
+    const SampleResult r = sample_fluid(m, 800, 0.1, 0.5, o, 17);
+    T[k] = r.T.mean;
+    err[k] = r.T.error;
+  }
+  INFO("T(dt) = " << T[0] << " +- " << err[0] << ", " << T[1] << " +- " << err[1] << ", " << T[2] << " +- " << err[2]);
+  CHECK(std::abs(T[1] - T[0]) < 4 * std::hypot(err[0], err[1]) + 0.01 * T[0]);
+  CHECK(std::abs(T[2] - T[0]) > 4 * std::hypot(err[0], err[2]));
+}
+
+TEST_CASE("S1 crystal: chi_SS = 0; stable at phi = 0.88, melts at phi = 0.78 (alpha = 1)", "[sim][sampler][s1]") {
+  ModelParameters m;
+  m.alpha = {1, 1, 1};
+  m.bath_temperature = 25;
+  m.bath_interval = 0.05;
+  SampleOptions o;
+  o.equilibrate = 0;
+  o.time = 12;
+  o.sample_interval = 1;
+  o.blocks = 4;
+  auto run = [&](double phi) {
+    LatticeOptions l;
+    l.N = 800;
+    l.area_fraction = phi;
+    Sampler s(Simulation(m, make_s1_crystal(m, l, 25.0, 3), 3), o);
+    return s.run();
+  };
+  const SampleResult solid = run(0.88);
+  CHECK(solid.F_S1.mean > 0.95);
+  CHECK(solid.q4.mean > 0.9);
+  CHECK(solid.chi_collision[0].mean == 0.0);  // S-S pairs never touch in S1
+  CHECK(solid.chi_contact[0].mean == 0.0);
+  CHECK(solid.chi_collision[2].mean > 0.0);
+  const SampleResult liquid = run(0.78);
+  CHECK(liquid.series.back().F_S1 < 0.1);
+  CHECK(liquid.chi_collision[0].mean > 0.0);
+}
+
+TEST_CASE("checkpoint and resume reproduce the uninterrupted run bit for bit", "[sim][sampler][checkpoint]") {
+  ModelParameters m;
+  m.bath_interval = 0.02;
+  FluidOptions f;
+  f.N = 400;
+  f.area_fraction = 0.6;
+  const Configuration c = make_fluid(m, f, 25.0, 31);
+  SampleOptions o;
+  o.equilibrate = 1;
+  o.time = 4;
+  o.sample_interval = 0.1;
+  o.blocks = 4;
+  o.checkpoint_every = 0.7;
+  o.checkpoint_path = "granmix_sampler_test_uninterrupted.ckpt";
+  Sampler uninterrupted(Simulation(m, c, 5), o);
+  const SampleResult a = uninterrupted.run();
+
+  o.checkpoint_path = "granmix_sampler_test_interrupted.ckpt";
+  Sampler first(Simulation(m, c, 5), o);
+  first.stop_after_checkpoints(3);  // "killed" after t = 2.1, inside the production phase
+  CHECK_THROWS_AS(first.run(), SamplerInterrupted);
+  Sampler resumed = Sampler::resume(o.checkpoint_path);
+  CHECK(resumed.simulation().time() == Approx(2.1));
+  const SampleResult b = resumed.run();
+  std::remove("granmix_sampler_test_uninterrupted.ckpt");
+  std::remove("granmix_sampler_test_interrupted.ckpt");
+
+  CHECK(a.T_S.mean == b.T_S.mean);
+  CHECK(a.T_L.error == b.T_L.error);
+  CHECK(a.Z.mean == b.Z.mean);
+  CHECK(a.chi_contact[2].mean == b.chi_contact[2].mean);
+  CHECK(a.collisions == b.collisions);
+  REQUIRE(a.series.size() == b.series.size());
+  for (size_t k = 0; k < a.series.size(); ++k) CHECK(a.series[k].T == b.series[k].T);
+  const Configuration ca = uninterrupted.simulation().configuration(), cb = resumed.simulation().configuration();
+  CHECK(ca.x == cb.x);
+  CHECK(ca.vx == cb.vx);
+}

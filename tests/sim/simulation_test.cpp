@@ -1,0 +1,133 @@
+// Tests of sim-lite/src/simulation.cpp: conservation laws, no overlaps,
+// determinism, exact state round trip, input errors.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "granmix/sim/initial_states.hpp"
+#include "granmix/sim/simulation.hpp"
+
+using namespace granmix::sim;
+
+namespace {
+struct Totals {
+  double px = 0, py = 0, energy = 0, momentum_scale = 0;
+};
+Totals totals(const Configuration& c, const ModelParameters& m) {
+  Totals t;
+  for (size_t i = 0; i < c.size(); ++i) {
+    const double mass = m.mass(c.species[i]);
+    t.px += mass * c.vx[i];
+    t.py += mass * c.vy[i];
+    t.energy += 0.5 * mass * (c.vx[i] * c.vx[i] + c.vy[i] * c.vy[i]);
+    t.momentum_scale += mass * std::hypot(c.vx[i], c.vy[i]);
+  }
+  return t;
+}
+Configuration dense_fluid(const ModelParameters& m, std::size_t N, double phi, std::uint64_t seed) {
+  FluidOptions o;
+  o.N = N;
+  o.area_fraction = phi;
+  return make_fluid(m, o, m.bath_temperature, seed);
+}
+}  // namespace
+
+TEST_CASE("elastic dynamics without bath conserve energy and momentum and never overlap", "[sim][conservation]") {
+  ModelParameters m;
+  m.alpha = {1, 1, 1};
+  m.gamma = 0;
+  const Configuration c = dense_fluid(m, 600, 0.7, 5);
+  Simulation sim(m, c, 1);
+  const Totals t0 = totals(sim.configuration(), m);
+  for (int k = 1; k <= 10; ++k) {
+    sim.run_until(k * 1.0);
+    REQUIRE_NOTHROW(sim.check_no_overlaps());
+    const Totals t = totals(sim.configuration(), m);
+    CHECK(std::abs(t.px - t0.px) < 1e-12 * t0.momentum_scale);
+    CHECK(std::abs(t.py - t0.py) < 1e-12 * t0.momentum_scale);
+    CHECK(t.energy == Approx(t0.energy).epsilon(1e-11));
+  }
+  CHECK(sim.statistics().total_collisions() > 100000);
+  CHECK(sim.statistics().guarded_elastic == 0);
+}
+
+TEST_CASE("inelastic free cooling conserves momentum and loses energy", "[sim][conservation]") {
+  ModelParameters m;
+  m.alpha = {0.8, 0.8, 0.8};
+  m.gamma = 0;
+  const Configuration c = dense_fluid(m, 600, 0.5, 6);
+  Simulation sim(m, c, 2);
+  const Totals t0 = totals(sim.configuration(), m);
+  double previous = t0.energy;
+  for (int k = 1; k <= 5; ++k) {
+    sim.run_until(0.2 * k);
+    REQUIRE_NOTHROW(sim.check_no_overlaps());
+    const Totals t = totals(sim.configuration(), m);
+    CHECK(std::abs(t.px - t0.px) < 1e-12 * t0.momentum_scale);
+    CHECK(std::abs(t.py - t0.py) < 1e-12 * t0.momentum_scale);
+    CHECK(t.energy < previous);
+    previous = t.energy;
+  }
+}
+
+TEST_CASE("the same seed gives the same trajectory bit for bit; another seed does not", "[sim][determinism]") {
+  ModelParameters m;  // bath on: the random kicks matter
+  m.bath_interval = 0.02;
+  const Configuration c = dense_fluid(m, 400, 0.6, 9);
+  auto run = [&](std::uint64_t seed) {
+    Simulation sim(m, c, seed);
+    sim.run_until(3.0);
+    return sim.configuration();
+  };
+  const Configuration a = run(42), b = run(42), d = run(43);
+  CHECK(a.x == b.x);
+  CHECK(a.y == b.y);
+  CHECK(a.vx == b.vx);
+  CHECK(a.vy == b.vy);
+  CHECK(a.vx != d.vx);
+}
+
+TEST_CASE("a saved state restores the run exactly", "[sim][checkpoint]") {
+  ModelParameters m;
+  m.alpha = {0.9, 0.9, 0.9};
+  m.bath_interval = 0.02;
+  const Configuration c = dense_fluid(m, 400, 0.6, 10);
+  Simulation reference(m, c, 77);
+  reference.run_until(1.0);
+  reference.resynchronize();
+  const std::string saved = reference.state();
+  reference.run_until(3.0);
+  Simulation restored = Simulation::from_state(saved);
+  CHECK(restored.time() == 1.0);
+  restored.run_until(3.0);
+  const Configuration a = reference.configuration(), b = restored.configuration();
+  CHECK(a.x == b.x);
+  CHECK(a.vy == b.vy);
+  CHECK(reference.statistics().total_collisions() == restored.statistics().total_collisions());
+  // A corrupted state is refused.
+  std::string broken = saved;
+  broken[broken.size() / 2] ^= 0x5a;
+  CHECK_THROWS_WITH(Simulation::from_state(broken), Catch::Contains("checksum"));
+}
+
+TEST_CASE("bad configurations and parameters are refused", "[sim][errors]") {
+  ModelParameters m;
+  Configuration c;
+  c.Lx = c.Ly = 10;
+  c.species = {kLarge};
+  c.x = {1};
+  c.y = {1};
+  c.vx = {0};
+  c.vy = {0};
+  CHECK_THROWS_WITH(Simulation(m, c, 1), Catch::Contains("N = 1") && Catch::Contains("[2, inf)"));
+  c.species = {kLarge, kLarge};
+  c.x = {1, 1.5};
+  c.y = {1, 1};
+  c.vx = {0, 0};
+  c.vy = {0, 0};
+  CHECK_THROWS_WITH(Simulation(m, c, 1), Catch::Contains("overlap") && Catch::Contains("particles 0 and 1"));
+  m.alpha = {1.2, 1.2, 1.2};
+  CHECK_THROWS_WITH(m.validate(), Catch::Contains("alpha = 1.2") && Catch::Contains("(0, 1]"));
+  ModelParameters ok;
+  ok.bath_interval = 0;
+  CHECK_THROWS_WITH(ok.validate(), Catch::Contains("dt = 0"));
+}
