@@ -34,6 +34,7 @@ if(GRANMIX_BUILD_APPS)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json 3 REQUIRED)
   find_package(fmt REQUIRED)
+  find_package(tomlplusplus REQUIRED)
   add_subdirectory(apps)
 endif()
 

@@ -1,6 +1,7 @@
 #include "common.hpp"
 
 #include <fcntl.h>
+#include <toml++/toml.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -114,6 +115,74 @@ void ChiSourceFlags::record(nlohmann::json& parameters) const {
   if (!chi_model.empty()) parameters["chi_model"] = chi_model;
   if (!chi_table.empty()) parameters["chi_table"] = chi_table;
   if (!branch.empty()) parameters["branch"] = branch;
+}
+
+std::vector<std::string> expand_config_files(const CLI::App& app, const std::vector<std::string>& args) {
+  std::vector<std::string> out;
+  const CLI::App* sub = nullptr;
+  std::vector<std::string> rest;
+  size_t config_at = args.size();
+  for (size_t k = 0; k < args.size(); ++k) {
+    if (!sub) {
+      out.push_back(args[k]);
+      for (const CLI::App* s : app.get_subcommands([](const CLI::App*) { return true; }))
+        if (s->get_name() == args[k]) sub = s;
+      continue;
+    }
+    if ((args[k] == "--config") && k + 1 < args.size() && config_at == args.size()) {
+      config_at = k;
+      ++k;
+      continue;
+    }
+    if (args[k].rfind("--config=", 0) == 0 && config_at == args.size()) {
+      config_at = k;
+      continue;
+    }
+    rest.push_back(args[k]);
+  }
+  if (!sub || config_at == args.size()) return args;
+  const std::string path = args[config_at] == "--config" ? args[config_at + 1] : args[config_at].substr(9);
+  toml::table table;
+  try {
+    table = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream m;
+    m << path << ":" << e.source().begin.line << ": " << e.description();
+    throw InputError(m.str());
+  } catch (const std::exception& e) {
+    throw InputError(path + ": cannot read the TOML file (" + e.what() + ")");
+  }
+  auto given = [&](const std::string& flag) {
+    for (const auto& a : rest)
+      if (a == flag || a.rfind(flag + "=", 0) == 0) return true;
+    return false;
+  };
+  for (const auto& [key, node] : table) {
+    const std::string flag = "--" + std::string(key.str());
+    const CLI::Option* opt = sub->get_option_no_throw(flag);
+    if (!opt || flag == "--config")
+      throw InputError(path + ": unknown key '" + std::string(key.str()) + "' (keys are the flags of granmix " +
+                       sub->get_name() + ", without the dashes)");
+    if (given(flag)) continue;
+    if (node.is_boolean()) {
+      if (opt->get_expected_min() != 0)
+        throw InputError(path + ": key '" + std::string(key.str()) + "' takes a value, not true/false");
+      if (**node.as_boolean()) out.push_back(flag);
+    } else if (node.is_string()) {
+      out.push_back(flag);
+      out.push_back(**node.as_string());
+    } else if (node.is_integer()) {
+      out.push_back(flag);
+      out.push_back(std::to_string(**node.as_integer()));
+    } else if (node.is_floating_point()) {
+      out.push_back(flag);
+      out.push_back(format_number(**node.as_floating_point()));
+    } else {
+      throw InputError(path + ": key '" + std::string(key.str()) + "' must be a number, string or boolean");
+    }
+  }
+  out.insert(out.end(), rest.begin(), rest.end());
+  return out;
 }
 
 std::vector<double> parse_range(const std::string& flag, const std::string& text) {

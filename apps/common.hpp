@@ -51,6 +51,12 @@ struct ChiSourceFlags {
   void record(nlohmann::json& parameters) const;
 };
 
+// Expands `SUBCOMMAND ... --config FILE.toml ...` into the equivalent flags:
+// each TOML key is a flag name of that subcommand (e.g. phi = 0.8 -> --phi 0.8,
+// validate = true -> --validate). Flags on the command line win over the file.
+// Throws InputError naming the file and the unknown key or bad value.
+std::vector<std::string> expand_config_files(const CLI::App& app, const std::vector<std::string>& args);
+
 // Parses "START:STOP:COUNT" (COUNT >= 1) into COUNT evenly spaced values.
 std::vector<double> parse_range(const std::string& flag, const std::string& text);
 // Parses "a,b,c" into exactly `count` numbers.

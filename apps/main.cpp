@@ -1,6 +1,9 @@
 // granmix: command-line front end. Subcommands live in *_command.cpp files.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "common.hpp"
@@ -15,8 +18,16 @@ int main(int argc, char** argv) {
   granmix::cli::register_predict(app, set_exit);
   granmix::cli::register_cooling(app, set_exit);
   granmix::cli::register_sample(app, set_exit);
+  std::vector<std::string> args(argv + 1, argv + argc);
   try {
-    app.parse(argc, argv);
+    args = granmix::cli::expand_config_files(app, args);
+  } catch (const std::exception& e) {
+    std::cerr << "granmix: error: " << e.what() << '\n';
+    return granmix::cli::kExitBadInput;
+  }
+  std::reverse(args.begin(), args.end());  // CLI11 takes the arguments in reverse order
+  try {
+    app.parse(args);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : granmix::cli::kExitBadInput;

@@ -64,6 +64,7 @@ int run_predict(const PredictFlags& f) {
   if (f.phi && !f.phi_range.empty()) throw ParameterError("phi", "both --phi and --phi-range", "one of them");
   if (f.phi) phis = {*f.phi};
   else if (!f.phi_range.empty()) phis = parse_range("phi-range", f.phi_range);
+  else if (!f.chi.chi_table.empty()) phis = theory::table_area_fractions(*chi_model);  // the table's own phi values
   else throw ParameterError("phi", "missing", "(0, 1): give --phi X or --phi-range START:STOP:COUNT");
 
   std::string reason;

@@ -237,8 +237,8 @@ int run_sample(SampleFlags f) {
 void register_sample(CLI::App& app, std::function<void(int)> set_exit) {
   auto f = std::make_shared<SampleFlags>();
   CLI::App* sub = app.add_subcommand("sample", "run the embedded event-driven MD sampler at one state point");
-  sub->set_config("--config", "", "TOML file with the same keys as the flags (e.g. phi = 0.8)");
-  sub->allow_config_extras(CLI::config_extras_mode::error);
+  // Expanded into flags before parsing (expand_config_files); declared for --help.
+  sub->add_option("--config", "TOML file whose keys are these flags without dashes (phi = 0.8); flags win");
   f->model.add_to(*sub);
   sub->add_option("--N", f->N, "number of disks, >= 2")->capture_default_str();
   sub->add_option("--phi", f->phi, "area fraction")->capture_default_str();

@@ -14,6 +14,8 @@ if(GRANMIX_BUILD_APPS)
   add_test(NAME cli/predict_errors
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/predict_cli_test.sh $<TARGET_FILE:granmix>
                    ${CMAKE_CURRENT_SOURCE_DIR}/data)
+  add_test(NAME cli/sample_errors_and_outputs
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sample_cli_test.sh $<TARGET_FILE:granmix>)
 endif()
 
 # Builds tests/package/consumer against an install of this tree into a temporary prefix.

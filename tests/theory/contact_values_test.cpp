@@ -104,6 +104,11 @@ TEST_CASE("malformed chi tables are rejected with the file, line and column", "[
   CHECK_THROWS_WITH(read_chi_table(data_file("chi_table_negative.csv")),
                     Catch::Contains("chi_SS") && Catch::Contains("negative"));
   CHECK_THROWS_WITH(read_chi_table(data_file("does_not_exist.csv")), Catch::Contains("cannot open"));
-  CHECK_THROWS_WITH(make_table_chi({{0.1, 1, 1, 1}}), Catch::Contains("at least 2 rows"));
+  CHECK_THROWS_WITH(make_table_chi({}), Catch::Contains("no rows"));
+  // One row (one `granmix sample`): valid at exactly its phi.
+  const auto one = make_table_chi({{0.8, 5.0, 11.0, 12.0}});
+  CHECK(one->evaluate(Mixture{}, 0.8).LS == 11.0);
+  CHECK_THROWS_WITH(one->evaluate(Mixture{}, 0.81), Catch::Contains("[0.8, 0.8]"));
+  CHECK(table_area_fractions(*one) == std::vector<double>{0.8});
   CHECK_THROWS_WITH(make_table_chi({{0.1, 1, 1, 1}, {0.1, 2, 2, 2}}), Catch::Contains("appears twice"));
 }

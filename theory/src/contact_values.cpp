@@ -85,8 +85,7 @@ class JenkinsManciniChi final : public ContactValueModel {
 class TableChi final : public ContactValueModel {
  public:
   TableChi(std::vector<ChiTableRow> rows, std::string source) : rows_(std::move(rows)), source_(std::move(source)) {
-    if (rows_.size() < 2)
-      throw InputError(source_ + ": a chi table needs at least 2 rows, found " + std::to_string(rows_.size()));
+    if (rows_.empty()) throw InputError(source_ + ": the chi table has no rows");
     std::sort(rows_.begin(), rows_.end(), [](auto& a, auto& b) { return a.phi < b.phi; });
     for (size_t k = 1; k < rows_.size(); ++k)
       if (rows_[k].phi == rows_[k - 1].phi)
@@ -102,6 +101,7 @@ class TableChi final : public ContactValueModel {
           throw InputError(source_ + ": chi value " + format_number(v) + " at phi = " +
                            format_number(row.phi) + " is outside [0, inf)");
     }
+    if (rows_.size() == 1) return;  // valid at its one phi only, no interpolation
     const gsl_interp_type* type = rows_.size() >= 3 ? gsl_interp_steffen : gsl_interp_linear;
     for (int c = 0; c < 3; ++c) {
       interp_[c] = gsl_interp_alloc(type, phi_.size());
@@ -109,18 +109,21 @@ class TableChi final : public ContactValueModel {
     }
   }
   ~TableChi() override {
-    for (auto* p : interp_) gsl_interp_free(p);
+    for (auto* p : interp_)
+      if (p) gsl_interp_free(p);
   }
   TableChi(const TableChi&) = delete;
   TableChi& operator=(const TableChi&) = delete;
 
   std::string name() const override { return "table:" + source_; }
+  const std::vector<double>& area_fractions() const { return phi_; }
   double min_area_fraction(const Mixture&) const override { return phi_.front(); }
   double max_area_fraction(const Mixture&) const override { return phi_.back(); }
 
  protected:
   bool includes_min() const override { return true; }
   ContactValues evaluate_unchecked(const Mixture&, double phi) const override {
+    if (rows_.size() == 1) return {rows_[0].SS, rows_[0].LS, rows_[0].LL};
     double v[3];
     for (int c = 0; c < 3; ++c) {
       // Steffen interpolation is monotone between points: a positive table stays positive.
@@ -160,6 +163,11 @@ std::unique_ptr<ContactValueModel> make_henderson_chi() { return std::make_uniqu
 std::unique_ptr<ContactValueModel> make_jenkins_mancini_chi() { return std::make_unique<JenkinsManciniChi>(); }
 std::unique_ptr<ContactValueModel> make_table_chi(std::vector<ChiTableRow> rows, std::string source) {
   return std::make_unique<TableChi>(std::move(rows), std::move(source));
+}
+
+std::vector<double> table_area_fractions(const ContactValueModel& model) {
+  if (const auto* t = dynamic_cast<const TableChi*>(&model)) return t->area_fractions();
+  return {};
 }
 
 std::unique_ptr<ContactValueModel> make_chi_model(const std::string& name) {

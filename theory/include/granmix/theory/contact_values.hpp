@@ -39,11 +39,14 @@ std::unique_ptr<ContactValueModel> make_henderson_chi();
 std::unique_ptr<ContactValueModel> make_jenkins_mancini_chi();
 
 // Measured chi_ij(phi) interpolated in phi (monotone Steffen splines from GSL
-// for >= 3 points, linear for 2; Eq. 21). Valid on [phi_min, phi_max] of the table.
+// for >= 3 points, linear for 2; Eq. 21). Valid on [phi_min, phi_max] of the table
+// (a one-row table, e.g. from one `granmix sample`, is valid at its phi only).
 struct ChiTableRow {
   double phi, SS, LS, LL;
 };
 std::unique_ptr<ContactValueModel> make_table_chi(std::vector<ChiTableRow> rows, std::string source = "table");
+// The phi values of a table model's rows (empty for other models).
+std::vector<double> table_area_fractions(const ContactValueModel& model);
 
 // Reads a CSV table with a header naming at least the columns phi, chi_SS,
 // chi_LS, chi_LL (any order; other columns ignored, e.g. the `_err` columns a

@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# `granmix sample`: bad input exits non-zero naming the flag; a small run writes
+# its outputs, its chi table feeds `granmix predict`, and --resume continues a
+# checkpointed run to the same result. Usage: sample_cli_test.sh GRANMIX
+set -u
+granmix=$1
+failures=0
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+expect_error() {  # expect_error "needle" args...
+  local needle=$1; shift
+  local out rc
+  out=$("$granmix" "$@" 2>&1 >/dev/null); rc=$?
+  if [ "$rc" -eq 0 ]; then echo "FAIL: granmix $* exited 0"; failures=$((failures+1)); return; fi
+  if [[ "$out" != *"$needle"* ]]; then echo "FAIL: granmix $*: stderr lacks '$needle': $out"; failures=$((failures+1)); return; fi
+  echo "ok: granmix $* -> rc=$rc: $out"
+}
+
+s=(sample --time 0.2 --equilibrate 0 --sample-interval 0.05 --blocks 2)
+expect_error "--phi = 0.9 is outside the allowed range (0, 0.82] for --init fluid" "${s[@]}" --N 200 --phi 0.9
+expect_error "--phi = 0.97 is outside the allowed range" "${s[@]}" --N 200 --phi 0.97 --init s1
+expect_error "--N = 1 is outside the allowed range [2, inf)" "${s[@]}" --N 1 --phi 0.3
+expect_error "--alpha = 1.5 is outside the allowed range (0, 1]" "${s[@]}" --N 200 --phi 0.3 --alpha 1.5
+expect_error "--Tb = 0" "${s[@]}" --N 200 --phi 0.3 --Tb 0
+expect_error "--dt = 0 is outside the allowed range (0, inf)" "${s[@]}" --N 200 --phi 0.3 --dt 0
+expect_error "--init = crystal" "${s[@]}" --N 200 --phi 0.3 --init crystal
+expect_error "--xs = 0.3 is outside the allowed range {0.5} for --init s1" "${s[@]}" --N 200 --phi 0.8 --init s1 --xs 0.3
+expect_error "--format = xml" "${s[@]}" --N 200 --phi 0.3 --format xml
+expect_error "--blocks" "${s[@]}" --N 200 --phi 0.3 --blocks 1
+printf 'phi = 0.3\nN = 200\ntemperature = 3\n' > "$tmp/bad.toml"
+expect_error "temperature" sample --config "$tmp/bad.toml"
+# An overlapping input file.
+printf '2\nLattice="10 0 0 0 10 0 0 0 1" Properties=species:S:1:pos:R:3\nL 1 1 0\nL 1.5 1 0\n' > "$tmp/overlap.xyz"
+expect_error "overlap" "${s[@]}" --init "$tmp/overlap.xyz"
+expect_error "--resume" sample --resume "$tmp/nothing-here"
+
+# A small good run from a TOML file with the same keys as the flags.
+printf 'N = 300\nphi = 0.5\nalpha = 0.94\nTb = 25\ntime = 2\nequilibrate = 0.5\nseed = 4\nblocks = 4\n' > "$tmp/run.toml"
+out=$("$granmix" sample --config "$tmp/run.toml" --out "$tmp/run" --validate) || { echo "FAIL: sample from TOML"; failures=$((failures+1)); }
+for key in T_S T_S_err T_L T_L_err T T_err chi_SS chi_SS_err chi_LS chi_LL chi_SS_collision chi_LS_collision_err \
+           chi_LL_collision Z Z_err q4 q6 F_S1 F_S1_err phi N collisions collisions_per_second seed git_revision; do
+  grep -q "\"$key\"" <<<"$out" || { echo "FAIL: summary lacks $key"; failures=$((failures+1)); }
+done
+if grep -Eqiw 'nan|inf' <<<"$out"; then echo "FAIL: NaN in the summary"; failures=$((failures+1)); fi
+for f in summary.json run.json timeseries.csv profiles.csv chi_table.csv final.xyz; do
+  [ -s "$tmp/run/$f" ] || { echo "FAIL: missing $tmp/run/$f"; failures=$((failures+1)); }
+done
+# The chi table feeds predict (at the table's own phi when --phi is not given).
+pred=$("$granmix" predict --chi-table "$tmp/run/chi_table.csv" --branch fluid --format csv) \
+  || { echo "FAIL: predict from the sample's chi table"; failures=$((failures+1)); }
+[ "$(grep -vc '^#' <<<"$pred")" -eq 2 ] || { echo "FAIL: predict should print one row: $pred"; failures=$((failures+1)); }
+# The final snapshot is a valid start.
+"$granmix" "${s[@]}" --init "$tmp/run/final.xyz" >/dev/null || { echo "FAIL: restart from final.xyz"; failures=$((failures+1)); }
+
+# Checkpoint + resume: a run restarted from its last checkpoint ends with the same summary.
+common=(sample --N 300 --phi 0.5 --time 2 --equilibrate 0.5 --seed 9 --blocks 4 --checkpoint-every 0.5)
+"$granmix" "${common[@]}" --out "$tmp/full" > "$tmp/full.json" || failures=$((failures+1))
+# The last checkpoint of that run is at t = 2.0 (the run ends at 2.5): resuming it
+# redoes the last 0.5 time units and must land on the same numbers.
+"$granmix" sample --resume "$tmp/full" > "$tmp/resumed.json" || { echo "FAIL: --resume"; failures=$((failures+1)); }
+strip() { grep -v -e collisions_per_second -e production_wall_seconds "$1"; }
+if ! diff <(strip "$tmp/full.json") <(strip "$tmp/resumed.json") >/dev/null; then
+  echo "FAIL: resuming a finished run changed the result"; failures=$((failures+1))
+fi
+
+echo "$failures failures"
+[ "$failures" -eq 0 ]
