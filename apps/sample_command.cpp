@@ -194,7 +194,8 @@ int run_sample(SampleFlags f) {
   // chi_ij as a row of the table `granmix predict --chi-table` reads.
   std::ostringstream chi_row;
   chi_row << "branch,phi,T_S,T_S_err,T_L,T_L_err,T,T_err,chi_SS,chi_SS_err,chi_LS,chi_LS_err,chi_LL,chi_LL_err,q4,q4_err,F_S1,F_S1_err\n";
-  chi_row << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", branch, r.phi, r.T_S.mean, r.T_S.error,
+  // phi to 12 digits: the box area carries round-off in the last digits.
+  chi_row << fmt::format("{},{:.12g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", branch, r.phi, r.T_S.mean, r.T_S.error,
                          r.T_L.mean, r.T_L.error, r.T.mean, r.T.error, r.chi_collision[0].mean, r.chi_collision[0].error,
                          r.chi_collision[1].mean, r.chi_collision[1].error, r.chi_collision[2].mean,
                          r.chi_collision[2].error, r.q4.mean, r.q4.error, r.F_S1.mean, r.F_S1.error);

@@ -1,14 +1,50 @@
 #!/usr/bin/env bash
-# The README's first command: installs dependencies, builds, and runs the main job.
-# Until the sampler lands (issue 3) the main job is a kinetic-theory T(phi) curve at
-# the seed's parameters with the Jenkins-Mancini contact values.
+# The README's first command: installs dependencies, builds, and runs the main job at a
+# small default size — measured vs predicted T(phi) on the fluid and S1 branches at the
+# seed's parameters (q = 0.476, x_S = 0.5, alpha = 0.94, T_b = 34.175):
+#   1. `granmix sample` measures T_S, T_L, chi_ij at each phi (fluid start or perfect S1),
+#   2. the chi_ij rows form one chi table (results/chi_table.csv),
+#   3. `granmix predict --chi-table` solves the kinetic theory with the measured chi_ij,
+#   4. results/T_of_phi.csv holds measured and predicted T with the relative error.
+# Environment overrides: N (default 1000), TIME (10), EQUILIBRATE (5), SEED (1).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh
-mkdir -p results
-./build/bin/granmix predict --phi-range 0.05:0.80:16 --q 0.476 --xs 0.5 --alpha 0.94 --Tb 34.175 \
-  --chi-model jenkins-mancini --format csv -o results/T_of_phi.csv
-./build/bin/granmix predict --phi-range 0.05:0.80:16 --q 0.476 --xs 0.5 --alpha 0.94 --Tb 34.175 \
-  --chi-model jenkins-mancini --format table
-echo "wrote results/T_of_phi.csv"
+g=./build/bin/granmix
+N=${N:-1000}; TIME=${TIME:-10}; EQUILIBRATE=${EQUILIBRATE:-5}; SEED=${SEED:-1}
+model=(--q 0.476 --xs 0.5 --alpha 0.94 --Tb 34.175 --gamma 1)
+out=results
+mkdir -p "$out"
+table="$out/chi_table.csv"
+rm -f "$table"
+run_point() {  # branch phi
+  local branch=$1 phi=$2 init=fluid
+  [ "$branch" = s1 ] && init=s1
+  local dir="$out/$branch-$phi"
+  "$g" sample "${model[@]}" --N "$N" --phi "$phi" --init "$init" --time "$TIME" --equilibrate "$EQUILIBRATE" \
+    --seed "$SEED" --out "$dir" --format json > /dev/null
+  if [ ! -f "$table" ]; then head -n 1 "$dir/chi_table.csv" > "$table"; fi
+  tail -n +2 "$dir/chi_table.csv" >> "$table"
+  echo "sampled $branch phi = $phi"
+}
+for phi in 0.05 0.2 0.4 0.6 0.75 0.8; do run_point fluid "$phi"; done
+for phi in 0.86 0.88 0.90; do run_point s1 "$phi"; done
+for branch in fluid s1; do
+  "$g" predict "${model[@]}" --chi-table "$table" --branch "$branch" --format csv -o "$out/predicted-$branch.csv"
+done
+# Join measured (chi table) and predicted rows by branch and phi.
+awk -F, '
+  FNR == 1 { file++ }
+  file <= 2 && /^#/ { next }
+  file <= 2 && $1 == "phi" { next }
+  file <= 2 { pred[(file == 1 ? "fluid" : "s1") "," $1] = $4 "," $2 "," $3; next }
+  $1 == "branch" { print "branch,phi,T_measured,T_err,T_S_measured,T_L_measured,T_theory,T_S_theory,T_L_theory,relative_error"; next }
+  {
+    split(pred[$1 "," $2], p, ",")
+    printf "%s,%.6g,%.6g,%.2g,%.6g,%.6g,%.6g,%.6g,%.6g,%.4f\n", $1, $2, $7, $8, $3, $5, p[1], p[2], p[3], ($7 - p[1]) / p[1]
+  }' "$out/predicted-fluid.csv" "$out/predicted-s1.csv" "$table" > "$out/T_of_phi.csv"
+echo
+column -s, -t "$out/T_of_phi.csv" 2>/dev/null || cat "$out/T_of_phi.csv"
+echo
+echo "wrote $out/T_of_phi.csv (measured vs predicted), $out/chi_table.csv (measured chi_ij) and one directory per state point"

@@ -3,6 +3,8 @@
 #include <granmix/theory/contact_values.hpp>
 #include <granmix/theory/steady_state.hpp>
 #include <granmix/theory/version.hpp>
+#include <granmix/sim/initial_states.hpp>
+#include <granmix/sim/simulation.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -20,5 +22,21 @@ int main() {
   kinsol.solver = SolverKind::kinsol;
   const auto t = steady_state_temperatures(inelastic, kinsol);
   std::printf("%s\n", t.BriefReport().c_str());
-  return ok && t.converged && t.T_L() < 25.0 ? 0 : 1;
+  // And a short elastic run of the installed sampler conserves energy.
+  granmix::sim::ModelParameters model;
+  model.alpha = {1, 1, 1};
+  model.gamma = 0;
+  granmix::sim::LatticeOptions lattice;
+  lattice.N = 200;
+  lattice.area_fraction = 0.8;
+  granmix::sim::Simulation simulation(model, granmix::sim::make_s1_crystal(model, lattice, 1.0, 1), 1);
+  simulation.run_until(1.0);
+  const auto c = simulation.configuration();
+  double kinetic = 0;
+  for (size_t i = 0; i < c.size(); ++i)
+    kinetic += 0.5 * model.mass(c.species[i]) * (c.vx[i] * c.vx[i] + c.vy[i] * c.vy[i]);
+  std::printf("sampler: %llu collisions, T = %.12f (started at 1)\n",
+              static_cast<unsigned long long>(simulation.statistics().total_collisions()), kinetic / c.size());
+  const bool sampler_ok = std::abs(kinetic / c.size() - 1.0) < 1e-10 && simulation.statistics().total_collisions() > 0;
+  return ok && sampler_ok && t.converged && t.T_L() < 25.0 ? 0 : 1;
 }
