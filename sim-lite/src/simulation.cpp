@@ -500,6 +500,13 @@ void Simulation::reset_statistics() {
 }
 void Simulation::resynchronize() { engine_->rebuild(); }
 double Simulation::diameter_scale() const { return engine_->scale_at(engine_->now); }
+std::size_t Simulation::memory_bytes() const {
+  const Engine& e = *engine_;
+  return e.P.capacity() * sizeof(Particle) + e.heap.capacity() * sizeof(std::int32_t) +
+         e.head.capacity() * sizeof(std::int32_t) + e.neighbours.capacity() * sizeof(e.neighbours[0]) +
+         e.neighbour_count.capacity();
+}
+
 void Simulation::set_collision_rate_limit(double limit) {
   if (!(limit > 0)) throw InvalidParameter("collision-rate-limit", limit, "(0, inf)");
   engine_->rate_limit = limit;

@@ -70,6 +70,9 @@ class Simulation {
   std::string state() const;
   static Simulation from_state(std::string_view state);
 
+  // Bytes held by the engine (particle records, heap, cells), for benchmarks.
+  std::size_t memory_bytes() const;
+
   // Collisions per particle per unit time above which a run is stopped as an
   // inelastic collapse (or jamming during growth).
   void set_collision_rate_limit(double per_particle_per_time);

@@ -1,0 +1,101 @@
+// Collisions per second of the EDMD engine on one core, vs N and state, elastic
+// without bath and with the bath at the seed's parameters; bytes per particle;
+// the cost of a bath kick relative to a collision. Prints a Markdown table.
+// Usage: granmix_bench_sampler [max_N=100000] [seconds_per_point=2]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "granmix/sim/initial_states.hpp"
+#include "granmix/sim/simulation.hpp"
+
+using namespace granmix::sim;
+using clock_type = std::chrono::steady_clock;
+
+namespace {
+
+struct Measurement {
+  double collisions_per_second, kicks_per_collision, seconds_per_collision, seconds_per_kick_extra;
+  double bytes_per_particle;
+};
+
+Configuration prepare(const ModelParameters& m, std::size_t N, double phi) {
+  if (phi > 0.84) {
+    LatticeOptions l;
+    l.N = N;
+    l.area_fraction = phi;
+    return make_s1_crystal(m, l, m.bath_temperature, 1);
+  }
+  FluidOptions f;
+  f.N = N;
+  f.area_fraction = phi;
+  return make_fluid(m, f, m.bath_temperature, 1);
+}
+
+// Runs for about `seconds` of wall time after a short warm-up.
+void timed_run(Simulation& sim, double seconds, double& wall, std::uint64_t& collisions, std::uint64_t& kicks) {
+  sim.run_until(sim.time() + 0.05);
+  const auto s0 = sim.statistics();
+  const auto t0 = clock_type::now();
+  double chunk = 0.01;
+  do {
+    sim.run_until(sim.time() + chunk);
+    chunk *= 1.5;
+    wall = std::chrono::duration<double>(clock_type::now() - t0).count();
+  } while (wall < seconds);
+  collisions = sim.statistics().total_collisions() - s0.total_collisions();
+  kicks = sim.statistics().kicks - s0.kicks;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::size_t max_N = argc > 1 ? std::strtoull(argv[1], nullptr, 10) : 100000;
+  const double seconds = argc > 2 ? std::atof(argv[2]) : 2.0;
+  std::printf("| N | phi | state | bath | collisions/s | kicks per collision | bytes/particle |\n|---|---|---|---|---|---|---|\n");
+  double kick_ratio_sum = 0;
+  int kick_ratio_count = 0;
+  for (std::size_t N : {std::size_t{1000}, std::size_t{10000}, std::size_t{100000}, std::size_t{1000000}}) {
+    if (N > max_N) break;
+    for (double phi : {0.5, 0.8, 0.86}) {
+      ModelParameters elastic;
+      elastic.alpha = {1, 1, 1};
+      elastic.gamma = 0;
+      elastic.bath_temperature = 34.175;
+      const Configuration start = prepare(elastic, N, phi);
+      const char* state = phi > 0.84 ? "S1" : "fluid";
+      double wall;
+      std::uint64_t coll, kicks;
+      {
+        Simulation sim(elastic, start, 1);
+        timed_run(sim, seconds, wall, coll, kicks);
+        std::printf("| %zu | %.2f | %s | none, alpha = 1 | %.3g | 0 | %.0f |\n", N, phi, state, coll / wall,
+                    static_cast<double>(sim.memory_bytes()) / N);
+      }
+      const double per_collision = wall / coll;
+      {
+        ModelParameters seed_model;  // alpha = 0.94, gamma = 1, dt = 0.01
+        seed_model.bath_temperature = 34.175;
+        Simulation sim(seed_model, start, 1);
+        timed_run(sim, seconds, wall, coll, kicks);
+        std::printf("| %zu | %.2f | %s | seed: alpha 0.94, T_b 34.175, dt 0.01 | %.3g | %.2f | %.0f |\n", N, phi, state,
+                    coll / wall, static_cast<double>(kicks) / coll, static_cast<double>(sim.memory_bytes()) / N);
+      }
+      {
+        // Kick cost: a bath so weak it changes nothing, so the trajectory is the elastic
+        // one and the extra wall time is the kicks' own cost.
+        ModelParameters ghost = elastic;
+        ghost.gamma = 1e-12;
+        Simulation sim(ghost, start, 1);
+        timed_run(sim, seconds, wall, coll, kicks);
+        const double per_kick = (wall - coll * per_collision) / static_cast<double>(kicks);
+        kick_ratio_sum += per_kick / per_collision;
+        ++kick_ratio_count;
+      }
+    }
+  }
+  std::printf("\nCost of one bath kick relative to one collision (mean over the rows): %.2f\n",
+              kick_ratio_count ? kick_ratio_sum / kick_ratio_count : 0.0);
+  return 0;
+}
