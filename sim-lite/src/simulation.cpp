@@ -26,9 +26,17 @@ double wrap(double x, double L) {
   return x;
 }
 
-struct Particle {
+// The data a pair prediction reads, packed into 48 bytes (docs/sampler.md §2).
+struct Hot {
   double x, y, vx, vy;  // state at the particle's own time t
   double t;
+  std::uint8_t species;
+  std::uint8_t pad[7];
+};
+static_assert(sizeof(Hot) == 48);
+
+// Everything else.
+struct Cold {
   double event_time;
   double kick_time;  // next bath kick (absolute), inf without bath
   std::uint64_t kick_index;
@@ -37,11 +45,14 @@ struct Particle {
   std::int32_t partner;
   std::uint32_t partner_counter;
   std::int32_t cell;
-  std::int32_t next, prev;  // doubly linked list of the cell
-  std::int32_t heap_pos;
-  std::uint8_t species;
+  std::int32_t slot;  // index within the cell's member array
   std::uint8_t event_type;
   std::uint8_t crossing;  // 0 +x, 1 -x, 2 +y, 3 -y
+};
+
+struct HeapEntry {
+  double time;
+  std::int32_t index;
 };
 
 }  // namespace
@@ -53,32 +64,48 @@ struct Simulation::Engine {
   double now = 0;
   // diameter scale s(t) = scale_ref + rate (t - t_ref)
   double scale_ref = 1.0, rate = 0.0, t_ref = 0.0;
-  std::vector<Particle> P;
-  std::vector<std::int32_t> heap;
+  std::vector<Hot> H;
+  std::vector<Cold> C;
+  std::vector<HeapEntry> heap;
+  std::vector<std::int32_t> heap_pos;  // position of each particle in `heap` (compact: hot in cache)
   // cells
   int ncx = 0, ncy = 0;
   double wx = 0, wy = 0;
-  std::vector<std::int32_t> head;
+  // Members of cell c: members[c * capacity .. + count[c]) (contiguous: no pointer chasing).
+  std::vector<std::int32_t> members;
+  std::vector<std::int32_t> count;
+  int capacity = 8;
   std::vector<std::array<std::int32_t, 9>> neighbours;
-  std::vector<std::uint8_t> neighbour_count;
+  // Periodic image shift to add to a neighbour's position, per (cell, stencil slot):
+  // removes the minimum-image branches from the pair loop.
+  std::vector<std::array<std::array<double, 2>, 9>> shifts;
   // pair constants, indexed [a][b]
-  double sigma[2][2]{}, mu[2][2]{}, alpha[2][2]{}, reduced_mass[2][2]{};
-  double decay = 1.0, kick_sd[2]{}, guard_velocity = 0.0, phase_dt = 0.0;
+  double sigma[2][2]{}, alpha[2][2]{}, reduced_mass[2][2]{}, inv_mass[2]{};
+  double decay = 1.0, kick_sd[2]{}, guard_velocity = 0.0;
   CollisionStatistics stats;
   double rate_limit = 1e6;
   std::uint64_t events_since_check = 0, collisions_at_check = 0;
   double time_at_check = 0.0;
+  // Renumbering particles in cell order keeps neighbours close in memory. It is a
+  // pure relabelling (events, partners and the heap are remapped, nothing is
+  // re-predicted), done every `renumber_every` events: deterministic, and saved
+  // with the state so a resumed run renumbers at the same events.
+  std::uint64_t events_since_renumber = 0;
+
+  std::size_t size() const { return H.size(); }
+  std::uint64_t renumber_every() const { return 64ULL * H.size(); }
 
   // ---- setup ----
   void set_constants() {
-    for (int a = 0; a < 2; ++a)
+    for (int a = 0; a < 2; ++a) {
+      inv_mass[a] = 1.0 / model.mass(a);
       for (int b = 0; b < 2; ++b) {
         sigma[a][b] = model.contact_distance(a, b);
         const double ma = model.mass(a), mb = model.mass(b);
-        mu[a][b] = mb / (ma + mb);  // mu_ba in the docs' notation: the share of i=a's velocity change
         reduced_mass[a][b] = ma * mb / (ma + mb);
         alpha[a][b] = model.restitution(a, b);
       }
+    }
     if (model.gamma > 0.0) {
       decay = std::exp(-model.gamma * model.bath_interval);
       for (int a = 0; a < 2; ++a)
@@ -95,89 +122,105 @@ struct Simulation::Engine {
       std::ostringstream m;
       m << "box " << Lx << " x " << Ly << " is too small for cell lists (needs at least 3 x 3 cells of "
         << w << "); use more particles";
-      throw InvalidParameter("N", static_cast<double>(P.size()), "(larger: " + m.str() + ")");
+      throw InvalidParameter("N", static_cast<double>(size()), "(larger: " + m.str() + ")");
     }
     wx = Lx / ncx;
     wy = Ly / ncy;
-    head.assign(static_cast<size_t>(ncx) * ncy, -1);
-    neighbours.assign(head.size(), {});
-    neighbour_count.assign(head.size(), 0);
+    const size_t cells = static_cast<size_t>(ncx) * ncy;
+    count.assign(cells, 0);
+    members.assign(cells * capacity, -1);
+    neighbours.assign(cells, {});
+    shifts.assign(cells, {});
     for (int cy = 0; cy < ncy; ++cy)
       for (int cx = 0; cx < ncx; ++cx) {
         const int c = cy * ncx + cx;
         int k = 0;
         for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) neighbours[c][k++] = ((cy + dy + ncy) % ncy) * ncx + (cx + dx + ncx) % ncx;
-        neighbour_count[c] = 9;
+          for (int dx = -1; dx <= 1; ++dx, ++k) {
+            neighbours[c][k] = ((cy + dy + ncy) % ncy) * ncx + (cx + dx + ncx) % ncx;
+            shifts[c][k] = {cx + dx < 0 ? -Lx : cx + dx >= ncx ? Lx : 0.0,
+                            cy + dy < 0 ? -Ly : cy + dy >= ncy ? Ly : 0.0};
+          }
       }
   }
 
   double phase(std::uint32_t id) const {
     return 1.0 - detail::uniform01(detail::philox(seed, detail::Stream::bath_phase, id, 0).v[0]);  // [0, 1)
   }
-  double kick_time_of(const Particle& p) const {
-    return model.gamma > 0.0 ? (static_cast<double>(p.kick_index) + phase(p.id)) * model.bath_interval : kInf;
+  double kick_time_of(const Cold& c) const {
+    return model.gamma > 0.0 ? (static_cast<double>(c.kick_index) + phase(c.id)) * model.bath_interval : kInf;
   }
-  void first_kick_index(Particle& p) const {
+  void first_kick_index(Cold& c) const {
     if (model.gamma <= 0.0) return;
-    const double ph = phase(p.id);
+    const double ph = phase(c.id);
     double k = std::floor(now / model.bath_interval - ph) + 1.0;
     if (k < 0) k = 0;
-    p.kick_index = static_cast<std::uint64_t>(k);
-    while ((static_cast<double>(p.kick_index) + ph) * model.bath_interval <= now) ++p.kick_index;
+    c.kick_index = static_cast<std::uint64_t>(k);
+    while ((static_cast<double>(c.kick_index) + ph) * model.bath_interval <= now) ++c.kick_index;
   }
 
   double scale_at(double t) const { return scale_ref + rate * (t - t_ref); }
 
-  // ---- heap (min on (event_time, index)) ----
-  bool earlier(std::int32_t a, std::int32_t b) const {
-    const double ta = P[a].event_time, tb = P[b].event_time;
-    return ta < tb || (ta == tb && a < b);
-  }
-  void heap_swap(int i, int j) {
-    std::swap(heap[i], heap[j]);
-    P[heap[i]].heap_pos = i;
-    P[heap[j]].heap_pos = j;
+  // ---- heap of (event time, particle), min first; ties by index ----
+  static bool earlier(const HeapEntry& a, const HeapEntry& b) {
+    return a.time < b.time || (a.time == b.time && a.index < b.index);
   }
   void sift_up(int i) {
+    const HeapEntry e = heap[i];
     while (i > 0) {
       const int parent = (i - 1) >> 1;
-      if (!earlier(heap[i], heap[parent])) break;
-      heap_swap(i, parent);
+      if (!earlier(e, heap[parent])) break;
+      heap[i] = heap[parent];
+      heap_pos[heap[i].index] = i;
       i = parent;
     }
+    heap[i] = e;
+    heap_pos[e.index] = i;
   }
   void sift_down(int i) {
     const int n = static_cast<int>(heap.size());
+    const HeapEntry e = heap[i];
     while (true) {
       const int l = 2 * i + 1;
       if (l >= n) break;
       int m = l;
       if (l + 1 < n && earlier(heap[l + 1], heap[l])) m = l + 1;
-      if (!earlier(heap[m], heap[i])) break;
-      heap_swap(i, m);
+      if (!earlier(heap[m], e)) break;
+      heap[i] = heap[m];
+      heap_pos[heap[i].index] = i;
       i = m;
     }
+    heap[i] = e;
+    heap_pos[e.index] = i;
   }
   void heap_update(std::int32_t i) {
-    sift_up(P[i].heap_pos);
-    sift_down(P[i].heap_pos);
+    const int pos = heap_pos[i];
+    const double old_time = heap[pos].time;
+    heap[pos].time = C[i].event_time;
+    if (C[i].event_time < old_time) sift_up(pos);
+    else sift_down(pos);
   }
 
   // ---- cells ----
+  void grow_cells() {  // a cell is full: double every cell's capacity (rare, O(N))
+    const int old_capacity = capacity;
+    capacity *= 2;
+    std::vector<std::int32_t> bigger(count.size() * capacity, -1);
+    for (size_t c = 0; c < count.size(); ++c)
+      for (int k = 0; k < count[c]; ++k) bigger[c * capacity + k] = members[c * old_capacity + k];
+    members.swap(bigger);
+  }
   void cell_insert(std::int32_t i, std::int32_t c) {
-    Particle& p = P[i];
-    p.cell = c;
-    p.prev = -1;
-    p.next = head[c];
-    if (head[c] >= 0) P[head[c]].prev = i;
-    head[c] = i;
+    if (count[c] == capacity) grow_cells();
+    C[i].cell = c;
+    C[i].slot = count[c];
+    members[static_cast<size_t>(c) * capacity + count[c]++] = i;
   }
   void cell_remove(std::int32_t i) {
-    Particle& p = P[i];
-    if (p.prev >= 0) P[p.prev].next = p.next;
-    else head[p.cell] = p.next;
-    if (p.next >= 0) P[p.next].prev = p.prev;
+    const std::int32_t c = C[i].cell;
+    const std::int32_t last = members[static_cast<size_t>(c) * capacity + --count[c]];
+    members[static_cast<size_t>(c) * capacity + C[i].slot] = last;
+    C[last].slot = C[i].slot;
   }
   int cell_of(double x, double y) const {
     int cx = static_cast<int>(x / wx), cy = static_cast<int>(y / wy);
@@ -186,7 +229,7 @@ struct Simulation::Engine {
     return cy * ncx + cx;
   }
 
-  void advance(Particle& p) const {
+  void advance(Hot& p) const {
     const double dt = now - p.t;
     p.x += p.vx * dt;
     p.y += p.vy * dt;
@@ -194,12 +237,77 @@ struct Simulation::Engine {
   }
 
   // ---- prediction ----
+  // Earliest collision of i (at xi, yi now) with the particles of its 3 x 3 cells,
+  // if earlier than `best`. Positions in a cell are within round-off of its bounds,
+  // so the stencil's image shift replaces the minimum-image convention.
+  template <bool kGrowing>
+  void scan_pairs(std::int32_t i, double xi, double yi, double& best, std::uint8_t& type, std::int32_t& partner) const {
+    const Hot& p = H[i];
+    const Cold& pc = C[i];
+    const double s_now = scale_at(now);
+    const double* sig_row = sigma[p.species];
+    const auto& nb = neighbours[pc.cell];
+    const auto& shift = shifts[pc.cell];
+    const Hot* hot = H.data();
+    const double pvx = p.vx, pvy = p.vy;
+    for (int k = 0; k < 9; ++k) {
+      const std::int32_t* list = members.data() + static_cast<size_t>(nb[k]) * capacity;
+      const std::int32_t n_in_cell = count[nb[k]];
+      const double ox = shift[k][0] - xi, oy = shift[k][1] - yi;
+      for (std::int32_t m = 0; m < n_in_cell; ++m) {
+        const std::int32_t j = list[m];
+        const Hot& q = hot[j];
+        const double dtj = now - q.t;
+        const double dx = q.x + q.vx * dtj + ox, dy = q.y + q.vy * dtj + oy;
+        const double dvx = q.vx - pvx, dvy = q.vy - pvy;
+        const double b = dx * dvx + dy * dvy;
+        const double sig0 = sig_row[q.species];
+        double t;
+        if constexpr (!kGrowing) {
+          if (b >= 0.0 || j == i) continue;  // moving apart (or itself: b = 0)
+          const double Cq = dx * dx + dy * dy - sig0 * sig0;
+          if (Cq <= 0.0) {
+            t = 0.0;  // round-off overlap while approaching: collide now
+          } else {
+            if (Cq >= -2.0 * b * best) continue;  // t >= C / (-2b) >= best: no sqrt needed
+            const double v2 = dvx * dvx + dvy * dvy;
+            const double disc = b * b - v2 * Cq;
+            if (disc <= 0.0) continue;
+            t = Cq / (-b + std::sqrt(disc));
+          }
+        } else {
+          if (j == i) continue;
+          const double sig = sig0 * s_now;
+          const double Cq = dx * dx + dy * dy - sig * sig;
+          const double grow = sig0 * rate;  // d(sigma s)/dt
+          const double B = b - sig * grow;
+          const double A = dvx * dvx + dvy * dvy - grow * grow;
+          if (Cq <= 0.0) {
+            if (B >= 0.0) continue;
+            t = 0.0;
+          } else {
+            if (B >= 0.0 && A >= 0.0) continue;
+            const double disc = B * B - A * Cq;
+            if (disc < 0.0) continue;
+            t = Cq / (-B + std::sqrt(disc));
+          }
+        }
+        if (t < best) {
+          best = t;
+          type = kCollision;
+          partner = j;
+        }
+      }
+    }
+  }
+
   void predict(std::int32_t i) {
-    Particle& p = P[i];
+    const Hot& p = H[i];
+    Cold& pc = C[i];
     const double dti = now - p.t;
     const double xi = p.x + p.vx * dti, yi = p.y + p.vy * dti;
     // Cell crossing, relative to the logical cell's bounds.
-    const int cx = p.cell % ncx, cy = p.cell / ncx;
+    const int cx = pc.cell % ncx, cy = pc.cell / ncx;
     double best = kInf;
     std::uint8_t crossing = 0;
     if (p.vx > 0) best = ((cx + 1) * wx - xi) / p.vx, crossing = 0;
@@ -211,73 +319,23 @@ struct Simulation::Engine {
     if (best < 0) best = 0;  // round-off just outside the logical cell: cross now
     std::uint8_t type = kCrossing;
     std::int32_t partner = -1;
-    std::uint32_t partner_counter = 0;
-    if (p.kick_time - now < best) {
-      best = p.kick_time - now;
+    if (pc.kick_time - now < best) {
+      best = pc.kick_time - now;
       type = kKick;
     }
-    const double s_now = scale_at(now);
-    const int a = p.species;
-    const double halfLx = 0.5 * Lx, halfLy = 0.5 * Ly;
-    const auto& nb = neighbours[p.cell];
-    for (int k = 0; k < 9; ++k) {
-      for (std::int32_t j = head[nb[k]]; j >= 0; j = P[j].next) {
-        if (j == i) continue;
-        const Particle& q = P[j];
-        const double dtj = now - q.t;
-        double dx = q.x + q.vx * dtj - xi, dy = q.y + q.vy * dtj - yi;
-        if (dx > halfLx) dx -= Lx; else if (dx < -halfLx) dx += Lx;
-        if (dy > halfLy) dy -= Ly; else if (dy < -halfLy) dy += Ly;
-        const double dvx = q.vx - p.vx, dvy = q.vy - p.vy;
-        const double b = dx * dvx + dy * dvy;
-        const double sig0 = sigma[a][q.species];
-        const double sig = sig0 * s_now;
-        const double C = dx * dx + dy * dy - sig * sig;
-        double t;
-        if (rate == 0.0) {
-          if (b >= 0.0) continue;  // moving apart
-          if (C <= 0.0) {
-            t = 0.0;  // round-off overlap while approaching: collide now
-          } else {
-            if (C >= -2.0 * b * best) continue;  // t >= C / (-2b) >= best: no sqrt needed
-            const double v2 = dvx * dvx + dvy * dvy;
-            const double disc = b * b - v2 * C;
-            if (disc <= 0.0) continue;
-            t = C / (-b + std::sqrt(disc));
-          }
-        } else {
-          const double grow = sig0 * rate;  // d(sigma s)/dt
-          const double B = b - sig * grow;
-          const double A = dvx * dvx + dvy * dvy - grow * grow;
-          if (C <= 0.0) {
-            if (B >= 0.0) continue;
-            t = 0.0;
-          } else {
-            if (B >= 0.0 && A >= 0.0) continue;
-            const double disc = B * B - A * C;
-            if (disc < 0.0) continue;
-            t = C / (-B + std::sqrt(disc));
-          }
-        }
-        if (t < best) {
-          best = t;
-          type = kCollision;
-          partner = j;
-          partner_counter = q.counter;
-        }
-      }
-    }
-    p.event_type = type;
-    p.partner = partner;
-    p.partner_counter = partner_counter;
-    p.crossing = crossing;
-    p.event_time = type == kKick ? p.kick_time : now + best;
+    if (rate == 0.0) scan_pairs<false>(i, xi, yi, best, type, partner);
+    else scan_pairs<true>(i, xi, yi, best, type, partner);
+    pc.event_type = type;
+    pc.partner = partner;
+    pc.partner_counter = partner >= 0 ? C[partner].counter : 0;
+    pc.crossing = crossing;
+    pc.event_time = type == kKick ? pc.kick_time : now + best;
   }
 
   // ---- event handlers ----
   void collide(std::int32_t i, std::int32_t j) {
-    Particle& p = P[i];
-    Particle& q = P[j];
+    Hot& p = H[i];
+    Hot& q = H[j];
     advance(p);
     advance(q);
     double dx = q.x - p.x, dy = q.y - p.y;
@@ -303,23 +361,23 @@ struct Simulation::Engine {
       if (un - grow >= 0.0) return;
       impulse = 2.0 * mred * (grow - un);
     }
-    const double ia = impulse / model.mass(a), ib = impulse / model.mass(b);
+    const double ia = impulse * inv_mass[a], ib = impulse * inv_mass[b];
     p.vx -= ia * nx;
     p.vy -= ia * ny;
     q.vx += ib * nx;
     q.vy += ib * ny;
-    ++p.counter;
-    ++q.counter;
+    ++C[i].counter;
+    ++C[j].counter;
     const int pair = pair_index(a, b);
     ++stats.collisions[pair];
     stats.virial[pair] += r * impulse;
   }
 
   void cross(std::int32_t i) {
-    Particle& p = P[i];
+    Hot& p = H[i];
     advance(p);
-    int cx = p.cell % ncx, cy = p.cell / ncx;
-    switch (p.crossing) {
+    int cx = C[i].cell % ncx, cy = C[i].cell / ncx;
+    switch (C[i].crossing) {
       case 0: if (++cx == ncx) cx = 0, p.x -= Lx; break;
       case 1: if (--cx < 0) cx = ncx - 1, p.x += Lx; break;
       case 2: if (++cy == ncy) cy = 0, p.y -= Ly; break;
@@ -331,28 +389,29 @@ struct Simulation::Engine {
   }
 
   void kick(std::int32_t i) {
-    Particle& p = P[i];
+    Hot& p = H[i];
+    Cold& c = C[i];
     advance(p);
-    const auto r = detail::philox(seed, detail::Stream::bath_kick, p.id, p.kick_index);
+    const auto r = detail::philox(seed, detail::Stream::bath_kick, c.id, c.kick_index);
     double n1, n2;
     detail::two_normals(r.v[0], r.v[1], n1, n2);
     const double sd = kick_sd[p.species];
     p.vx = p.vx * decay + sd * n1;  // exact Ornstein-Uhlenbeck update (docs/sampler.md Eq. S1)
     p.vy = p.vy * decay + sd * n2;
-    ++p.counter;
-    ++p.kick_index;
-    p.kick_time = kick_time_of(p);
+    ++c.counter;
+    ++c.kick_index;
+    c.kick_time = kick_time_of(c);
     ++stats.kicks;
   }
 
   void check_rate() {
     const double elapsed = now - time_at_check;
     const std::uint64_t collisions = stats.total_collisions() - collisions_at_check;
-    const double limit = rate_limit * static_cast<double>(P.size()) * elapsed;
-    if (static_cast<double>(collisions) > limit && collisions > 100 * P.size()) {
+    const double limit = rate_limit * static_cast<double>(size()) * elapsed;
+    if (static_cast<double>(collisions) > limit && collisions > 100 * size()) {
       std::ostringstream m;
       m << "collision rate runaway at t = " << now << ": " << collisions << " collisions in " << elapsed
-        << " time units for " << P.size() << " particles (limit " << rate_limit
+        << " time units for " << size() << " particles (limit " << rate_limit
         << " per particle per time unit). "
         << (rate != 0.0 ? "The growing disks jammed: the target area fraction is not reachable from this start."
                         : "Inelastic collapse: raise --elastic-threshold or alpha.");
@@ -363,17 +422,45 @@ struct Simulation::Engine {
     time_at_check = now;
   }
 
+  // Relabels particles in cell order (see events_since_renumber). Trajectory-neutral.
+  void renumber() {
+    const std::int32_t n = static_cast<std::int32_t>(size());
+    std::vector<std::int32_t> order;  // new -> old
+    order.reserve(n);
+    for (size_t c = 0; c < count.size(); ++c)
+      for (int k = 0; k < count[c]; ++k) order.push_back(members[c * capacity + k]);
+    std::vector<std::int32_t> new_index(n);
+    for (std::int32_t k = 0; k < n; ++k) new_index[order[k]] = k;
+    std::vector<Hot> H2(n);
+    std::vector<Cold> C2(n);
+    for (std::int32_t k = 0; k < n; ++k) {
+      H2[k] = H[order[k]];
+      C2[k] = C[order[k]];
+      if (C2[k].partner >= 0) C2[k].partner = new_index[C2[k].partner];
+    }
+    for (size_t c = 0; c < count.size(); ++c)
+      for (int k = 0; k < count[c]; ++k) members[c * capacity + k] = new_index[members[c * capacity + k]];
+    H.swap(H2);
+    C.swap(C2);
+    for (auto& e : heap) e.index = new_index[e.index];
+    heap_pos.assign(n, 0);
+    // Ties in the heap are broken by index: restore the heap property for the new labels.
+    for (int k = static_cast<int>(heap.size()) / 2 - 1; k >= 0; --k) sift_down(k);
+    for (int k = 0; k < static_cast<int>(heap.size()); ++k) heap_pos[heap[k].index] = k;
+    events_since_renumber = 0;
+  }
+
   void run_until(double t_stop) {
     if (!(t_stop >= now)) throw InvalidParameter("time", t_stop, "[now, inf) with now = " + std::to_string(now));
     while (!heap.empty()) {
-      const std::int32_t i = heap[0];
-      Particle& p = P[i];
-      if (p.event_time > t_stop) break;
-      now = p.event_time;
-      switch (p.event_type) {
+      if (heap[0].time > t_stop) break;
+      const std::int32_t i = heap[0].index;
+      Cold& pc = C[i];
+      now = pc.event_time;
+      switch (pc.event_type) {
         case kCollision: {
-          const std::int32_t j = p.partner;
-          if (P[j].counter != p.partner_counter) {  // stale: the partner moved differently since
+          const std::int32_t j = pc.partner;
+          if (C[j].counter != pc.partner_counter) {  // stale: the partner moved differently since
             predict(i);
             heap_update(i);
             break;
@@ -400,6 +487,7 @@ struct Simulation::Engine {
           heap_update(i);
       }
       if (++events_since_check >= (1u << 20)) check_rate();
+      if (++events_since_renumber >= renumber_every()) renumber();
     }
     now = t_stop;
     if (events_since_check > 0 && now > time_at_check) check_rate();
@@ -407,32 +495,31 @@ struct Simulation::Engine {
 
   // Everything at `now`, cells from positions, every event predicted, heap rebuilt.
   void rebuild() {
-    std::fill(head.begin(), head.end(), -1);
-    for (std::int32_t i = static_cast<std::int32_t>(P.size()) - 1; i >= 0; --i) {
-      Particle& p = P[i];
+    std::fill(count.begin(), count.end(), 0);
+    for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) {
+      Hot& p = H[i];
       advance(p);
       p.x = wrap(p.x, Lx);
       p.y = wrap(p.y, Ly);
-      p.kick_time = kick_time_of(p);
+      C[i].kick_time = kick_time_of(C[i]);
       cell_insert(i, cell_of(p.x, p.y));
     }
-    for (std::int32_t i = 0; i < static_cast<std::int32_t>(P.size()); ++i) predict(i);
-    heap.resize(P.size());
-    for (std::int32_t i = 0; i < static_cast<std::int32_t>(P.size()); ++i) {
-      heap[i] = i;
-      P[i].heap_pos = i;
-    }
+    for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) predict(i);
+    heap.resize(size());
+    heap_pos.resize(size());
+    for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) heap[i] = {C[i].event_time, i};
     for (int k = static_cast<int>(heap.size()) / 2 - 1; k >= 0; --k) sift_down(k);
+    for (int k = 0; k < static_cast<int>(heap.size()); ++k) heap_pos[heap[k].index] = k;
     events_since_check = 0;
     collisions_at_check = stats.total_collisions();
     time_at_check = now;
   }
 
   void positions_now(std::vector<double>& x, std::vector<double>& y) const {
-    x.resize(P.size());
-    y.resize(P.size());
-    for (size_t i = 0; i < P.size(); ++i) {
-      const Particle& p = P[i];
+    x.resize(size());
+    y.resize(size());
+    for (size_t i = 0; i < size(); ++i) {
+      const Hot& p = H[i];
       x[i] = wrap(p.x + p.vx * (now - p.t), Lx);
       y[i] = wrap(p.y + p.vy * (now - p.t), Ly);
     }
@@ -467,10 +554,13 @@ Simulation::Simulation(const ModelParameters& model, const Configuration& initia
   e.t_ref = initial.time;
   e.scale_ref = diameter_scale;
   e.set_constants();
-  e.P.resize(n);
+  e.H.resize(n);
+  e.C.resize(n);
   for (size_t i = 0; i < n; ++i) {
-    Particle& p = e.P[i];
-    p = Particle{};
+    Hot& p = e.H[i];
+    Cold& pc = e.C[i];
+    p = Hot{};
+    pc = Cold{};
     if (initial.species[i] > 1) throw InvalidParameter("species", initial.species[i], "{0 (S), 1 (L)}");
     for (double v : {initial.x[i], initial.y[i], initial.vx[i], initial.vy[i]})
       if (!std::isfinite(v)) throw InvalidParameter("configuration", "non-finite position or velocity", "(finite)");
@@ -480,8 +570,8 @@ Simulation::Simulation(const ModelParameters& model, const Configuration& initia
     p.vy = initial.vy[i];
     p.t = e.now;
     p.species = initial.species[i];
-    p.id = static_cast<std::uint32_t>(i);
-    e.first_kick_index(p);
+    pc.id = static_cast<std::uint32_t>(i);
+    e.first_kick_index(pc);
   }
   e.set_cells();
   e.rebuild();
@@ -492,7 +582,7 @@ void Simulation::run_until(double t) { engine_->run_until(t); }
 double Simulation::time() const { return engine_->now; }
 std::uint64_t Simulation::seed() const { return engine_->seed; }
 const ModelParameters& Simulation::model() const { return engine_->model; }
-std::size_t Simulation::size() const { return engine_->P.size(); }
+std::size_t Simulation::size() const { return engine_->size(); }
 const CollisionStatistics& Simulation::statistics() const { return engine_->stats; }
 void Simulation::reset_statistics() {
   engine_->stats = CollisionStatistics{};
@@ -502,9 +592,10 @@ void Simulation::resynchronize() { engine_->rebuild(); }
 double Simulation::diameter_scale() const { return engine_->scale_at(engine_->now); }
 std::size_t Simulation::memory_bytes() const {
   const Engine& e = *engine_;
-  return e.P.capacity() * sizeof(Particle) + e.heap.capacity() * sizeof(std::int32_t) +
-         e.head.capacity() * sizeof(std::int32_t) + e.neighbours.capacity() * sizeof(e.neighbours[0]) +
-         e.neighbour_count.capacity();
+  return e.H.capacity() * sizeof(Hot) + e.C.capacity() * sizeof(Cold) + e.heap.capacity() * sizeof(HeapEntry) +
+         e.heap_pos.capacity() * sizeof(std::int32_t) +
+         (e.members.capacity() + e.count.capacity()) * sizeof(std::int32_t) +
+         e.neighbours.capacity() * sizeof(e.neighbours[0]);
 }
 
 void Simulation::set_collision_rate_limit(double limit) {
@@ -519,14 +610,22 @@ Configuration Simulation::configuration() const {
   c.Ly = e.Ly;
   c.time = e.now;
   e.positions_now(c.x, c.y);
-  c.species.resize(e.P.size());
-  c.vx.resize(e.P.size());
-  c.vy.resize(e.P.size());
-  for (size_t i = 0; i < e.P.size(); ++i) {
-    c.species[i] = e.P[i].species;
-    c.vx[i] = e.P[i].vx;
-    c.vy[i] = e.P[i].vy;
+  // Returned in the order of the permanent ids (the engine renumbers internally).
+  const size_t n = e.size();
+  c.species.resize(n);
+  c.vx.resize(n);
+  c.vy.resize(n);
+  std::vector<double> x(n), y(n);
+  for (size_t i = 0; i < n; ++i) {
+    const std::uint32_t id = e.C[i].id;
+    c.species[id] = e.H[i].species;
+    c.vx[id] = e.H[i].vx;
+    c.vy[id] = e.H[i].vy;
+    x[id] = c.x[i];
+    y[id] = c.y[i];
   }
+  c.x.swap(x);
+  c.y.swap(y);
   return c;
 }
 
@@ -534,8 +633,8 @@ void Simulation::check_no_overlaps(double tolerance) const {
   const Engine& e = *engine_;
   std::vector<double> x, y;
   e.positions_now(x, y);
-  std::vector<std::int32_t> head(e.head.size(), -1), next(e.P.size(), -1);
-  for (std::int32_t i = 0; i < static_cast<std::int32_t>(e.P.size()); ++i) {
+  std::vector<std::int32_t> head(e.count.size(), -1), next(e.size(), -1);
+  for (std::int32_t i = 0; i < static_cast<std::int32_t>(e.size()); ++i) {
     const int c = e.cell_of(x[i], y[i]);
     next[i] = head[c];
     head[c] = i;
@@ -550,11 +649,11 @@ void Simulation::check_no_overlaps(double tolerance) const {
           dx -= e.Lx * std::nearbyint(dx / e.Lx);
           dy -= e.Ly * std::nearbyint(dy / e.Ly);
           const double r = std::sqrt(dx * dx + dy * dy);
-          const double sig = e.sigma[e.P[i].species][e.P[j].species] * s;
+          const double sig = e.sigma[e.H[i].species][e.H[j].species] * s;
           if (r < sig * (1.0 - tolerance)) {
             std::ostringstream m;
             m.precision(17);
-            m << "overlap at t = " << e.now << ": particles " << e.P[i].id << " and " << e.P[j].id << " at distance "
+            m << "overlap at t = " << e.now << ": particles " << e.C[i].id << " and " << e.C[j].id << " at distance "
               << r << " < contact distance " << sig << " (relative overlap " << 1.0 - r / sig << ")";
             throw SimulationError(m.str());
           }
@@ -574,11 +673,11 @@ void Simulation::set_diameter_scale(double scale, double rate) {
 void Simulation::scale_velocities(double factor) {
   if (!(factor > 0.0 && std::isfinite(factor))) throw InvalidParameter("velocity-scale", factor, "(0, inf)");
   Engine& e = *engine_;
-  for (auto& p : e.P) {
-    e.advance(p);
-    p.vx *= factor;
-    p.vy *= factor;
-    ++p.counter;
+  for (size_t i = 0; i < e.size(); ++i) {
+    e.advance(e.H[i]);
+    e.H[i].vx *= factor;
+    e.H[i].vy *= factor;
+    ++e.C[i].counter;
   }
   e.rebuild();
 }
@@ -607,17 +706,19 @@ std::string Simulation::state() const {
   w.put(e.t_ref);
   w.put(e.stats);
   w.put(e.rate_limit);
-  w.put<std::uint64_t>(e.P.size());
-  for (const Particle& p : e.P) {
+  w.put(e.events_since_renumber);
+  w.put<std::uint64_t>(e.size());
+  for (size_t i = 0; i < e.size(); ++i) {  // in the engine's current (cell) order
+    const Hot& p = e.H[i];
     // Positions advanced to `now` (exact when saved right after resynchronize()).
     const double dt = e.now - p.t;
     w.put(p.x + p.vx * dt);
     w.put(p.y + p.vy * dt);
     w.put(p.vx);
     w.put(p.vy);
-    w.put(p.kick_index);
-    w.put(p.id);
-    w.put(p.counter);
+    w.put(e.C[i].kick_index);
+    w.put(e.C[i].id);
+    w.put(e.C[i].counter);
     w.put(p.species);
   }
   w.put(detail::fnv1a(w.buffer()));
@@ -652,18 +753,24 @@ Simulation Simulation::from_state(std::string_view state) {
   e->t_ref = r.get<double>();
   e->stats = r.get<CollisionStatistics>();
   e->rate_limit = r.get<double>();
+  e->events_since_renumber = r.get<std::uint64_t>();
   const auto n = r.get<std::uint64_t>();
+  if (n > body.size()) throw SimulationError("state: implausible particle count");
   e->set_constants();
-  e->P.resize(n);
-  for (auto& p : e->P) {
-    p = Particle{};
+  e->H.resize(n);
+  e->C.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    Hot& p = e->H[i];
+    Cold& c = e->C[i];
+    p = Hot{};
+    c = Cold{};
     p.x = r.get<double>();
     p.y = r.get<double>();
     p.vx = r.get<double>();
     p.vy = r.get<double>();
-    p.kick_index = r.get<std::uint64_t>();
-    p.id = r.get<std::uint32_t>();
-    p.counter = r.get<std::uint32_t>();
+    c.kick_index = r.get<std::uint64_t>();
+    c.id = r.get<std::uint32_t>();
+    c.counter = r.get<std::uint32_t>();
     p.species = r.get<std::uint8_t>();
     p.t = e->now;
   }
