@@ -2,10 +2,10 @@
 # The README's first command: installs dependencies, builds, and runs the main job at a
 # small default size — measured vs predicted T(phi) on the fluid and S1 branches at the
 # seed's parameters (q = 0.476, x_S = 0.5, alpha = 0.94, T_b = 34.175):
-#   1. `granmix sample` measures T_S, T_L, chi_ij at each phi (fluid start or perfect S1),
-#   2. the chi_ij rows form one chi table (results/chi_table.csv),
-#   3. `granmix predict --chi-table` solves the kinetic theory with the measured chi_ij,
-#   4. results/T_of_phi.csv holds measured and predicted T with the relative error.
+#   1. `granmix scan` runs the sampler at each phi (fluid start or perfect S1 crystal) and
+#      collects T_S, T_L, chi_ij with errors into one chi table (results/chi_table.csv),
+#   2. `granmix predict --chi-table` solves the kinetic theory with the measured chi_ij,
+#   3. results/T_of_phi.csv holds measured and predicted T with the relative error.
 # Environment overrides: N (default 1000), TIME (10), EQUILIBRATE (5), SEED (1).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,19 +17,11 @@ model=(--q 0.476 --xs 0.5 --alpha 0.94 --Tb 34.175 --gamma 1)
 out=results
 mkdir -p "$out"
 table="$out/chi_table.csv"
-rm -f "$table"
-run_point() {  # branch phi
-  local branch=$1 phi=$2 init=fluid
-  [ "$branch" = s1 ] && init=s1
-  local dir="$out/$branch-$phi"
-  "$g" sample "${model[@]}" --N "$N" --phi "$phi" --init "$init" --time "$TIME" --equilibrate "$EQUILIBRATE" \
-    --seed "$SEED" --out "$dir" --format json > /dev/null
-  if [ ! -f "$table" ]; then head -n 1 "$dir/chi_table.csv" > "$table"; fi
-  tail -n +2 "$dir/chi_table.csv" >> "$table"
-  echo "sampled $branch phi = $phi"
-}
-for phi in 0.05 0.2 0.4 0.6 0.75 0.8; do run_point fluid "$phi"; done
-for phi in 0.86 0.88 0.90; do run_point s1 "$phi"; done
+run=(--N "$N" --time "$TIME" --equilibrate "$EQUILIBRATE" --seed "$SEED")
+# Both branches, state points in parallel on the local cores; resumable (results/*.points).
+"$g" scan "${model[@]}" "${run[@]}" --branch fluid --phi 0.05,0.2,0.4,0.6,0.75,0.8 --out "$out/scan-fluid.csv"
+"$g" scan "${model[@]}" "${run[@]}" --branch s1 --phi 0.86,0.88,0.90 --out "$out/scan-s1.csv"
+{ cat "$out/scan-fluid.csv"; tail -n +2 "$out/scan-s1.csv"; } > "$table"
 for branch in fluid s1; do
   "$g" predict "${model[@]}" --chi-table "$table" --branch "$branch" --format csv -o "$out/predicted-$branch.csv"
 done
@@ -47,4 +39,4 @@ awk -F, '
 echo
 column -s, -t "$out/T_of_phi.csv" 2>/dev/null || cat "$out/T_of_phi.csv"
 echo
-echo "wrote $out/T_of_phi.csv (measured vs predicted), $out/chi_table.csv (measured chi_ij) and one directory per state point"
+echo "wrote $out/T_of_phi.csv (measured vs predicted) and $out/chi_table.csv (measured chi_ij; per-point results in $out/scan-*.csv.points)"

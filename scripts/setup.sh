@@ -7,6 +7,7 @@ packages=(
   libgsl-dev libsundials-dev libeigen3-dev libceres-dev libgoogle-glog-dev
   catch2 libcli11-dev nlohmann-json3-dev libfmt-dev libbenchmark-dev
   libtomlplusplus-dev librandom123-dev
+  libopenmpi-dev openmpi-bin
 )
 missing=()
 for p in "${packages[@]}"; do

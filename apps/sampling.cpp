@@ -1,0 +1,160 @@
+#include "sampling.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+
+#include "granmix/sim/initial_states.hpp"
+#include "granmix/theory/errors.hpp"
+
+namespace granmix::cli {
+
+void RunFlags::add_to(CLI::App& app) {
+  model.add_to(app);
+  app.add_option("--N", N, "number of disks, >= 2")->capture_default_str();
+  app.add_option("--aspect", aspect, "box aspect ratio Lx/Ly")->capture_default_str();
+  app.add_option("--dt", dt, "interval of the Ornstein-Uhlenbeck bath kicks (keep gamma dt <= 0.01)")->capture_default_str();
+  app.add_option("--time", time, "production time (after equilibration)")->capture_default_str();
+  app.add_option("--equilibrate", equilibrate, "equilibration time")->capture_default_str();
+  app.add_option("--sample-interval", sample_interval, "time between snapshots")->capture_default_str();
+  app.add_option("--blocks", blocks, "blocks for block-averaged errors, >= 2")->capture_default_str();
+  app.add_option("--seed", seed, "random seed (same seed, same trajectory)")->capture_default_str();
+  app.add_option("--rc", rc, "neighbour cutoff for q4, q6 (large disks only), in sigma_L")->capture_default_str();
+  app.add_option("--profile-bin", profile_bin, "bin width of the x-profiles")->capture_default_str();
+  app.add_option("--elastic-threshold", elastic_threshold, "inelastic-collapse guard (units of sqrt(T_b/m_L))")->capture_default_str();
+  app.add_option("--a-x", a_x, "slab lattice constant along x (0: from the crystal density 0.86)");
+  app.add_option("--a-y", a_y, "slab lattice constant along y (0: from the crystal density 0.86)");
+}
+
+sim::ModelParameters RunFlags::sim_model() const {
+  model.mixture();  // same validation and messages as predict
+  const theory::Restitution r = model.restitution();
+  sim::ModelParameters m;
+  m.size_ratio = model.q;
+  m.mass_ratio = model.mass_ratio;
+  m.sigma_LS = model.sigma_ls;
+  m.additive = model.additive;
+  m.alpha = {r.SS, r.LS, r.LL};
+  m.gamma = model.gamma;
+  m.bath_temperature = model.Tb;
+  m.bath_interval = dt;
+  m.elastic_threshold = elastic_threshold;
+  if (model.driving != "langevin") throw ParameterError("driving", model.driving, "{langevin} for the sampler");
+  m.validate();
+  if (N < 2) throw ParameterError("N", static_cast<double>(N), "[2, inf)");
+  if (!(time > 0)) throw ParameterError("time", time, "(0, inf)");
+  if (!(equilibrate >= 0)) throw ParameterError("equilibrate", equilibrate, "[0, inf)");
+  if (!(rc > 0)) throw ParameterError("rc", rc, "(0, inf)");
+  return m;
+}
+
+sim::SampleOptions RunFlags::sample_options() const {
+  sim::SampleOptions o;
+  o.equilibrate = equilibrate;
+  o.time = time;
+  o.sample_interval = std::min(sample_interval, time);
+  o.blocks = blocks;
+  o.order_cutoff = rc;
+  o.profile_bin = profile_bin;
+  std::string why;
+  if (!o.IsValid(&why)) throw ParameterError(why.substr(0, why.find(' ')), why, "(see granmix sample --help)");
+  return o;
+}
+
+nlohmann::json RunFlags::to_json() const {
+  nlohmann::json p = model.to_json();
+  p.update({{"N", N}, {"aspect", aspect}, {"dt", dt}, {"time", time}, {"equilibrate", equilibrate},
+            {"sample_interval", std::min(sample_interval, time)}, {"blocks", blocks}, {"seed", seed}, {"rc", rc},
+            {"profile_bin", profile_bin}, {"elastic_threshold", elastic_threshold}, {"a_x", a_x}, {"a_y", a_y},
+            {"neighbour_rule", "large particles only, r < rc"}});
+  return p;
+}
+
+sim::Configuration initial_configuration(const RunFlags& f, const sim::ModelParameters& m, const std::string& init,
+                                         double phi, std::uint64_t seed) {
+  if (f.N < 2) throw ParameterError("N", static_cast<double>(f.N), "[2, inf)");
+  if (init == "fluid" || init == "hex-patches") {
+    sim::FluidOptions o;
+    o.N = f.N;
+    o.small_fraction = f.model.xs;
+    o.area_fraction = phi;
+    o.aspect = f.aspect;
+    return init == "fluid" ? sim::make_fluid(m, o, f.model.Tb, seed) : sim::make_hex_patches(m, o, f.model.Tb, seed);
+  }
+  if (init == "s1" || init == "slab") {
+    if (f.model.xs != 0.5) throw ParameterError("xs", f.model.xs, "{0.5} for --init " + init + " (one S per L)");
+    if (init == "s1") {
+      sim::LatticeOptions o;
+      o.N = f.N;
+      o.area_fraction = phi;
+      o.aspect = f.aspect;
+      return sim::make_s1_crystal(m, o, f.model.Tb, seed);
+    }
+    sim::SlabOptions o;
+    o.N = f.N;
+    o.area_fraction = phi;
+    o.aspect = f.aspect;
+    o.a_x = f.a_x;
+    o.a_y = f.a_y;
+    return sim::make_slab(m, o, f.model.Tb, seed);
+  }
+  if (std::filesystem::exists(init)) return sim::read_xyz(init, m);
+  throw ParameterError("init", init, "{fluid, s1, hex-patches, slab} or an existing extended-XYZ file");
+}
+
+std::string branch_of(const std::string& init) { return init == "s1" ? "s1" : "fluid"; }
+
+nlohmann::json summary_json(const sim::SampleResult& r) {
+  nlohmann::json j;
+  auto put = [&j](const std::string& key, const sim::Estimate& e) {
+    j[key] = e.mean;
+    j[key + "_err"] = e.error;
+  };
+  put("T_S", r.T_S);
+  put("T_L", r.T_L);
+  put("T", r.T);
+  const char* pairs[3] = {"SS", "LS", "LL"};
+  for (int p = 0; p < 3; ++p) {
+    put(std::string("chi_") + pairs[p], r.chi_contact[p]);
+    put(std::string("chi_") + pairs[p] + "_collision", r.chi_collision[p]);
+    put(std::string("chi_") + pairs[p] + "_route_difference", r.chi_difference[p]);
+  }
+  put("Z", r.Z);
+  put("q4", r.q4);
+  put("q6", r.q6);
+  put("F_S1", r.F_S1);
+  put("kurtosis_S", r.kurtosis[0]);
+  put("kurtosis_L", r.kurtosis[1]);
+  j["phi"] = r.phi;
+  j["N"] = r.N;
+  j["N_S"] = r.N_S;
+  j["N_L"] = r.N_L;
+  j["Lx"] = r.Lx;
+  j["Ly"] = r.Ly;
+  j["collisions"] = r.collisions;
+  j["guarded_elastic_collisions"] = r.guarded_elastic;
+  j["collisions_per_second"] = r.collisions_per_second;
+  j["production_wall_seconds"] = r.wall_seconds;
+  j["blocks"] = r.blocks;
+  j["samples_per_block"] = r.samples_per_block;
+  return j;
+}
+
+std::string chi_table_header() {
+  return "branch,phi,T_S,T_S_err,T_L,T_L_err,T,T_err,chi_SS,chi_SS_err,chi_LS,chi_LS_err,chi_LL,chi_LL_err,"
+         "chi_SS_contact,chi_SS_contact_err,chi_LS_contact,chi_LS_contact_err,chi_LL_contact,chi_LL_contact_err,"
+         "Z,Z_err,q4,q4_err,F_S1,F_S1_err\n";
+}
+
+std::string chi_table_row(const std::string& branch, const sim::SampleResult& r) {
+  // chi_ij are the collision-route values (the route the kinetic theory's rates
+  // rest on); phi to 12 digits (the box area carries round-off in the last ones).
+  return fmt::format("{},{:.12g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", branch, r.phi,
+                     r.T_S.mean, r.T_S.error, r.T_L.mean, r.T_L.error, r.T.mean, r.T.error, r.chi_collision[0].mean,
+                     r.chi_collision[0].error, r.chi_collision[1].mean, r.chi_collision[1].error,
+                     r.chi_collision[2].mean, r.chi_collision[2].error, r.chi_contact[0].mean, r.chi_contact[0].error,
+                     r.chi_contact[1].mean, r.chi_contact[1].error, r.chi_contact[2].mean, r.chi_contact[2].error,
+                     r.Z.mean, r.Z.error, r.q4.mean, r.q4.error, r.F_S1.mean, r.F_S1.error);
+}
+
+}  // namespace granmix::cli
