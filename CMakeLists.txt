@@ -29,6 +29,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_subdirectory(theory)
 add_subdirectory(sim-lite)
+add_subdirectory(fitting)
 
 if(GRANMIX_BUILD_APPS)
   find_package(CLI11 REQUIRED)

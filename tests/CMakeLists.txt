@@ -41,3 +41,13 @@ target_link_libraries(granmix_sim_tests PRIVATE granmix::sim granmix::theory Cat
 target_include_directories(granmix_sim_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim-lite/src)
 granmix_set_warnings(granmix_sim_tests)
 catch_discover_tests(granmix_sim_tests TEST_PREFIX "sim/")
+
+# fitting tests: the test files never include Ceres or glog (glog redefines CHECK).
+add_executable(granmix_fitting_tests
+  fitting/scan_table_test.cpp
+  fitting/chi_fit_test.cpp
+  fitting/temperature_test.cpp
+  fitting/profile_fit_test.cpp)
+target_link_libraries(granmix_fitting_tests PRIVATE granmix::fitting Catch2::Catch2WithMain)
+granmix_set_warnings(granmix_fitting_tests)
+catch_discover_tests(granmix_fitting_tests TEST_PREFIX "fitting/")

@@ -1,0 +1,185 @@
+#include "granmix/fitting/chi_fit.hpp"
+
+#include <ceres/ceres.h>
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "granmix/theory/errors.hpp"
+
+namespace granmix::fitting {
+
+std::string to_string(Branch b) { return b == Branch::fluid ? "fluid" : "s1"; }
+Branch parse_branch(const std::string& name) {
+  if (name == "fluid") return Branch::fluid;
+  if (name == "s1") return Branch::s1;
+  throw ParameterError("branch", name, "{fluid, s1}");
+}
+
+double PairFit::error(int k) const { return std::sqrt(std::max(0.0, covariance[k * 3])); }
+
+double s1_close_packing(const theory::Mixture& m) {
+  const double q = m.diameter(theory::kSmall);
+  const double a = std::max(m.contact_distance(theory::kLarge, theory::kLarge),
+                            std::sqrt(2.0) * m.contact_distance(theory::kSmall, theory::kLarge));
+  return std::numbers::pi * (1.0 + q * q) / (4.0 * a * a);
+}
+
+namespace {
+// Basis functions: chi = p0 f0(phi) + p1 f1(phi) + offset(phi).
+struct Basis {
+  double f0, f1, offset;
+};
+Basis basis(Branch b, double divergence, double phi) {
+  if (b == Branch::fluid) {
+    const double d = 1.0 - phi / divergence, w = 1.0 / (d * d);
+    return {phi * w, phi * phi * w, w};  // (1 + c1 phi + c2 phi^2) / d^2
+  }
+  return {1.0 / (1.0 - std::sqrt(phi / divergence)), 1.0, 0.0};  // A / (1 - sqrt) + B
+}
+
+// Residual (chi_model - chi_measured) / error for one point; the model is
+// linear in its parameters, but the cost goes through Ceres for covariances.
+struct ChiResidual {
+  Basis b;
+  double chi, error;
+  template <class T>
+  bool operator()(const T* p, T* r) const {
+    r[0] = (p[0] * b.f0 + p[1] * b.f1 + b.offset - chi) / error;
+    return true;
+  }
+};
+}  // namespace
+
+double ChiBranchModel::chi(int pair, double phi) const {
+  const PairFit& f = pairs[pair];
+  if (!f.fitted) return 0.0;
+  const Basis b = basis(branch, divergence, phi);
+  return f.parameters[0] * b.f0 + f.parameters[1] * b.f1 + b.offset;
+}
+
+std::array<double, 2> ChiBranchModel::gradient(int pair, double phi) const {
+  if (!pairs[pair].fitted) return {0, 0};
+  const Basis b = basis(branch, divergence, phi);
+  return {b.f0, b.f1};
+}
+
+double ChiBranchModel::chi_error(int pair, double phi) const {
+  const auto g = gradient(pair, phi);
+  const auto& C = pairs[pair].covariance;
+  return std::sqrt(std::max(0.0, g[0] * g[0] * C[0] + 2 * g[0] * g[1] * C[1] + g[1] * g[1] * C[3]));
+}
+
+theory::ContactValues ChiBranchModel::evaluate(double phi) const {
+  return {std::max(0.0, chi(0, phi)), std::max(0.0, chi(1, phi)), std::max(0.0, chi(2, phi))};
+}
+
+namespace {
+class FittedChiModel final : public theory::ContactValueModel {
+ public:
+  explicit FittedChiModel(ChiBranchModel m) : m_(std::move(m)) {}
+  std::string name() const override { return "fitted-" + to_string(m_.branch); }
+  double max_area_fraction(const theory::Mixture&) const override { return m_.divergence; }
+
+ protected:
+  theory::ContactValues evaluate_unchecked(const theory::Mixture&, double phi) const override {
+    return m_.evaluate(phi);
+  }
+
+ private:
+  ChiBranchModel m_;
+};
+}  // namespace
+
+std::unique_ptr<theory::ContactValueModel> ChiBranchModel::as_contact_model() const {
+  return std::make_unique<FittedChiModel>(*this);
+}
+
+bool ChiFitOptions::IsValid(std::string* error) const {
+  if (!(divergence >= 0.0 && divergence < 1.0)) {
+    if (error) *error = "divergence = " + format_number(divergence) + " is outside the allowed range [0, 1)";
+    return false;
+  }
+  return true;
+}
+
+std::string ChiFitSummary::BriefReport() const {
+  std::ostringstream out;
+  const char* names[3] = {"SS", "LS", "LL"};
+  out << "granmix chi fit (" << to_string(model.branch) << ", divergence " << model.divergence << "):";
+  for (int p = 0; p < 3; ++p) {
+    const auto& f = model.pairs[p];
+    if (!f.fitted) {
+      out << " chi_" << names[p] << " = 0;";
+      continue;
+    }
+    out << " chi_" << names[p] << ": p = (" << f.parameters[0] << " +- " << f.error(0) << ", " << f.parameters[1]
+        << " +- " << f.error(1) << "), chi2/dof = " << f.reduced_chi2() << ";";
+  }
+  if (ill_conditioned) out << " WARNING: " << warning;
+  return out.str();
+}
+
+ChiFitSummary fit_chi_branch(const std::vector<ChiPoint>& data, const theory::Mixture& mixture,
+                             const ChiFitOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("chi fit options: " + why);
+  ChiFitSummary s;
+  s.model.branch = options.branch;
+  s.model.divergence = options.divergence > 0 ? options.divergence
+                                              : (options.branch == Branch::fluid ? 0.84 : s1_close_packing(mixture));
+  const char* names[3] = {"chi_SS", "chi_LS", "chi_LL"};
+  for (const auto& d : data)
+    if (!(d.phi > 0 && d.phi < s.model.divergence))
+      throw InputError("phi = " + format_number(d.phi) + " is outside the model's range (0, " +
+                       format_number(s.model.divergence) + ") for the " + to_string(options.branch) + " branch");
+  for (int p = 0; p < 3; ++p) {
+    PairFit& f = s.model.pairs[p];
+    bool all_zero = true;
+    for (const auto& d : data) all_zero = all_zero && d.chi[p] == 0.0;
+    if (all_zero && options.branch == Branch::s1) continue;  // e.g. S-S in a defect-free S1 crystal
+    if (data.size() < 3)
+      throw InputError(std::string(names[p]) + ": " + std::to_string(data.size()) +
+                       " points are too few for the 2-parameter branch model (need >= 3)");
+    ceres::Problem problem;
+    double params[2] = {0.0, 0.0};
+    if (options.branch == Branch::s1) params[0] = 0.1, params[1] = 1.0;
+    for (const auto& d : data) {
+      if (!(d.error[p] > 0)) throw InputError(std::string(names[p]) + "_err at phi = " + format_number(d.phi) + " must be > 0");
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ChiResidual, 1, 2>(
+                                   new ChiResidual{basis(options.branch, s.model.divergence, d.phi), d.chi[p], d.error[p]}),
+                               nullptr, params);
+    }
+    ceres::Solver::Options so;
+    so.logging_type = ceres::SILENT;
+    so.function_tolerance = 1e-14;
+    so.parameter_tolerance = 1e-14;
+    so.gradient_tolerance = 1e-16;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    f.fitted = true;
+    f.parameters = {params[0], params[1]};
+    f.chi2 = 2.0 * summary.final_cost;
+    f.points = static_cast<int>(data.size());
+    ceres::Covariance::Options co;
+    ceres::Covariance covariance(co);
+    std::vector<std::pair<const double*, const double*>> blocks = {{params, params}};
+    if (covariance.Compute(blocks, &problem)) {
+      double C[4];
+      covariance.GetCovarianceBlock(params, params, C);
+      f.covariance = {C[0], C[1], C[2], C[3]};
+      const double corr = C[1] / std::sqrt(C[0] * C[3]);
+      if (std::abs(corr) > 0.999) {
+        s.ill_conditioned = true;
+        s.warning += std::string(names[p]) + ": parameters correlated at " + format_number(corr) + "; ";
+      }
+    } else {
+      s.ill_conditioned = true;
+      s.warning += std::string(names[p]) + ": covariance is rank deficient; ";
+    }
+  }
+  return s;
+}
+
+}  // namespace granmix::fitting

@@ -1,0 +1,94 @@
+// Tests of fitting/src/chi_fit.cpp: recovery of known branch-model parameters
+// from synthetic noisy data, with a coverage check of the reported errors.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+
+#include "granmix/fitting/chi_fit.hpp"
+#include "granmix/theory/errors.hpp"
+
+using namespace granmix;
+using namespace granmix::fitting;
+
+namespace {
+// Synthetic data from a known model with Gaussian noise of relative size `noise`.
+std::vector<ChiPoint> synthetic(const ChiBranchModel& truth, const std::vector<double>& phis, double noise,
+                                std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<ChiPoint> data;
+  for (double phi : phis) {
+    ChiPoint p{phi, {}, {}};
+    for (int k = 0; k < 3; ++k) {
+      const double chi = truth.chi(k, phi);
+      p.error[k] = chi > 0 ? noise * chi : 0.0;
+      p.chi[k] = chi > 0 ? chi + p.error[k] * g(rng) : 0.0;
+    }
+    data.push_back(p);
+  }
+  return data;
+}
+}  // namespace
+
+TEST_CASE("fluid branch fit recovers the parameters within its errors (coverage)", "[fitting][chi]") {
+  ChiBranchModel truth;
+  truth.branch = Branch::fluid;
+  truth.divergence = 0.84;
+  // Near Henderson-like values: c1 ~ -0.4, c2 ~ 0.1.
+  const double c[3][2] = {{-0.30, 0.05}, {-0.35, 0.08}, {-0.42, 0.12}};
+  for (int k = 0; k < 3; ++k) truth.pairs[k] = {true, {c[k][0], c[k][1]}, {}, 0, 0};
+  const std::vector<double> phis = {0.05, 0.15, 0.25, 0.35, 0.45, 0.55, 0.62, 0.7, 0.75, 0.8};
+  int within1 = 0, within3 = 0, total = 0;
+  double reduced = 0;
+  for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+    const ChiFitSummary s = fit_chi_branch(synthetic(truth, phis, 0.02, seed), theory::Mixture{}, {Branch::fluid, 0.84});
+    for (int k = 0; k < 3; ++k)
+      for (int j = 0; j < 2; ++j) {
+        const double pull = (s.model.pairs[k].parameters[j] - c[k][j]) / s.model.pairs[k].error(j);
+        within1 += std::abs(pull) < 1.0;
+        within3 += std::abs(pull) < 3.0;
+        ++total;
+      }
+    reduced += s.model.pairs[2].reduced_chi2();
+  }
+  // Gaussian errors: 68% within 1 sigma, 99.7% within 3; binomial slack for 180 pulls.
+  CHECK(within1 > 0.55 * total);
+  CHECK(within1 < 0.80 * total);
+  CHECK(within3 >= 0.97 * total);
+  CHECK(reduced / 30 == Approx(1.0).epsilon(0.25));  // chi2/dof ~ 1 for correct errors
+}
+
+TEST_CASE("S1 branch fit: free-volume divergence, chi_SS held at zero", "[fitting][chi]") {
+  theory::Mixture m;  // q = 0.476: a_min = sigma_L, phi_cp = pi (1 + q^2) / 4
+  ChiBranchModel truth;
+  truth.branch = Branch::s1;
+  truth.divergence = s1_close_packing(m);
+  truth.pairs[1] = {true, {0.35, 1.2}, {}, 0, 0};
+  truth.pairs[2] = {true, {0.30, 0.8}, {}, 0, 0};
+  const std::vector<double> phis = {0.84, 0.85, 0.86, 0.87, 0.88, 0.89, 0.9, 0.91};
+  int within3 = 0, total = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const ChiFitSummary s = fit_chi_branch(synthetic(truth, phis, 0.02, seed), m, {Branch::s1, 0.0});
+    CHECK(s.model.divergence == Approx(truth.divergence));
+    CHECK_FALSE(s.model.pairs[0].fitted);
+    CHECK(s.model.chi(0, 0.87) == 0.0);
+    for (int k = 1; k < 3; ++k)
+      for (int j = 0; j < 2; ++j) {
+        within3 += std::abs(s.model.pairs[k].parameters[j] - truth.pairs[k].parameters[j]) < 3 * s.model.pairs[k].error(j);
+        ++total;
+      }
+  }
+  CHECK(within3 >= 0.95 * total);
+}
+
+TEST_CASE("chi fits reject unusable data", "[fitting][chi][errors]") {
+  theory::Mixture m;
+  std::vector<ChiPoint> two = {{0.1, {1, 1, 1}, {0.1, 0.1, 0.1}}, {0.2, {1.2, 1.2, 1.2}, {0.1, 0.1, 0.1}}};
+  CHECK_THROWS_WITH(fit_chi_branch(two, m, {Branch::fluid, 0.84}), Catch::Contains("too few"));
+  std::vector<ChiPoint> zero_err = {{0.1, {1, 1, 1}, {0, 0.1, 0.1}}, {0.2, {1.2, 1.2, 1.2}, {0.1, 0.1, 0.1}},
+                                    {0.3, {1.5, 1.5, 1.5}, {0.1, 0.1, 0.1}}};
+  CHECK_THROWS_WITH(fit_chi_branch(zero_err, m, {Branch::fluid, 0.84}), Catch::Contains("chi_SS_err") && Catch::Contains("> 0"));
+  std::vector<ChiPoint> dense = {{0.9, {1, 1, 1}, {0.1, 0.1, 0.1}}};
+  CHECK_THROWS_WITH(fit_chi_branch(dense, m, {Branch::fluid, 0.84}), Catch::Contains("phi = 0.9"));
+  CHECK_THROWS_WITH(parse_branch("liquid"), Catch::Contains("branch = liquid"));
+}
