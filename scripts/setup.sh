@@ -8,6 +8,7 @@ packages=(
   catch2 libcli11-dev nlohmann-json3-dev libfmt-dev libbenchmark-dev
   libtomlplusplus-dev librandom123-dev
   libopenmpi-dev openmpi-bin
+  python3 python3-numpy python3-matplotlib
 )
 missing=()
 for p in "${packages[@]}"; do

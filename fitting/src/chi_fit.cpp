@@ -142,13 +142,20 @@ ChiFitSummary fit_chi_branch(const std::vector<ChiPoint>& data, const theory::Mi
     if (data.size() < 3)
       throw InputError(std::string(names[p]) + ": " + std::to_string(data.size()) +
                        " points are too few for the 2-parameter branch model (need >= 3)");
+    // A zero chi with a zero error means "no such contact seen" (e.g. a few S-S
+    // contacts at S1 defects elsewhere): give it the pair's smallest nonzero error.
+    double floor_error = 0.0;
+    for (const auto& d : data)
+      if (d.error[p] > 0 && (floor_error == 0.0 || d.error[p] < floor_error)) floor_error = d.error[p];
     ceres::Problem problem;
     double params[2] = {0.0, 0.0};
     if (options.branch == Branch::s1) params[0] = 0.1, params[1] = 1.0;
     for (const auto& d : data) {
-      if (!(d.error[p] > 0)) throw InputError(std::string(names[p]) + "_err at phi = " + format_number(d.phi) + " must be > 0");
+      double error = d.error[p];
+      if (error == 0.0 && d.chi[p] == 0.0 && floor_error > 0.0) error = floor_error;
+      if (!(error > 0)) throw InputError(std::string(names[p]) + "_err at phi = " + format_number(d.phi) + " must be > 0");
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ChiResidual, 1, 2>(
-                                   new ChiResidual{basis(options.branch, s.model.divergence, d.phi), d.chi[p], d.error[p]}),
+                                   new ChiResidual{basis(options.branch, s.model.divergence, d.phi), d.chi[p], error}),
                                nullptr, params);
     }
     ceres::Solver::Options so;
@@ -172,7 +179,8 @@ ChiFitSummary fit_chi_branch(const std::vector<ChiPoint>& data, const theory::Mi
       const double corr = C[1] / std::sqrt(C[0] * C[3]);
       if (std::abs(corr) > 0.999) {
         s.ill_conditioned = true;
-        s.warning += std::string(names[p]) + ": parameters correlated at " + format_number(corr) + "; ";
+        s.warning += std::string(names[p]) + ": the two parameters are correlated at " + format_number(corr) +
+                     " (individually poorly determined; the fitted curve and its band use the full covariance); ";
       }
     } else {
       s.ill_conditioned = true;

@@ -1,0 +1,278 @@
+// `granmix fit chi | temperature | profile` (docs/fitting.md): branch fits of
+// chi_ij(phi), theory vs measured temperatures (optionally fitting alpha, gamma
+// or T_b) with T(phi) curves and bands, and tanh fits of coexistence profiles.
+#include <fmt/format.h>
+
+#include <sstream>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "granmix/fitting/chi_fit.hpp"
+#include "granmix/fitting/profile_fit.hpp"
+#include "granmix/fitting/scan_table.hpp"
+#include "granmix/fitting/temperature.hpp"
+#include "granmix/theory/errors.hpp"
+
+namespace granmix::cli {
+namespace {
+
+struct FitFlags {
+  ModelFlags model;
+  std::string table;
+  std::string branch;
+  double divergence = 0.0;
+  std::string free;
+  std::string coexistence;  // "phi_liq,phi_sol"
+  int curve_points = 50;
+  std::vector<std::string> map;  // NAME=COLUMN
+  std::string profile;
+  double box_length = 0.0;
+  std::string output;
+};
+
+// Column names after --map NAME=COLUMN (for the user's own tables).
+struct Columns {
+  std::map<std::string, std::string> rename;
+  explicit Columns(const std::vector<std::string>& maps) {
+    for (const auto& m : maps) {
+      const auto eq = m.find('=');
+      if (eq == std::string::npos || eq == 0 || eq + 1 == m.size())
+        throw ParameterError("map", m, "NAME=COLUMN, e.g. T_S=Tsmall");
+      rename[m.substr(0, eq)] = m.substr(eq + 1);
+    }
+  }
+  std::string operator()(const std::string& name) const {
+    const auto it = rename.find(name);
+    return it == rename.end() ? name : it->second;
+  }
+};
+
+const char* kPairs[3] = {"SS", "LS", "LL"};
+
+std::vector<fitting::ChiPoint> chi_points(const fitting::ScanTable& t, const std::vector<fitting::TableRow>& rows,
+                                          const Columns& col) {
+  std::vector<fitting::ChiPoint> out;
+  for (const auto& r : rows) {
+    fitting::ChiPoint p{t.value(r, col("phi")), {}, {}};
+    for (int k = 0; k < 3; ++k) {
+      p.chi[k] = t.value(r, col(std::string("chi_") + kPairs[k]));
+      // A zero chi with a zero error (S-S in S1) is allowed: such a pair is not fitted.
+      p.error[k] = t.value(r, col(std::string("chi_") + kPairs[k] + "_err"), p.chi[k] == 0.0);
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
+nlohmann::json model_json(const fitting::ChiBranchModel& m) {
+  nlohmann::json pairs = nlohmann::json::object();
+  for (int k = 0; k < 3; ++k) {
+    const auto& f = m.pairs[k];
+    pairs[std::string("chi_") + kPairs[k]] = {
+        {"fitted", f.fitted},
+        {"form", !f.fitted ? "chi = 0"
+                 : m.branch == fitting::Branch::fluid ? "(1 + p0 phi + p1 phi^2) / (1 - phi/divergence)^2"
+                                                      : "p0 / (1 - sqrt(phi/divergence)) + p1"},
+        {"parameters", f.parameters}, {"errors", {f.error(0), f.error(1)}}, {"covariance", f.covariance},
+        {"chi2", f.chi2}, {"points", f.points}, {"reduced_chi2", f.reduced_chi2()}};
+  }
+  return {{"branch", to_string(m.branch)}, {"divergence", m.divergence}, {"pairs", pairs}};
+}
+
+fitting::ChiFitSummary fit_branch(const fitting::ScanTable& t, const std::string& branch, const Columns& col,
+                                  const theory::Mixture& mixture, double divergence) {
+  const fitting::Branch b = fitting::parse_branch(branch);
+  const auto rows = t.rows(branch);
+  if (rows.empty()) throw InputError(t.source() + ": no rows of branch '" + branch + "'");
+  return fitting::fit_chi_branch(chi_points(t, rows, col), mixture, {b, divergence});
+}
+
+int run_fit_chi(const FitFlags& f) {
+  if (f.table.empty()) throw ParameterError("table", "missing", "(a CSV with phi, chi_SS, chi_SS_err, ...)");
+  if (f.branch.empty()) throw ParameterError("branch", "missing", "{fluid, s1}");
+  const Columns col(f.map);
+  const theory::Mixture mixture = f.model.mixture();
+  const auto t = fitting::ScanTable::read(f.table);
+  t.require_columns({col("phi"), col("chi_SS"), col("chi_SS_err"), col("chi_LS"), col("chi_LS_err"), col("chi_LL"), col("chi_LL_err")});
+  const auto s = fit_branch(t, f.branch, col, mixture, f.divergence);
+  nlohmann::json j = model_json(s.model);
+  j["ill_conditioned"] = s.ill_conditioned;
+  j["warning"] = s.warning;
+  nlohmann::json pts = nlohmann::json::array();
+  for (const auto& p : chi_points(t, t.rows(f.branch), col)) {
+    nlohmann::json q = {{"phi", p.phi}};
+    for (int k = 0; k < 3; ++k) {
+      const std::string name = std::string("chi_") + kPairs[k];
+      q[name] = p.chi[k];
+      q[name + "_err"] = p.error[k];
+      q[name + "_fit"] = s.model.chi(k, p.phi);
+      q[name + "_fit_err"] = s.model.chi_error(k, p.phi);
+    }
+    pts.push_back(q);
+  }
+  j["points"] = pts;
+  nlohmann::json parameters = f.model.to_json();
+  parameters.update({{"table", f.table}, {"branch", f.branch}, {"divergence", f.divergence}, {"map", f.map}});
+  j["provenance"] = provenance("fit chi", parameters);
+  if (s.ill_conditioned) std::cerr << "granmix fit chi: warning: " << s.warning << '\n';
+  write_output(f.output, j.dump(2) + "\n");
+  return kExitOk;
+}
+
+nlohmann::json curve_json(const std::vector<fitting::CurvePoint>& c) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& p : c)
+    a.push_back({{"phi", p.phi}, {"T_S", p.T_S}, {"T_L", p.T_L}, {"T", p.T}, {"T_S_err", p.T_S_err},
+                 {"T_L_err", p.T_L_err}, {"T_err", p.T_err}});
+  return a;
+}
+
+int run_fit_temperature(const FitFlags& f) {
+  if (f.table.empty()) throw ParameterError("table", "missing", "(a CSV with phi, chi_ij, T_S, T_S_err, T_L, T_L_err, T, T_err)");
+  const Columns col(f.map);
+  const theory::Mixture mixture = f.model.mixture();
+  const theory::Restitution restitution = f.model.restitution();
+  const theory::Driving driving = f.model.driving_model();
+  const auto t = fitting::ScanTable::read(f.table);
+  t.require_columns({col("phi"), col("chi_SS"), col("chi_LS"), col("chi_LL"), col("T_S"), col("T_S_err"), col("T_L"),
+                     col("T_L_err"), col("T"), col("T_err")});
+  std::vector<fitting::MeasuredPoint> points;
+  for (const auto& r : t.rows(f.branch)) {
+    fitting::MeasuredPoint p;
+    p.branch = r.branch.empty() ? "fluid" : r.branch;
+    p.phi = t.value(r, col("phi"));
+    p.chi = {t.value(r, col("chi_SS")), t.value(r, col("chi_LS")), t.value(r, col("chi_LL"))};
+    for (int k = 0; k < 3; ++k)
+      if ((&p.chi.SS)[k] < 0)
+        throw InputError(t.source() + ":" + std::to_string(r.line) + ": column '" + col(std::string("chi_") + kPairs[k]) + "' is negative");
+    p.T_S = t.value(r, col("T_S")), p.T_S_err = t.value(r, col("T_S_err"));
+    p.T_L = t.value(r, col("T_L")), p.T_L_err = t.value(r, col("T_L_err"));
+    p.T = t.value(r, col("T")), p.T_err = t.value(r, col("T_err"));
+    points.push_back(p);
+  }
+  if (points.empty()) throw InputError(t.source() + ": no rows" + (f.branch.empty() ? "" : " of branch '" + f.branch + "'"));
+  nlohmann::json j;
+  std::vector<fitting::PointComparison> compared;
+  theory::Restitution r_used = restitution;
+  theory::Driving d_used = driving;
+  if (!f.free.empty()) {
+    std::vector<fitting::FreeParameter> free;
+    std::string item;
+    std::istringstream in(f.free);
+    while (std::getline(in, item, ',')) free.push_back(fitting::parse_free_parameter(item));
+    const auto s = fitting::fit_temperatures(points, mixture, restitution, driving, free);
+    nlohmann::json fitted = nlohmann::json::object();
+    for (const auto& p : s.parameters) fitted[p.name] = {{"value", p.value}, {"error", p.error}};
+    j["fit"] = {{"parameters", fitted}, {"chi2", s.chi2}, {"dof", s.dof}, {"reduced_chi2", s.reduced_chi2},
+                {"converged", s.converged}, {"ill_conditioned", s.ill_conditioned}, {"warning", s.warning}};
+    if (s.ill_conditioned || !s.converged) std::cerr << "granmix fit temperature: warning: " << s.warning << '\n';
+    compared = s.points;
+    r_used = s.restitution;
+    d_used = s.driving;
+  } else {
+    compared = fitting::compare_temperatures(points, mixture, restitution, driving);
+  }
+  nlohmann::json pts = nlohmann::json::array();
+  for (const auto& c : compared)
+    pts.push_back({{"branch", c.measured.branch}, {"phi", c.measured.phi}, {"T", c.measured.T},
+                   {"T_err", c.measured.T_err}, {"T_S", c.measured.T_S}, {"T_L", c.measured.T_L},
+                   {"T_theory", c.T_theory}, {"T_S_theory", c.T_S_theory}, {"T_L_theory", c.T_L_theory},
+                   {"relative_error", c.relative_error}, {"chi_SS", c.measured.chi.SS}, {"chi_LS", c.measured.chi.LS},
+                   {"chi_LL", c.measured.chi.LL}});
+  j["points"] = pts;
+  // Smooth T(phi) per branch from fitted chi_ij(phi), when the table has enough points.
+  std::map<std::string, fitting::ChiBranchModel> models;
+  if (t.has_column(col("chi_SS_err")) && t.has_column(col("chi_LS_err")) && t.has_column(col("chi_LL_err"))) {
+    nlohmann::json curves = nlohmann::json::object();
+    for (const char* b : {"fluid", "s1"}) {
+      const auto rows = t.has_column("branch") ? t.rows(b) : (std::string(b) == "fluid" ? t.rows() : std::vector<fitting::TableRow>{});
+      if (rows.size() < 3 || (!f.branch.empty() && f.branch != b)) continue;
+      const auto fit = fitting::fit_chi_branch(chi_points(t, rows, col), mixture, {fitting::parse_branch(b), 0.0});
+      double lo = 1, hi = 0;
+      for (const auto& r : rows) lo = std::min(lo, t.value(r, col("phi"))), hi = std::max(hi, t.value(r, col("phi")));
+      std::vector<double> grid;
+      for (int k = 0; k < f.curve_points; ++k) grid.push_back(lo + (hi - lo) * k / std::max(1, f.curve_points - 1));
+      curves[b] = {{"chi_model", model_json(fit.model)},
+                   {"curve", curve_json(fitting::temperature_curve(fit.model, mixture, r_used, d_used, grid))}};
+      models[b] = fit.model;
+    }
+    j["curves"] = curves;
+  }
+  if (!f.coexistence.empty()) {
+    const auto v = parse_list("coexistence", f.coexistence, 2);
+    if (!models.count("fluid") || !models.count("s1"))
+      throw ParameterError("coexistence", f.coexistence, "(needs >= 3 rows of each branch with chi_*_err columns)");
+    const auto c = fitting::coexistence_temperatures(models["fluid"], models["s1"], mixture, r_used, d_used, v[0], v[1]);
+    j["coexistence"] = {{"phi_liq", v[0]}, {"phi_sol", v[1]},
+                        {"liquid", {{"T", c.liquid.T}, {"T_err", c.liquid.T_err}, {"T_S", c.liquid.T_S}, {"T_L", c.liquid.T_L}}},
+                        {"crystal", {{"T", c.crystal.T}, {"T_err", c.crystal.T_err}, {"T_S", c.crystal.T_S}, {"T_L", c.crystal.T_L}}},
+                        {"difference", c.difference}, {"difference_err", c.difference_err}, {"hotter", c.hotter}};
+  }
+  nlohmann::json parameters = f.model.to_json();
+  parameters.update({{"table", f.table}, {"branch", f.branch}, {"free", f.free}, {"coexistence", f.coexistence}, {"map", f.map}});
+  j["provenance"] = provenance("fit temperature", parameters);
+  write_output(f.output, j.dump(2) + "\n");
+  return kExitOk;
+}
+
+int run_fit_profile(const FitFlags& f) {
+  if (f.profile.empty()) throw ParameterError("profile", "missing", "(a CSV with columns x, phi [, phi_err])");
+  const Columns col(f.map);
+  const auto t = fitting::ScanTable::read(f.profile);
+  t.require_columns({col("x"), col("phi")});
+  std::vector<double> x, phi, err;
+  const bool has_err = t.has_column(col("phi_err"));
+  for (const auto& r : t.rows()) {
+    x.push_back(t.value(r, col("x")));
+    phi.push_back(t.value(r, col("phi")));
+    if (has_err) err.push_back(t.value(r, col("phi_err")));
+  }
+  const auto p = fitting::fit_tanh_profile(x, phi, err, f.box_length);
+  nlohmann::json j = {{"phi_liq", p.phi_liq}, {"phi_liq_err", p.phi_liq_err}, {"phi_sol", p.phi_sol},
+                      {"phi_sol_err", p.phi_sol_err}, {"x1", p.x1}, {"x2", p.x2}, {"width", p.width},
+                      {"width_err", p.width_err}, {"reduced_chi2", p.reduced_chi2}, {"weighted", p.weighted},
+                      {"converged", p.converged},
+                      {"model", "phi_liq + (phi_sol - phi_liq)/2 [tanh((x - x1)/w) - tanh((x - x2)/w)]"}};
+  j["provenance"] = provenance("fit profile", {{"profile", f.profile}, {"box_length", f.box_length}, {"map", f.map}});
+  write_output(f.output, j.dump(2) + "\n");
+  return p.converged ? kExitOk : kExitNoSolution;
+}
+
+}  // namespace
+
+void register_fit(CLI::App& app, std::function<void(int)> set_exit) {
+  CLI::App* fit = app.add_subcommand("fit", "fits: chi branch models, temperatures (alpha, gamma, T_b), tanh profiles");
+  fit->require_subcommand(1);
+  auto common = [](CLI::App* sub, FitFlags& f) {
+    sub->add_option("--map", f.map, "NAME=COLUMN: read quantity NAME from COLUMN (your own tables)");
+    sub->add_option("--output,-o", f.output, "write the JSON here (atomically) instead of stdout");
+  };
+  auto chi = std::make_shared<FitFlags>();
+  CLI::App* c = fit->add_subcommand("chi", "fit the branch model of chi_ij(phi) to a table (weighted by the errors)");
+  chi->model.add_to(*c);
+  c->add_option("--table", chi->table, "CSV with phi, chi_SS, chi_SS_err, chi_LS, chi_LS_err, chi_LL, chi_LL_err");
+  c->add_option("--branch", chi->branch, "fluid | s1");
+  c->add_option("--divergence", chi->divergence, "phi where chi diverges (default 0.84 fluid, S1 close packing)");
+  common(c, *chi);
+  c->callback([chi, set_exit] { set_exit(run_guarded("fit chi", [&] { return run_fit_chi(*chi); })); });
+
+  auto temp = std::make_shared<FitFlags>();
+  CLI::App* t = fit->add_subcommand("temperature", "theory vs measured T at measured chi; optionally fit alpha[,gamma|Tb]");
+  temp->model.add_to(*t);
+  t->add_option("--table", temp->table, "CSV with phi, chi_ij, T_S, T_S_err, T_L, T_L_err, T, T_err [, branch, chi_*_err]");
+  t->add_option("--branch", temp->branch, "use only this branch's rows");
+  t->add_option("--free", temp->free, "parameters to fit: alpha, gamma, Tb (comma-separated)");
+  t->add_option("--coexistence", temp->coexistence, "phi_liq,phi_sol: temperatures of the two phases at coexistence");
+  t->add_option("--curve-points", temp->curve_points, "points of each branch's T(phi) curve")->capture_default_str();
+  common(t, *temp);
+  t->callback([temp, set_exit] { set_exit(run_guarded("fit temperature", [&] { return run_fit_temperature(*temp); })); });
+
+  auto prof = std::make_shared<FitFlags>();
+  CLI::App* p = fit->add_subcommand("profile", "tanh fit of a direct-coexistence profile phi(x) -> phi_liq, phi_sol");
+  p->add_option("--profile", prof->profile, "CSV with columns x, phi [, phi_err] (e.g. profiles.csv of granmix sample)");
+  p->add_option("--box-length", prof->box_length, "box length along x (default: bins x bin width)");
+  common(p, *prof);
+  p->callback([prof, set_exit] { set_exit(run_guarded("fit profile", [&] { return run_fit_profile(*prof); })); });
+}
+
+}  // namespace granmix::cli
