@@ -5,7 +5,9 @@
 #   1. `granmix scan` runs the sampler at each phi (fluid start or perfect S1 crystal) and
 #      collects T_S, T_L, chi_ij with errors into one chi table (results/chi_table.csv),
 #   2. `granmix predict --chi-table` solves the kinetic theory with the measured chi_ij,
-#   3. results/T_of_phi.csv holds measured and predicted T with the relative error.
+#   3. results/T_of_phi.csv holds measured and predicted T with the relative error,
+#   4. `granmix fit temperature` fits chi_ij(phi) per branch and draws T(phi) with bands:
+#      results/fit.json and the figure results/T_of_phi.png (scripts/plot_temperature.py).
 # Environment overrides: N (default 1000), TIME (10), EQUILIBRATE (5), SEED (1).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -36,7 +38,11 @@ awk -F, '
     split(pred[$1 "," $2], p, ",")
     printf "%s,%.6g,%.6g,%.2g,%.6g,%.6g,%.6g,%.6g,%.6g,%.4f\n", $1, $2, $7, $8, $3, $5, p[1], p[2], p[3], ($7 - p[1]) / p[1]
   }' "$out/predicted-fluid.csv" "$out/predicted-s1.csv" "$table" > "$out/T_of_phi.csv"
+# Fitted chi_ij(phi) per branch -> smooth T(phi) with bands; the seed's figure as a PNG.
+"$g" fit temperature "${model[@]}" --table "$table" -o "$out/fit.json"
+/usr/bin/python3 scripts/plot_temperature.py "$out/fit.json" "$out/T_of_phi.png"
 echo
 column -s, -t "$out/T_of_phi.csv" 2>/dev/null || cat "$out/T_of_phi.csv"
 echo
-echo "wrote $out/T_of_phi.csv (measured vs predicted) and $out/chi_table.csv (measured chi_ij; per-point results in $out/scan-*.csv.points)"
+echo "wrote $out/T_of_phi.csv (measured vs predicted), $out/T_of_phi.png (figure), $out/fit.json (fits, curves),"
+echo "      $out/chi_table.csv (measured chi_ij; per-point results in $out/scan-*.csv.points)"

@@ -5,6 +5,7 @@
 #include <granmix/theory/version.hpp>
 #include <granmix/sim/initial_states.hpp>
 #include <granmix/sim/simulation.hpp>
+#include <granmix/fitting/profile_fit.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -38,5 +39,14 @@ int main() {
   std::printf("sampler: %llu collisions, T = %.12f (started at 1)\n",
               static_cast<unsigned long long>(simulation.statistics().total_collisions()), kinetic / c.size());
   const bool sampler_ok = std::abs(kinetic / c.size() - 1.0) < 1e-10 && simulation.statistics().total_collisions() > 0;
-  return ok && sampler_ok && t.converged && t.T_L() < 25.0 ? 0 : 1;
+  // And the installed fitting library: a synthetic two-interface profile.
+  std::vector<double> x, phi;
+  for (int k = 0; k < 30; ++k) {
+    x.push_back((k + 0.5) * 2.2);
+    phi.push_back(0.826 + 0.0145 * (std::tanh((x.back() - 20) / 1.5) - std::tanh((x.back() - 45) / 1.5)));
+  }
+  const auto profile = granmix::fitting::fit_tanh_profile(x, phi, {});
+  std::printf("%s\n", profile.BriefReport().c_str());
+  const bool fitting_ok = std::abs(profile.phi_sol - 0.855) < 1e-6 && std::abs(profile.phi_liq - 0.826) < 1e-6;
+  return ok && sampler_ok && fitting_ok && t.converged && t.T_L() < 25.0 ? 0 : 1;
 }
