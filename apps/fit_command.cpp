@@ -23,6 +23,7 @@ struct FitFlags {
   double divergence = 0.0;
   std::string free;
   std::string coexistence;  // "phi_liq,phi_sol"
+  std::string coexistence_profile;  // or: a phi(x) profile to fit with tanh interfaces
   int curve_points = 50;
   std::vector<std::string> map;  // NAME=COLUMN
   std::string profile;
@@ -198,8 +199,27 @@ int run_fit_temperature(const FitFlags& f) {
     }
     j["curves"] = curves;
   }
-  if (!f.coexistence.empty()) {
-    const auto v = parse_list("coexistence", f.coexistence, 2);
+  if (!f.coexistence.empty() && !f.coexistence_profile.empty())
+    throw ParameterError("coexistence", f.coexistence, "(not together with --coexistence-profile)");
+  std::vector<double> coexistence_densities;
+  if (!f.coexistence.empty()) coexistence_densities = parse_list("coexistence", f.coexistence, 2);
+  if (!f.coexistence_profile.empty()) {
+    const auto pt = fitting::ScanTable::read(f.coexistence_profile);
+    pt.require_columns({"x", "phi"});
+    std::vector<double> x, phi, err;
+    for (const auto& r : pt.rows()) {
+      x.push_back(pt.value(r, "x"));
+      phi.push_back(pt.value(r, "phi"));
+      if (pt.has_column("phi_err")) err.push_back(pt.value(r, "phi_err"));
+    }
+    const auto prof = fitting::fit_tanh_profile(x, phi, err);
+    coexistence_densities = {prof.phi_liq, prof.phi_sol};
+    j["coexistence_profile_fit"] = {{"phi_liq", prof.phi_liq}, {"phi_liq_err", prof.phi_liq_err},
+                                    {"phi_sol", prof.phi_sol}, {"phi_sol_err", prof.phi_sol_err},
+                                    {"width", prof.width}, {"reduced_chi2", prof.reduced_chi2}};
+  }
+  if (!coexistence_densities.empty()) {
+    const auto& v = coexistence_densities;
     if (!models.count("fluid") || !models.count("s1"))
       throw ParameterError("coexistence", f.coexistence, "(needs >= 3 rows of each branch with chi_*_err columns)");
     const auto c = fitting::coexistence_temperatures(models["fluid"], models["s1"], mixture, r_used, d_used, v[0], v[1]);
@@ -209,7 +229,8 @@ int run_fit_temperature(const FitFlags& f) {
                         {"difference", c.difference}, {"difference_err", c.difference_err}, {"hotter", c.hotter}};
   }
   nlohmann::json parameters = f.model.to_json();
-  parameters.update({{"table", f.table}, {"branch", f.branch}, {"free", f.free}, {"coexistence", f.coexistence}, {"map", f.map}});
+  parameters.update({{"table", f.table}, {"branch", f.branch}, {"free", f.free}, {"coexistence", f.coexistence},
+                     {"coexistence_profile", f.coexistence_profile}, {"map", f.map}});
   j["provenance"] = provenance("fit temperature", parameters);
   write_output(f.output, j.dump(2) + "\n");
   return kExitOk;
@@ -263,6 +284,8 @@ void register_fit(CLI::App& app, std::function<void(int)> set_exit) {
   t->add_option("--branch", temp->branch, "use only this branch's rows");
   t->add_option("--free", temp->free, "parameters to fit: alpha, gamma, Tb (comma-separated)");
   t->add_option("--coexistence", temp->coexistence, "phi_liq,phi_sol: temperatures of the two phases at coexistence");
+  t->add_option("--coexistence-profile", temp->coexistence_profile,
+                 "CSV x,phi[,phi_err] of a direct-coexistence run: phi_liq, phi_sol from its tanh fit");
   t->add_option("--curve-points", temp->curve_points, "points of each branch's T(phi) curve")->capture_default_str();
   common(t, *temp);
   t->callback([temp, set_exit] { set_exit(run_guarded("fit temperature", [&] { return run_fit_temperature(*temp); })); });

@@ -74,5 +74,11 @@ awk 'BEGIN{print "x,phi"; for(k=0;k<30;k++){x=(k+0.5)*2.2; t=0.826+0.0145*(tanh(
 $py -c "import json; p=json.load(open('profile.json')); assert abs(p['phi_liq']-0.826)<1e-4 and abs(p['phi_sol']-0.855)<1e-4, p" \
   || { echo "FAIL: profile values"; failures=$((failures+1)); }
 
+# Coexistence densities from a profile's tanh fit instead of numbers.
+"$granmix" fit temperature --table table.csv "${model[@]}" --coexistence-profile profile.csv -o coex.json \
+  || { echo "FAIL: --coexistence-profile"; failures=$((failures+1)); }
+$py -c "import json; c=json.load(open('coex.json'))['coexistence']; assert abs(c['phi_liq']-0.826)<1e-4 and c['crystal']['T']>0, c" \
+  || { echo "FAIL: coexistence from the profile"; failures=$((failures+1)); }
+
 echo "$failures failures"
 [ "$failures" -eq 0 ]
