@@ -31,6 +31,11 @@ add_subdirectory(theory)
 add_subdirectory(sim-lite)
 add_subdirectory(fitting)
 
+option(GRANMIX_BUILD_PYTHON "Build the Python bindings (pybind11)" ON)
+if(GRANMIX_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
 if(GRANMIX_BUILD_APPS)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json 3 REQUIRED)

@@ -8,7 +8,8 @@ packages=(
   catch2 libcli11-dev nlohmann-json3-dev libfmt-dev libbenchmark-dev
   libtomlplusplus-dev librandom123-dev
   libopenmpi-dev openmpi-bin
-  python3 python3-numpy python3-matplotlib
+  python3 python3-dev python3-numpy python3-matplotlib pybind11-dev python3-pytest
+  python3-nbclient python3-nbformat python3-ipykernel python3-nbconvert
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -54,3 +54,10 @@ add_executable(granmix_fitting_tests
 target_link_libraries(granmix_fitting_tests PRIVATE granmix::fitting Catch2::Catch2WithMain)
 granmix_set_warnings(granmix_fitting_tests)
 catch_discover_tests(granmix_fitting_tests TEST_PREFIX "fitting/")
+
+if(GRANMIX_BUILD_PYTHON AND GRANMIX_BUILD_APPS)
+  add_test(NAME python/pytest
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(python/pytest PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GRANMIX_CLI=$<TARGET_FILE:granmix>" TIMEOUT 600)
+endif()

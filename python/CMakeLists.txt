@@ -1,0 +1,23 @@
+# Python bindings: a pybind11 module `granmix._granmix` and the thin package `granmix`,
+# built against /usr/bin/python3 (pass -DPython3_EXECUTABLE=/usr/bin/python3).
+find_package(Python3 COMPONENTS Interpreter Development REQUIRED)
+find_package(pybind11 CONFIG REQUIRED)
+
+# NO_EXTRAS: no LTO (its linker notes would trip -Werror builds) and no stripping.
+pybind11_add_module(_granmix MODULE NO_EXTRAS src/module.cpp)
+target_link_libraries(_granmix PRIVATE granmix::theory granmix::sim granmix::fitting)
+granmix_set_warnings(_granmix)
+# The build tree holds an importable package: build/python/granmix/{__init__.py, _granmix*.so}.
+set(GRANMIX_PYTHON_DIR ${PROJECT_BINARY_DIR}/python)
+set_target_properties(_granmix PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${GRANMIX_PYTHON_DIR}/granmix)
+configure_file(granmix/__init__.py ${GRANMIX_PYTHON_DIR}/granmix/__init__.py COPYONLY)
+
+# Installed where /usr/bin/python3 finds it (site-packages of the prefix), or under
+# GRANMIX_PYTHON_INSTALL_DIR (then point PYTHONPATH there).
+if(NOT GRANMIX_PYTHON_INSTALL_DIR)
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c
+    "import sysconfig; print(sysconfig.get_path('platlib', vars={'platbase': '${CMAKE_INSTALL_PREFIX}', 'base': '${CMAKE_INSTALL_PREFIX}'}))"
+    OUTPUT_VARIABLE GRANMIX_PYTHON_INSTALL_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
+endif()
+install(TARGETS _granmix LIBRARY DESTINATION ${GRANMIX_PYTHON_INSTALL_DIR}/granmix)
+install(FILES granmix/__init__.py DESTINATION ${GRANMIX_PYTHON_INSTALL_DIR}/granmix)

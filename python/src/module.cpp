@@ -1,0 +1,485 @@
+// pybind11 bindings of granmix (docs: docs/kinetic-theory.md, docs/sampler.md,
+// docs/fitting.md). NumPy arrays of a Configuration view its memory (no copy).
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <stdexcept>
+
+#include "granmix/fitting/chi_fit.hpp"
+#include "granmix/fitting/profile_fit.hpp"
+#include "granmix/fitting/temperature.hpp"
+#include "granmix/sim/initial_states.hpp"
+#include "granmix/sim/sampler.hpp"
+#include "granmix/theory/contact_values.hpp"
+#include "granmix/theory/errors.hpp"
+#include "granmix/theory/steady_state.hpp"
+#include "granmix/theory/transient.hpp"
+#include "granmix/theory/version.hpp"
+
+namespace py = pybind11;
+using namespace granmix;
+
+namespace {
+
+// A NumPy view of a std::vector owned by `owner` (kept alive by the array).
+template <class T>
+py::array_t<T> view(std::vector<T>& v, py::handle owner) {
+  return py::array_t<T>({static_cast<py::ssize_t>(v.size())}, {static_cast<py::ssize_t>(sizeof(T))}, v.data(), owner);
+}
+
+template <class T>
+std::vector<T> to_vector(const py::array_t<T, py::array::c_style | py::array::forcecast>& a) {
+  return std::vector<T>(a.data(), a.data() + a.size());
+}
+
+py::dict estimate(const sim::Estimate& e) { return py::dict(py::arg("mean") = e.mean, py::arg("error") = e.error); }
+
+}  // namespace
+
+PYBIND11_MODULE(_granmix, m) {
+  m.doc() = "granmix C++ core (see the granmix package docstring)";
+  m.attr("__version__") = granmix::version();
+  m.def("git_revision", &granmix::git_revision, "git commit of the granmix build");
+
+  // ---- errors: the same messages as the CLI (which adds the flag's dashes) ----
+  static py::exception<ParameterError> parameter_error(m, "ParameterError", PyExc_ValueError);
+  static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
+  static py::exception<sim::SimulationError> simulation_error(m, "SimulationError", PyExc_RuntimeError);
+  static py::exception<std::domain_error> no_steady_state(m, "NoSteadyState", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const ParameterError& e) {
+      PyErr_SetString(parameter_error.ptr(), e.what());
+    } catch (const sim::InvalidParameter& e) {
+      PyErr_SetString(parameter_error.ptr(), e.what());
+    } catch (const InputError& e) {
+      PyErr_SetString(input_error.ptr(), e.what());
+    } catch (const sim::SimulationError& e) {
+      PyErr_SetString(simulation_error.ptr(), e.what());
+    } catch (const std::domain_error& e) {
+      PyErr_SetString(no_steady_state.ptr(), e.what());
+    }
+  });
+
+  // ---- theory ----
+  using namespace granmix::theory;
+  py::enum_<ContactRule>(m, "ContactRule")
+      .value("geometric", ContactRule::geometric)
+      .value("additive", ContactRule::additive)
+      .value("explicit_value", ContactRule::explicit_value);
+  py::enum_<DrivingModel>(m, "DrivingModel")
+      .value("langevin", DrivingModel::langevin)
+      .value("white_noise", DrivingModel::white_noise);
+  py::enum_<SolverKind>(m, "SolverKind")
+      .value("newton", SolverKind::newton)
+      .value("gsl", SolverKind::gsl)
+      .value("kinsol", SolverKind::kinsol);
+
+  py::class_<Mixture>(m, "Mixture", "Binary disk mixture (Eqs. 1-2): q = sigma_S/sigma_L, x_S, m_S/m_L (default q^2).")
+      .def(py::init([](double q, double xs, std::optional<double> mass_ratio, ContactRule rule, double sigma_ls) {
+             Mixture mix;
+             mix.size_ratio = q;
+             mix.small_fraction = xs;
+             mix.mass_ratio = mass_ratio;
+             mix.contact_rule = rule;
+             mix.explicit_sigma_LS = sigma_ls;
+             mix.validate();
+             return mix;
+           }),
+           py::arg("q") = 0.476, py::arg("xs") = 0.5, py::arg("mass_ratio") = py::none(),
+           py::arg("contact_rule") = ContactRule::geometric, py::arg("sigma_ls") = 0.0)
+      .def_readwrite("size_ratio", &Mixture::size_ratio)
+      .def_readwrite("small_fraction", &Mixture::small_fraction)
+      .def("diameter", &Mixture::diameter, py::arg("species"))
+      .def("mass", &Mixture::mass, py::arg("species"))
+      .def("contact_distance", &Mixture::contact_distance, py::arg("i"), py::arg("j"), "sigma_ij, Eq. (1)")
+      .def("number_density", &Mixture::number_density, py::arg("phi"), "n = 4 phi / (pi sum x_i sigma_i^2), Eq. (2)");
+  py::class_<Restitution>(m, "Restitution", "Normal restitution per pair (Eq. 3), each in (0, 1].")
+      .def(py::init([](double alpha, std::optional<double> ss, std::optional<double> ls, std::optional<double> ll) {
+             Restitution r{ss.value_or(alpha), ls.value_or(alpha), ll.value_or(alpha)};
+             r.validate();
+             return r;
+           }),
+           py::arg("alpha") = 0.94, py::arg("SS") = py::none(), py::arg("LS") = py::none(), py::arg("LL") = py::none())
+      .def_readwrite("SS", &Restitution::SS)
+      .def_readwrite("LS", &Restitution::LS)
+      .def_readwrite("LL", &Restitution::LL);
+  py::class_<Driving>(m, "Driving", "Bath (Eq. 4 Langevin, Eq. 5 white noise): gamma >= 0, T_b > 0.")
+      .def(py::init([](double gamma, double Tb, DrivingModel model) {
+             Driving d{model, gamma, Tb};
+             d.validate();
+             return d;
+           }),
+           py::arg("gamma") = 1.0, py::arg("Tb") = 25.0, py::arg("model") = DrivingModel::langevin)
+      .def_readwrite("gamma", &Driving::gamma)
+      .def_readwrite("bath_temperature", &Driving::bath_temperature)
+      .def_readwrite("model", &Driving::model);
+  py::class_<ContactValues>(m, "ContactValues", "chi_SS, chi_LS, chi_LL (each >= 0).")
+      .def(py::init([](double SS, double LS, double LL) {
+             ContactValues c{SS, LS, LL};
+             c.validate();
+             return c;
+           }),
+           py::arg("SS") = 1.0, py::arg("LS") = 1.0, py::arg("LL") = 1.0)
+      .def_readwrite("SS", &ContactValues::SS)
+      .def_readwrite("LS", &ContactValues::LS)
+      .def_readwrite("LL", &ContactValues::LL)
+      .def("__repr__", [](const ContactValues& c) {
+        return "ContactValues(SS=" + format_number(c.SS) + ", LS=" + format_number(c.LS) + ", LL=" + format_number(c.LL) + ")";
+      });
+
+  py::class_<EnergyBalance>(m, "EnergyBalance", "One state point of Eq. (14): dT_i/dt = P_i - sum_j Gamma_ij.")
+      .def(py::init<const Mixture&, double, const Restitution&, const Driving&, const ContactValues&>(),
+           py::arg("mixture"), py::arg("phi"), py::arg("restitution"), py::arg("driving"), py::arg("chi"))
+      .def("time_derivative", &EnergyBalance::time_derivative, py::arg("T"), "F_i = dT_i/dt at T = (T_S, T_L), Eq. (14)")
+      .def("jacobian", &EnergyBalance::jacobian, py::arg("T"), "dF_i/dT_k, Eq. (15)")
+      .def("collisional_loss_rate",
+           py::overload_cast<int, int, const Temperatures&>(&EnergyBalance::collisional_loss_rate, py::const_),
+           py::arg("i"), py::arg("j"), py::arg("T"), "Gamma_ij, Eq. (12)")
+      .def("collision_frequency", &EnergyBalance::collision_frequency, py::arg("i"), py::arg("j"), py::arg("T"), "Eq. (9)");
+
+  py::class_<SteadyStateSummary>(m, "SteadyStateSummary")
+      .def_readonly("converged", &SteadyStateSummary::converged)
+      .def_readonly("temperatures", &SteadyStateSummary::temperatures)
+      .def_readonly("mean_temperature", &SteadyStateSummary::mean_temperature)
+      .def_readonly("iterations", &SteadyStateSummary::iterations)
+      .def_readonly("residual_norm", &SteadyStateSummary::residual_norm)
+      .def_readonly("message", &SteadyStateSummary::message)
+      .def_property_readonly("T_S", &SteadyStateSummary::T_S)
+      .def_property_readonly("T_L", &SteadyStateSummary::T_L)
+      .def("brief_report", &SteadyStateSummary::BriefReport);
+  m.def(
+      "steady_state",
+      [](const EnergyBalance& b, SolverKind solver) {
+        SolverOptions o;
+        o.solver = solver;
+        const SteadyStateSummary s = steady_state_temperatures(b, o);
+        if (!s.converged) throw std::domain_error("no steady state: " + s.BriefReport());
+        return s;
+      },
+      py::arg("balance"), py::arg("solver") = SolverKind::newton,
+      "Steady-state T_S, T_L of Eq. (14) (temperatures in epsilon). Raises NoSteadyState if none exists or the "
+      "solver fails.");
+
+  py::class_<ContactValueModel, std::shared_ptr<ContactValueModel>>(m, "ContactValueModel")
+      .def("evaluate", &ContactValueModel::evaluate, py::arg("mixture"), py::arg("phi"), "chi_ij at phi (Eqs. 18-21)")
+      .def("name", &ContactValueModel::name)
+      .def("max_area_fraction", &ContactValueModel::max_area_fraction, py::arg("mixture"));
+  m.def("henderson", [] { return std::shared_ptr<ContactValueModel>(make_henderson_chi()); }, "Henderson (1975), Eq. (19)");
+  m.def("jenkins_mancini", [] { return std::shared_ptr<ContactValueModel>(make_jenkins_mancini_chi()); },
+        "Jenkins-Mancini (1987) / SYL with Henderson, Eq. (20)");
+  m.def("constant_chi", [](const ContactValues& c) { return std::shared_ptr<ContactValueModel>(make_constant_chi(c)); },
+        py::arg("chi"));
+  m.def(
+      "table_chi",
+      [](py::array_t<double> phi, py::array_t<double> SS, py::array_t<double> LS, py::array_t<double> LL) {
+        const auto p = to_vector<double>(phi), a = to_vector<double>(SS), b = to_vector<double>(LS), c = to_vector<double>(LL);
+        if (a.size() != p.size() || b.size() != p.size() || c.size() != p.size())
+          throw ParameterError("chi table", "arrays of different lengths", "(one chi_SS, chi_LS, chi_LL per phi)");
+        std::vector<ChiTableRow> rows;
+        for (size_t k = 0; k < p.size(); ++k) rows.push_back({p[k], a[k], b[k], c[k]});
+        return std::shared_ptr<ContactValueModel>(make_table_chi(rows, "python"));
+      },
+      py::arg("phi"), py::arg("chi_SS"), py::arg("chi_LS"), py::arg("chi_LL"), "Measured chi_ij(phi), Eq. (21)");
+  m.def(
+      "read_chi_table",
+      [](const std::string& path, const std::string& branch) {
+        return std::shared_ptr<ContactValueModel>(make_table_chi(read_chi_table(path, branch), path));
+      },
+      py::arg("path"), py::arg("branch") = "");
+
+  m.def(
+      "integrate_temperatures",
+      [](const EnergyBalance& b, const Temperatures& initial, const std::vector<double>& times) {
+        const TemperatureHistory h = integrate_temperatures(b, initial, times);
+        if (!h.success) throw std::domain_error(h.message);
+        py::array_t<double> T({static_cast<py::ssize_t>(h.times.size()), py::ssize_t{2}});
+        auto r = T.mutable_unchecked<2>();
+        for (size_t k = 0; k < h.times.size(); ++k) r(k, 0) = h.temperatures[k][0], r(k, 1) = h.temperatures[k][1];
+        return T;
+      },
+      py::arg("balance"), py::arg("initial"), py::arg("times"),
+      "T_i(t) of Eq. (14) by CVODE (Eq. 22); returns an array (len(times), 2) of (T_S, T_L).");
+  m.def(
+      "homogeneous_cooling_state",
+      [](const EnergyBalance& b) {
+        const CoolingState s = homogeneous_cooling_state(b);
+        return py::dict(py::arg("T_ratio") = s.temperature_ratio, py::arg("cooling_coefficient") = s.cooling_coefficient);
+      },
+      py::arg("balance"), "HCS (gamma = 0): T_S/T_L of Eq. (23) and zeta_L = c sqrt(T_L), Eq. (24)");
+  m.def("haff_temperature", &haff_temperature, py::arg("T0"), py::arg("zeta0"), py::arg("t"), "Haff's law, Eq. (25)");
+
+  // ---- sampler ----
+  py::class_<sim::ModelParameters>(m, "ModelParameters", "The sampled model (docs/sampler.md §1).")
+      .def(py::init([](double q, std::optional<double> mass_ratio, std::optional<double> sigma_ls, bool additive, double alpha,
+                       double gamma, double Tb, double dt, double elastic_threshold) {
+             sim::ModelParameters p;
+             p.size_ratio = q;
+             p.mass_ratio = mass_ratio;
+             p.sigma_LS = sigma_ls;
+             p.additive = additive;
+             p.alpha = {alpha, alpha, alpha};
+             p.gamma = gamma;
+             p.bath_temperature = Tb;
+             p.bath_interval = dt;
+             p.elastic_threshold = elastic_threshold;
+             p.validate();
+             return p;
+           }),
+           py::arg("q") = 0.476, py::arg("mass_ratio") = py::none(), py::arg("sigma_ls") = py::none(),
+           py::arg("additive") = false, py::arg("alpha") = 0.94, py::arg("gamma") = 1.0, py::arg("Tb") = 25.0,
+           py::arg("dt") = 0.01, py::arg("elastic_threshold") = 1e-7)
+      .def_readwrite("alpha", &sim::ModelParameters::alpha)
+      .def_readwrite("gamma", &sim::ModelParameters::gamma)
+      .def_readwrite("bath_temperature", &sim::ModelParameters::bath_temperature)
+      .def_readwrite("bath_interval", &sim::ModelParameters::bath_interval)
+      .def("mass", &sim::ModelParameters::mass)
+      .def("diameter", &sim::ModelParameters::diameter)
+      .def("contact_distance", &sim::ModelParameters::contact_distance);
+
+  py::class_<sim::Configuration>(m, "Configuration",
+                                 "Positions, velocities and species (0 = S, 1 = L) of every disk; arrays are views.")
+      .def(py::init([](double Lx, double Ly, py::array_t<std::uint8_t> species, py::array_t<double> x,
+                       py::array_t<double> y, py::array_t<double> vx, py::array_t<double> vy) {
+             sim::Configuration c;
+             c.Lx = Lx, c.Ly = Ly;
+             c.species = to_vector<std::uint8_t>(species);
+             c.x = to_vector<double>(x), c.y = to_vector<double>(y);
+             c.vx = to_vector<double>(vx), c.vy = to_vector<double>(vy);
+             return c;
+           }),
+           py::arg("Lx"), py::arg("Ly"), py::arg("species"), py::arg("x"), py::arg("y"), py::arg("vx"), py::arg("vy"))
+      .def_readwrite("Lx", &sim::Configuration::Lx)
+      .def_readwrite("Ly", &sim::Configuration::Ly)
+      .def_readwrite("time", &sim::Configuration::time)
+      .def_property_readonly("x", [](py::object self) { return view(self.cast<sim::Configuration&>().x, self); })
+      .def_property_readonly("y", [](py::object self) { return view(self.cast<sim::Configuration&>().y, self); })
+      .def_property_readonly("vx", [](py::object self) { return view(self.cast<sim::Configuration&>().vx, self); })
+      .def_property_readonly("vy", [](py::object self) { return view(self.cast<sim::Configuration&>().vy, self); })
+      .def_property_readonly("species", [](py::object self) { return view(self.cast<sim::Configuration&>().species, self); })
+      .def("__len__", &sim::Configuration::size)
+      .def("area_fraction", &sim::Configuration::area_fraction, py::arg("model"));
+
+  m.def(
+      "make_fluid",
+      [](const sim::ModelParameters& p, std::size_t N, double phi, double xs, double aspect, double T, std::uint64_t seed) {
+        sim::FluidOptions o;
+        o.N = N, o.area_fraction = phi, o.small_fraction = xs, o.aspect = aspect;
+        return sim::make_fluid(p, o, T, seed);
+      },
+      py::arg("model"), py::arg("N"), py::arg("phi"), py::arg("xs") = 0.5, py::arg("aspect") = 1.0,
+      py::arg("temperature") = 25.0, py::arg("seed") = 1, "Random fluid by insertion + Lubachevsky-Stillinger growth");
+  m.def(
+      "make_s1_crystal",
+      [](const sim::ModelParameters& p, std::size_t N, double phi, double aspect, double T, std::uint64_t seed) {
+        sim::LatticeOptions o;
+        o.N = N, o.area_fraction = phi, o.aspect = aspect;
+        return sim::make_s1_crystal(p, o, T, seed);
+      },
+      py::arg("model"), py::arg("N"), py::arg("phi"), py::arg("aspect") = 1.0, py::arg("temperature") = 25.0,
+      py::arg("seed") = 1, "Perfect S1 crystal, a = sqrt(pi (1 + q^2) / (4 phi))");
+  m.def(
+      "make_slab",
+      [](const sim::ModelParameters& p, std::size_t N, double phi, double aspect, double ax, double ay, double T,
+         std::uint64_t seed) {
+        sim::SlabOptions o;
+        o.N = N, o.area_fraction = phi, o.aspect = aspect, o.a_x = ax, o.a_y = ay;
+        return sim::make_slab(p, o, T, seed);
+      },
+      py::arg("model"), py::arg("N"), py::arg("phi"), py::arg("aspect") = 3.0, py::arg("a_x") = 0.0,
+      py::arg("a_y") = 0.0, py::arg("temperature") = 25.0, py::arg("seed") = 1);
+  m.def(
+      "make_hex_patches",
+      [](const sim::ModelParameters& p, std::size_t N, double phi, double xs, double T, std::uint64_t seed) {
+        sim::FluidOptions o;
+        o.N = N, o.area_fraction = phi, o.small_fraction = xs;
+        return sim::make_hex_patches(p, o, T, seed);
+      },
+      py::arg("model"), py::arg("N"), py::arg("phi"), py::arg("xs") = 0.5, py::arg("temperature") = 25.0,
+      py::arg("seed") = 1);
+  m.def("read_xyz", &sim::read_xyz, py::arg("path"), py::arg("model"));
+  m.def("write_xyz", &sim::write_xyz, py::arg("path"), py::arg("configuration"), py::arg("model"));
+
+  py::class_<sim::Simulation>(m, "Simulation", "The EDMD engine (docs/sampler.md §2-4).")
+      .def(py::init<const sim::ModelParameters&, const sim::Configuration&, std::uint64_t, double>(), py::arg("model"),
+           py::arg("configuration"), py::arg("seed"), py::arg("diameter_scale") = 1.0)
+      .def("run", [](sim::Simulation& s, double duration) { s.run_until(s.time() + duration); }, py::arg("time"),
+           py::call_guard<py::gil_scoped_release>(), "advance the dynamics by `time`")
+      .def("run_until", &sim::Simulation::run_until, py::arg("t"), py::call_guard<py::gil_scoped_release>())
+      .def_property_readonly("time", &sim::Simulation::time)
+      .def("configuration", &sim::Simulation::configuration)
+      .def("check_no_overlaps", &sim::Simulation::check_no_overlaps, py::arg("relative_tolerance") = 1e-9)
+      .def("statistics",
+           [](const sim::Simulation& s) {
+             const auto& st = s.statistics();
+             return py::dict(py::arg("collisions") = st.collisions, py::arg("virial") = st.virial,
+                             py::arg("kicks") = st.kicks, py::arg("guarded_elastic") = st.guarded_elastic);
+           })
+      .def("resynchronize", &sim::Simulation::resynchronize,
+           "bring every particle to now and re-predict every event (what a checkpoint does first)")
+      .def("state", [](const sim::Simulation& s) { return py::bytes(s.state()); },
+           "binary state; exact (restores bit for bit) right after resynchronize()")
+      .def_static("from_state", [](py::bytes b) { return sim::Simulation::from_state(std::string(b)); }, py::arg("state"));
+
+  py::class_<sim::SampleOptions>(m, "SampleOptions", "Equilibration, production, sampling, blocks (docs/sampler.md §6).")
+      .def(py::init([](double equilibrate, double time, double sample_interval, int blocks, double rc,
+                       double checkpoint_every, std::string checkpoint_path) {
+             sim::SampleOptions o;
+             o.equilibrate = equilibrate, o.time = time, o.sample_interval = sample_interval, o.blocks = blocks;
+             o.order_cutoff = rc, o.checkpoint_every = checkpoint_every, o.checkpoint_path = checkpoint_path;
+             std::string why;
+             if (!o.IsValid(&why)) throw ParameterError("sample options", why, "(see granmix sample --help)");
+             return o;
+           }),
+           py::arg("equilibrate") = 5.0, py::arg("time") = 20.0, py::arg("sample_interval") = 0.1, py::arg("blocks") = 10,
+           py::arg("rc") = 1.25, py::arg("checkpoint_every") = 0.0, py::arg("checkpoint_path") = "");
+
+  py::class_<sim::Sampler>(m, "Sampler", "Compute object: Sampler(simulation, options).run() -> dict of averages.")
+      .def(py::init([](const sim::Simulation& s, const sim::SampleOptions& o) {
+             return sim::Sampler(sim::Simulation::from_state(s.state()), o);
+           }),
+           py::arg("simulation"), py::arg("options"),
+           "Samples a copy of `simulation` (restored from its exact state), leaving the original untouched.")
+      .def(py::init([](const sim::ModelParameters& model, const sim::Configuration& c, std::uint64_t seed,
+                       const sim::SampleOptions& o) { return sim::Sampler(sim::Simulation(model, c, seed), o); }),
+           py::arg("model"), py::arg("configuration"), py::arg("seed"), py::arg("options"),
+           "The same run as `granmix sample` with these inputs (bit for bit).")
+      .def_static("resume", &sim::Sampler::resume, py::arg("checkpoint_path"))
+      .def(
+          "run",
+          [](sim::Sampler& s) {
+            sim::SampleResult r;
+            {
+              py::gil_scoped_release release;
+              r = s.run();
+            }
+            py::dict d;
+            d["T_S"] = estimate(r.T_S), d["T_L"] = estimate(r.T_L), d["T"] = estimate(r.T);
+            const char* pairs[3] = {"SS", "LS", "LL"};
+            for (int p = 0; p < 3; ++p) {
+              d[py::str(std::string("chi_") + pairs[p])] = estimate(r.chi_contact[p]);
+              d[py::str(std::string("chi_") + pairs[p] + "_collision")] = estimate(r.chi_collision[p]);
+            }
+            d["Z"] = estimate(r.Z), d["q4"] = estimate(r.q4), d["q6"] = estimate(r.q6), d["F_S1"] = estimate(r.F_S1);
+            d["kurtosis_S"] = estimate(r.kurtosis[0]), d["kurtosis_L"] = estimate(r.kurtosis[1]);
+            d["phi"] = r.phi, d["N"] = r.N, d["collisions"] = r.collisions;
+            d["collisions_per_second"] = r.collisions_per_second;
+            py::array_t<double> series({static_cast<py::ssize_t>(r.series.size()), py::ssize_t{6}});
+            auto w = series.mutable_unchecked<2>();
+            for (size_t k = 0; k < r.series.size(); ++k) {
+              const auto& row = r.series[k];
+              w(k, 0) = row.t, w(k, 1) = row.T_S, w(k, 2) = row.T_L, w(k, 3) = row.T, w(k, 4) = row.q4, w(k, 5) = row.F_S1;
+            }
+            d["series"] = series;  // columns t, T_S, T_L, T, q4, F_S1
+            d["profiles"] = py::dict(py::arg("x") = r.profiles.x, py::arg("phi") = r.profiles.phi,
+                                     py::arg("x_S") = r.profiles.x_S, py::arg("q4") = r.profiles.q4,
+                                     py::arg("T_S") = r.profiles.T_S, py::arg("T_L") = r.profiles.T_L);
+            return d;
+          })
+      .def("simulation", &sim::Sampler::simulation, py::return_value_policy::reference_internal);
+  m.def(
+      "bond_order",
+      [](const sim::Configuration& c, double rc) {
+        const auto b = sim::bond_order(c, rc);
+        return py::dict(py::arg("q4") = b.q4, py::arg("q6") = b.q6, py::arg("F_S1") = b.F_S1, py::arg("q4_local") = b.q4_local);
+      },
+      py::arg("configuration"), py::arg("rc") = 1.25, "q4, q6 (large disks, r < rc), F_S1 and q4 per particle");
+
+  // ---- fitting ----
+  using namespace granmix::fitting;
+  py::enum_<Branch>(m, "Branch").value("fluid", Branch::fluid).value("s1", Branch::s1);
+  py::class_<ChiBranchModel>(m, "ChiBranchModel", "Fitted chi_ij(phi) of one branch (Eqs. F1, F2).")
+      .def_readonly("branch", &ChiBranchModel::branch)
+      .def_readonly("divergence", &ChiBranchModel::divergence)
+      .def("chi", &ChiBranchModel::chi, py::arg("pair"), py::arg("phi"))
+      .def("chi_error", &ChiBranchModel::chi_error, py::arg("pair"), py::arg("phi"))
+      .def("evaluate", &ChiBranchModel::evaluate, py::arg("phi"))
+      .def("parameters", [](const ChiBranchModel& b, int pair) { return b.pairs.at(pair).parameters; }, py::arg("pair"))
+      .def("errors", [](const ChiBranchModel& b, int pair) {
+        return std::array<double, 2>{b.pairs.at(pair).error(0), b.pairs.at(pair).error(1)};
+      }, py::arg("pair"))
+      .def("fitted", [](const ChiBranchModel& b, int pair) { return b.pairs.at(pair).fitted; }, py::arg("pair"))
+      .def("reduced_chi2", [](const ChiBranchModel& b, int pair) { return b.pairs.at(pair).reduced_chi2(); }, py::arg("pair"));
+  m.def(
+      "fit_chi_branch",
+      [](py::array_t<double> phi, py::array_t<double, py::array::c_style | py::array::forcecast> chi,
+         py::array_t<double, py::array::c_style | py::array::forcecast> err, Branch branch, const Mixture& mixture,
+         double divergence) {
+        if (chi.ndim() != 2 || chi.shape(1) != 3 || err.ndim() != 2 || err.shape(1) != 3 || chi.shape(0) != phi.size() ||
+            err.shape(0) != phi.size())
+          throw ParameterError("chi", "arrays of the wrong shape", "(chi and err of shape (len(phi), 3): SS, LS, LL)");
+        const auto p = to_vector<double>(phi);
+        std::vector<ChiPoint> data;
+        for (size_t k = 0; k < p.size(); ++k)
+          data.push_back({p[k], {chi.at(k, 0), chi.at(k, 1), chi.at(k, 2)}, {err.at(k, 0), err.at(k, 1), err.at(k, 2)}});
+        const auto s = fit_chi_branch(data, mixture, {branch, divergence});
+        return py::make_tuple(s.model, s.ill_conditioned, s.warning);
+      },
+      py::arg("phi"), py::arg("chi"), py::arg("err"), py::arg("branch"), py::arg("mixture") = Mixture{},
+      py::arg("divergence") = 0.0, "Weighted fit of the branch model; returns (model, ill_conditioned, warning).");
+  auto curve_dict = [](const std::vector<CurvePoint>& c) {
+    std::vector<double> phi, T_S, T_L, T, eS, eL, e;
+    for (const auto& p : c)
+      phi.push_back(p.phi), T_S.push_back(p.T_S), T_L.push_back(p.T_L), T.push_back(p.T), eS.push_back(p.T_S_err),
+          eL.push_back(p.T_L_err), e.push_back(p.T_err);
+    return py::dict(py::arg("phi") = phi, py::arg("T_S") = T_S, py::arg("T_L") = T_L, py::arg("T") = T,
+                    py::arg("T_S_err") = eS, py::arg("T_L_err") = eL, py::arg("T_err") = e);
+  };
+  m.def(
+      "temperature_curve",
+      [curve_dict](const ChiBranchModel& model, const Mixture& mix, const Restitution& r, const Driving& d,
+                   const std::vector<double>& phis) { return curve_dict(temperature_curve(model, mix, r, d, phis)); },
+      py::arg("model"), py::arg("mixture"), py::arg("restitution"), py::arg("driving"), py::arg("phi"),
+      "T(phi) with the fitted chi and propagated errors (docs/fitting.md §3)");
+  m.def(
+      "coexistence_temperatures",
+      [](const ChiBranchModel& fluid, const ChiBranchModel& s1, const Mixture& mix, const Restitution& r,
+         const Driving& d, double phi_liq, double phi_sol) {
+        const auto c = coexistence_temperatures(fluid, s1, mix, r, d, phi_liq, phi_sol);
+        return py::dict(py::arg("T_liquid") = c.liquid.T, py::arg("T_liquid_err") = c.liquid.T_err,
+                        py::arg("T_crystal") = c.crystal.T, py::arg("T_crystal_err") = c.crystal.T_err,
+                        py::arg("difference") = c.difference, py::arg("difference_err") = c.difference_err,
+                        py::arg("hotter") = c.hotter);
+      },
+      py::arg("fluid"), py::arg("s1"), py::arg("mixture"), py::arg("restitution"), py::arg("driving"),
+      py::arg("phi_liq"), py::arg("phi_sol"));
+  m.def(
+      "fit_temperatures",
+      [](const std::vector<double>& phi, const std::vector<std::array<double, 3>>& chi, const std::vector<double>& T_S,
+         const std::vector<double>& T_S_err, const std::vector<double>& T_L, const std::vector<double>& T_L_err,
+         const Mixture& mix, const Restitution& r, const Driving& d, const std::vector<std::string>& free) {
+        const size_t n = phi.size();
+        if (chi.size() != n || T_S.size() != n || T_S_err.size() != n || T_L.size() != n || T_L_err.size() != n)
+          throw ParameterError("temperatures", "arrays of different lengths", "(one value per phi)");
+        std::vector<MeasuredPoint> pts;
+        for (size_t k = 0; k < n; ++k) {
+          const double T = mix.number_fraction(0) * T_S[k] + mix.number_fraction(1) * T_L[k];
+          pts.push_back({"fluid", phi[k], {chi[k][0], chi[k][1], chi[k][2]}, T_S[k], T_S_err[k], T_L[k], T_L_err[k], T,
+                         std::hypot(mix.number_fraction(0) * T_S_err[k], mix.number_fraction(1) * T_L_err[k])});
+        }
+        std::vector<FreeParameter> fp;
+        for (const auto& f : free) fp.push_back(parse_free_parameter(f));
+        const auto s = fit_temperatures(pts, mix, r, d, fp);
+        py::dict params;
+        for (const auto& p : s.parameters) params[py::str(p.name)] = py::make_tuple(p.value, p.error);
+        return py::dict(py::arg("parameters") = params, py::arg("reduced_chi2") = s.reduced_chi2,
+                        py::arg("dof") = s.dof, py::arg("converged") = s.converged,
+                        py::arg("ill_conditioned") = s.ill_conditioned, py::arg("warning") = s.warning);
+      },
+      py::arg("phi"), py::arg("chi"), py::arg("T_S"), py::arg("T_S_err"), py::arg("T_L"), py::arg("T_L_err"),
+      py::arg("mixture"), py::arg("restitution"), py::arg("driving"), py::arg("free") = std::vector<std::string>{"alpha"},
+      "Fit alpha (and gamma or Tb) to measured T_S, T_L at measured chi (docs/fitting.md §5).");
+  m.def(
+      "fit_tanh_profile",
+      [](const std::vector<double>& x, const std::vector<double>& phi, const std::vector<double>& err, double L) {
+        const auto f = fit_tanh_profile(x, phi, err, L);
+        return py::dict(py::arg("phi_liq") = f.phi_liq, py::arg("phi_liq_err") = f.phi_liq_err,
+                        py::arg("phi_sol") = f.phi_sol, py::arg("phi_sol_err") = f.phi_sol_err, py::arg("x1") = f.x1,
+                        py::arg("x2") = f.x2, py::arg("width") = f.width, py::arg("reduced_chi2") = f.reduced_chi2,
+                        py::arg("converged") = f.converged);
+      },
+      py::arg("x"), py::arg("phi"), py::arg("phi_err") = std::vector<double>{}, py::arg("box_length") = 0.0,
+      "Two tanh interfaces, Eq. (F6)");
+}

@@ -1,0 +1,164 @@
+"""Tests of the Python bindings: every exposed function is called, numbers are
+checked against the C++ command-line tool run on the same inputs (to 1e-12),
+and bad input raises the documented exceptions. Run by ctest with PYTHONPATH
+pointing at build/python and GRANMIX_CLI at build/bin/granmix."""
+import json
+import math
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+import granmix as g
+
+CLI = os.environ.get("GRANMIX_CLI", "granmix")
+
+
+def cli(*args):
+    out = subprocess.run([CLI, *args], check=True, capture_output=True, text=True).stdout
+    return json.loads(out)
+
+
+def close(a, b, rel=1e-12):
+    return abs(a - b) <= rel * max(abs(a), abs(b), 1e-300)
+
+
+@pytest.mark.parametrize("solver", [g.SolverKind.newton, g.SolverKind.gsl, g.SolverKind.kinsol])
+def test_steady_state_matches_the_cli(solver):
+    mix = g.Mixture(q=0.476, xs=0.5)
+    chi = g.jenkins_mancini().evaluate(mix, 0.5)
+    s = g.steady_state(g.EnergyBalance(mix, 0.5, g.Restitution(0.9), g.Driving(gamma=1.0, Tb=25.0), chi), solver)
+    j = cli("predict", "--phi", "0.5", "--alpha", "0.9", "--Tb", "25", "--chi-model", "jenkins-mancini",
+            "--solver", solver.name)
+    assert s.converged
+    assert close(s.T_S, j["T_S"], 1e-12) and close(s.T_L, j["T_L"], 1e-12)
+    assert close(chi.LS, j["chi_LS"]) and close(s.mean_temperature, j["T"])
+
+
+def test_energy_balance_pieces_and_chi_models():
+    mix = g.Mixture()
+    b = g.EnergyBalance(mix, 0.3, g.Restitution(1.0), g.Driving(), g.ContactValues(1.2, 1.3, 1.4))
+    assert b.collisional_loss_rate(0, 1, (5.0, 5.0)) == 0.0  # elastic, equal temperatures
+    F = b.time_derivative((25.0, 25.0))
+    assert abs(F[0]) < 1e-12 and abs(F[1]) < 1e-12
+    J = b.jacobian((10.0, 12.0))
+    assert len(J) == 2 and J[0][0] < 0
+    assert b.collision_frequency(1, 1, (1.0, 1.0)) > 0
+    assert close(g.henderson().evaluate(mix, 0.4).LL, (1 - 7 * 0.4 / 16) / 0.36)
+    assert g.constant_chi(g.ContactValues(0.0, 2.0, 3.0)).evaluate(mix, 0.9).SS == 0.0
+    t = g.table_chi([0.1, 0.3, 0.6], [1.1, 1.5, 3.0], [1.2, 1.6, 3.4], [1.3, 1.8, 4.2])
+    assert close(t.evaluate(mix, 0.3).LL, 1.8)
+    assert g.jenkins_mancini().max_area_fraction(mix) == 0.84
+
+
+def test_transient_and_cooling_match_the_cli_and_haff():
+    mix = g.Mixture()
+    cooling = g.EnergyBalance(mix, 0.2, g.Restitution(0.9), g.Driving(gamma=0.0), g.henderson().evaluate(mix, 0.2))
+    hcs = g.homogeneous_cooling_state(cooling)
+    j = cli("hcs", "--phi", "0.2", "--alpha", "0.9", "--chi-model", "henderson")
+    assert close(hcs["T_ratio"], j["T_ratio"]) and close(hcs["cooling_coefficient"], j["cooling_coefficient"])
+    T0 = (4.0 * hcs["T_ratio"], 4.0)
+    zeta0 = hcs["cooling_coefficient"] * 2.0
+    T = g.integrate_temperatures(cooling, T0, [0.0, 5.0, 50.0])
+    assert T.shape == (3, 2)
+    for k, t in enumerate([0.0, 5.0, 50.0]):
+        assert T[k, 1] == pytest.approx(g.haff_temperature(4.0, zeta0, t), rel=1e-7)
+
+
+def test_sampler_matches_the_cli_bit_for_bit(tmp_path):
+    m = g.ModelParameters(alpha=0.94, Tb=25.0)
+    c = g.make_s1_crystal(m, 200, 0.86, temperature=25.0, seed=3)
+    r = g.Sampler(m, c, 3, g.SampleOptions(equilibrate=0.5, time=1.0, sample_interval=0.1, blocks=4)).run()
+    j = cli("sample", "--N", "200", "--phi", "0.86", "--init", "s1", "--seed", "3", "--equilibrate", "0.5",
+            "--time", "1", "--sample-interval", "0.1", "--blocks", "4")
+    assert r["T_S"]["mean"] == j["T_S"] and r["T_L"]["error"] == j["T_L_err"]
+    assert r["chi_LL_collision"]["mean"] == j["chi_LL_collision"] and r["collisions"] == j["collisions"]
+    assert r["series"].shape[1] == 6 and len(r["profiles"]["phi"]) > 0
+
+
+def test_simulation_object_arrays_and_checkpoint(tmp_path):
+    m = g.ModelParameters(alpha=1.0, gamma=0.0, Tb=1.0)
+    c = g.make_fluid(m, 300, 0.5, temperature=1.0, seed=2)
+    x = c.x
+    assert isinstance(x, np.ndarray) and x.base is not None  # a view, not a copy
+    x[0] = x[0]  # writable view of the configuration's memory
+    sim = g.Simulation(m, c, 5)
+    sim.run(1.0)
+    sim.check_no_overlaps()
+    conf = sim.configuration()
+    energy = 0.5 * np.sum(np.where(conf.species == 0, m.mass(0), m.mass(1)) * (conf.vx ** 2 + conf.vy ** 2))
+    assert energy / len(conf) == pytest.approx(1.0, rel=1e-10)  # elastic NVE conserves energy
+    sim.resynchronize()  # a checkpoint: the state is exact from here on
+    copy = g.Simulation.from_state(sim.state())
+    sim.run(0.5)
+    copy.run(0.5)
+    assert np.array_equal(sim.configuration().x, copy.configuration().x)
+    path = str(tmp_path / "final.xyz")
+    g.write_xyz(path, conf, m)
+    back = g.read_xyz(path, m)
+    assert np.array_equal(back.y, conf.y)
+    order = g.bond_order(g.make_s1_crystal(m, 200, 0.86, temperature=1.0, seed=1))
+    assert order["q4"] == pytest.approx(1.0) and order["F_S1"] == 1.0
+    assert len(g.make_slab(m, 400, 0.6, temperature=1.0)) == 400
+    assert len(g.make_hex_patches(m, 400, 0.5, temperature=1.0)) == 400
+
+
+def test_fits_match_the_cli(tmp_path):
+    rng = np.random.default_rng(4)
+    mix = g.Mixture()
+    phi = np.array([0.1, 0.3, 0.5, 0.6, 0.7, 0.78])
+    jm = g.jenkins_mancini()
+    chi = np.array([[jm.evaluate(mix, p).SS, jm.evaluate(mix, p).LS, jm.evaluate(mix, p).LL] for p in phi])
+    err = 0.02 * chi
+    chi = chi + err * rng.standard_normal(chi.shape)
+    model, ill, warning = g.fit_chi_branch(phi, chi, err, g.Branch.fluid, mix)
+    table = tmp_path / "chi.csv"
+    with open(table, "w") as f:
+        f.write("branch,phi,chi_SS,chi_SS_err,chi_LS,chi_LS_err,chi_LL,chi_LL_err\n")
+        for p, c, e in zip(phi, chi, err):
+            f.write("fluid,%r,%r,%r,%r,%r,%r,%r\n" % (p, c[0], e[0], c[1], e[1], c[2], e[2]))
+    j = cli("fit", "chi", "--table", str(table), "--branch", "fluid")
+    for k, name in enumerate(["chi_SS", "chi_LS", "chi_LL"]):
+        for a, b in zip(model.parameters(k), j["pairs"][name]["parameters"]):
+            assert close(a, b, 1e-12)
+    curve = g.temperature_curve(model, mix, g.Restitution(0.94), g.Driving(1.0, 34.175), [0.2, 0.5])
+    assert len(curve["T"]) == 2 and all(e > 0 for e in curve["T_err"])
+    s1, _, _ = g.fit_chi_branch(np.array([0.86, 0.88, 0.9]), np.array([[0, 4, 3], [0, 5.5, 4.5], [0, 8, 7]]),
+                                np.array([[0, 0.1, 0.1], [0, 0.1, 0.1], [0, 0.2, 0.2]]), g.Branch.s1, mix)
+    assert not s1.fitted(0)
+    co = g.coexistence_temperatures(model, s1, mix, g.Restitution(0.94), g.Driving(1.0, 34.175), 0.78, 0.86)
+    assert co["hotter"] in ("crystal", "liquid", "equal within errors")
+    # alpha fit on exact synthetic data recovers alpha
+    T = [g.steady_state(g.EnergyBalance(mix, p, g.Restitution(0.9), g.Driving(1.0, 34.175), jm.evaluate(mix, p)))
+         for p in phi]
+    fit = g.fit_temperatures(list(phi), [[jm.evaluate(mix, p).SS, jm.evaluate(mix, p).LS, jm.evaluate(mix, p).LL] for p in phi],
+                             [t.T_S for t in T], [0.01 * t.T_S for t in T], [t.T_L for t in T], [0.01 * t.T_L for t in T],
+                             mix, g.Restitution(0.97), g.Driving(1.0, 34.175), ["alpha"])
+    assert fit["parameters"]["alpha"][0] == pytest.approx(0.9, abs=1e-6)
+    x = [(k + 0.5) * 2.2 for k in range(30)]
+    prof = [0.826 + 0.0145 * (math.tanh((u - 20) / 1.5) - math.tanh((u - 45) / 1.5)) for u in x]
+    pf = g.fit_tanh_profile(x, prof)
+    with open(tmp_path / "p.csv", "w") as f:
+        f.write("x,phi\n" + "".join("%r,%r\n" % (a, b) for a, b in zip(x, prof)))
+    jp = cli("fit", "profile", "--profile", str(tmp_path / "p.csv"))
+    assert close(pf["phi_sol"], jp["phi_sol"], 1e-12) and pf["phi_liq"] == pytest.approx(0.826, abs=1e-6)
+
+
+def test_errors_are_python_exceptions_with_the_cli_messages():
+    with pytest.raises(g.ParameterError, match=r"alpha = 1.5 is outside the allowed range \(0, 1\]"):
+        g.Restitution(1.5)
+    with pytest.raises(ValueError, match=r"q = 2"):
+        g.Mixture(q=2.0)
+    with pytest.raises(g.ParameterError, match=r"phi = 0.9 is outside the allowed range \(0, 0.84\)"):
+        g.henderson().evaluate(g.Mixture(), 0.9)
+    with pytest.raises(g.NoSteadyState, match="gamma = 0"):
+        g.steady_state(g.EnergyBalance(g.Mixture(), 0.3, g.Restitution(0.9), g.Driving(gamma=0.0), g.ContactValues()))
+    with pytest.raises(g.InputError, match="cannot open"):
+        g.read_chi_table("/nonexistent/table.csv")
+    overlapping = g.Configuration(10, 10, np.array([1, 1], dtype=np.uint8), np.array([1.0, 1.5]),
+                                  np.array([1.0, 1.0]), np.zeros(2), np.zeros(2))
+    with pytest.raises(g.SimulationError, match="overlap"):
+        g.Simulation(g.ModelParameters(), overlapping, 1)
+    with pytest.raises(g.ParameterError, match="N = 1"):
+        g.make_fluid(g.ModelParameters(), 1, 0.3)
