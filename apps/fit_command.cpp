@@ -129,6 +129,7 @@ nlohmann::json curve_json(const std::vector<fitting::CurvePoint>& c) {
 }
 
 int run_fit_temperature(const FitFlags& f) {
+  if (f.curve_points < 2) throw ParameterError("curve-points", static_cast<double>(f.curve_points), "[2, inf)");
   if (f.table.empty()) throw ParameterError("table", "missing", "(a CSV with phi, chi_ij, T_S, T_S_err, T_L, T_L_err, T, T_err)");
   const Columns col(f.map);
   const theory::Mixture mixture = f.model.mixture();
@@ -186,7 +187,7 @@ int run_fit_temperature(const FitFlags& f) {
   if (t.has_column(col("chi_SS_err")) && t.has_column(col("chi_LS_err")) && t.has_column(col("chi_LL_err"))) {
     nlohmann::json curves = nlohmann::json::object();
     for (const char* b : {"fluid", "s1"}) {
-      const auto rows = t.has_column("branch") ? t.rows(b) : (std::string(b) == "fluid" ? t.rows() : std::vector<fitting::TableRow>{});
+      const auto rows = t.has_column(col("branch")) ? t.rows(b) : (std::string(b) == "fluid" ? t.rows() : std::vector<fitting::TableRow>{});
       if (rows.size() < 3 || (!f.branch.empty() && f.branch != b)) continue;
       const auto fit = fitting::fit_chi_branch(chi_points(t, rows, col), mixture, {fitting::parse_branch(b), 0.0});
       double lo = 1, hi = 0;
@@ -221,7 +222,9 @@ int run_fit_temperature(const FitFlags& f) {
   if (!coexistence_densities.empty()) {
     const auto& v = coexistence_densities;
     if (!models.count("fluid") || !models.count("s1"))
-      throw ParameterError("coexistence", f.coexistence, "(needs >= 3 rows of each branch with chi_*_err columns)");
+      throw ParameterError(f.coexistence.empty() ? "coexistence-profile" : "coexistence",
+                           f.coexistence.empty() ? f.coexistence_profile : f.coexistence,
+                           "(needs >= 3 rows of each branch with chi_*_err columns)");
     const auto c = fitting::coexistence_temperatures(models["fluid"], models["s1"], mixture, r_used, d_used, v[0], v[1]);
     j["coexistence"] = {{"phi_liq", v[0]}, {"phi_sol", v[1]},
                         {"liquid", {{"T", c.liquid.T}, {"T_err", c.liquid.T_err}, {"T_S", c.liquid.T_S}, {"T_L", c.liquid.T_L}}},

@@ -129,20 +129,41 @@ int run_scan(ScanFlags f) {
   const fs::path work = f.work.empty() ? fs::path(f.out + ".points") : fs::path(f.work);
   fs::create_directories(work);
 
-  // This rank's points (round-robin), minus those finished by an earlier run.
+  // This rank's points (round-robin), minus those finished by an earlier run. A work
+  // directory of another scan is refused by every rank together (no rank may leave the
+  // others waiting in a collective).
   std::vector<PointResult> results(points.size());
   std::vector<std::size_t> todo;
   std::size_t skipped = 0;
+  std::string refusal;
   for (const Point& p : points) {
     if (static_cast<int>(p.index % ranks) != rank) continue;
-    if (auto done = finished(work, f, p)) {
-      results[p.index] = *done;
-      ++skipped;
-    } else {
-      todo.push_back(p.index);
+    try {
+      if (auto done = finished(work, f, p)) {
+        results[p.index] = *done;
+        ++skipped;
+      } else {
+        todo.push_back(p.index);
+      }
+    } catch (const std::exception& e) {
+      if (refusal.empty()) refusal = e.what();
     }
   }
-  const unsigned jobs = f.jobs ? f.jobs : std::max(1u, std::thread::hardware_concurrency() / static_cast<unsigned>(ranks));
+  int refused = !refusal.empty();
+#ifdef GRANMIX_HAVE_MPI
+  if (ranks > 1) MPI_Allreduce(MPI_IN_PLACE, &refused, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+#endif
+  if (refused) throw InputError(refusal.empty() ? "another rank found a work directory of a different scan" : refusal);
+  int ranks_here = 1;  // ranks sharing this machine's cores
+#ifdef GRANMIX_HAVE_MPI
+  if (ranks > 1) {
+    MPI_Comm local;
+    MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank, MPI_INFO_NULL, &local);
+    MPI_Comm_size(local, &ranks_here);
+    MPI_Comm_free(&local);
+  }
+#endif
+  const unsigned jobs = f.jobs ? f.jobs : std::max(1u, std::thread::hardware_concurrency() / static_cast<unsigned>(ranks_here));
   std::atomic<std::size_t> next{0}, done{0}, failed{0};
   std::mutex io;
   const bool tty = ::isatty(2);
@@ -157,7 +178,12 @@ int run_scan(ScanFlags f) {
     for (std::size_t k; (k = next++) < todo.size();) {
       const Point& p = points[todo[k]];
       PointResult r = run_point(f, p);
-      save_point(work, f, p, r);
+      try {
+        save_point(work, f, p, r);
+      } catch (const std::exception& e) {  // never let an exception escape a worker thread
+        r.ok = false;
+        r.message = std::string("result not saved: ") + e.what();
+      }
       if (!r.ok) {
         ++failed;
         std::lock_guard<std::mutex> lock(io);

@@ -12,11 +12,12 @@ set(GRANMIX_PYTHON_DIR ${PROJECT_BINARY_DIR}/python)
 set_target_properties(_granmix PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${GRANMIX_PYTHON_DIR}/granmix)
 configure_file(granmix/__init__.py ${GRANMIX_PYTHON_DIR}/granmix/__init__.py COPYONLY)
 
-# Installed where /usr/bin/python3 finds it (site-packages of the prefix), or under
-# GRANMIX_PYTHON_INSTALL_DIR (then point PYTHONPATH there).
+# Installed relative to the prefix where /usr/bin/python3 looks: lib/pythonX.Y/dist-packages on
+# Debian (found on sys.path for the /usr/local prefix), site-packages elsewhere. For another
+# prefix, add <prefix>/lib/pythonX.Y/dist-packages to PYTHONPATH. GRANMIX_PYTHON_INSTALL_DIR overrides.
 if(NOT GRANMIX_PYTHON_INSTALL_DIR)
   execute_process(COMMAND ${Python3_EXECUTABLE} -c
-    "import sysconfig; print(sysconfig.get_path('platlib', vars={'platbase': '${CMAKE_INSTALL_PREFIX}', 'base': '${CMAKE_INSTALL_PREFIX}'}))"
+    "import sys; v = 'python%d.%d' % sys.version_info[:2]; print('lib/%s/%s' % (v, 'dist-packages' if any(p.endswith('dist-packages') for p in sys.path) else 'site-packages'))"
     OUTPUT_VARIABLE GRANMIX_PYTHON_INSTALL_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
 endif()
 install(TARGETS _granmix LIBRARY DESTINATION ${GRANMIX_PYTHON_INSTALL_DIR}/granmix)

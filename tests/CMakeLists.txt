@@ -28,7 +28,8 @@ endif()
 add_test(NAME package/find_package_consumer
          COMMAND ${CMAKE_COMMAND}
                  -DBUILD_DIR=${PROJECT_BINARY_DIR}
-                 -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package/consumer
+                 -DCONSUMER_DIR=${PROJECT_SOURCE_DIR}/examples/consumer
+                 -DPYTHON=${Python3_EXECUTABLE}
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package-work
                  -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.cmake)
@@ -61,3 +62,23 @@ if(GRANMIX_BUILD_PYTHON AND GRANMIX_BUILD_APPS)
   set_tests_properties(python/pytest PROPERTIES
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GRANMIX_CLI=$<TARGET_FILE:granmix>" TIMEOUT 600)
 endif()
+
+# Every public header compiles on its own (one translation unit per header).
+file(GLOB_RECURSE GRANMIX_PUBLIC_HEADERS RELATIVE ${PROJECT_SOURCE_DIR}
+     ${PROJECT_SOURCE_DIR}/theory/include/granmix/*.hpp
+     ${PROJECT_SOURCE_DIR}/sim-lite/include/granmix/*.hpp
+     ${PROJECT_SOURCE_DIR}/fitting/include/granmix/*.hpp)
+set(header_tus "")
+foreach(h IN LISTS GRANMIX_PUBLIC_HEADERS)
+  string(REGEX REPLACE "^.*/include/" "" include_name "${h}")
+  string(MAKE_C_IDENTIFIER "${include_name}" id)
+  set(tu ${CMAKE_CURRENT_BINARY_DIR}/headers/${id}.cpp)
+  file(WRITE ${tu}.in "#include <${include_name}>\n#include <${include_name}>  // twice: include guards\n")
+  configure_file(${tu}.in ${tu} COPYONLY)
+  list(APPEND header_tus ${tu})
+endforeach()
+add_library(granmix_header_check OBJECT ${header_tus})
+target_link_libraries(granmix_header_check PRIVATE granmix::theory granmix::sim granmix::fitting)
+granmix_set_warnings(granmix_header_check)
+add_test(NAME package/public_headers_compile_alone
+         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target granmix_header_check)

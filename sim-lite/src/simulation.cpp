@@ -265,7 +265,8 @@ struct Simulation::Engine {
         double t;
         if constexpr (!kGrowing) {
           if (b >= 0.0 || j == i) continue;  // moving apart (or itself: b = 0)
-          const double Cq = dx * dx + dy * dy - sig0 * sig0;
+          const double sig = sig0 * s_now;  // s_now = 1 except for a frozen shrunken start
+          const double Cq = dx * dx + dy * dy - sig * sig;
           if (Cq <= 0.0) {
             t = 0.0;  // round-off overlap while approaching: collide now
           } else {
@@ -348,7 +349,14 @@ struct Simulation::Engine {
     const double mred = reduced_mass[a][b];
     double impulse;  // J: v_i -= J/m_i n, v_j += J/m_j n
     if (rate == 0.0) {
-      if (un >= 0.0) return;  // not approaching (a t = 0 prediction of a separating pair)
+      if (un >= 0.0) {
+        // Prediction and this test disagree at round-off (a t = 0 event of a pair that
+        // is not approaching): no impulse, but bump the counters so that neither
+        // particle re-predicts the same t = 0 event forever.
+        ++C[i].counter;
+        ++C[j].counter;
+        return;
+      }
       double alpha_eff = alpha[a][b];
       if (alpha_eff < 1.0 && -un < guard_velocity) {
         alpha_eff = 1.0;  // inelastic-collapse guard (docs/sampler.md §4)
@@ -358,7 +366,11 @@ struct Simulation::Engine {
     } else {
       // Growing disks: reflect the normal velocity in the frame of the growing contact.
       const double grow = sigma[a][b] * rate;
-      if (un - grow >= 0.0) return;
+      if (un - grow >= 0.0) {
+        ++C[i].counter;  // as above: no impulse, no endless t = 0 re-prediction
+        ++C[j].counter;
+        return;
+      }
       impulse = 2.0 * mred * (grow - un);
     }
     const double ia = impulse * inv_mass[a], ib = impulse * inv_mass[b];
@@ -452,6 +464,10 @@ struct Simulation::Engine {
 
   void run_until(double t_stop) {
     if (!(t_stop >= now)) throw InvalidParameter("time", t_stop, "[now, inf) with now = " + std::to_string(now));
+    // Cells are sized for contact distances at scale 1: growth must stop there.
+    if (rate > 0.0 && scale_at(t_stop) > 1.0 + 1e-12)
+      throw InvalidParameter("time", t_stop, "[now, " + std::to_string(t_ref + (1.0 - scale_ref) / rate) +
+                                                "]: the growing disks would exceed their full size");
     while (!heap.empty()) {
       if (heap[0].time > t_stop) break;
       const std::int32_t i = heap[0].index;

@@ -86,8 +86,9 @@ class NewtonSolver final : public SteadyStateSolver {
         if (norm_new < norm || norm_new <= tolerance || halvings >= 40) break;
         lambda *= 0.5;
       }
-      const bool tiny = lambda * std::abs(step[0]) <= options.step_tolerance * T[0] &&
-                        lambda * std::abs(step[1]) <= options.step_tolerance * T[1];
+      // Judged on the undamped Newton step: a heavily backtracked step is small
+      // because the line search shrank it, not because the iteration converged.
+      const bool tiny = step_below(options.step_tolerance);
       if (!(norm_new < norm) && !(norm_new <= tolerance)) {
         // No decrease along the Newton direction: at round-off level that is
         // convergence, otherwise a genuine failure.
