@@ -82,3 +82,12 @@ target_link_libraries(granmix_header_check PRIVATE granmix::theory granmix::sim 
 granmix_set_warnings(granmix_header_check)
 add_test(NAME package/public_headers_compile_alone
          COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target granmix_header_check)
+
+if(GRANMIX_BUILD_PYTHON AND GRANMIX_BUILD_APPS)
+  add_test(NAME notebooks/execute
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/notebooks/run_notebooks.py
+                   ${PROJECT_SOURCE_DIR}/notebooks ${CMAKE_CURRENT_BINARY_DIR}/notebook-figures)
+  set_tests_properties(notebooks/execute PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GRANMIX_CLI=$<TARGET_FILE:granmix>;GRANMIX_NOTEBOOK_SIZE=small"
+    TIMEOUT 900)
+endif()

@@ -104,6 +104,26 @@ def test_simulation_object_arrays_and_checkpoint(tmp_path):
     assert len(g.make_hex_patches(m, 400, 0.5, temperature=1.0)) == 400
 
 
+def test_sampler_checkpoint_resume_and_chi_table_file(tmp_path):
+    m = g.ModelParameters(alpha=0.9, Tb=10.0, dt=0.02)
+    c = g.make_fluid(m, 300, 0.5, temperature=10.0, seed=8)
+    ckpt = str(tmp_path / "run.ckpt")
+    opts = g.SampleOptions(equilibrate=0.5, time=2.0, sample_interval=0.1, blocks=4, checkpoint_every=0.8,
+                           checkpoint_path=ckpt)
+    full = g.Sampler(m, c, 8, opts).run()
+    resumed = g.Sampler.resume(ckpt)  # the last checkpoint (t = 1.6) of the finished run
+    assert resumed.simulation().time == pytest.approx(1.6)
+    again = resumed.run()
+    assert again["T_S"]["mean"] == full["T_S"]["mean"] and again["collisions"] == full["collisions"]
+    sim = g.Simulation(m, c, 8)
+    sim.run_until(0.3)
+    assert sim.time == 0.3
+    table = tmp_path / "chi.csv"
+    table.write_text("phi,chi_SS,chi_LS,chi_LL\n0.1,1.1,1.2,1.3\n0.3,1.5,1.6,1.8\n")
+    assert g.read_chi_table(str(table)).evaluate(g.Mixture(), 0.3).LS == pytest.approx(1.6)
+    assert m.contact_distance(0, 1) == pytest.approx(0.476 ** 0.5)
+
+
 def test_fits_match_the_cli(tmp_path):
     rng = np.random.default_rng(4)
     mix = g.Mixture()

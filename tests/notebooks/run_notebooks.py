@@ -1,0 +1,35 @@
+#!/usr/bin/python3
+"""Executes the notebooks with nbclient under /usr/bin/python3 (outputs are not
+written back: notebooks stay stripped in git) and checks that each wrote its PNGs.
+Usage: run_notebooks.py NOTEBOOK_DIR FIGURE_DIR"""
+import glob
+import os
+import sys
+import time
+
+import nbformat
+from nbclient import NotebookClient
+
+notebook_dir, figures = sys.argv[1], sys.argv[2]
+os.makedirs(figures, exist_ok=True)
+os.environ["GRANMIX_FIGURES"] = figures
+failed = 0
+for path in sorted(glob.glob(os.path.join(notebook_dir, "0*.ipynb"))):
+    name = os.path.basename(path)
+    before = set(glob.glob(os.path.join(figures, "*.png")))
+    start = time.time()
+    book = nbformat.read(path, as_version=4)
+    try:
+        NotebookClient(book, timeout=600, kernel_name="python3", resources={"metadata": {"path": figures}}).execute()
+    except Exception as error:  # report and go on with the other notebooks
+        print(f"FAIL: {name}: {error}")
+        failed += 1
+        continue
+    prefix = name.split("-")[0]
+    pngs = [p for p in glob.glob(os.path.join(figures, prefix + "-*.png")) if os.path.getsize(p) > 1000]
+    if not pngs:
+        print(f"FAIL: {name} wrote no figure")
+        failed += 1
+    print(f"ok: {name} in {time.time() - start:.0f} s, figures: {[os.path.basename(p) for p in pngs]}")
+print(f"{failed} failed")
+sys.exit(1 if failed else 0)
