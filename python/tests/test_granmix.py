@@ -111,8 +111,8 @@ def test_sampler_checkpoint_resume_and_chi_table_file(tmp_path):
     opts = g.SampleOptions(equilibrate=0.5, time=2.0, sample_interval=0.1, blocks=4, checkpoint_every=0.8,
                            checkpoint_path=ckpt)
     full = g.Sampler(m, c, 8, opts).run()
-    resumed = g.Sampler.resume(ckpt)  # the last checkpoint (t = 1.6) of the finished run
-    assert resumed.simulation().time == pytest.approx(1.6)
+    resumed = g.Sampler.resume(ckpt)  # the last checkpoint (t = 2.4; the run ends at 2.5)
+    assert resumed.simulation().time == pytest.approx(2.4)
     again = resumed.run()
     assert again["T_S"]["mean"] == full["T_S"]["mean"] and again["collisions"] == full["collisions"]
     sim = g.Simulation(m, c, 8)
