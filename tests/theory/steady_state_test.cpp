@@ -187,3 +187,34 @@ TEST_CASE("white-noise thermostat: energy input balances dissipation", "[steady_
   const double c = std::sqrt(std::numbers::pi) * (1 - alpha * alpha) * (4 * phi / std::numbers::pi) * chi;
   CHECK(s.T_L() == Approx(std::pow(2 * gamma * Tb / c, 2.0 / 3.0)).epsilon(1e-12));
 }
+
+TEST_CASE("tracer limit: an inelastic tracer in an elastic host reaches the Martin-Piasecki temperature",
+          "[steady_state][physics]") {
+  // Martin & Piasecki, Europhys. Lett. 46, 613 (1999): a tracer of mass m_t colliding with
+  // restitution alpha with host particles of mass m at temperature T (Maxwellian) reaches
+  // T_t / T = (1 + alpha) / (2 + (1 - alpha) m / m_t). Check of the limits: a heavy tracer
+  // gets (1 + alpha)/2; a light one hitting "walls" gets (m_t/m)(1+alpha)/(1-alpha).
+  // Here: x_S -> 0, alpha_LL = 1 (the host stays at T_b), a bath too weak to matter.
+  // (A still weaker bath, gamma <~ 1e-6 against O(1) collision rates, makes the residual
+  // scale 2 gamma T_b tiny: GSL/KINSOL then stall near 1e-10 and report failure.)
+  const SolverKind solver = GENERATE(SolverKind::newton, SolverKind::gsl, SolverKind::kinsol);
+  for (double mass_ratio : {0.1, 0.5, 1.0, 3.0}) {
+    for (double alpha : {0.5, 0.9}) {
+      Mixture m;
+      m.small_fraction = 1e-12;  // the host feels the tracer much less than its (weak) bath
+      m.mass_ratio = mass_ratio;  // m_t / m
+      const EnergyBalance b(m, 0.1, Restitution{alpha, alpha, 1.0}, Driving{DrivingModel::langevin, 1e-4, 25.0},
+                            {1.0, 1.0, 1.0});
+      SolverOptions o;
+      o.solver = solver;
+      const SteadyStateSummary s = steady_state_temperatures(b, o);
+      INFO(s.BriefReport());
+      REQUIRE(s.converged);
+      const double expected = (1 + alpha) / (2 + (1 - alpha) / mass_ratio);
+      INFO("m_t/m = " << mass_ratio << " alpha = " << alpha);
+      // The bath (gamma = 1e-4) perturbs the tracer by ~gamma / (collision rate) ~ 1e-4.
+      CHECK(s.T_L() == Approx(25.0).epsilon(1e-5));
+      CHECK(s.T_S() / s.T_L() == Approx(expected).epsilon(1e-3));
+    }
+  }
+}

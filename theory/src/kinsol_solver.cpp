@@ -110,6 +110,14 @@ class KinsolSolver final : public SteadyStateSolver {
       summary.converged = false;
       summary.message = "KINSOL stalled: step below tolerance with a large residual";
     }
+    // A line search that cannot improve a residual already at the round-off floor
+    // (weak baths against fast collisions make 2 gamma T_b a small scale) has converged;
+    // the same rule as the GSL and Newton paths.
+    if (!summary.converged && flag == KIN_LINESEARCH_NONCONV &&
+        summary.residual_norm <= 1e3 * options.residual_tolerance) {
+      summary.converged = true;
+      summary.message = "stalled at round-off";
+    }
     return summary;
   }
 

@@ -92,7 +92,7 @@ class NewtonSolver final : public SteadyStateSolver {
       if (!(norm_new < norm) && !(norm_new <= tolerance)) {
         // No decrease along the Newton direction: at round-off level that is
         // convergence, otherwise a genuine failure.
-        if (tiny) outcome = "step converged";
+        if (tiny || norm <= 1e3 * tolerance) outcome = "step converged";  // round-off floor, as GSL/KINSOL
         else failure = "line search failed to reduce the residual";
         break;
       }
