@@ -9,4 +9,5 @@ void register_cooling(CLI::App& app, std::function<void(int)> set_exit);
 void register_sample(CLI::App& app, std::function<void(int)> set_exit);
 void register_scan(CLI::App& app, std::function<void(int)> set_exit);
 void register_fit(CLI::App& app, std::function<void(int)> set_exit);
+void register_coexist(CLI::App& app, std::function<void(int)> set_exit);
 }  // namespace granmix::cli

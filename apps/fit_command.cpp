@@ -39,6 +39,7 @@ struct Columns {
       const auto eq = m.find('=');
       if (eq == std::string::npos || eq == 0 || eq + 1 == m.size())
         throw ParameterError("map", m, "NAME=COLUMN, e.g. T_S=Tsmall");
+      if (m.substr(0, eq) == "branch") throw ParameterError("map", m, "(any quantity but branch: name that column 'branch')");
       rename[m.substr(0, eq)] = m.substr(eq + 1);
     }
   }
@@ -221,6 +222,14 @@ int run_fit_temperature(const FitFlags& f) {
   }
   if (!coexistence_densities.empty()) {
     const auto& v = coexistence_densities;
+    const std::string flag = f.coexistence.empty() ? "coexistence-profile" : "coexistence";
+    const std::string given = fmt::format("{},{}", v[0], v[1]);
+    if (!(v[0] > 0 && v[0] < v[1] && v[1] < 1))
+      throw ParameterError(flag, given, "phi_liq,phi_sol with 0 < phi_liq < phi_sol < 1");
+    if (models.count("fluid") && !(v[0] < models["fluid"].divergence))
+      throw ParameterError(flag, given, "(phi_liq below the fluid model's divergence " + format_number(models["fluid"].divergence) + ")");
+    if (models.count("s1") && !(v[1] < models["s1"].divergence))
+      throw ParameterError(flag, given, "(phi_sol below the S1 close packing " + format_number(models["s1"].divergence) + ")");
     if (!models.count("fluid") || !models.count("s1"))
       throw ParameterError(f.coexistence.empty() ? "coexistence-profile" : "coexistence",
                            f.coexistence.empty() ? f.coexistence_profile : f.coexistence,

@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
   granmix::cli::register_sample(app, set_exit);
   granmix::cli::register_scan(app, set_exit);
   granmix::cli::register_fit(app, set_exit);
+  granmix::cli::register_coexist(app, set_exit);
   std::vector<std::string> args(argv + 1, argv + argc);
   try {
     args = granmix::cli::expand_config_files(app, args);

@@ -55,6 +55,8 @@ int run_sample(SampleFlags f) {
     if (!f.out.empty()) {
       out_dir = f.out;
       fs::create_directories(out_dir);
+      // A fresh run must never leave an older run's checkpoint for a later --resume.
+      fs::remove(out_dir / "checkpoint.bin");
     }
     sim::SampleOptions o = f.run.sample_options();
     o.checkpoint_every = f.checkpoint_every;
@@ -102,7 +104,7 @@ int run_sample(SampleFlags f) {
   } else {
     std::ostringstream t;
     t << fmt::format("# granmix {} ({}) sample: N={} phi={:.4f} seed={}\n", granmix::version(), granmix::git_revision(),
-                     r.N, r.phi, run_record["provenance"]["parameters"].value("seed", 0));
+                     r.N, r.phi, run_record["provenance"]["parameters"].value("seed", std::uint64_t{0}));
     const char* pairs[3] = {"SS", "LS", "LL"};
     auto line = [&](const char* name, const sim::Estimate& e) { t << fmt::format("{:>22} {:>14.6g} +- {:.2g}\n", name, e.mean, e.error); };
     line("T_S", r.T_S), line("T_L", r.T_L), line("T", r.T);

@@ -123,8 +123,8 @@ std::string ChiFitSummary::BriefReport() const {
 
 ChiFitSummary fit_chi_branch(const std::vector<ChiPoint>& data, const theory::Mixture& mixture,
                              const ChiFitOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("chi fit options: " + why);
+  if (!(options.divergence >= 0.0 && options.divergence < 1.0))
+    throw ParameterError("divergence", options.divergence, "[0, 1) (0: the branch default)");
   ChiFitSummary s;
   s.model.branch = options.branch;
   s.model.divergence = options.divergence > 0 ? options.divergence

@@ -80,7 +80,7 @@ ProfileFit fit_tanh_profile(const std::vector<double>& x, const std::vector<doub
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   ProfileFit f;
-  f.converged = summary.IsSolutionUsable();
+  f.converged = summary.termination_type == ceres::CONVERGENCE;
   f.weighted = !phi_err.empty();
   const int dof = static_cast<int>(n) - 5;
   f.reduced_chi2 = 2.0 * summary.final_cost / dof;
@@ -89,6 +89,7 @@ ProfileFit fit_tanh_profile(const std::vector<double>& x, const std::vector<doub
   ceres::Covariance cov(co);
   std::vector<std::pair<const double*, const double*>> blocks = {{p, p}};
   if (cov.Compute(blocks, &problem)) cov.GetCovarianceBlock(p, p, C);
+  else f.converged = false;  // no errors to report: say so rather than print zeros
   const double scale = f.weighted ? 1.0 : f.reduced_chi2;  // unweighted: errors from the scatter
   f.phi_liq = p[0], f.phi_liq_err = std::sqrt(std::max(0.0, C[0] * scale));
   f.phi_sol = p[1], f.phi_sol_err = std::sqrt(std::max(0.0, C[6] * scale));

@@ -169,9 +169,15 @@ TemperatureFitSummary fit_temperatures(const std::vector<MeasuredPoint>& points,
   cost->AddParameterBlock(static_cast<int>(x.size()));
   cost->SetNumResiduals(residuals);
   problem.AddResidualBlock(cost, nullptr, x.data());
+  // alpha stays 2e-6 below 1 so that the central differences (step 1e-6 relative) never
+  // leave the physical range; starting values are clamped into the bounds.
+  constexpr double kAlphaMax = 1.0 - 2e-6;
   for (size_t k = 0; k < free.size(); ++k) {
-    problem.SetParameterLowerBound(x.data(), static_cast<int>(k), free[k] == FreeParameter::alpha ? 1e-3 : 1e-9);
-    if (free[k] == FreeParameter::alpha) problem.SetParameterUpperBound(x.data(), static_cast<int>(k), 1.0);
+    const double lo = free[k] == FreeParameter::alpha ? 1e-3 : 1e-9;
+    x[k] = std::max(x[k], 2 * lo);
+    if (free[k] == FreeParameter::alpha) x[k] = std::min(x[k], kAlphaMax - 1e-6);
+    problem.SetParameterLowerBound(x.data(), static_cast<int>(k), lo);
+    if (free[k] == FreeParameter::alpha) problem.SetParameterUpperBound(x.data(), static_cast<int>(k), kAlphaMax);
   }
   ceres::Solver::Options so;
   so.logging_type = ceres::SILENT;
@@ -207,8 +213,8 @@ TemperatureFitSummary fit_temperatures(const std::vector<MeasuredPoint>& points,
       }
     }
   for (size_t k = 0; k < n; ++k)
-    if (free[k] == FreeParameter::alpha && x[k] >= 1.0 - 1e-9) {
-      s.warning += "alpha is at its bound 1; ";
+    if (free[k] == FreeParameter::alpha && x[k] >= kAlphaMax - 1e-9) {
+      s.warning += "alpha is at its bound 1 (elastic); ";
       s.ill_conditioned = true;
     }
   if (!s.converged) s.warning += std::string("Ceres: ") + summary.message + "; ";

@@ -43,10 +43,11 @@ PYBIND11_MODULE(_granmix, m) {
   m.def("git_revision", &granmix::git_revision, "git commit of the granmix build");
 
   // ---- errors: the same messages as the CLI (which adds the flag's dashes) ----
-  static py::exception<ParameterError> parameter_error(m, "ParameterError", PyExc_ValueError);
-  static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
-  static py::exception<sim::SimulationError> simulation_error(m, "SimulationError", PyExc_RuntimeError);
-  static py::exception<std::domain_error> no_steady_state(m, "NoSteadyState", PyExc_RuntimeError);
+  // Deliberately leaked: destroying them after the interpreter has shut down would crash.
+  static auto& parameter_error = *new py::exception<ParameterError>(m, "ParameterError", PyExc_ValueError);
+  static auto& input_error = *new py::exception<InputError>(m, "InputError", PyExc_ValueError);
+  static auto& simulation_error = *new py::exception<sim::SimulationError>(m, "SimulationError", PyExc_RuntimeError);
+  static auto& no_steady_state = *new py::exception<std::domain_error>(m, "NoSteadyState", PyExc_RuntimeError);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -248,6 +249,12 @@ PYBIND11_MODULE(_granmix, m) {
              c.species = to_vector<std::uint8_t>(species);
              c.x = to_vector<double>(x), c.y = to_vector<double>(y);
              c.vx = to_vector<double>(vx), c.vy = to_vector<double>(vy);
+             const size_t n = c.species.size();
+             if (c.x.size() != n || c.y.size() != n || c.vx.size() != n || c.vy.size() != n)
+               throw ParameterError("configuration", "arrays of different lengths", "(one species, x, y, vx, vy per disk)");
+             for (auto sp : c.species)
+               if (sp > 1) throw ParameterError("species", static_cast<double>(sp), "{0 (S), 1 (L)}");
+             if (!(Lx > 0 && Ly > 0)) throw ParameterError("box", std::to_string(Lx) + " x " + std::to_string(Ly), "(0, inf)^2");
              return c;
            }),
            py::arg("Lx"), py::arg("Ly"), py::arg("species"), py::arg("x"), py::arg("y"), py::arg("vx"), py::arg("vy"))

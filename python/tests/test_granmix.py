@@ -180,5 +180,7 @@ def test_errors_are_python_exceptions_with_the_cli_messages():
                                   np.array([1.0, 1.0]), np.zeros(2), np.zeros(2))
     with pytest.raises(g.SimulationError, match="overlap"):
         g.Simulation(g.ModelParameters(), overlapping, 1)
+    with pytest.raises(g.ParameterError, match="different lengths"):
+        g.Configuration(10, 10, np.array([1], dtype=np.uint8), np.array([1.0, 2.0]), np.array([1.0]), np.zeros(1), np.zeros(1))
     with pytest.raises(g.ParameterError, match="N = 1"):
         g.make_fluid(g.ModelParameters(), 1, 0.3)

@@ -167,14 +167,29 @@ std::array<double, 3> ContactHistogram::contact_values(const Configuration& ref,
   return chi;
 }
 
-void ProfileAccumulator::add(const Configuration& c, const ModelParameters& model, const BondOrder& order) {
+double slab_centring_shift(const Configuration& c, const BondOrder& order, double threshold) {
+  double sx = 0, sy = 0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    if (c.species[i] != kLarge || order.q4_local[i] <= threshold) continue;
+    const double theta = 2.0 * std::numbers::pi * c.x[i] / c.Lx;
+    sx += std::cos(theta);
+    sy += std::sin(theta);
+  }
+  if (sx == 0.0 && sy == 0.0) return 0.0;
+  const double centre = c.Lx * std::atan2(sy, sx) / (2.0 * std::numbers::pi);  // circular mean
+  return 0.5 * c.Lx - centre;
+}
+
+void ProfileAccumulator::add(const Configuration& c, const ModelParameters& model, const BondOrder& order, double shift) {
   if (bins == 0) {
     bins = std::max(1, static_cast<int>(std::lround(c.Lx / bin_width)));
     width = c.Lx / bins;
     for (auto* v : {&covered, &count_S, &count_L, &q4_sum, &kinetic_S, &kinetic_L}) v->assign(bins, 0.0);
   }
   for (size_t i = 0; i < c.size(); ++i) {
-    const int k = std::min(bins - 1, static_cast<int>(c.x[i] / width));
+    double x = std::fmod(c.x[i] + shift, c.Lx);
+    if (x < 0) x += c.Lx;
+    const int k = std::min(bins - 1, static_cast<int>(x / width));
     const int s = c.species[i];
     const double d = model.diameter(s);
     covered[k] += 0.25 * std::numbers::pi * d * d;  // centre-based binning

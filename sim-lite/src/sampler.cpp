@@ -145,6 +145,7 @@ struct Sampler::State {
     w.put_string(options.checkpoint_path);
     w.put(options.order_cutoff), w.put(options.profile_bin);
     w.put(options.contact_bin), w.put(options.contact_bins);
+    w.put<std::uint8_t>(options.align_profiles);
     w.put(start_time);
     w.put<std::uint8_t>(in_production);
     w.put(block), w.put(sample), w.put(checkpoints_done);
@@ -188,7 +189,7 @@ struct Sampler::State {
     bd.histogram.relative_width = options.contact_bin;
     bd.histogram.bins = options.contact_bins;
     bd.histogram.add(c, m);
-    profiles.add(c, m, order);
+    profiles.add(c, m, order, options.align_profiles ? slab_centring_shift(c, order) : 0.0);
     series.push_back({c.time, TS, TL, T, order.q4, order.F_S1});
   }
 
@@ -330,6 +331,7 @@ Sampler Sampler::resume(const std::string& path) {
   o.checkpoint_path = r.get_string();
   o.order_cutoff = r.get<double>(), o.profile_bin = r.get<double>();
   o.contact_bin = r.get<double>(), o.contact_bins = r.get<int>();
+  o.align_profiles = r.get<std::uint8_t>();
   const double start_time = r.get<double>();
   const bool in_production = r.get<std::uint8_t>();
   const int block = r.get<int>(), sample = r.get<int>();

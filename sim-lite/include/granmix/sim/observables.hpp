@@ -38,7 +38,13 @@ struct ProfileAccumulator {
   double width = 0;
   std::vector<double> covered, count_S, count_L, q4_sum, kinetic_S, kinetic_L;
   double snapshots = 0;
-  void add(const Configuration& c, const ModelParameters& model, const BondOrder& order);
+  // `shift` is added to every x (mod Lx) before binning (interface tracking).
+  void add(const Configuration& c, const ModelParameters& model, const BondOrder& order, double shift = 0.0);
 };
+
+// The shift that puts the centre of mass (in x, on the periodic circle) of the
+// crystalline large disks (q4^m > threshold) at Lx/2; 0 if there are none. Aligning
+// snapshots with it keeps a drifting slab from smearing the averaged profiles.
+double slab_centring_shift(const Configuration& c, const BondOrder& order, double threshold = 0.8);
 
 }  // namespace granmix::sim

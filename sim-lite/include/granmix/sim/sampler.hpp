@@ -25,6 +25,7 @@ struct SampleOptions {
   std::string checkpoint_path;    // required when checkpoint_every > 0
   double order_cutoff = 1.25;     // neighbour cutoff of q4/q6 in sigma_L
   double profile_bin = 2.2;       // x-profile bin width in sigma_L
+  bool align_profiles = false;    // centre the crystalline slab before binning (coexistence runs)
   double contact_bin = 0.005;     // g_ij(r) shell width near contact, in units of sigma_ij
   int contact_bins = 10;          // shells used by the extrapolation to contact (Eq. S5)
   bool IsValid(std::string* error) const;
