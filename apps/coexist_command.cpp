@@ -42,6 +42,7 @@ struct Replica {
   std::string error;
   sim::Profiles profile;
   Phase liquid, solid;
+  double crystal_fraction = 0;  // fraction of the box (bins) with q4 above the mid threshold
   double tanh_phi_liq = 0, tanh_phi_sol = 0;
   bool tanh_ok = false;
 };
@@ -85,10 +86,14 @@ Replica run_replica(const CoexistFlags& f, std::uint64_t seed, double a_x, doubl
     const double q = m.diameter(sim::kSmall);
     r.solid = phase_from_bins(r.profile, q, f.run.model.xs, [&](size_t k) { return r.profile.q4[k] > f.q4_solid; });
     r.liquid = phase_from_bins(r.profile, q, f.run.model.xs, [&](size_t k) { return r.profile.q4[k] < f.q4_liquid; });
+    const double mid = 0.5 * (f.q4_solid + f.q4_liquid);
+    for (double v : r.profile.q4) r.crystal_fraction += v > mid ? 1.0 / r.profile.q4.size() : 0.0;
     if (r.solid.present && r.liquid.present) {
       try {
         const auto t = fitting::fit_tanh_profile(r.profile.x, r.profile.phi, {}, res.Lx);
-        r.tanh_phi_liq = t.phi_liq, r.tanh_phi_sol = t.phi_sol, r.tanh_ok = t.converged;
+        r.tanh_phi_liq = t.phi_liq, r.tanh_phi_sol = t.phi_sol;
+        // A fit that ran off (too narrow a liquid region) is not a result.
+        r.tanh_ok = t.converged && t.phi_liq > 0 && t.phi_liq < t.phi_sol && t.phi_sol < 1;
       } catch (const std::exception&) {
         r.tanh_ok = false;
       }
@@ -151,7 +156,8 @@ int run_coexist(CoexistFlags f) {
     a_y = a_x = std::sqrt(std::numbers::pi * (1 + q * q) / (4 * phi_sol));  // strain-free lattice at that density
   }
   nlohmann::json replicas = nlohmann::json::array();
-  std::vector<double> phi_liq, phi_sol, tphi_liq, tphi_sol, T_liq, T_sol, TS_liq, TS_sol, TL_liq, TL_sol, diff;
+  std::vector<double> phi_liq, phi_sol, tphi_liq, tphi_sol, T_liq, T_sol, TS_liq, TS_sol, TL_liq, TL_sol, diff, diff_S,
+      diff_L, fraction;
   int failed = 0, melted = 0, filled = 0;
   for (size_t k = 0; k < reps.size(); ++k) {
     const auto& r = reps[k];
@@ -169,6 +175,7 @@ int run_coexist(CoexistFlags f) {
     auto phase_json = [](const Phase& p) {
       return p.present ? nlohmann::json{{"phi", p.phi}, {"T", p.T}, {"T_S", p.T_S}, {"T_L", p.T_L}} : nlohmann::json(nullptr);
     };
+    j["crystal_fraction"] = r.crystal_fraction;
     j["liquid"] = phase_json(r.liquid);
     j["crystal"] = phase_json(r.solid);
     if (r.tanh_ok) j["tanh"] = {{"phi_liq", r.tanh_phi_liq}, {"phi_sol", r.tanh_phi_sol}};
@@ -179,6 +186,8 @@ int run_coexist(CoexistFlags f) {
     phi_liq.push_back(r.liquid.phi), phi_sol.push_back(r.solid.phi);
     T_liq.push_back(r.liquid.T), T_sol.push_back(r.solid.T), diff.push_back(r.solid.T - r.liquid.T);
     TS_liq.push_back(r.liquid.T_S), TS_sol.push_back(r.solid.T_S), TL_liq.push_back(r.liquid.T_L), TL_sol.push_back(r.solid.T_L);
+    diff_S.push_back(r.solid.T_S - r.liquid.T_S), diff_L.push_back(r.solid.T_L - r.liquid.T_L);
+    fraction.push_back(r.crystal_fraction);
     if (r.tanh_ok) tphi_liq.push_back(r.tanh_phi_liq), tphi_sol.push_back(r.tanh_phi_sol);
   }
   nlohmann::json out;
@@ -193,7 +202,10 @@ int run_coexist(CoexistFlags f) {
   out["T_crystal"] = mean_err(T_sol);
   out["T_S_liquid"] = mean_err(TS_liq), out["T_S_crystal"] = mean_err(TS_sol);
   out["T_L_liquid"] = mean_err(TL_liq), out["T_L_crystal"] = mean_err(TL_sol);
-  out["T_crystal_minus_liquid"] = mean_err(diff);
+  out["T_crystal_minus_liquid"] = mean_err(diff);  // paired per replica
+  out["T_S_crystal_minus_liquid"] = mean_err(diff_S);
+  out["T_L_crystal_minus_liquid"] = mean_err(diff_L);
+  out["crystal_fraction"] = mean_err(fraction);
   if (diff.size() > 1) {
     const auto d = mean_err(diff);
     const double m = d["mean"], e = d["error"];

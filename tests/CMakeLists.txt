@@ -23,6 +23,9 @@ if(GRANMIX_BUILD_APPS)
   add_test(NAME cli/coexist_equilibrium_and_single_phases
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/coexist_cli_test.sh $<TARGET_FILE:granmix>)
   set_tests_properties(cli/coexist_equilibrium_and_single_phases PROPERTIES TIMEOUT 900)
+  add_test(NAME cli/coexist_hot_crystal_lever_rule
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/coexist_physics_test.sh $<TARGET_FILE:granmix>)
+  set_tests_properties(cli/coexist_hot_crystal_lever_rule PROPERTIES TIMEOUT 1800)
   add_test(NAME cli/sample_errors_and_outputs
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sample_cli_test.sh $<TARGET_FILE:granmix>)
 endif()
