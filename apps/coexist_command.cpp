@@ -5,6 +5,15 @@
 // from the q4 criteria and from a tanh fit, over independent replicas.
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#ifdef GRANMIX_HAVE_MPI
+#include <mpi.h>
+#endif
+
 #include <cmath>
 #include <mutex>
 #include <numbers>
@@ -115,7 +124,17 @@ nlohmann::json mean_err(const std::vector<double>& v) {
   return {{"mean", m}, {"error", err}, {"replicas", v.size()}};
 }
 
+nlohmann::json coexist_point(CoexistFlags f, int* failed_replicas);
+
 int run_coexist(CoexistFlags f) {
+  int failed = 0;
+  const nlohmann::json out = coexist_point(f, &failed);
+  write_output(f.output, out.dump(2) + "\n");
+  if (failed) std::cerr << "granmix coexist: " << failed << " replica(s) failed (see \"replicas\")\n";
+  return failed == f.replicas ? kExitNoSolution : kExitOk;
+}
+
+nlohmann::json coexist_point(CoexistFlags f, int* failed_replicas) {
   f.run.sim_model();
   f.run.sample_options();
   if (f.replicas < 1) throw ParameterError("replicas", static_cast<double>(f.replicas), "[1, inf)");
@@ -218,18 +237,132 @@ int run_coexist(CoexistFlags f) {
   parameters.update({{"phi", f.phi}, {"crystal_phi", f.crystal_phi}, {"replicas", f.replicas}, {"q4_solid", f.q4_solid},
                      {"q4_liquid", f.q4_liquid}, {"calibrate", f.calibrate}, {"seed_rule", "replica k uses seed + k"}});
   out["provenance"] = provenance("coexist", parameters);
-  write_output(f.output, out.dump(2) + "\n");
-  if (failed) std::cerr << "granmix coexist: " << failed << " replica(s) failed (see \"replicas\")\n";
-  return failed == f.replicas ? kExitNoSolution : kExitOk;
+  *failed_replicas = failed;
+  return out;
+}
+
+struct ScanPoint {
+  std::size_t index;
+  double alpha, Tb;
+};
+
+std::string row_of(const ScanPoint& p, const nlohmann::json& j) {
+  auto v = [&](const char* key, const char* part) {
+    const auto& x = j.value(key, nlohmann::json());
+    return x.is_object() ? fmt::format("{}", x.value(part, 0.0)) : std::string("");
+  };
+  std::string row = fmt::format("{},{},{}", p.alpha, p.Tb, j.value("outcome", std::string("failed")));
+  for (const char* key : {"phi_liq", "phi_sol", "phi_liq_tanh", "phi_sol_tanh", "T_liquid", "T_crystal", "T_S_liquid",
+                          "T_S_crystal", "T_L_liquid", "T_L_crystal", "T_crystal_minus_liquid"})
+    row += "," + v(key, "mean") + "," + v(key, "error");
+  return row + "\n";
+}
+
+const char* kScanHeader =
+    "alpha,Tb,outcome,phi_liq,phi_liq_err,phi_sol,phi_sol_err,phi_liq_tanh,phi_liq_tanh_err,phi_sol_tanh,"
+    "phi_sol_tanh_err,T_liq,T_liq_err,T_sol,T_sol_err,T_S_liq,T_S_liq_err,T_S_sol,T_S_sol_err,T_L_liq,T_L_liq_err,"
+    "T_L_sol,T_L_sol_err,T_sol_minus_liq,T_sol_minus_liq_err\n";
+
+struct CoexistScanFlags {
+  CoexistFlags point;
+  std::string alphas = "0.94";
+  std::string Tbs = "34.175";
+  std::string out = "coexistence.csv";
+  std::string work;
+};
+
+int run_coexist_scan(CoexistScanFlags f) {
+  std::vector<double> alphas, Tbs;
+  for (auto* list : {&alphas, &Tbs}) {
+    const std::string& text = list == &alphas ? f.alphas : f.Tbs;
+    std::string item;
+    std::istringstream in(text);
+    while (std::getline(in, item, ',')) list->push_back(parse_list(list == &alphas ? "alphas" : "Tbs", item, 1)[0]);
+  }
+  if (std::find(alphas.begin(), alphas.end(), 1.0) == alphas.end()) alphas.push_back(1.0);  // the equilibrium reference
+  std::vector<ScanPoint> points;
+  for (double T : Tbs)
+    for (double a : alphas) points.push_back({points.size(), a, T});
+  int rank = 0, ranks = 1;
+#ifdef GRANMIX_HAVE_MPI
+  int initialized = 0;
+  MPI_Initialized(&initialized);
+  if (initialized) MPI_Comm_rank(MPI_COMM_WORLD, &rank), MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+#endif
+  const std::filesystem::path work = f.work.empty() ? std::filesystem::path(f.out + ".points") : std::filesystem::path(f.work);
+  std::filesystem::create_directories(work);
+  std::vector<std::string> rows(points.size());
+  int failures = 0;
+  for (const ScanPoint& p : points) {
+    if (static_cast<int>(p.index % ranks) != rank) continue;
+    CoexistFlags pf = f.point;
+    pf.run.model.alpha = p.alpha;
+    pf.run.model.alpha_ss.reset(), pf.run.model.alpha_ls.reset(), pf.run.model.alpha_ll.reset();
+    pf.run.model.Tb = p.Tb;
+    pf.run.seed = f.point.run.seed + 1000 * p.index;  // per point, independent of ranks
+    const std::filesystem::path file = work / fmt::format("point-{:04d}.json", p.index);
+    const nlohmann::json key = {{"run", pf.run.to_json()}, {"phi", pf.phi}, {"replicas", pf.replicas}};
+    nlohmann::json result;
+    std::ifstream in(file);
+    if (in) {
+      nlohmann::json saved;
+      try {
+        in >> saved;
+      } catch (...) {
+      }
+      if (saved.value("key", nlohmann::json()) == key) result = saved["result"];  // finished earlier: resume
+    }
+    if (result.is_null()) {
+      int failed = 0;
+      try {
+        result = coexist_point(pf, &failed);
+      } catch (const std::exception& e) {
+        result = {{"outcome", "failed"}, {"error", e.what()}};
+      }
+      write_output(file.string(), nlohmann::json{{"key", key}, {"result", result}}.dump() + "\n");
+    }
+    if (result.value("outcome", std::string()) == "failed") ++failures;
+    rows[p.index] = row_of(p, result);
+    std::cerr << fmt::format("coexist-scan: alpha = {} T_b = {}: {}\n", p.alpha, p.Tb, result.value("outcome", std::string("?")));
+  }
+#ifdef GRANMIX_HAVE_MPI
+  if (ranks > 1) {
+    std::string mine;
+    for (const ScanPoint& p : points)
+      if (static_cast<int>(p.index % ranks) == rank) mine += fmt::format("{}\t{}", p.index, rows[p.index]);
+    int length = static_cast<int>(mine.size());
+    std::vector<int> lengths(ranks), offsets(ranks);
+    MPI_Gather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+    std::string all;
+    if (rank == 0) {
+      int total = 0;
+      for (int r = 0; r < ranks; ++r) offsets[r] = total, total += lengths[r];
+      all.resize(total);
+    }
+    MPI_Gatherv(mine.data(), length, MPI_CHAR, all.data(), lengths.data(), offsets.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
+    if (rank != 0) return failures ? kExitNoSolution : kExitOk;
+    std::istringstream lines(all);
+    std::string line;
+    while (std::getline(lines, line)) {
+      const auto tab = line.find('\t');
+      rows[std::stoul(line.substr(0, tab))] = line.substr(tab + 1) + "\n";
+    }
+  }
+#endif
+  std::string table = kScanHeader;
+  for (const auto& r : rows) table += r;
+  write_output(f.out, table);
+  nlohmann::json parameters = f.point.run.to_json();
+  parameters.update({{"alphas", alphas}, {"Tbs", Tbs}, {"phi", f.point.phi}, {"replicas", f.point.replicas},
+                     {"seed_rule", "point k: seed + 1000 k, replica r: + r"}});
+  write_output(f.out + ".provenance.json", provenance("coexist-scan", parameters).dump(2) + "\n");
+  std::cerr << "coexist-scan: wrote " << f.out << '\n';
+  return failures ? kExitNoSolution : kExitOk;
 }
 
 }  // namespace
 
-void register_coexist(CLI::App& app, std::function<void(int)> set_exit) {
-  auto f = std::make_shared<CoexistFlags>();
-  f->run.aspect = 3.0;  // Lx = lambda Ly
-  f->run.N = 2000;
-  CLI::App* sub = app.add_subcommand("coexist", "direct fluid-S1 coexistence: slab start, aligned profiles, densities, temperatures");
+void add_coexist_flags(CLI::App* sub, CoexistFlags* f) {
   sub->add_option("--config", "TOML file whose keys are these flags without dashes; flags win");
   f->run.add_to(*sub);
   sub->add_option("--phi", f->phi, "global area fraction (sets the free space beside the slab)")->capture_default_str();
@@ -241,6 +374,26 @@ void register_coexist(CLI::App& app, std::function<void(int)> set_exit) {
   sub->add_option("--calibrate-iterations", f->calibrate_iterations, "at most this many calibration runs")->capture_default_str();
   sub->add_option("--strain-tolerance", f->strain_tolerance, "|a_x/a_y - 1| accepted as strain-free")->capture_default_str();
   sub->add_option("--jobs", f->jobs, "replicas run in parallel on this many threads (default: cores)");
+}
+
+void register_coexist(CLI::App& app, std::function<void(int)> set_exit) {
+  {
+    auto g = std::make_shared<CoexistScanFlags>();
+    g->point.run.aspect = 4.0;
+    g->point.run.N = 2000;
+    CLI::App* scan = app.add_subcommand("coexist-scan", "the non-equilibrium phase diagram: coexist over a grid of alpha and T_b");
+    add_coexist_flags(scan, &g->point);
+    scan->add_option("--alphas", g->alphas, "restitution values (alpha = 1, the equilibrium reference, is added)")->capture_default_str();
+    scan->add_option("--Tbs", g->Tbs, "bath temperatures")->capture_default_str();
+    scan->add_option("--out", g->out, "the phase-diagram table (CSV)")->capture_default_str();
+    scan->add_option("--work", g->work, "per-point results (default OUT.points): a rerun skips finished points");
+    scan->callback([g, set_exit] { set_exit(run_guarded("coexist-scan", [&] { return run_coexist_scan(*g); })); });
+  }
+  auto f = std::make_shared<CoexistFlags>();
+  f->run.aspect = 3.0;  // Lx = lambda Ly
+  f->run.N = 2000;
+  CLI::App* sub = app.add_subcommand("coexist", "direct fluid-S1 coexistence: slab start, aligned profiles, densities, temperatures");
+  add_coexist_flags(sub, f.get());
   sub->add_option("--output,-o", f->output, "write the JSON here (atomically) instead of stdout");
   sub->callback([f, set_exit] { set_exit(run_guarded("coexist", [&] { return run_coexist(*f); })); });
 }

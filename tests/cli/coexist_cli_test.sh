@@ -31,5 +31,22 @@ print("python checks:", bad, "failures")
 sys.exit(1 if bad else 0)
 PY
 "$granmix" coexist --replicas 0 --phi 0.84 > /dev/null 2>&1 && { echo "FAIL: --replicas 0 accepted"; failures=$((failures+1)); }
+
+# coexist-scan: the alpha = 1 reference is added; a rerun skips finished points and writes
+# the same table; 2 MPI ranks give the same table as one process.
+cs=(coexist-scan --N 1200 --aspect 4 --phi 0.82 --equilibrate 10 --time 5 --sample-interval 0.5 --replicas 1 --alphas 0.94 --Tbs 25)
+"$granmix" "${cs[@]}" --out pd.csv 2> pd.log || { echo "FAIL: coexist-scan"; cat pd.log; failures=$((failures+1)); }
+[ "$(tail -n +2 pd.csv | wc -l)" -eq 2 ] || { echo "FAIL: expected alpha = 0.94 and the alpha = 1 reference"; failures=$((failures+1)); }
+grep -q '^1,25,' pd.csv || { echo "FAIL: no alpha = 1 reference row"; failures=$((failures+1)); }
+cp pd.csv first.csv
+start=$(date +%s)
+"$granmix" "${cs[@]}" --out pd.csv 2> /dev/null
+cmp -s first.csv pd.csv || { echo "FAIL: resumed coexist-scan differs"; failures=$((failures+1)); }
+[ $(( $(date +%s) - start )) -lt 3 ] || { echo "FAIL: the rerun recomputed finished points"; failures=$((failures+1)); }
+if "$granmix" --mpi-support | grep -q yes; then
+  OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 \
+    timeout 300 mpirun -n 2 "$granmix" "${cs[@]}" --jobs 1 --out mpi.csv 2> mpi.log || { echo "FAIL: mpirun coexist-scan"; cat mpi.log; failures=$((failures+1)); }
+  cmp -s first.csv mpi.csv || { echo "FAIL: MPI coexist-scan table differs"; diff first.csv mpi.csv; failures=$((failures+1)); }
+fi
 echo "$failures failures"
 [ "$failures" -eq 0 ]
