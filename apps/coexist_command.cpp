@@ -330,16 +330,7 @@ int run_coexist_scan(CoexistScanFlags f) {
     std::string mine;
     for (const ScanPoint& p : points)
       if (static_cast<int>(p.index % ranks) == rank) mine += fmt::format("{}\t{}", p.index, rows[p.index]);
-    int length = static_cast<int>(mine.size());
-    std::vector<int> lengths(ranks), offsets(ranks);
-    MPI_Gather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
-    std::string all;
-    if (rank == 0) {
-      int total = 0;
-      for (int r = 0; r < ranks; ++r) offsets[r] = total, total += lengths[r];
-      all.resize(total);
-    }
-    MPI_Gatherv(mine.data(), length, MPI_CHAR, all.data(), lengths.data(), offsets.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
+    const std::string all = gather_text_on_root(mine);
     if (rank != 0) return failures ? kExitNoSolution : kExitOk;
     std::istringstream lines(all);
     std::string line;

@@ -1,6 +1,9 @@
 #include "common.hpp"
 
 #include <fcntl.h>
+#ifdef GRANMIX_HAVE_MPI
+#include <mpi.h>
+#endif
 #include <toml++/toml.h>
 #include <unistd.h>
 
@@ -184,6 +187,25 @@ std::vector<std::string> expand_config_files(const CLI::App& app, const std::vec
   out.insert(out.end(), rest.begin(), rest.end());
   return out;
 }
+
+#ifdef GRANMIX_HAVE_MPI
+std::string gather_text_on_root(const std::string& mine) {
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  int length = static_cast<int>(mine.size());
+  std::vector<int> lengths(ranks), offsets(ranks);
+  MPI_Gather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  std::string all;
+  if (rank == 0) {
+    int total = 0;
+    for (int r = 0; r < ranks; ++r) offsets[r] = total, total += lengths[r];
+    all.resize(total);
+  }
+  MPI_Gatherv(mine.data(), length, MPI_CHAR, all.data(), lengths.data(), offsets.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
+  return all;
+}
+#endif
 
 std::vector<double> parse_range(const std::string& flag, const std::string& text) {
   const std::string allowed = "START:STOP:COUNT with finite START, STOP and an integer COUNT >= 1";

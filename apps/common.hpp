@@ -57,6 +57,11 @@ struct ChiSourceFlags {
 // Throws InputError naming the file and the unknown key or bad value.
 std::vector<std::string> expand_config_files(const CLI::App& app, const std::vector<std::string>& args);
 
+#ifdef GRANMIX_HAVE_MPI
+// Concatenates every rank's `mine` on rank 0 (in rank order); other ranks get "".
+std::string gather_text_on_root(const std::string& mine);
+#endif
+
 // Parses "START:STOP:COUNT" (COUNT >= 1) into COUNT evenly spaced values.
 std::vector<double> parse_range(const std::string& flag, const std::string& text);
 // Parses "a,b,c" into exactly `count` numbers.
