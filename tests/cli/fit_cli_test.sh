@@ -47,14 +47,7 @@ print("python checks:", bad, "failures")
 sys.exit(1 if bad else 0)
 PY
 
-expect_error() {  # expect_error "needle" args...
-  local needle=$1; shift
-  local out rc
-  out=$("$granmix" "$@" 2>&1 >/dev/null); rc=$?
-  if [ "$rc" -eq 0 ]; then echo "FAIL: granmix $* exited 0"; failures=$((failures+1)); return; fi
-  if [[ "$out" != *"$needle"* ]]; then echo "FAIL: granmix $*: stderr lacks '$needle': $out"; failures=$((failures+1)); return; fi
-  echo "ok: rc=$rc: $out"
-}
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 cut -d, -f1-3,5- table.csv > missing.csv  # drops T_S_err
 expect_error "missing column 'T_S_err'" fit temperature --table missing.csv
 sed '3s/^fluid,\([^,]*\),[^,]*,/fluid,\1,nan,/' table.csv > nan.csv

@@ -7,18 +7,7 @@ granmix=$1
 data=$2
 failures=0
 
-expect_error() {  # expect_error "needle" args...
-  local needle=$1; shift
-  local out rc
-  out=$("$granmix" "$@" 2>&1 >/dev/null); rc=$?
-  if [ "$rc" -eq 0 ]; then
-    echo "FAIL: granmix $* exited 0"; failures=$((failures+1)); return
-  fi
-  if [[ "$out" != *"$needle"* ]]; then
-    echo "FAIL: granmix $*: stderr lacks '$needle': $out"; failures=$((failures+1)); return
-  fi
-  echo "ok: granmix $* -> rc=$rc: $out"
-}
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 p=(predict)
 expect_error "--phi = 0 is outside the allowed range (0, 0.84)" "${p[@]}" --phi 0

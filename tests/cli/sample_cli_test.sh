@@ -8,14 +8,7 @@ failures=0
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-expect_error() {  # expect_error "needle" args...
-  local needle=$1; shift
-  local out rc
-  out=$("$granmix" "$@" 2>&1 >/dev/null); rc=$?
-  if [ "$rc" -eq 0 ]; then echo "FAIL: granmix $* exited 0"; failures=$((failures+1)); return; fi
-  if [[ "$out" != *"$needle"* ]]; then echo "FAIL: granmix $*: stderr lacks '$needle': $out"; failures=$((failures+1)); return; fi
-  echo "ok: granmix $* -> rc=$rc: $out"
-}
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 s=(sample --time 0.2 --equilibrate 0 --sample-interval 0.05 --blocks 2)
 expect_error "--phi = 0.9 is outside the allowed range (0, 0.82] for --init fluid" "${s[@]}" --N 200 --phi 0.9
