@@ -32,6 +32,21 @@ sys.exit(1 if bad else 0)
 PY
 "$granmix" coexist --replicas 0 --phi 0.84 > /dev/null 2>&1 && { echo "FAIL: --replicas 0 accepted"; failures=$((failures+1)); }
 
+# --calibrate: starting from a compressed slab (crystal density 0.88 instead of ~0.85), the
+# iteration must bring |a_x/a_y - 1| down and report the spacing it used.
+"$granmix" "${run[@]}" --phi 0.82 --time 10 --crystal-phi 0.88 --calibrate --calibrate-iterations 3 -o cal.json \
+  || { echo "FAIL: coexist --calibrate"; failures=$((failures+1)); }
+$py - <<'PY' || failures=$((failures+1))
+import json, sys
+c = json.load(open("cal.json"))
+steps = c.get("calibration", [])
+print("calibration:", [(round(s["a_y"], 4), round(s["strain"], 4)) for s in steps])
+ok = len(steps) >= 2 and abs(steps[-1]["strain"]) < abs(steps[0]["strain"]) and "a_y" in c["lattice"]
+ok = ok and abs(steps[-1]["strain"]) < 0.02
+print("ok" if ok else "FAIL: calibration did not reduce the strain")
+sys.exit(0 if ok else 1)
+PY
+
 # coexist-scan: the alpha = 1 reference is added; a rerun skips finished points and writes
 # the same table; 2 MPI ranks give the same table as one process.
 cs=(coexist-scan --N 1200 --aspect 4 --phi 0.82 --equilibrate 10 --time 5 --sample-interval 0.5 --replicas 1 --alphas 0.94 --Tbs 25)
