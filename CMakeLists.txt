@@ -21,6 +21,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 include(GNUInstallDirs)
 include(cmake/GranmixWarnings.cmake)
+include(cmake/GranmixLibrary.cmake)
 include(cmake/GitRevision.cmake)
 
 find_package(GSL REQUIRED)
