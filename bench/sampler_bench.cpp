@@ -1,11 +1,12 @@
 // Collisions per second of the EDMD engine on one core, vs N and state, elastic
 // without bath and with the bath at the seed's parameters; bytes per particle;
 // the cost of a bath kick relative to a collision. Prints a Markdown table.
-// Usage: granmix_bench_sampler [max_N=100000] [seconds_per_point=2]
+// Usage: granmix_bench_sampler [max_N=100000] [seconds_per_point=2] [min_N=1000] [phi,...]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/simulation.hpp"
@@ -53,12 +54,23 @@ void timed_run(Simulation& sim, double seconds, double& wall, std::uint64_t& col
 int main(int argc, char** argv) {
   const std::size_t max_N = argc > 1 ? std::strtoull(argv[1], nullptr, 10) : 100000;
   const double seconds = argc > 2 ? std::atof(argv[2]) : 2.0;
+  const std::size_t min_N = argc > 3 ? std::strtoull(argv[3], nullptr, 10) : 0;
+  std::vector<double> phis{0.5, 0.8, 0.86};
+  if (argc > 4) {  // a comma-separated subset, for quick checks
+    phis.clear();
+    for (char* s = argv[4]; *s;) {
+      char* end;
+      phis.push_back(std::strtod(s, &end));
+      s = *end ? end + 1 : end;
+    }
+  }
   std::printf("| N | phi | state | bath | collisions/s | kicks per collision | bytes/particle |\n|---|---|---|---|---|---|---|\n");
   double kick_ratio_sum = 0;
   int kick_ratio_count = 0;
-  for (std::size_t N : {std::size_t{1000}, std::size_t{10000}, std::size_t{100000}, std::size_t{1000000}}) {
+  for (std::size_t N : {std::size_t{1000}, std::size_t{2000}, std::size_t{10000}, std::size_t{100000}, std::size_t{1000000}}) {
     if (N > max_N) break;
-    for (double phi : {0.5, 0.8, 0.86}) {
+    if (N < min_N) continue;
+    for (double phi : phis) {
       ModelParameters elastic;
       elastic.alpha = {1, 1, 1};
       elastic.gamma = 0;
@@ -72,6 +84,11 @@ int main(int argc, char** argv) {
         timed_run(sim, seconds, wall, coll, kicks);
         std::printf("| %zu | %.2f | %s | none, alpha = 1 | %.3g | 0 | %.0f |\n", N, phi, state, coll / wall,
                     static_cast<double>(sim.memory_bytes()) / N);
+        if (std::getenv("GRANMIX_BENCH_DETAIL"))
+          std::printf("  (list length %.2f, shell %.3f, stale %.3f, list updates %.3f per collision)\n",
+                      sim.mean_list_length(), sim.list_shell(),
+                      static_cast<double>(sim.statistics().stale_events) / sim.statistics().total_collisions(),
+                      static_cast<double>(sim.statistics().list_updates) / sim.statistics().total_collisions());
       }
       const double per_collision = wall / coll;
       {

@@ -1,23 +1,27 @@
 // The EDMD engine (docs/sampler.md §2-4): one predicted event per particle
-// (collision, cell crossing or bath kick) kept in an indexed binary heap, lazy
-// invalidation through per-particle collision counters, cell lists sized by the
-// largest contact distance, lazy positions (each particle has its own time).
+// (collision, neighbour-list update or bath kick) kept in an event calendar,
+// lazy invalidation through per-particle collision counters, symmetric
+// neighbour lists with a shell (cells are used only to rebuild a list), lazy
+// positions (each particle has its own time).
 #include "granmix/sim/simulation.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 
 #include "binary_io.hpp"
+#include "event_calendar.hpp"
 #include "random.hpp"
 
 namespace granmix::sim {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
-enum EventType : std::uint8_t { kNoEvent = 0, kCollision = 1, kCrossing = 2, kKick = 3 };
-constexpr char kStateMagic[] = "granmix-sim-state-v1";
+enum EventType : std::uint8_t { kNoEvent = 0, kCollision = 1, kListUpdate = 2, kKick = 3 };
+constexpr char kStateMagic[] = "granmix-sim-state-v2";
 
 double wrap(double x, double L) {
   while (x >= L) x -= L;
@@ -39,21 +43,36 @@ static_assert(sizeof(Hot) == 48);
 struct Cold {
   double event_time;
   double kick_time;  // next bath kick (absolute), inf without bath
+  double centre_x, centre_y;  // where the neighbour list was built (docs/sampler.md §2)
   std::uint64_t kick_index;
   std::uint32_t id;
   std::uint32_t counter;  // bumped when the velocity changes: invalidates partners' events
   std::int32_t partner;
   std::uint32_t partner_counter;
-  std::int32_t cell;
+  std::int32_t cell;  // cell of the list centre
   std::int32_t slot;  // index within the cell's member array
+  std::uint16_t neighbour_count;
   std::uint8_t event_type;
-  std::uint8_t crossing;  // 0 +x, 1 -x, 2 +y, 3 -y
 };
 
-struct HeapEntry {
-  double time;
-  std::int32_t index;
-};
+
+// A neighbour-list entry: the neighbour's index and which periodic image of it
+// (code = (sx + 1) + 3 (sy + 1), shift = (sx Lx, sy Ly)); the partner's entry
+// for this particle carries the opposite image, 8 - code.
+constexpr int kImageBits = 4;
+constexpr std::uint32_t kImageMask = (1u << kImageBits) - 1;
+constexpr std::int64_t kMaxParticles = std::int64_t{1} << (32 - kImageBits);
+std::uint32_t list_entry(std::int32_t j, int code) { return (static_cast<std::uint32_t>(j) << kImageBits) | code; }
+
+// Half the neighbour-list shell, in units of the largest contact distance
+// (docs/sampler.md §2): a list holds every pair whose list centres are closer
+// than sigma_ij + 2 d, and a particle rebuilds its list when it has moved d from
+// its centre. Dense states want a thin shell (few candidates), dilute ones a
+// thick one (few rebuilds). GRANMIX_SHELL overrides it, for benchmarks only.
+double shell_half_width(double area_fraction) {
+  if (const char* env = std::getenv("GRANMIX_SHELL")) return std::atof(env);
+  return area_fraction > 0.6 ? 0.15 : area_fraction > 0.3 ? 0.25 : 0.4;
+}
 
 }  // namespace
 
@@ -66,19 +85,22 @@ struct Simulation::Engine {
   double scale_ref = 1.0, rate = 0.0, t_ref = 0.0;
   std::vector<Hot> H;
   std::vector<Cold> C;
-  std::vector<HeapEntry> heap;
-  std::vector<std::int32_t> heap_pos;  // position of each particle in `heap` (compact: hot in cache)
-  // cells
+  detail::EventCalendar calendar;
+  // Neighbour lists: particle i's entries are neighbours[i * list_capacity .. + neighbour_count).
+  std::vector<std::uint32_t> neighbours;
+  int list_capacity = 16;
+  double shell = 0.0;  // d: the displacement that triggers a list update
+  double list_cutoff2[2][2]{};  // (sigma_ij + 2 d)^2, with a round-off margin
+  double image_x[9]{}, image_y[9]{};
+  // cells of list centres, at least the largest list cutoff wide
   int ncx = 0, ncy = 0;
   double wx = 0, wy = 0;
   // Members of cell c: members[c * capacity .. + count[c]) (contiguous: no pointer chasing).
   std::vector<std::int32_t> members;
   std::vector<std::int32_t> count;
   int capacity = 8;
-  std::vector<std::array<std::int32_t, 9>> neighbours;
-  // Periodic image shift to add to a neighbour's position, per (cell, stencil slot):
-  // removes the minimum-image branches from the pair loop.
-  std::vector<std::array<std::array<double, 2>, 9>> shifts;
+  std::vector<std::array<std::int32_t, 9>> stencil;
+  std::vector<std::array<std::uint8_t, 9>> stencil_image;  // image code of each stencil cell
   // pair constants, indexed [a][b]
   double sigma[2][2]{}, alpha[2][2]{}, reduced_mass[2][2]{}, inv_mass[2]{};
   double decay = 1.0, kick_sd[2]{}, guard_velocity = 0.0;
@@ -87,8 +109,8 @@ struct Simulation::Engine {
   std::uint64_t events_since_check = 0, collisions_at_check = 0;
   double time_at_check = 0.0;
   // Renumbering particles in cell order keeps neighbours close in memory. It is a
-  // pure relabelling (events, partners and the heap are remapped, nothing is
-  // re-predicted), done every `renumber_every` events: deterministic, and saved
+  // pure relabelling (events, partners, lists and the event queue are remapped, nothing
+  // is re-predicted), done every `renumber_every` events: deterministic, and saved
   // with the state so a resumed run renumbers at the same events.
   std::uint64_t events_since_renumber = 0;
 
@@ -115,7 +137,25 @@ struct Simulation::Engine {
   }
 
   void set_cells() {
-    const double w = model.max_contact_distance() * 1.0001;
+    // From the species counts, not a sum over particles: independent of their order
+    // (a restored state, saved in cell order, must choose the same shell).
+    std::size_t n_large = 0;
+    for (const Hot& p : H) n_large += p.species;
+    const double occupied = 0.25 * M_PI *
+                            (static_cast<double>(size() - n_large) * sigma[0][0] * sigma[0][0] +
+                             static_cast<double>(n_large) * sigma[1][1] * sigma[1][1]);
+    const double sigma_max = model.max_contact_distance();
+    shell = shell_half_width(occupied / (Lx * Ly)) * sigma_max;
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b) {
+        const double r = sigma[a][b] + 2.0 * shell * (1.0 + 1e-6);
+        list_cutoff2[a][b] = r * r;
+      }
+    for (int code = 0; code < 9; ++code) {
+      image_x[code] = (code % 3 - 1) * Lx;
+      image_y[code] = (code / 3 - 1) * Ly;
+    }
+    const double w = (sigma_max + 2.0 * shell) * 1.0001;
     ncx = static_cast<int>(std::floor(Lx / w));
     ncy = static_cast<int>(std::floor(Ly / w));
     if (ncx < 3 || ncy < 3) {
@@ -129,17 +169,18 @@ struct Simulation::Engine {
     const size_t cells = static_cast<size_t>(ncx) * ncy;
     count.assign(cells, 0);
     members.assign(cells * capacity, -1);
-    neighbours.assign(cells, {});
-    shifts.assign(cells, {});
+    stencil.assign(cells, {});
+    stencil_image.assign(cells, {});
     for (int cy = 0; cy < ncy; ++cy)
       for (int cx = 0; cx < ncx; ++cx) {
         const int c = cy * ncx + cx;
         int k = 0;
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx, ++k) {
-            neighbours[c][k] = ((cy + dy + ncy) % ncy) * ncx + (cx + dx + ncx) % ncx;
-            shifts[c][k] = {cx + dx < 0 ? -Lx : cx + dx >= ncx ? Lx : 0.0,
-                            cy + dy < 0 ? -Ly : cy + dy >= ncy ? Ly : 0.0};
+            stencil[c][k] = ((cy + dy + ncy) % ncy) * ncx + (cx + dx + ncx) % ncx;
+            const int sx = cx + dx < 0 ? -1 : cx + dx >= ncx ? 1 : 0;
+            const int sy = cy + dy < 0 ? -1 : cy + dy >= ncy ? 1 : 0;
+            stencil_image[c][k] = static_cast<std::uint8_t>((sx + 1) + 3 * (sy + 1));
           }
       }
   }
@@ -161,47 +202,28 @@ struct Simulation::Engine {
 
   double scale_at(double t) const { return scale_ref + rate * (t - t_ref); }
 
-  // ---- heap of (event time, particle), min first; ties by index ----
-  static bool earlier(const HeapEntry& a, const HeapEntry& b) {
-    return a.time < b.time || (a.time == b.time && a.index < b.index);
-  }
-  void sift_up(int i) {
-    const HeapEntry e = heap[i];
-    while (i > 0) {
-      const int parent = (i - 1) >> 1;
-      if (!earlier(e, heap[parent])) break;
-      heap[i] = heap[parent];
-      heap_pos[heap[i].index] = i;
-      i = parent;
-    }
-    heap[i] = e;
-    heap_pos[e.index] = i;
-  }
-  void sift_down(int i) {
-    const int n = static_cast<int>(heap.size());
-    const HeapEntry e = heap[i];
-    while (true) {
-      const int l = 2 * i + 1;
-      if (l >= n) break;
-      int m = l;
-      if (l + 1 < n && earlier(heap[l + 1], heap[l])) m = l + 1;
-      if (!earlier(heap[m], e)) break;
-      heap[i] = heap[m];
-      heap_pos[heap[i].index] = i;
-      i = m;
-    }
-    heap[i] = e;
-    heap_pos[e.index] = i;
-  }
-  void heap_update(std::int32_t i) {
-    const int pos = heap_pos[i];
-    const double old_time = heap[pos].time;
-    heap[pos].time = C[i].event_time;
-    if (C[i].event_time < old_time) sift_up(pos);
-    else sift_down(pos);
+  // ---- event queue (event_calendar.hpp) ----
+  void queue_update(std::int32_t i) { calendar.update(i, C[i].event_time); }
+  double next_event_time() { return calendar.next_time(); }
+  std::int32_t next_event_particle() const { return calendar.next_particle(); }
+  // Buckets sized for ~kEventsPerBucket events each, from the mean time to the
+  // particles' next events; the calendar spans a few such times. Only speed
+  // depends on this choice.
+  void queue_build() {
+    constexpr double kEventsPerBucket = 8.0;
+    double ahead = 0.0;
+    std::size_t finite = 0;
+    for (const Cold& c : C)
+      if (std::isfinite(c.event_time)) ahead += c.event_time - now, ++finite;
+    double width = finite > 0 && ahead > 0 ? kEventsPerBucket * ahead / (static_cast<double>(finite) * finite) : 1.0;
+    width = std::max(width, 1e-300);
+    std::size_t slots = 64;
+    while (slots < size() / 2) slots <<= 1;
+    calendar.reset(size(), now, width, slots);
+    for (std::size_t i = 0; i < size(); ++i) calendar.update(static_cast<std::int32_t>(i), C[i].event_time);
   }
 
-  // ---- cells ----
+  // ---- cells (of list centres) ----
   void grow_cells() {  // a cell is full: double every cell's capacity (rare, O(N))
     const int old_capacity = capacity;
     capacity *= 2;
@@ -229,6 +251,71 @@ struct Simulation::Engine {
     return cy * ncx + cx;
   }
 
+  // ---- neighbour lists ----
+  void grow_lists() {  // a list is full: double every list's capacity (rare, O(N))
+    const int old_capacity = list_capacity;
+    list_capacity *= 2;
+    std::vector<std::uint32_t> bigger(size() * list_capacity);
+    for (size_t i = 0; i < size(); ++i)
+      std::copy_n(neighbours.begin() + i * old_capacity, C[i].neighbour_count, bigger.begin() + i * list_capacity);
+    neighbours.swap(bigger);
+  }
+  void list_append(std::int32_t i, std::uint32_t entry) {
+    if (C[i].neighbour_count == list_capacity) grow_lists();
+    neighbours[static_cast<size_t>(i) * list_capacity + C[i].neighbour_count++] = entry;
+  }
+  void list_erase(std::int32_t i, std::int32_t j) {  // removes j from i's list
+    std::uint32_t* list = neighbours.data() + static_cast<size_t>(i) * list_capacity;
+    const int n = C[i].neighbour_count;
+    for (int k = 0; k < n; ++k)
+      if (static_cast<std::int32_t>(list[k] >> kImageBits) == j) {
+        list[k] = list[n - 1];
+        --C[i].neighbour_count;
+        return;
+      }
+  }
+  // Adds every particle whose list centre is within the list cutoff of i's to
+  // both lists; with `only_higher`, only partners j > i (the initial build).
+  void collect_neighbours(std::int32_t i, bool only_higher) {
+    const Cold& pc = C[i];
+    const int a = H[i].species;
+    const auto& cells = stencil[pc.cell];
+    const auto& images = stencil_image[pc.cell];
+    for (int k = 0; k < 9; ++k) {
+      const int code = images[k];
+      const double ox = image_x[code] - pc.centre_x, oy = image_y[code] - pc.centre_y;
+      const std::int32_t* list = members.data() + static_cast<size_t>(cells[k]) * capacity;
+      for (std::int32_t m = 0; m < count[cells[k]]; ++m) {
+        const std::int32_t j = list[m];
+        if (j == i || (only_higher && j < i)) continue;
+        const double dx = C[j].centre_x + ox, dy = C[j].centre_y + oy;
+        if (dx * dx + dy * dy >= list_cutoff2[a][H[j].species]) continue;
+        list_append(i, list_entry(j, code));
+        list_append(j, list_entry(i, 8 - code));
+      }
+    }
+  }
+  // i has moved `shell` from its list centre: re-centre and rebuild its list.
+  void update_list(std::int32_t i) {
+    Hot& p = H[i];
+    Cold& pc = C[i];
+    advance(p);
+    const std::uint32_t* list = neighbours.data() + static_cast<size_t>(i) * list_capacity;
+    for (int k = 0; k < pc.neighbour_count; ++k) list_erase(static_cast<std::int32_t>(list[k] >> kImageBits), i);
+    pc.neighbour_count = 0;
+    p.x = wrap(p.x, Lx);
+    p.y = wrap(p.y, Ly);
+    pc.centre_x = p.x;
+    pc.centre_y = p.y;
+    const int c = cell_of(p.x, p.y);
+    if (c != pc.cell) {
+      cell_remove(i);
+      cell_insert(i, c);
+    }
+    collect_neighbours(i, false);
+    ++stats.list_updates;
+  }
+
   void advance(Hot& p) const {
     const double dt = now - p.t;
     p.x += p.vx * dt;
@@ -237,67 +324,61 @@ struct Simulation::Engine {
   }
 
   // ---- prediction ----
-  // Earliest collision of i (at xi, yi now) with the particles of its 3 x 3 cells,
-  // if earlier than `best`. Positions in a cell are within round-off of its bounds,
-  // so the stencil's image shift replaces the minimum-image convention.
+  // Earliest collision of i (at xi, yi now) with its list neighbours, if earlier
+  // than `best`. Each entry's image shift replaces the minimum-image convention.
   template <bool kGrowing>
   void scan_pairs(std::int32_t i, double xi, double yi, double& best, std::uint8_t& type, std::int32_t& partner) const {
     const Hot& p = H[i];
-    const Cold& pc = C[i];
     const double s_now = scale_at(now);
     const double* sig_row = sigma[p.species];
-    const auto& nb = neighbours[pc.cell];
-    const auto& shift = shifts[pc.cell];
+    const std::uint32_t* list = neighbours.data() + static_cast<size_t>(i) * list_capacity;
+    const int n = C[i].neighbour_count;
     const Hot* hot = H.data();
     const double pvx = p.vx, pvy = p.vy;
-    for (int k = 0; k < 9; ++k) {
-      const std::int32_t* list = members.data() + static_cast<size_t>(nb[k]) * capacity;
-      const std::int32_t n_in_cell = count[nb[k]];
-      const double ox = shift[k][0] - xi, oy = shift[k][1] - yi;
-      for (std::int32_t m = 0; m < n_in_cell; ++m) {
-        const std::int32_t j = list[m];
-        const Hot& q = hot[j];
-        const double dtj = now - q.t;
-        const double dx = q.x + q.vx * dtj + ox, dy = q.y + q.vy * dtj + oy;
-        const double dvx = q.vx - pvx, dvy = q.vy - pvy;
-        const double b = dx * dvx + dy * dvy;
-        const double sig0 = sig_row[q.species];
-        double t;
-        if constexpr (!kGrowing) {
-          if (b >= 0.0 || j == i) continue;  // moving apart (or itself: b = 0)
-          const double sig = sig0 * s_now;  // s_now = 1 except for a frozen shrunken start
-          const double Cq = dx * dx + dy * dy - sig * sig;
-          if (Cq <= 0.0) {
-            t = 0.0;  // round-off overlap while approaching: collide now
-          } else {
-            if (Cq >= -2.0 * b * best) continue;  // t >= C / (-2b) >= best: no sqrt needed
-            const double v2 = dvx * dvx + dvy * dvy;
-            const double disc = b * b - v2 * Cq;
-            if (disc <= 0.0) continue;
-            t = Cq / (-b + std::sqrt(disc));
-          }
+    for (int k = 0; k < n; ++k) {
+      const std::uint32_t entry = list[k];
+      const std::int32_t j = static_cast<std::int32_t>(entry >> kImageBits);
+      const int code = static_cast<int>(entry & kImageMask);
+      const Hot& q = hot[j];
+      const double dtj = now - q.t;
+      const double dx = q.x + q.vx * dtj + (image_x[code] - xi), dy = q.y + q.vy * dtj + (image_y[code] - yi);
+      const double dvx = q.vx - pvx, dvy = q.vy - pvy;
+      const double b = dx * dvx + dy * dvy;
+      const double sig0 = sig_row[q.species];
+      double t;
+      if constexpr (!kGrowing) {
+        if (b >= 0.0) continue;  // moving apart
+        const double sig = sig0 * s_now;  // s_now = 1 except for a frozen shrunken start
+        const double Cq = dx * dx + dy * dy - sig * sig;
+        if (Cq <= 0.0) {
+          t = 0.0;  // round-off overlap while approaching: collide now
         } else {
-          if (j == i) continue;
-          const double sig = sig0 * s_now;
-          const double Cq = dx * dx + dy * dy - sig * sig;
-          const double grow = sig0 * rate;  // d(sigma s)/dt
-          const double B = b - sig * grow;
-          const double A = dvx * dvx + dvy * dvy - grow * grow;
-          if (Cq <= 0.0) {
-            if (B >= 0.0) continue;
-            t = 0.0;
-          } else {
-            if (B >= 0.0 && A >= 0.0) continue;
-            const double disc = B * B - A * Cq;
-            if (disc < 0.0) continue;
-            t = Cq / (-B + std::sqrt(disc));
-          }
+          if (Cq >= -2.0 * b * best) continue;  // t >= C / (-2b) >= best: no sqrt needed
+          const double v2 = dvx * dvx + dvy * dvy;
+          const double disc = b * b - v2 * Cq;
+          if (disc <= 0.0) continue;
+          t = Cq / (-b + std::sqrt(disc));
         }
-        if (t < best) {
-          best = t;
-          type = kCollision;
-          partner = j;
+      } else {
+        const double sig = sig0 * s_now;
+        const double Cq = dx * dx + dy * dy - sig * sig;
+        const double grow = sig0 * rate;  // d(sigma s)/dt
+        const double B = b - sig * grow;
+        const double A = dvx * dvx + dvy * dvy - grow * grow;
+        if (Cq <= 0.0) {
+          if (B >= 0.0) continue;
+          t = 0.0;
+        } else {
+          if (B >= 0.0 && A >= 0.0) continue;
+          const double disc = B * B - A * Cq;
+          if (disc < 0.0) continue;
+          t = Cq / (-B + std::sqrt(disc));
         }
+      }
+      if (t < best) {
+        best = t;
+        type = kCollision;
+        partner = j;
       }
     }
   }
@@ -307,18 +388,21 @@ struct Simulation::Engine {
     Cold& pc = C[i];
     const double dti = now - p.t;
     const double xi = p.x + p.vx * dti, yi = p.y + p.vy * dti;
-    // Cell crossing, relative to the logical cell's bounds.
-    const int cx = pc.cell % ncx, cy = pc.cell / ncx;
+    // When i leaves the disk of radius `shell` around its list centre.
     double best = kInf;
-    std::uint8_t crossing = 0;
-    if (p.vx > 0) best = ((cx + 1) * wx - xi) / p.vx, crossing = 0;
-    else if (p.vx < 0) best = (cx * wx - xi) / p.vx, crossing = 1;
-    double ty = kInf;
-    if (p.vy > 0) ty = ((cy + 1) * wy - yi) / p.vy;
-    else if (p.vy < 0) ty = (cy * wy - yi) / p.vy;
-    if (ty < best) best = ty, crossing = p.vy > 0 ? 2 : 3;
-    if (best < 0) best = 0;  // round-off just outside the logical cell: cross now
-    std::uint8_t type = kCrossing;
+    const double rx = xi - pc.centre_x, ry = yi - pc.centre_y;
+    const double v2 = p.vx * p.vx + p.vy * p.vy;
+    if (v2 > 0.0) {
+      const double b = rx * p.vx + ry * p.vy;
+      const double room = shell * shell - (rx * rx + ry * ry);
+      if (room <= 0.0) {
+        best = 0.0;
+      } else {
+        const double root = std::sqrt(b * b + v2 * room);
+        best = b >= 0.0 ? room / (b + root) : (root - b) / v2;  // the positive root, without cancellation
+      }
+    }
+    std::uint8_t type = kListUpdate;
     std::int32_t partner = -1;
     if (pc.kick_time - now < best) {
       best = pc.kick_time - now;
@@ -329,7 +413,6 @@ struct Simulation::Engine {
     pc.event_type = type;
     pc.partner = partner;
     pc.partner_counter = partner >= 0 ? C[partner].counter : 0;
-    pc.crossing = crossing;
     pc.event_time = type == kKick ? pc.kick_time : now + best;
   }
 
@@ -385,21 +468,6 @@ struct Simulation::Engine {
     stats.virial[pair] += r * impulse;
   }
 
-  void cross(std::int32_t i) {
-    Hot& p = H[i];
-    advance(p);
-    int cx = C[i].cell % ncx, cy = C[i].cell / ncx;
-    switch (C[i].crossing) {
-      case 0: if (++cx == ncx) cx = 0, p.x -= Lx; break;
-      case 1: if (--cx < 0) cx = ncx - 1, p.x += Lx; break;
-      case 2: if (++cy == ncy) cy = 0, p.y -= Ly; break;
-      default: if (--cy < 0) cy = ncy - 1, p.y += Ly; break;
-    }
-    cell_remove(i);
-    cell_insert(i, cy * ncx + cx);
-    ++stats.cell_crossings;
-  }
-
   void kick(std::int32_t i) {
     Hot& p = H[i];
     Cold& c = C[i];
@@ -452,13 +520,17 @@ struct Simulation::Engine {
     }
     for (size_t c = 0; c < count.size(); ++c)
       for (int k = 0; k < count[c]; ++k) members[c * capacity + k] = new_index[members[c * capacity + k]];
+    std::vector<std::uint32_t> lists2(neighbours.size());
+    for (std::int32_t k = 0; k < n; ++k)
+      for (int m = 0; m < C2[k].neighbour_count; ++m) {
+        const std::uint32_t entry = neighbours[static_cast<size_t>(order[k]) * list_capacity + m];
+        lists2[static_cast<size_t>(k) * list_capacity + m] =
+            list_entry(new_index[entry >> kImageBits], static_cast<int>(entry & kImageMask));
+      }
+    neighbours.swap(lists2);
     H.swap(H2);
     C.swap(C2);
-    for (auto& e : heap) e.index = new_index[e.index];
-    heap_pos.assign(n, 0);
-    // Ties in the heap are broken by index: restore the heap property for the new labels.
-    for (int k = static_cast<int>(heap.size()) / 2 - 1; k >= 0; --k) sift_down(k);
-    for (int k = 0; k < static_cast<int>(heap.size()); ++k) heap_pos[heap[k].index] = k;
+    queue_build();  // ties are broken by index: rebuild for the new labels
     events_since_renumber = 0;
   }
 
@@ -468,39 +540,40 @@ struct Simulation::Engine {
     if (rate > 0.0 && scale_at(t_stop) > 1.0 + 1e-12)
       throw InvalidParameter("time", t_stop, "[now, " + std::to_string(t_ref + (1.0 - scale_ref) / rate) +
                                                 "]: the growing disks would exceed their full size");
-    while (!heap.empty()) {
-      if (heap[0].time > t_stop) break;
-      const std::int32_t i = heap[0].index;
+    while (true) {
+      if (next_event_time() > t_stop) break;
+      const std::int32_t i = next_event_particle();
       Cold& pc = C[i];
       now = pc.event_time;
       switch (pc.event_type) {
         case kCollision: {
           const std::int32_t j = pc.partner;
           if (C[j].counter != pc.partner_counter) {  // stale: the partner moved differently since
+            ++stats.stale_events;
             predict(i);
-            heap_update(i);
+            queue_update(i);
             break;
           }
           collide(i, j);
           predict(i);
-          heap_update(i);
+          queue_update(i);
           predict(j);
-          heap_update(j);
+          queue_update(j);
           break;
         }
-        case kCrossing:
-          cross(i);
+        case kListUpdate:
+          update_list(i);
           predict(i);
-          heap_update(i);
+          queue_update(i);
           break;
         case kKick:
           kick(i);
           predict(i);
-          heap_update(i);
+          queue_update(i);
           break;
         default:
           predict(i);
-          heap_update(i);
+          queue_update(i);
       }
       if (++events_since_check >= (1u << 20)) check_rate();
       if (++events_since_renumber >= renumber_every()) renumber();
@@ -509,7 +582,9 @@ struct Simulation::Engine {
     if (events_since_check > 0 && now > time_at_check) check_rate();
   }
 
-  // Everything at `now`, cells from positions, every event predicted, heap rebuilt.
+  // Everything at `now`: list centres at the positions, cells and lists built
+  // anew, every event predicted, the queue rebuilt. Depends only on the particle
+  // order and state, so a resumed run rebuilds exactly what the original did.
   void rebuild() {
     std::fill(count.begin(), count.end(), 0);
     for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) {
@@ -517,15 +592,16 @@ struct Simulation::Engine {
       advance(p);
       p.x = wrap(p.x, Lx);
       p.y = wrap(p.y, Ly);
+      C[i].centre_x = p.x;
+      C[i].centre_y = p.y;
+      C[i].neighbour_count = 0;
       C[i].kick_time = kick_time_of(C[i]);
       cell_insert(i, cell_of(p.x, p.y));
     }
+    neighbours.assign(size() * list_capacity, 0);
+    for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) collect_neighbours(i, true);
     for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) predict(i);
-    heap.resize(size());
-    heap_pos.resize(size());
-    for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) heap[i] = {C[i].event_time, i};
-    for (int k = static_cast<int>(heap.size()) / 2 - 1; k >= 0; --k) sift_down(k);
-    for (int k = 0; k < static_cast<int>(heap.size()); ++k) heap_pos[heap[k].index] = k;
+    queue_build();
     events_since_check = 0;
     collisions_at_check = stats.total_collisions();
     time_at_check = now;
@@ -558,8 +634,8 @@ Simulation::Simulation(const ModelParameters& model, const Configuration& initia
   e.seed = seed;
   const size_t n = initial.size();
   if (n < 2) throw InvalidParameter("N", static_cast<double>(n), "[2, inf)");
-  if (n > static_cast<size_t>(std::numeric_limits<std::int32_t>::max()))
-    throw InvalidParameter("N", static_cast<double>(n), "[2, 2^31)");
+  if (n >= static_cast<size_t>(kMaxParticles))
+    throw InvalidParameter("N", static_cast<double>(n), "[2, 2^28)");
   if (initial.x.size() != n || initial.y.size() != n || initial.vx.size() != n || initial.vy.size() != n)
     throw InvalidParameter("configuration", "inconsistent array sizes", "(one x, y, vx, vy per particle)");
   if (!(initial.Lx > 0 && initial.Ly > 0 && std::isfinite(initial.Lx) && std::isfinite(initial.Ly)))
@@ -608,11 +684,18 @@ void Simulation::resynchronize() { engine_->rebuild(); }
 double Simulation::diameter_scale() const { return engine_->scale_at(engine_->now); }
 std::size_t Simulation::memory_bytes() const {
   const Engine& e = *engine_;
-  return e.H.capacity() * sizeof(Hot) + e.C.capacity() * sizeof(Cold) + e.heap.capacity() * sizeof(HeapEntry) +
-         e.heap_pos.capacity() * sizeof(std::int32_t) +
+  return e.H.capacity() * sizeof(Hot) + e.C.capacity() * sizeof(Cold) + e.calendar.memory_bytes() +
          (e.members.capacity() + e.count.capacity()) * sizeof(std::int32_t) +
-         e.neighbours.capacity() * sizeof(e.neighbours[0]);
+         e.neighbours.capacity() * sizeof(std::uint32_t) +
+         e.stencil.capacity() * (sizeof(e.stencil[0]) + sizeof(e.stencil_image[0]));
 }
+
+double Simulation::mean_list_length() const {
+  double total = 0;
+  for (const auto& c : engine_->C) total += c.neighbour_count;
+  return total / static_cast<double>(engine_->size());
+}
+double Simulation::list_shell() const { return engine_->shell; }
 
 void Simulation::set_collision_rate_limit(double limit) {
   if (!(limit > 0)) throw InvalidParameter("collision-rate-limit", limit, "(0, inf)");
@@ -659,7 +742,7 @@ void Simulation::check_no_overlaps(double tolerance) const {
   for (size_t c = 0; c < head.size(); ++c)
     for (std::int32_t i = head[c]; i >= 0; i = next[i])
       for (int k = 0; k < 9; ++k)
-        for (std::int32_t j = head[e.neighbours[c][k]]; j >= 0; j = next[j]) {
+        for (std::int32_t j = head[e.stencil[c][k]]; j >= 0; j = next[j]) {
           if (j <= i) continue;
           double dx = x[j] - x[i], dy = y[j] - y[i];
           dx -= e.Lx * std::nearbyint(dx / e.Lx);

@@ -21,7 +21,8 @@ struct CollisionStatistics {
   std::array<double, 3> virial{};
   std::uint64_t guarded_elastic = 0;  // collisions made elastic by the collapse guard
   std::uint64_t kicks = 0;
-  std::uint64_t cell_crossings = 0;
+  std::uint64_t list_updates = 0;  // neighbour-list rebuilds (docs/sampler.md §2)
+  std::uint64_t stale_events = 0;  // collision events invalidated by the partner's velocity change
   std::uint64_t total_collisions() const { return collisions[0] + collisions[1] + collisions[2]; }
 };
 
@@ -72,6 +73,9 @@ class Simulation {
 
   // Bytes held by the engine (particle records, heap, cells), for benchmarks.
   std::size_t memory_bytes() const;
+  // Mean neighbour-list length and the list shell half-width d (docs/sampler.md §2).
+  double mean_list_length() const;
+  double list_shell() const;
 
   // Collisions per particle per unit time above which a run is stopped as an
   // inelastic collapse (or jamming during growth).

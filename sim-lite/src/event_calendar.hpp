@@ -1,0 +1,216 @@
+#pragma once
+// The event calendar of the EDMD engine (docs/sampler.md §2): one pending event
+// per particle, ordered by (time, particle index). After G. Paul, J. Comput.
+// Phys. 221, 615 (2007): time is cut into buckets of width `width`; the events of
+// the current bucket sit in a small binary heap, later ones in unsorted doubly
+// linked per-bucket lists of a circular calendar of `slots` buckets, and events
+// beyond the calendar's window in an overflow list re-filed each time the
+// calendar wraps. Insertions and removals outside the current bucket are O(1)
+// and touch a few words; only the few events of the current bucket are sorted.
+//
+// The order in which events come out depends only on (time, index), never on
+// the bucket width: the width is a speed knob, not part of the trajectory.
+// Times must be >= 0 (their bit patterns then order like the numbers).
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace granmix::sim::detail {
+
+class EventCalendar {
+ public:
+  // `n` particles, all without an event; `width` > 0; `slots` a power of two.
+  void reset(std::size_t n, double start_time, double width, std::size_t slots) {
+    link_.assign(n, Link{});
+    head_.assign(slots, kNone);
+    mask_ = slots - 1;
+    width_ = width;
+    inverse_width_ = 1.0 / width;
+    current_ = static_cast<std::int64_t>(std::floor(start_time * inverse_width_));
+    near_.clear();
+    overflow_ = kNone;
+    in_buckets_ = 0;
+    in_overflow_ = 0;
+  }
+
+  // Sets (or replaces) particle i's event time.
+  void update(std::int32_t i, double time) {
+    remove(i);
+    insert(i, time);
+  }
+
+  // The earliest event (inf if there is none) and its particle.
+  double next_time() {
+    if (near_.empty() && !advance()) return std::numeric_limits<double>::infinity();
+    return std::bit_cast<double>(near_[0].key);
+  }
+  std::int32_t next_particle() const { return near_[0].index; }
+
+  std::size_t memory_bytes() const {
+    return link_.capacity() * sizeof(Link) + head_.capacity() * sizeof(std::int32_t) +
+           near_.capacity() * sizeof(Node);
+  }
+
+ private:
+  static constexpr std::int32_t kNone = -1;
+  enum Where : std::int32_t { kAbsent = 0, kNear = 1, kBucket = 2, kOverflow = 3 };
+  struct Link {
+    std::int32_t prev = kNone, next = kNone;
+    std::int32_t place = 0;  // bucket slot (kBucket) or heap position (kNear)
+    std::int32_t where = kAbsent;
+    double time = 0.0;
+  };
+  struct Node {
+    std::uint64_t key;  // bits of the time
+    std::int32_t index;
+  };
+  static bool earlier(const Node& a, const Node& b) {
+    return a.key < b.key || (a.key == b.key && a.index < b.index);
+  }
+
+  void insert(std::int32_t i, double time) {
+    Link& l = link_[i];
+    l.time = time;
+    const double b = time * inverse_width_;
+    if (!(b < static_cast<double>(current_ + static_cast<std::int64_t>(mask_) + 1))) {
+      l.where = kOverflow;
+      push_list(overflow_, i);
+      ++in_overflow_;
+      return;
+    }
+    const auto bucket = static_cast<std::int64_t>(b);  // floor: b >= 0
+    if (bucket <= current_) {
+      near_push(i, time);
+    } else {
+      l.where = kBucket;
+      l.place = static_cast<std::int32_t>(bucket & static_cast<std::int64_t>(mask_));
+      push_list(head_[l.place], i);
+      ++in_buckets_;
+    }
+  }
+
+  void remove(std::int32_t i) {
+    Link& l = link_[i];
+    switch (l.where) {
+      case kNear: near_erase(l.place); break;
+      case kBucket: unlink(head_[l.place], i); --in_buckets_; break;
+      case kOverflow: unlink(overflow_, i); --in_overflow_; break;
+      default: break;
+    }
+    l.where = kAbsent;
+  }
+
+  void push_list(std::int32_t& head, std::int32_t i) {
+    Link& l = link_[i];
+    l.prev = kNone;
+    l.next = head;
+    if (head != kNone) link_[head].prev = i;
+    head = i;
+  }
+  void unlink(std::int32_t& head, std::int32_t i) {
+    const Link& l = link_[i];
+    if (l.prev != kNone) link_[l.prev].next = l.next;
+    else head = l.next;
+    if (l.next != kNone) link_[l.next].prev = l.prev;
+  }
+
+  // The current bucket is done: move on to the next non-empty one. False if no
+  // finite event is left.
+  bool advance() {
+    while (near_.empty()) {
+      if (in_buckets_ == 0) {
+        // Nothing in the window: jump to the earliest overflow event.
+        if (in_overflow_ == 0) return false;
+        double earliest = std::numeric_limits<double>::infinity();
+        for (std::int32_t i = overflow_; i != kNone; i = link_[i].next) earliest = std::fmin(earliest, link_[i].time);
+        if (!std::isfinite(earliest)) return false;
+        current_ = static_cast<std::int64_t>(std::floor(earliest * inverse_width_)) - 1;
+        refile_overflow(current_ + 1);
+      }
+      ++current_;
+      if ((current_ & static_cast<std::int64_t>(mask_)) == 0) refile_overflow(current_);
+      std::int32_t& head = head_[current_ & static_cast<std::int64_t>(mask_)];
+      for (std::int32_t i = head; i != kNone;) {
+        const std::int32_t next = link_[i].next;
+        --in_buckets_;
+        near_push(i, link_[i].time);
+        i = next;
+      }
+      head = kNone;
+    }
+    return true;
+  }
+
+  // The window now starts at bucket `first`: file the overflow events that fit.
+  void refile_overflow(std::int64_t first) {
+    const double limit = static_cast<double>(first + static_cast<std::int64_t>(mask_) + 1);
+    for (std::int32_t i = overflow_; i != kNone;) {
+      const std::int32_t next = link_[i].next;
+      if (link_[i].time * inverse_width_ < limit) {
+        unlink(overflow_, i);
+        --in_overflow_;
+        link_[i].where = kAbsent;
+        insert(i, link_[i].time);
+      }
+      i = next;
+    }
+  }
+
+  // ---- the binary heap of the current bucket ----
+  void near_push(std::int32_t i, double time) {
+    Link& l = link_[i];
+    l.where = kNear;
+    near_.push_back({std::bit_cast<std::uint64_t>(time), i});
+    sift_up(static_cast<std::int32_t>(near_.size()) - 1);
+  }
+  void near_erase(std::int32_t pos) {
+    const Node last = near_.back();
+    near_.pop_back();
+    if (pos == static_cast<std::int32_t>(near_.size())) return;
+    near_[pos] = last;
+    link_[last.index].place = pos;
+    if (pos > 0 && earlier(last, near_[(pos - 1) >> 1])) sift_up(pos);
+    else sift_down(pos);
+  }
+  void sift_up(std::int32_t pos) {
+    const Node e = near_[pos];
+    while (pos > 0) {
+      const std::int32_t parent = (pos - 1) >> 1;
+      if (!earlier(e, near_[parent])) break;
+      near_[pos] = near_[parent];
+      link_[near_[pos].index].place = pos;
+      pos = parent;
+    }
+    near_[pos] = e;
+    link_[e.index].place = pos;
+  }
+  void sift_down(std::int32_t pos) {
+    const auto n = static_cast<std::int32_t>(near_.size());
+    const Node e = near_[pos];
+    while (true) {
+      const std::int32_t l = 2 * pos + 1;
+      if (l >= n) break;
+      std::int32_t m = l;
+      if (l + 1 < n && earlier(near_[l + 1], near_[l])) m = l + 1;
+      if (!earlier(near_[m], e)) break;
+      near_[pos] = near_[m];
+      link_[near_[pos].index].place = pos;
+      pos = m;
+    }
+    near_[pos] = e;
+    link_[e.index].place = pos;
+  }
+
+  std::vector<Link> link_;
+  std::vector<std::int32_t> head_;
+  std::vector<Node> near_;
+  std::size_t mask_ = 0;
+  double width_ = 1.0, inverse_width_ = 1.0;
+  std::int64_t current_ = 0;
+  std::int32_t overflow_ = kNone;
+  std::size_t in_buckets_ = 0, in_overflow_ = 0;
+};
+
+}  // namespace granmix::sim::detail
