@@ -56,6 +56,12 @@ struct Cold {
 };
 
 
+struct CellEntry {
+  double x = 0, y = 0;  // list centre
+  std::int32_t index = -1;
+  std::int32_t species = 0;
+};
+
 // A neighbour-list entry: the neighbour's index and which periodic image of it
 // (code = (sx + 1) + 3 (sy + 1), shift = (sx Lx, sy Ly)); the partner's entry
 // for this particle carries the opposite image, 8 - code.
@@ -95,8 +101,9 @@ struct Simulation::Engine {
   // cells of list centres, at least the largest list cutoff wide
   int ncx = 0, ncy = 0;
   double wx = 0, wy = 0;
-  // Members of cell c: members[c * capacity .. + count[c]) (contiguous: no pointer chasing).
-  std::vector<std::int32_t> members;
+  // Members of cell c: members[c * capacity .. + count[c]), each with its list
+  // centre and species inline, so a list rebuild scans contiguous memory.
+  std::vector<CellEntry> members;
   std::vector<std::int32_t> count;
   int capacity = 8;
   std::vector<std::array<std::int32_t, 9>> stencil;
@@ -168,7 +175,7 @@ struct Simulation::Engine {
     wy = Ly / ncy;
     const size_t cells = static_cast<size_t>(ncx) * ncy;
     count.assign(cells, 0);
-    members.assign(cells * capacity, -1);
+    members.assign(cells * capacity, CellEntry{});
     stencil.assign(cells, {});
     stencil_image.assign(cells, {});
     for (int cy = 0; cy < ncy; ++cy)
@@ -227,7 +234,7 @@ struct Simulation::Engine {
   void grow_cells() {  // a cell is full: double every cell's capacity (rare, O(N))
     const int old_capacity = capacity;
     capacity *= 2;
-    std::vector<std::int32_t> bigger(count.size() * capacity, -1);
+    std::vector<CellEntry> bigger(count.size() * capacity);
     for (size_t c = 0; c < count.size(); ++c)
       for (int k = 0; k < count[c]; ++k) bigger[c * capacity + k] = members[c * old_capacity + k];
     members.swap(bigger);
@@ -236,13 +243,13 @@ struct Simulation::Engine {
     if (count[c] == capacity) grow_cells();
     C[i].cell = c;
     C[i].slot = count[c];
-    members[static_cast<size_t>(c) * capacity + count[c]++] = i;
+    members[static_cast<size_t>(c) * capacity + count[c]++] = {C[i].centre_x, C[i].centre_y, i, H[i].species};
   }
   void cell_remove(std::int32_t i) {
     const std::int32_t c = C[i].cell;
-    const std::int32_t last = members[static_cast<size_t>(c) * capacity + --count[c]];
+    const CellEntry last = members[static_cast<size_t>(c) * capacity + --count[c]];
     members[static_cast<size_t>(c) * capacity + C[i].slot] = last;
-    C[last].slot = C[i].slot;
+    C[last.index].slot = C[i].slot;
   }
   int cell_of(double x, double y) const {
     int cx = static_cast<int>(x / wx), cy = static_cast<int>(y / wy);
@@ -284,12 +291,12 @@ struct Simulation::Engine {
     for (int k = 0; k < 9; ++k) {
       const int code = images[k];
       const double ox = image_x[code] - pc.centre_x, oy = image_y[code] - pc.centre_y;
-      const std::int32_t* list = members.data() + static_cast<size_t>(cells[k]) * capacity;
+      const CellEntry* list = members.data() + static_cast<size_t>(cells[k]) * capacity;
       for (std::int32_t m = 0; m < count[cells[k]]; ++m) {
-        const std::int32_t j = list[m];
+        const std::int32_t j = list[m].index;
         if (j == i || (only_higher && j < i)) continue;
-        const double dx = C[j].centre_x + ox, dy = C[j].centre_y + oy;
-        if (dx * dx + dy * dy >= list_cutoff2[a][H[j].species]) continue;
+        const double dx = list[m].x + ox, dy = list[m].y + oy;
+        if (dx * dx + dy * dy >= list_cutoff2[a][list[m].species]) continue;
         list_append(i, list_entry(j, code));
         list_append(j, list_entry(i, 8 - code));
       }
@@ -311,6 +318,10 @@ struct Simulation::Engine {
     if (c != pc.cell) {
       cell_remove(i);
       cell_insert(i, c);
+    } else {
+      CellEntry& entry = members[static_cast<size_t>(c) * capacity + pc.slot];
+      entry.x = p.x;
+      entry.y = p.y;
     }
     collect_neighbours(i, false);
     ++stats.list_updates;
@@ -335,6 +346,9 @@ struct Simulation::Engine {
     const int n = C[i].neighbour_count;
     const Hot* hot = H.data();
     const double pvx = p.vx, pvy = p.vy;
+    // Start every neighbour's load first: the loop below branches unpredictably,
+    // and a mispredicted branch would otherwise serialise the cache misses.
+    for (int k = 0; k < n; ++k) __builtin_prefetch(hot + (list[k] >> kImageBits));
     for (int k = 0; k < n; ++k) {
       const std::uint32_t entry = list[k];
       const std::int32_t j = static_cast<std::int32_t>(entry >> kImageBits);
@@ -375,12 +389,11 @@ struct Simulation::Engine {
           t = Cq / (-B + std::sqrt(disc));
         }
       }
-      if (t < best) {
-        best = t;
-        type = kCollision;
-        partner = j;
-      }
+      const bool earlier = t < best;
+      best = earlier ? t : best;
+      partner = earlier ? j : partner;
     }
+    if (partner >= 0) type = kCollision;
   }
 
   void predict(std::int32_t i) {
@@ -388,21 +401,8 @@ struct Simulation::Engine {
     Cold& pc = C[i];
     const double dti = now - p.t;
     const double xi = p.x + p.vx * dti, yi = p.y + p.vy * dti;
-    // When i leaves the disk of radius `shell` around its list centre.
     double best = kInf;
-    const double rx = xi - pc.centre_x, ry = yi - pc.centre_y;
-    const double v2 = p.vx * p.vx + p.vy * p.vy;
-    if (v2 > 0.0) {
-      const double b = rx * p.vx + ry * p.vy;
-      const double room = shell * shell - (rx * rx + ry * ry);
-      if (room <= 0.0) {
-        best = 0.0;
-      } else {
-        const double root = std::sqrt(b * b + v2 * room);
-        best = b >= 0.0 ? room / (b + root) : (root - b) / v2;  // the positive root, without cancellation
-      }
-    }
-    std::uint8_t type = kListUpdate;
+    std::uint8_t type = kNoEvent;
     std::int32_t partner = -1;
     if (pc.kick_time - now < best) {
       best = pc.kick_time - now;
@@ -410,6 +410,28 @@ struct Simulation::Engine {
     }
     if (rate == 0.0) scan_pairs<false>(i, xi, yi, best, type, partner);
     else scan_pairs<true>(i, xi, yi, best, type, partner);
+    // Does i leave the disk of radius `shell` around its list centre before then?
+    // The disk is convex: if i is inside it now and at `best`, it stays inside
+    // in between, and the exit time (a square root) is not needed.
+    const double rx = xi - pc.centre_x, ry = yi - pc.centre_y;
+    const double ex = rx + p.vx * best, ey = ry + p.vy * best;
+    if (!(ex * ex + ey * ey < shell * shell)) {  // also when best = inf
+      const double v2 = p.vx * p.vx + p.vy * p.vy;
+      if (v2 > 0.0) {
+        const double b = rx * p.vx + ry * p.vy;
+        const double room = shell * shell - (rx * rx + ry * ry);
+        double exit = 0.0;
+        if (room > 0.0) {
+          const double root = std::sqrt(b * b + v2 * room);
+          exit = b >= 0.0 ? room / (b + root) : (root - b) / v2;  // the positive root, without cancellation
+        }
+        if (exit < best || type == kNoEvent) {
+          best = exit;
+          type = kListUpdate;
+          partner = -1;
+        }
+      }
+    }
     pc.event_type = type;
     pc.partner = partner;
     pc.partner_counter = partner >= 0 ? C[partner].counter : 0;
@@ -508,7 +530,7 @@ struct Simulation::Engine {
     std::vector<std::int32_t> order;  // new -> old
     order.reserve(n);
     for (size_t c = 0; c < count.size(); ++c)
-      for (int k = 0; k < count[c]; ++k) order.push_back(members[c * capacity + k]);
+      for (int k = 0; k < count[c]; ++k) order.push_back(members[c * capacity + k].index);
     std::vector<std::int32_t> new_index(n);
     for (std::int32_t k = 0; k < n; ++k) new_index[order[k]] = k;
     std::vector<Hot> H2(n);
@@ -519,7 +541,7 @@ struct Simulation::Engine {
       if (C2[k].partner >= 0) C2[k].partner = new_index[C2[k].partner];
     }
     for (size_t c = 0; c < count.size(); ++c)
-      for (int k = 0; k < count[c]; ++k) members[c * capacity + k] = new_index[members[c * capacity + k]];
+      for (int k = 0; k < count[c]; ++k) members[c * capacity + k].index = new_index[members[c * capacity + k].index];
     std::vector<std::uint32_t> lists2(neighbours.size());
     for (std::int32_t k = 0; k < n; ++k)
       for (int m = 0; m < C2[k].neighbour_count; ++m) {
@@ -586,18 +608,36 @@ struct Simulation::Engine {
   // anew, every event predicted, the queue rebuilt. Depends only on the particle
   // order and state, so a resumed run rebuilds exactly what the original did.
   void rebuild() {
-    std::fill(count.begin(), count.end(), 0);
-    for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) {
+    const auto n = static_cast<std::int32_t>(size());
+    std::vector<std::int32_t> cell(n), first(count.size() + 1, 0);
+    for (std::int32_t i = 0; i < n; ++i) {
       Hot& p = H[i];
       advance(p);
       p.x = wrap(p.x, Lx);
       p.y = wrap(p.y, Ly);
+      cell[i] = cell_of(p.x, p.y);
+      ++first[cell[i] + 1];
+    }
+    // Particles in cell order (a stable counting sort): neighbours near in memory
+    // from the start, not only after the first renumbering.
+    for (size_t c = 0; c < count.size(); ++c) first[c + 1] += first[c];
+    std::vector<std::int32_t> order(n);
+    for (std::int32_t i = 0; i < n; ++i) order[first[cell[i]]++] = i;
+    std::vector<Hot> H2(n);
+    std::vector<Cold> C2(n);
+    for (std::int32_t k = 0; k < n; ++k) H2[k] = H[order[k]], C2[k] = C[order[k]];
+    H.swap(H2);
+    C.swap(C2);
+    std::fill(count.begin(), count.end(), 0);
+    for (std::int32_t i = 0; i < n; ++i) {
+      const Hot& p = H[i];
       C[i].centre_x = p.x;
       C[i].centre_y = p.y;
       C[i].neighbour_count = 0;
       C[i].kick_time = kick_time_of(C[i]);
       cell_insert(i, cell_of(p.x, p.y));
     }
+    events_since_renumber = 0;
     neighbours.assign(size() * list_capacity, 0);
     for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) collect_neighbours(i, true);
     for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) predict(i);
@@ -685,7 +725,7 @@ double Simulation::diameter_scale() const { return engine_->scale_at(engine_->no
 std::size_t Simulation::memory_bytes() const {
   const Engine& e = *engine_;
   return e.H.capacity() * sizeof(Hot) + e.C.capacity() * sizeof(Cold) + e.calendar.memory_bytes() +
-         (e.members.capacity() + e.count.capacity()) * sizeof(std::int32_t) +
+         e.members.capacity() * sizeof(CellEntry) + e.count.capacity() * sizeof(std::int32_t) +
          e.neighbours.capacity() * sizeof(std::uint32_t) +
          e.stencil.capacity() * (sizeof(e.stencil[0]) + sizeof(e.stencil_image[0]));
 }
