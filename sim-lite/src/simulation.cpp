@@ -51,10 +51,23 @@ struct Cold {
   std::uint32_t partner_counter;
   std::int32_t cell;  // cell of the list centre
   std::int32_t slot;  // index within the cell's member array
-  std::uint16_t neighbour_count;
   std::uint8_t event_type;
 };
 
+
+// Cache-line-aligned storage (the neighbour lists: one list, one line).
+template <class T>
+struct CacheLineAllocator {
+  using value_type = T;
+  CacheLineAllocator() = default;
+  template <class U>
+  CacheLineAllocator(const CacheLineAllocator<U>&) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{64})); }
+  void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t{64}); }
+  friend bool operator==(const CacheLineAllocator&, const CacheLineAllocator&) { return true; }
+};
+template <class T>
+using AlignedVector = std::vector<T, CacheLineAllocator<T>>;
 
 struct CellEntry {
   double x = 0, y = 0;  // list centre
@@ -92,9 +105,10 @@ struct Simulation::Engine {
   std::vector<Hot> H;
   std::vector<Cold> C;
   detail::EventCalendar calendar;
-  // Neighbour lists: particle i's entries are neighbours[i * list_capacity .. + neighbour_count).
-  std::vector<std::uint32_t> neighbours;
-  int list_capacity = 16;
+  // Neighbour lists: particle i's list is the cache-line-aligned block
+  // neighbours[i * list_stride ..): its length, then its entries.
+  AlignedVector<std::uint32_t> neighbours;
+  std::size_t list_stride = 16;
   double shell = 0.0;  // d: the displacement that triggers a list update
   double list_cutoff2[2][2]{};  // (sigma_ij + 2 d)^2, with a round-off margin
   double image_x[9]{}, image_y[9]{};
@@ -259,25 +273,28 @@ struct Simulation::Engine {
   }
 
   // ---- neighbour lists ----
-  void grow_lists() {  // a list is full: double every list's capacity (rare, O(N))
-    const int old_capacity = list_capacity;
-    list_capacity *= 2;
-    std::vector<std::uint32_t> bigger(size() * list_capacity);
+  std::uint32_t* list_of(std::int32_t i) { return neighbours.data() + static_cast<size_t>(i) * list_stride; }
+  const std::uint32_t* list_of(std::int32_t i) const { return neighbours.data() + static_cast<size_t>(i) * list_stride; }
+  void grow_lists() {  // a list is full: double every list's room (rare, O(N))
+    const std::size_t old_stride = list_stride;
+    list_stride *= 2;
+    AlignedVector<std::uint32_t> bigger(size() * list_stride);
     for (size_t i = 0; i < size(); ++i)
-      std::copy_n(neighbours.begin() + i * old_capacity, C[i].neighbour_count, bigger.begin() + i * list_capacity);
+      std::copy_n(neighbours.begin() + i * old_stride, 1 + neighbours[i * old_stride], bigger.begin() + i * list_stride);
     neighbours.swap(bigger);
   }
   void list_append(std::int32_t i, std::uint32_t entry) {
-    if (C[i].neighbour_count == list_capacity) grow_lists();
-    neighbours[static_cast<size_t>(i) * list_capacity + C[i].neighbour_count++] = entry;
+    if (list_of(i)[0] + 1 == list_stride) grow_lists();
+    std::uint32_t* list = list_of(i);
+    list[++list[0]] = entry;
   }
   void list_erase(std::int32_t i, std::int32_t j) {  // removes j from i's list
-    std::uint32_t* list = neighbours.data() + static_cast<size_t>(i) * list_capacity;
-    const int n = C[i].neighbour_count;
-    for (int k = 0; k < n; ++k)
+    std::uint32_t* list = list_of(i);
+    const std::uint32_t n = list[0];
+    for (std::uint32_t k = 1; k <= n; ++k)
       if (static_cast<std::int32_t>(list[k] >> kImageBits) == j) {
-        list[k] = list[n - 1];
-        --C[i].neighbour_count;
+        list[k] = list[n];
+        list[0] = n - 1;
         return;
       }
   }
@@ -307,9 +324,9 @@ struct Simulation::Engine {
     Hot& p = H[i];
     Cold& pc = C[i];
     advance(p);
-    const std::uint32_t* list = neighbours.data() + static_cast<size_t>(i) * list_capacity;
-    for (int k = 0; k < pc.neighbour_count; ++k) list_erase(static_cast<std::int32_t>(list[k] >> kImageBits), i);
-    pc.neighbour_count = 0;
+    std::uint32_t* list = list_of(i);
+    for (std::uint32_t k = 1; k <= list[0]; ++k) list_erase(static_cast<std::int32_t>(list[k] >> kImageBits), i);
+    list[0] = 0;
     p.x = wrap(p.x, Lx);
     p.y = wrap(p.y, Ly);
     pc.centre_x = p.x;
@@ -342,8 +359,8 @@ struct Simulation::Engine {
     const Hot& p = H[i];
     const double s_now = scale_at(now);
     const double* sig_row = sigma[p.species];
-    const std::uint32_t* list = neighbours.data() + static_cast<size_t>(i) * list_capacity;
-    const int n = C[i].neighbour_count;
+    const std::uint32_t* list = list_of(i) + 1;
+    const int n = static_cast<int>(list[-1]);
     const Hot* hot = H.data();
     const double pvx = p.vx, pvy = p.vy;
     // Start every neighbour's load first: the loop below branches unpredictably,
@@ -361,18 +378,16 @@ struct Simulation::Engine {
       const double sig0 = sig_row[q.species];
       double t;
       if constexpr (!kGrowing) {
-        if (b >= 0.0) continue;  // moving apart
         const double sig = sig0 * s_now;  // s_now = 1 except for a frozen shrunken start
         const double Cq = dx * dx + dy * dy - sig * sig;
-        if (Cq <= 0.0) {
-          t = 0.0;  // round-off overlap while approaching: collide now
-        } else {
-          if (Cq >= -2.0 * b * best) continue;  // t >= C / (-2b) >= best: no sqrt needed
-          const double v2 = dvx * dvx + dvy * dvy;
-          const double disc = b * b - v2 * Cq;
-          if (disc <= 0.0) continue;
-          t = Cq / (-b + std::sqrt(disc));
-        }
+        const double v2 = dvx * dvx + dvy * dvy;
+        const double disc = b * b - v2 * Cq;
+        // One branch, not three: whether a candidate approaches is a coin flip the
+        // predictor cannot learn. A hit approaches (b < 0), has a real root
+        // (disc > 0) and may beat `best` (t >= C / (-2b)). With C <= 0 (a
+        // round-off overlap while approaching) the last two hold and t = 0.
+        if (!((b < 0.0) & (disc > 0.0) & (Cq < -2.0 * b * best))) continue;
+        t = Cq <= 0.0 ? 0.0 : Cq / (std::sqrt(disc) - b);
       } else {
         const double sig = sig0 * s_now;
         const double Cq = dx * dx + dy * dy - sig * sig;
@@ -542,13 +557,16 @@ struct Simulation::Engine {
     }
     for (size_t c = 0; c < count.size(); ++c)
       for (int k = 0; k < count[c]; ++k) members[c * capacity + k].index = new_index[members[c * capacity + k].index];
-    std::vector<std::uint32_t> lists2(neighbours.size());
-    for (std::int32_t k = 0; k < n; ++k)
-      for (int m = 0; m < C2[k].neighbour_count; ++m) {
-        const std::uint32_t entry = neighbours[static_cast<size_t>(order[k]) * list_capacity + m];
-        lists2[static_cast<size_t>(k) * list_capacity + m] =
+    AlignedVector<std::uint32_t> lists2(neighbours.size());
+    for (std::int32_t k = 0; k < n; ++k) {
+      const std::uint32_t* old_list = list_of(order[k]);
+      lists2[static_cast<size_t>(k) * list_stride] = old_list[0];
+      for (std::uint32_t m = 1; m <= old_list[0]; ++m) {
+        const std::uint32_t entry = old_list[m];
+        lists2[static_cast<size_t>(k) * list_stride + m] =
             list_entry(new_index[entry >> kImageBits], static_cast<int>(entry & kImageMask));
       }
+    }
     neighbours.swap(lists2);
     H.swap(H2);
     C.swap(C2);
@@ -633,12 +651,11 @@ struct Simulation::Engine {
       const Hot& p = H[i];
       C[i].centre_x = p.x;
       C[i].centre_y = p.y;
-      C[i].neighbour_count = 0;
       C[i].kick_time = kick_time_of(C[i]);
       cell_insert(i, cell_of(p.x, p.y));
     }
     events_since_renumber = 0;
-    neighbours.assign(size() * list_capacity, 0);
+    neighbours.assign(size() * list_stride, 0);
     for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) collect_neighbours(i, true);
     for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) predict(i);
     queue_build();
@@ -732,7 +749,7 @@ std::size_t Simulation::memory_bytes() const {
 
 double Simulation::mean_list_length() const {
   double total = 0;
-  for (const auto& c : engine_->C) total += c.neighbour_count;
+  for (std::size_t i = 0; i < engine_->size(); ++i) total += engine_->neighbours[i * engine_->list_stride];
   return total / static_cast<double>(engine_->size());
 }
 double Simulation::list_shell() const { return engine_->shell; }
