@@ -81,11 +81,12 @@ int main(int argc, char** argv) {
       std::uint64_t coll, kicks;
       {
         Simulation sim(elastic, start, 1);
+        if (const char* shell = std::getenv("GRANMIX_SHELL")) sim.set_list_shell(std::atof(shell));
         timed_run(sim, seconds, wall, coll, kicks);
         std::printf("| %zu | %.2f | %s | none, alpha = 1 | %.3g | 0 | %.0f |\n", N, phi, state, coll / wall,
                     static_cast<double>(sim.memory_bytes()) / N);
         if (std::getenv("GRANMIX_BENCH_DETAIL"))
-          std::printf("  (list length %.2f, shell %.3f, stale %.3f, list updates %.3f per collision)\n",
+          std::printf("  (list length %.2f, shell %.3f sigma_max, stale %.3f, list updates %.3f per collision)\n",
                       sim.mean_list_length(), sim.list_shell(),
                       static_cast<double>(sim.statistics().stale_events) / sim.statistics().total_collisions(),
                       static_cast<double>(sim.statistics().list_updates) / sim.statistics().total_collisions());

@@ -87,11 +87,8 @@ std::uint32_t list_entry(std::int32_t j, int code) { return (static_cast<std::ui
 // (docs/sampler.md §2): a list holds every pair whose list centres are closer
 // than sigma_ij + 2 d, and a particle rebuilds its list when it has moved d from
 // its centre. Dense states want a thin shell (few candidates), dilute ones a
-// thick one (few rebuilds). GRANMIX_SHELL overrides it, for benchmarks only.
-double shell_half_width(double area_fraction) {
-  if (const char* env = std::getenv("GRANMIX_SHELL")) return std::atof(env);
-  return area_fraction > 0.6 ? 0.15 : area_fraction > 0.3 ? 0.25 : 0.4;
-}
+// thick one (few rebuilds); measured in bench/README.md.
+double default_shell(double area_fraction) { return std::clamp(0.3 + 2.0 * (0.6 - area_fraction), 0.25, 0.6); }
 
 }  // namespace
 
@@ -110,6 +107,7 @@ struct Simulation::Engine {
   AlignedVector<std::uint32_t> neighbours;
   std::size_t list_stride = 16;
   double shell = 0.0;  // d: the displacement that triggers a list update
+  double shell_request = 0.0;  // d / sigma_max asked for by set_list_shell, 0: default
   double list_cutoff2[2][2]{};  // (sigma_ij + 2 d)^2, with a round-off margin
   double image_x[9]{}, image_y[9]{};
   // cells of list centres, at least the largest list cutoff wide
@@ -166,7 +164,10 @@ struct Simulation::Engine {
                             (static_cast<double>(size() - n_large) * sigma[0][0] * sigma[0][0] +
                              static_cast<double>(n_large) * sigma[1][1] * sigma[1][1]);
     const double sigma_max = model.max_contact_distance();
-    shell = shell_half_width(occupied / (Lx * Ly)) * sigma_max;
+    const double wanted = (shell_request > 0.0 ? shell_request : default_shell(occupied / (Lx * Ly))) * sigma_max;
+    // A small box may not fit 3 x 3 cells of sigma_max + 2 d: thin the shell to fit.
+    shell = std::min(wanted, 0.5 * (std::min(Lx, Ly) / 3.0 / 1.0001 - sigma_max) * (1.0 - 1e-9));
+    if (shell < 0.02 * sigma_max) shell = std::min(wanted, 0.02 * sigma_max);
     for (int a = 0; a < 2; ++a)
       for (int b = 0; b < 2; ++b) {
         const double r = sigma[a][b] + 2.0 * shell * (1.0 + 1e-6);
@@ -752,7 +753,14 @@ double Simulation::mean_list_length() const {
   for (std::size_t i = 0; i < engine_->size(); ++i) total += engine_->neighbours[i * engine_->list_stride];
   return total / static_cast<double>(engine_->size());
 }
-double Simulation::list_shell() const { return engine_->shell; }
+double Simulation::list_shell() const { return engine_->shell / engine_->model.max_contact_distance(); }
+void Simulation::set_list_shell(double half_width) {
+  if (!(half_width > 0.0 && half_width <= 2.0)) throw InvalidParameter("list-shell", half_width, "(0, 2]");
+  Engine& e = *engine_;
+  e.shell_request = half_width;
+  e.set_cells();
+  e.rebuild();
+}
 
 void Simulation::set_collision_rate_limit(double limit) {
   if (!(limit > 0)) throw InvalidParameter("collision-rate-limit", limit, "(0, inf)");

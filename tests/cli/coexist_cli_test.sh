@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # `granmix coexist` at a small size: at alpha = 1 both coexisting phases are at T_b
-# (equilibrium); a global phi well below coexistence melts the slab ("all fluid"),
+# (equilibrium; global phi = 0.82, mid-way between phi_liq ~ 0.80 and phi_sol ~ 0.85: at 0.84
+# the thin liquid layer of N = 1200 crystallises in some replicas); a global phi well below coexistence melts the slab ("all fluid"),
 # one at the slab's own density leaves no liquid ("all crystal"). Usage: coexist_cli_test.sh GRANMIX
 set -u
 granmix=$1
@@ -10,14 +11,14 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 cd "$tmp"
 run=(coexist --N 1200 --alpha 1 --Tb 25 --equilibrate 20 --sample-interval 0.5 --replicas 2)
-"$granmix" "${run[@]}" --phi 0.84 --time 20 -o eq.json || { echo "FAIL: coexist at phi = 0.84"; failures=$((failures+1)); }
+"$granmix" "${run[@]}" --phi 0.82 --time 20 -o eq.json || { echo "FAIL: coexist at phi = 0.82"; failures=$((failures+1)); }
 "$granmix" "${run[@]}" --phi 0.70 --time 10 -o melt.json || { echo "FAIL: coexist at phi = 0.70"; failures=$((failures+1)); }
 "$granmix" "${run[@]}" --phi 0.856 --time 10 -o full.json || { echo "FAIL: coexist at phi = 0.856"; failures=$((failures+1)); }
 $py - <<'PY' || failures=$((failures+1))
 import json, sys
 bad = 0
 eq = json.load(open("eq.json"))
-if eq["outcome"] != "coexistence": print("FAIL: no coexistence at 0.84:", eq["outcome"]); bad += 1
+if eq["outcome"] != "coexistence": print("FAIL: no coexistence at 0.82:", eq["outcome"]); bad += 1
 else:
     for phase in ("T_liquid", "T_crystal"):
         m, e = eq[phase]["mean"], eq[phase]["error"]

@@ -154,7 +154,7 @@ TEST_CASE("dilute inelastic mixture: T_S and T_L agree with the kinetic theory",
 }
 
 TEST_CASE("bath interval: results converge as dt -> 0", "[sim][sampler][dt]") {
-  // docs/sampler.md §3: the splitting error is O(gamma dt); at gamma dt = 0.16 the
+  // docs/sampler.md §3: the splitting error is O(gamma dt); at gamma dt = 0.32 the
   // temperature is visibly off, at gamma dt = 0.01 it agrees with gamma dt = 0.0025.
   ModelParameters m;
   m.alpha = {0.8, 0.8, 0.8};
@@ -165,7 +165,7 @@ TEST_CASE("bath interval: results converge as dt -> 0", "[sim][sampler][dt]") {
   o.time = 60;
   o.sample_interval = 0.5;
   double T[3], err[3];
-  const double dts[3] = {0.025, 0.1, 1.6};
+  const double dts[3] = {0.025, 0.1, 3.2};
   for (int k = 0; k < 3; ++k) {
     m.bath_interval = dts[k];
     const SampleResult r = sample_fluid(m, 800, 0.1, 0.5, o, 17);

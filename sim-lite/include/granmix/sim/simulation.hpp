@@ -73,9 +73,13 @@ class Simulation {
 
   // Bytes held by the engine (particle records, heap, cells), for benchmarks.
   std::size_t memory_bytes() const;
-  // Mean neighbour-list length and the list shell half-width d (docs/sampler.md §2).
+  // Neighbour lists (docs/sampler.md §2): the mean list length, and the shell
+  // half-width d in units of the largest contact distance. d changes the speed,
+  // not the physics; the default depends on the area fraction. Setting it
+  // resynchronizes (as resynchronize()).
   double mean_list_length() const;
   double list_shell() const;
+  void set_list_shell(double half_width);
 
   // Collisions per particle per unit time above which a run is stopped as an
   // inelastic collapse (or jamming during growth).
