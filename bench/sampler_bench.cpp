@@ -101,6 +101,17 @@ int main(int argc, char** argv) {
                     coll / wall, static_cast<double>(kicks) / coll, static_cast<double>(sim.memory_bytes()) / N);
       }
       {
+        // The same bath as one global kick every dt (every particle at k dt): the
+        // alternative to staggered per-particle kick events.
+        ModelParameters seed_model;
+        seed_model.bath_temperature = 34.175;
+        Simulation sim(seed_model, start, 1);
+        sim.set_synchronous_kicks(true);
+        timed_run(sim, seconds, wall, coll, kicks);
+        std::printf("| %zu | %.2f | %s | seed, global kick every dt | %.3g | %.2f | %.0f |\n", N, phi, state,
+                    coll / wall, static_cast<double>(kicks) / coll, static_cast<double>(sim.memory_bytes()) / N);
+      }
+      {
         // Kick cost: a bath so weak it changes nothing, so the trajectory is the elastic
         // one and the extra wall time is the kicks' own cost.
         ModelParameters ghost = elastic;

@@ -88,7 +88,10 @@ std::uint32_t list_entry(std::int32_t j, int code) { return (static_cast<std::ui
 // than sigma_ij + 2 d, and a particle rebuilds its list when it has moved d from
 // its centre. Dense states want a thin shell (few candidates), dilute ones a
 // thick one (few rebuilds); measured in bench/README.md.
-double default_shell(double area_fraction) { return std::clamp(0.3 + 2.0 * (0.6 - area_fraction), 0.25, 0.6); }
+double default_shell(double area_fraction) {
+  if (area_fraction >= 0.75) return 0.2;  // keeps dense lists within one cache line (15 entries)
+  return std::clamp(0.3 + 2.0 * (0.6 - area_fraction), 0.3, 0.6);
+}
 
 }  // namespace
 
@@ -107,7 +110,8 @@ struct Simulation::Engine {
   AlignedVector<std::uint32_t> neighbours;
   std::size_t list_stride = 16;
   double shell = 0.0;  // d: the displacement that triggers a list update
-  double shell_request = 0.0;  // d / sigma_max asked for by set_list_shell, 0: default
+  double shell_request = 0.0;
+  bool synchronous_kicks = false;  // see Simulation::set_synchronous_kicks  // d / sigma_max asked for by set_list_shell, 0: default
   double list_cutoff2[2][2]{};  // (sigma_ij + 2 d)^2, with a round-off margin
   double image_x[9]{}, image_y[9]{};
   // cells of list centres, at least the largest list cutoff wide
@@ -208,6 +212,7 @@ struct Simulation::Engine {
   }
 
   double phase(std::uint32_t id) const {
+    if (synchronous_kicks) return 0.0;  // every particle at k dt: a global kick, for benchmarks
     return 1.0 - detail::uniform01(detail::philox(seed, detail::Stream::bath_phase, id, 0).v[0]);  // [0, 1)
   }
   double kick_time_of(const Cold& c) const {
@@ -754,6 +759,12 @@ double Simulation::mean_list_length() const {
   return total / static_cast<double>(engine_->size());
 }
 double Simulation::list_shell() const { return engine_->shell / engine_->model.max_contact_distance(); }
+void Simulation::set_synchronous_kicks(bool on) {
+  Engine& e = *engine_;
+  e.synchronous_kicks = on;
+  for (auto& c : e.C) e.first_kick_index(c);
+  e.rebuild();
+}
 void Simulation::set_list_shell(double half_width) {
   if (!(half_width > 0.0 && half_width <= 2.0)) throw InvalidParameter("list-shell", half_width, "(0, 2]");
   Engine& e = *engine_;

@@ -80,6 +80,10 @@ class Simulation {
   double mean_list_length() const;
   double list_shell() const;
   void set_list_shell(double half_width);
+  // Benchmarks only: kick every particle at the same times k dt (a global kick,
+  // processed as N simultaneous kick events) instead of at staggered phases.
+  // Not saved in state(); the single-particle bath is the same either way.
+  void set_synchronous_kicks(bool on);
 
   // Collisions per particle per unit time above which a run is stopped as an
   // inelastic collapse (or jamming during growth).
