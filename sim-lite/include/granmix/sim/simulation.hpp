@@ -71,7 +71,7 @@ class Simulation {
   std::string state() const;
   static Simulation from_state(std::string_view state);
 
-  // Bytes held by the engine (particle records, heap, cells), for benchmarks.
+  // Bytes held by the engine (particle records, lists, calendar, cells), for benchmarks.
   std::size_t memory_bytes() const;
   // Neighbour lists (docs/sampler.md §2): the mean list length, and the shell
   // half-width d in units of the largest contact distance. d changes the speed,
