@@ -322,8 +322,12 @@ PYBIND11_MODULE(_granmix, m) {
            [](const sim::Simulation& s) {
              const auto& st = s.statistics();
              return py::dict(py::arg("collisions") = st.collisions, py::arg("virial") = st.virial,
-                             py::arg("kicks") = st.kicks, py::arg("guarded_elastic") = st.guarded_elastic);
+                             py::arg("kicks") = st.kicks, py::arg("guarded_elastic") = st.guarded_elastic,
+                             py::arg("list_updates") = st.list_updates, py::arg("stale_events") = st.stale_events);
            })
+      .def_property("list_shell", &sim::Simulation::list_shell, &sim::Simulation::set_list_shell,
+                    "neighbour-list shell half-width d / max sigma_ij: a speed knob (docs/sampler.md §2)")
+      .def_property_readonly("mean_list_length", &sim::Simulation::mean_list_length)
       .def("resynchronize", &sim::Simulation::resynchronize,
            "bring every particle to now and re-predict every event (what a checkpoint does first)")
       .def("state", [](const sim::Simulation& s) { return py::bytes(s.state()); },

@@ -104,6 +104,28 @@ def test_simulation_object_arrays_and_checkpoint(tmp_path):
     assert len(g.make_hex_patches(m, 400, 0.5, temperature=1.0)) == 400
 
 
+def test_list_shell_is_a_speed_knob_not_physics():
+    # A thick and a thin neighbour-list shell: the same elastic dynamics (energy
+    # conserved, no overlap) with longer or shorter lists; a bad value is refused.
+    m = g.ModelParameters(alpha=1.0, gamma=0.0, Tb=1.0)
+    c = g.make_fluid(m, 400, 0.7, temperature=1.0, seed=3)
+    lengths = []
+    for shell in (0.05, 0.6):
+        sim = g.Simulation(m, c, 1)
+        sim.list_shell = shell
+        assert sim.list_shell == pytest.approx(shell)
+        sim.run(2.0)
+        sim.check_no_overlaps()
+        conf = sim.configuration()
+        energy = 0.5 * np.sum(np.where(conf.species == 0, m.mass(0), m.mass(1)) * (conf.vx ** 2 + conf.vy ** 2))
+        assert energy / len(conf) == pytest.approx(1.0, rel=1e-10)
+        assert sim.statistics()["list_updates"] > 0
+        lengths.append(sim.mean_list_length)
+    assert lengths[1] > 2 * lengths[0]
+    with pytest.raises(ValueError, match="list-shell"):
+        g.Simulation(m, c, 1).list_shell = -1.0
+
+
 def test_sampler_checkpoint_resume_and_chi_table_file(tmp_path):
     m = g.ModelParameters(alpha=0.9, Tb=10.0, dt=0.02)
     c = g.make_fluid(m, 300, 0.5, temperature=10.0, seed=8)
