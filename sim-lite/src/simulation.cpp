@@ -39,8 +39,8 @@ struct Hot {
 };
 static_assert(sizeof(Hot) == 48);
 
-// Everything else.
-struct Cold {
+// Everything else, one cache line (its cell is that of the list centre, computed).
+struct alignas(64) Cold {
   double event_time;
   double kick_time;  // next bath kick (absolute), inf without bath
   double centre_x, centre_y;  // where the neighbour list was built (docs/sampler.md §2)
@@ -49,10 +49,11 @@ struct Cold {
   std::uint32_t counter;  // bumped when the velocity changes: invalidates partners' events
   std::int32_t partner;
   std::uint32_t partner_counter;
-  std::int32_t cell;  // cell of the list centre
   std::int32_t slot;  // index within the cell's member array
   std::uint8_t event_type;
 };
+static_assert(sizeof(Cold) == 64);
+
 
 
 // Cache-line-aligned storage (the neighbour lists: one list, one line).
@@ -103,7 +104,7 @@ struct Simulation::Engine {
   // diameter scale s(t) = scale_ref + rate (t - t_ref)
   double scale_ref = 1.0, rate = 0.0, t_ref = 0.0;
   std::vector<Hot> H;
-  std::vector<Cold> C;
+  AlignedVector<Cold> C;
   detail::EventCalendar calendar;
   // Neighbour lists: particle i's list is the cache-line-aligned block
   // neighbours[i * list_stride ..): its length, then its entries.
@@ -261,12 +262,10 @@ struct Simulation::Engine {
   }
   void cell_insert(std::int32_t i, std::int32_t c) {
     if (count[c] == capacity) grow_cells();
-    C[i].cell = c;
     C[i].slot = count[c];
     members[static_cast<size_t>(c) * capacity + count[c]++] = {C[i].centre_x, C[i].centre_y, i, H[i].species};
   }
-  void cell_remove(std::int32_t i) {
-    const std::int32_t c = C[i].cell;
+  void cell_remove(std::int32_t i, std::int32_t c) {  // c: i's cell
     const CellEntry last = members[static_cast<size_t>(c) * capacity + --count[c]];
     members[static_cast<size_t>(c) * capacity + C[i].slot] = last;
     C[last.index].slot = C[i].slot;
@@ -309,8 +308,9 @@ struct Simulation::Engine {
   void collect_neighbours(std::int32_t i, bool only_higher) {
     const Cold& pc = C[i];
     const int a = H[i].species;
-    const auto& cells = stencil[pc.cell];
-    const auto& images = stencil_image[pc.cell];
+    const int own = cell_of(pc.centre_x, pc.centre_y);
+    const auto& cells = stencil[own];
+    const auto& images = stencil_image[own];
     for (int k = 0; k < 9; ++k) {
       const int code = images[k];
       const double ox = image_x[code] - pc.centre_x, oy = image_y[code] - pc.centre_y;
@@ -333,13 +333,14 @@ struct Simulation::Engine {
     std::uint32_t* list = list_of(i);
     for (std::uint32_t k = 1; k <= list[0]; ++k) list_erase(static_cast<std::int32_t>(list[k] >> kImageBits), i);
     list[0] = 0;
+    const int old_cell = cell_of(pc.centre_x, pc.centre_y);
     p.x = wrap(p.x, Lx);
     p.y = wrap(p.y, Ly);
     pc.centre_x = p.x;
     pc.centre_y = p.y;
     const int c = cell_of(p.x, p.y);
-    if (c != pc.cell) {
-      cell_remove(i);
+    if (c != old_cell) {
+      cell_remove(i, old_cell);
       cell_insert(i, c);
     } else {
       CellEntry& entry = members[static_cast<size_t>(c) * capacity + pc.slot];
@@ -555,7 +556,7 @@ struct Simulation::Engine {
     std::vector<std::int32_t> new_index(n);
     for (std::int32_t k = 0; k < n; ++k) new_index[order[k]] = k;
     std::vector<Hot> H2(n);
-    std::vector<Cold> C2(n);
+    AlignedVector<Cold> C2(n);
     for (std::int32_t k = 0; k < n; ++k) {
       H2[k] = H[order[k]];
       C2[k] = C[order[k]];
@@ -648,7 +649,7 @@ struct Simulation::Engine {
     std::vector<std::int32_t> order(n);
     for (std::int32_t i = 0; i < n; ++i) order[first[cell[i]]++] = i;
     std::vector<Hot> H2(n);
-    std::vector<Cold> C2(n);
+    AlignedVector<Cold> C2(n);
     for (std::int32_t k = 0; k < n; ++k) H2[k] = H[order[k]], C2[k] = C[order[k]];
     H.swap(H2);
     C.swap(C2);
