@@ -26,7 +26,6 @@ class EventCalendar {
     link_.assign(n, Link{});
     head_.assign(slots, kNone);
     mask_ = slots - 1;
-    width_ = width;
     inverse_width_ = 1.0 / width;
     current_ = static_cast<std::int64_t>(std::floor(start_time * inverse_width_));
     near_.clear();
@@ -207,7 +206,7 @@ class EventCalendar {
   std::vector<std::int32_t> head_;
   std::vector<Node> near_;
   std::size_t mask_ = 0;
-  double width_ = 1.0, inverse_width_ = 1.0;
+  double inverse_width_ = 1.0;
   std::int64_t current_ = 0;
   std::int32_t overflow_ = kNone;
   std::size_t in_buckets_ = 0, in_overflow_ = 0;

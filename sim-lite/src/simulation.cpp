@@ -111,8 +111,8 @@ struct Simulation::Engine {
   AlignedVector<std::uint32_t> neighbours;
   std::size_t list_stride = 16;
   double shell = 0.0;  // d: the displacement that triggers a list update
-  double shell_request = 0.0;
-  bool synchronous_kicks = false;  // see Simulation::set_synchronous_kicks  // d / sigma_max asked for by set_list_shell, 0: default
+  double shell_request = 0.0;  // d / sigma_max asked for by set_list_shell, 0: default
+  bool synchronous_kicks = false;  // see Simulation::set_synchronous_kicks
   double list_cutoff2[2][2]{};  // (sigma_ij + 2 d)^2, with a round-off margin
   double image_x[9]{}, image_y[9]{};
   // cells of list centres, at least the largest list cutoff wide
@@ -547,6 +547,15 @@ struct Simulation::Engine {
   }
 
   // Relabels particles in cell order (see events_since_renumber). Trajectory-neutral.
+  // Particle k's records become those of particle order[k] (indices inside them are the caller's).
+  void permute_records(const std::vector<std::int32_t>& order) {
+    std::vector<Hot> H2(order.size());
+    AlignedVector<Cold> C2(order.size());
+    for (size_t k = 0; k < order.size(); ++k) H2[k] = H[order[k]], C2[k] = C[order[k]];
+    H.swap(H2);
+    C.swap(C2);
+  }
+
   void renumber() {
     const std::int32_t n = static_cast<std::int32_t>(size());
     std::vector<std::int32_t> order;  // new -> old
@@ -555,13 +564,8 @@ struct Simulation::Engine {
       for (int k = 0; k < count[c]; ++k) order.push_back(members[c * capacity + k].index);
     std::vector<std::int32_t> new_index(n);
     for (std::int32_t k = 0; k < n; ++k) new_index[order[k]] = k;
-    std::vector<Hot> H2(n);
-    AlignedVector<Cold> C2(n);
-    for (std::int32_t k = 0; k < n; ++k) {
-      H2[k] = H[order[k]];
-      C2[k] = C[order[k]];
-      if (C2[k].partner >= 0) C2[k].partner = new_index[C2[k].partner];
-    }
+    for (std::int32_t k = 0; k < n; ++k)
+      if (C[k].partner >= 0) C[k].partner = new_index[C[k].partner];
     for (size_t c = 0; c < count.size(); ++c)
       for (int k = 0; k < count[c]; ++k) members[c * capacity + k].index = new_index[members[c * capacity + k].index];
     AlignedVector<std::uint32_t> lists2(neighbours.size());
@@ -575,8 +579,7 @@ struct Simulation::Engine {
       }
     }
     neighbours.swap(lists2);
-    H.swap(H2);
-    C.swap(C2);
+    permute_records(order);
     queue_build();  // ties are broken by index: rebuild for the new labels
     events_since_renumber = 0;
   }
@@ -648,11 +651,7 @@ struct Simulation::Engine {
     for (size_t c = 0; c < count.size(); ++c) first[c + 1] += first[c];
     std::vector<std::int32_t> order(n);
     for (std::int32_t i = 0; i < n; ++i) order[first[cell[i]]++] = i;
-    std::vector<Hot> H2(n);
-    AlignedVector<Cold> C2(n);
-    for (std::int32_t k = 0; k < n; ++k) H2[k] = H[order[k]], C2[k] = C[order[k]];
-    H.swap(H2);
-    C.swap(C2);
+    permute_records(order);
     std::fill(count.begin(), count.end(), 0);
     for (std::int32_t i = 0; i < n; ++i) {
       const Hot& p = H[i];
