@@ -46,6 +46,9 @@ class EventCalendar {
     return std::bit_cast<double>(near_[0].key);
   }
   std::int32_t next_particle() const { return near_[0].index; }
+  // The particle at position k of the current bucket's heap, or -1: positions 1
+  // and 2 hold the likely next events, worth prefetching.
+  std::int32_t upcoming_particle(std::size_t k) const { return k < near_.size() ? near_[k].index : kNone; }
 
   std::size_t memory_bytes() const {
     return link_.capacity() * sizeof(Link) + head_.capacity() * sizeof(std::int32_t) +

@@ -34,8 +34,11 @@ double wrap(double x, double L) {
 struct Hot {
   double x, y, vx, vy;  // state at the particle's own time t
   double t;
+  // Bumped when the velocity changes: invalidates partners' events. Kept here, not
+  // in Cold, because a prediction reads it for the partner it just scanned.
+  std::uint32_t counter;
   std::uint8_t species;
-  std::uint8_t pad[7];
+  std::uint8_t pad[3];
 };
 static_assert(sizeof(Hot) == 48);
 
@@ -46,7 +49,6 @@ struct alignas(64) Cold {
   double centre_x, centre_y;  // where the neighbour list was built (docs/sampler.md §2)
   std::uint64_t kick_index;
   std::uint32_t id;
-  std::uint32_t counter;  // bumped when the velocity changes: invalidates partners' events
   std::int32_t partner;
   std::uint32_t partner_counter;
   std::int32_t slot;  // index within the cell's member array
@@ -456,7 +458,7 @@ struct Simulation::Engine {
     }
     pc.event_type = type;
     pc.partner = partner;
-    pc.partner_counter = partner >= 0 ? C[partner].counter : 0;
+    pc.partner_counter = partner >= 0 ? H[partner].counter : 0;
     pc.event_time = type == kKick ? pc.kick_time : now + best;
   }
 
@@ -480,8 +482,8 @@ struct Simulation::Engine {
         // Prediction and this test disagree at round-off (a t = 0 event of a pair that
         // is not approaching): no impulse, but bump the counters so that neither
         // particle re-predicts the same t = 0 event forever.
-        ++C[i].counter;
-        ++C[j].counter;
+        ++H[i].counter;
+        ++H[j].counter;
         return;
       }
       double alpha_eff = alpha[a][b];
@@ -494,8 +496,8 @@ struct Simulation::Engine {
       // Growing disks: reflect the normal velocity in the frame of the growing contact.
       const double grow = sigma[a][b] * rate;
       if (un - grow >= 0.0) {
-        ++C[i].counter;  // as above: no impulse, no endless t = 0 re-prediction
-        ++C[j].counter;
+        ++H[i].counter;  // as above: no impulse, no endless t = 0 re-prediction
+        ++H[j].counter;
         return;
       }
       impulse = 2.0 * mred * (grow - un);
@@ -505,8 +507,8 @@ struct Simulation::Engine {
     p.vy -= ia * ny;
     q.vx += ib * nx;
     q.vy += ib * ny;
-    ++C[i].counter;
-    ++C[j].counter;
+    ++H[i].counter;
+    ++H[j].counter;
     const int pair = pair_index(a, b);
     ++stats.collisions[pair];
     stats.virial[pair] += r * impulse;
@@ -522,7 +524,7 @@ struct Simulation::Engine {
     const double sd = kick_sd[p.species];
     p.vx = p.vx * decay + sd * n1;  // exact Ornstein-Uhlenbeck update (docs/sampler.md Eq. S1)
     p.vy = p.vy * decay + sd * n2;
-    ++c.counter;
+    ++p.counter;
     ++c.kick_index;
     c.kick_time = kick_time_of(c);
     ++stats.kicks;
@@ -593,12 +595,19 @@ struct Simulation::Engine {
     while (true) {
       if (next_event_time() > t_stop) break;
       const std::int32_t i = next_event_particle();
+      // Memory latency, not arithmetic, bounds this loop once N outgrows the
+      // cache: start the loads this event and the likely next ones will need.
+      __builtin_prefetch(&H[i]);
+      __builtin_prefetch(list_of(i));
+      for (std::size_t k = 1; k <= 2; ++k)
+        if (const std::int32_t u = calendar.upcoming_particle(k); u >= 0) __builtin_prefetch(&C[u]);
       Cold& pc = C[i];
       now = pc.event_time;
       switch (pc.event_type) {
         case kCollision: {
           const std::int32_t j = pc.partner;
-          if (C[j].counter != pc.partner_counter) {  // stale: the partner moved differently since
+          __builtin_prefetch(list_of(j));
+          if (H[j].counter != pc.partner_counter) {  // stale: the partner moved differently since
             ++stats.stale_events;
             predict(i);
             queue_update(i);
@@ -852,7 +861,7 @@ void Simulation::scale_velocities(double factor) {
     e.advance(e.H[i]);
     e.H[i].vx *= factor;
     e.H[i].vy *= factor;
-    ++e.C[i].counter;
+    ++e.H[i].counter;
   }
   e.rebuild();
 }
@@ -893,7 +902,7 @@ std::string Simulation::state() const {
     w.put(p.vy);
     w.put(e.C[i].kick_index);
     w.put(e.C[i].id);
-    w.put(e.C[i].counter);
+    w.put(p.counter);
     w.put(p.species);
   }
   w.put(detail::fnv1a(w.buffer()));
@@ -945,7 +954,7 @@ Simulation Simulation::from_state(std::string_view state) {
     p.vy = r.get<double>();
     c.kick_index = r.get<std::uint64_t>();
     c.id = r.get<std::uint32_t>();
-    c.counter = r.get<std::uint32_t>();
+    p.counter = r.get<std::uint32_t>();
     p.species = r.get<std::uint8_t>();
     p.t = e->now;
   }
