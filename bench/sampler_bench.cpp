@@ -2,6 +2,9 @@
 // without bath and with the bath at the seed's parameters; bytes per particle;
 // the cost of a bath kick relative to a collision. Prints a Markdown table.
 // Usage: granmix_bench_sampler [max_N=100000] [seconds_per_point=2] [min_N=1000] [phi,...]
+// Environment: GRANMIX_BENCH_ROWS=ebgk picks rows (elastic, seed bath, global kick,
+// kick cost; default all), GRANMIX_BENCH_DETAIL=1 adds list statistics,
+// GRANMIX_SHELL=d sets the list shell of the elastic row (profiling aids).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -55,6 +58,9 @@ int main(int argc, char** argv) {
   const std::size_t max_N = argc > 1 ? std::strtoull(argv[1], nullptr, 10) : 100000;
   const double seconds = argc > 2 ? std::atof(argv[2]) : 2.0;
   const std::size_t min_N = argc > 3 ? std::strtoull(argv[3], nullptr, 10) : 0;
+  const char* rows_env = std::getenv("GRANMIX_BENCH_ROWS");
+  const std::string rows = rows_env ? rows_env : "ebgk";
+  const auto row = [&rows](char c) { return rows.find(c) != std::string::npos; };
   std::vector<double> phis{0.5, 0.8, 0.86};
   if (argc > 4) {  // a comma-separated subset, for quick checks
     phis.clear();
@@ -77,22 +83,23 @@ int main(int argc, char** argv) {
       elastic.bath_temperature = 34.175;
       const Configuration start = prepare(elastic, N, phi);
       const char* state = phi > 0.84 ? "S1" : "fluid";
-      double wall;
-      std::uint64_t coll, kicks;
-      {
+      double wall = 0;
+      std::uint64_t coll = 1, kicks = 0;
+      if (row('e') || row('k')) {
         Simulation sim(elastic, start, 1);
         if (const char* shell = std::getenv("GRANMIX_SHELL")) sim.set_list_shell(std::atof(shell));
         timed_run(sim, seconds, wall, coll, kicks);
-        std::printf("| %zu | %.2f | %s | none, alpha = 1 | %.3g | 0 | %.0f |\n", N, phi, state, coll / wall,
-                    static_cast<double>(sim.memory_bytes()) / N);
-        if (std::getenv("GRANMIX_BENCH_DETAIL"))
+        if (row('e'))
+          std::printf("| %zu | %.2f | %s | none, alpha = 1 | %.3g | 0 | %.0f |\n", N, phi, state, coll / wall,
+                      static_cast<double>(sim.memory_bytes()) / N);
+        if (row('e') && std::getenv("GRANMIX_BENCH_DETAIL"))
           std::printf("  (list length %.2f, shell %.3f sigma_max, stale %.3f, list updates %.3f per collision)\n",
                       sim.mean_list_length(), sim.list_shell(),
                       static_cast<double>(sim.statistics().stale_events) / sim.statistics().total_collisions(),
                       static_cast<double>(sim.statistics().list_updates) / sim.statistics().total_collisions());
       }
       const double per_collision = wall / coll;
-      {
+      if (row('b')) {
         ModelParameters seed_model;  // alpha = 0.94, gamma = 1, dt = 0.01
         seed_model.bath_temperature = 34.175;
         Simulation sim(seed_model, start, 1);
@@ -100,7 +107,7 @@ int main(int argc, char** argv) {
         std::printf("| %zu | %.2f | %s | seed: alpha 0.94, T_b 34.175, dt 0.01 | %.3g | %.2f | %.0f |\n", N, phi, state,
                     coll / wall, static_cast<double>(kicks) / coll, static_cast<double>(sim.memory_bytes()) / N);
       }
-      {
+      if (row('g')) {
         // The same bath as one global kick every dt (every particle at k dt): the
         // alternative to staggered per-particle kick events.
         ModelParameters seed_model;
@@ -111,7 +118,7 @@ int main(int argc, char** argv) {
         std::printf("| %zu | %.2f | %s | seed, global kick every dt | %.3g | %.2f | %.0f |\n", N, phi, state,
                     coll / wall, static_cast<double>(kicks) / coll, static_cast<double>(sim.memory_bytes()) / N);
       }
-      {
+      if (row('k')) {
         // Kick cost: a bath so weak it changes nothing, so the trajectory is the elastic
         // one and the extra wall time is the kicks' own cost.
         ModelParameters ghost = elastic;

@@ -50,6 +50,9 @@ class EventCalendar {
   // and 2 hold the likely next events, worth prefetching.
   std::int32_t upcoming_particle(std::size_t k) const { return k < near_.size() ? near_[k].index : kNone; }
 
+  // Starts loading what update(i, ...) will touch first.
+  void prefetch(std::int32_t i) const { __builtin_prefetch(&link_[i], 1); }
+
   std::size_t memory_bytes() const {
     return link_.capacity() * sizeof(Link) + head_.capacity() * sizeof(std::int32_t) +
            near_.capacity() * sizeof(Node);

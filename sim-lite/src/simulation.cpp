@@ -607,6 +607,9 @@ struct Simulation::Engine {
         case kCollision: {
           const std::int32_t j = pc.partner;
           __builtin_prefetch(list_of(j));
+          __builtin_prefetch(&C[j], 1);
+          calendar.prefetch(i);
+          calendar.prefetch(j);
           if (H[j].counter != pc.partner_counter) {  // stale: the partner moved differently since
             ++stats.stale_events;
             predict(i);
