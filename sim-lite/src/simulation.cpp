@@ -115,6 +115,13 @@ struct Simulation::Engine {
   double shell = 0.0;  // d: the displacement that triggers a list update
   double shell_request = 0.0;  // d / sigma_max asked for by set_list_shell, 0: default
   bool synchronous_kicks = false;  // see Simulation::set_synchronous_kicks
+  Simulation::PairScan pair_scan = Simulation::PairScan::automatic;
+  mutable std::vector<double> hit_buffer;  // scratch of scan_pairs_compacting
+  mutable std::vector<std::int32_t> hit_index;
+  bool compacting_scan() const {
+    return pair_scan == Simulation::PairScan::compacting ||
+           (pair_scan == Simulation::PairScan::automatic && model.gamma <= 0.0);
+  }
   double list_cutoff2[2][2]{};  // (sigma_ij + 2 d)^2, with a round-off margin
   double image_x[9]{}, image_y[9]{};
   // cells of list centres, at least the largest list cutoff wide
@@ -420,6 +427,60 @@ struct Simulation::Engine {
     if (partner >= 0) type = kCollision;
   }
 
+  // scan_pairs<false> in two passes (fixed diameters): the first tests every
+  // candidate without a branch and keeps the hits (approaching, real root,
+  // possibly before the starting `best`); the second computes their times,
+  // independent square roots that pipeline. One loop exit to mispredict instead
+  // of a coin flip per candidate; more hits when no early bath kick bounds
+  // `best`. The same test and formula as scan_pairs: the same result bit for bit.
+  void scan_pairs_compacting(std::int32_t i, double xi, double yi, double& best, std::uint8_t& type,
+                             std::int32_t& partner) const {
+    const Hot& p = H[i];
+    const double s_now = scale_at(now);
+    const double* sig_row = sigma[p.species];
+    const std::uint32_t* list = list_of(i) + 1;
+    const int n = static_cast<int>(list[-1]);
+    const Hot* hot = H.data();
+    const double pvx = p.vx, pvy = p.vy;
+    for (int k = 0; k < n; ++k) __builtin_prefetch(hot + (list[k] >> kImageBits));
+    // Room for every candidate (list_stride bounds a list's length).
+    if (hit_buffer.size() < 3 * list_stride) hit_buffer.resize(3 * list_stride), hit_index.resize(list_stride);
+    double* hit_c = hit_buffer.data();
+    double* hit_b = hit_c + list_stride;
+    double* hit_disc = hit_b + list_stride;
+    std::int32_t* hit_j = hit_index.data();
+    int hits = 0;
+    const double best0 = best;
+    for (int k = 0; k < n; ++k) {
+      const std::uint32_t entry = list[k];
+      const std::int32_t j = static_cast<std::int32_t>(entry >> kImageBits);
+      const int code = static_cast<int>(entry & kImageMask);
+      const Hot& q = hot[j];
+      const double dtj = now - q.t;
+      const double dx = q.x + q.vx * dtj + (image_x[code] - xi), dy = q.y + q.vy * dtj + (image_y[code] - yi);
+      const double dvx = q.vx - pvx, dvy = q.vy - pvy;
+      const double b = dx * dvx + dy * dvy;
+      const double sig = sig_row[q.species] * s_now;
+      const double Cq = dx * dx + dy * dy - sig * sig;
+      const double v2 = dvx * dvx + dvy * dvy;
+      const double disc = b * b - v2 * Cq;
+      hit_c[hits] = Cq;
+      hit_b[hits] = b;
+      hit_disc[hits] = disc;
+      hit_j[hits] = j;
+      hits += static_cast<int>((b < 0.0) & (disc > 0.0) & (Cq < -2.0 * b * best0));
+    }
+    for (int h = 0; h < hits; ++h) {
+      const double t = hit_c[h] <= 0.0 ? 0.0 : hit_c[h] / (std::sqrt(hit_disc[h]) - hit_b[h]);
+      // scan_pairs' own test with the current best, so both accept the same hits
+      // even where rounding could split "t < best" from "C < -2 b best".
+      const bool earlier = (hit_c[h] < -2.0 * hit_b[h] * best) & (t < best);
+      best = earlier ? t : best;
+      partner = earlier ? hit_j[h] : partner;
+    }
+    if (partner >= 0) type = kCollision;
+  }
+
   void predict(std::int32_t i) {
     const Hot& p = H[i];
     Cold& pc = C[i];
@@ -432,8 +493,9 @@ struct Simulation::Engine {
       best = pc.kick_time - now;
       type = kKick;
     }
-    if (rate == 0.0) scan_pairs<false>(i, xi, yi, best, type, partner);
-    else scan_pairs<true>(i, xi, yi, best, type, partner);
+    if (rate != 0.0) scan_pairs<true>(i, xi, yi, best, type, partner);
+    else if (compacting_scan()) scan_pairs_compacting(i, xi, yi, best, type, partner);
+    else scan_pairs<false>(i, xi, yi, best, type, partner);
     // Does i leave the disk of radius `shell` around its list centre before then?
     // The disk is convex: if i is inside it now and at `best`, it stays inside
     // in between, and the exit time (a square root) is not needed.
@@ -777,6 +839,7 @@ void Simulation::set_synchronous_kicks(bool on) {
   for (auto& c : e.C) e.first_kick_index(c);
   e.rebuild();
 }
+void Simulation::set_pair_scan(PairScan scan) { engine_->pair_scan = scan; }
 void Simulation::set_list_shell(double half_width) {
   if (!(half_width > 0.0 && half_width <= 2.0)) throw InvalidParameter("list-shell", half_width, "(0, 2]");
   Engine& e = *engine_;

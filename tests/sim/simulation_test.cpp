@@ -86,6 +86,38 @@ TEST_CASE("the same seed gives the same trajectory bit for bit; another seed doe
   CHECK(a.vx != d.vx);
 }
 
+TEST_CASE("both pair scans give the same trajectory bit for bit", "[sim][determinism]") {
+  // The compacting scan is the fast path, the branching one the reference
+  // (docs/sampler.md §2). Elastic without bath, inelastic with it, and a thick
+  // list shell so long lists overflow the compacting scan's hit buffer.
+  struct Case {
+    const char* name;
+    double alpha, gamma, shell;
+  };
+  for (const Case& k : {Case{"elastic", 1.0, 0.0, 0.0}, Case{"bath", 0.9, 1.0, 0.0}, Case{"long lists", 1.0, 0.0, 2.0}}) {
+    INFO(k.name);
+    ModelParameters m;
+    m.alpha = {k.alpha, k.alpha, k.alpha};
+    m.gamma = k.gamma;
+    const Configuration c = dense_fluid(m, 500, 0.78, 12);
+    auto run = [&](Simulation::PairScan scan) {
+      Simulation sim(m, c, 5);
+      if (k.shell > 0) sim.set_list_shell(k.shell);
+      sim.set_pair_scan(scan);
+      sim.run_until(2.0);
+      return std::make_pair(sim.configuration(), sim.statistics().total_collisions());
+    };
+    const auto [a, na] = run(Simulation::PairScan::branching);
+    const auto [b, nb] = run(Simulation::PairScan::compacting);
+    CHECK(na > 10000);
+    CHECK(na == nb);
+    CHECK(a.x == b.x);
+    CHECK(a.y == b.y);
+    CHECK(a.vx == b.vx);
+    CHECK(a.vy == b.vy);
+  }
+}
+
 TEST_CASE("a saved state restores the run exactly", "[sim][checkpoint]") {
   ModelParameters m;
   m.alpha = {0.9, 0.9, 0.9};

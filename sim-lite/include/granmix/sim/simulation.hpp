@@ -84,6 +84,12 @@ class Simulation {
   // processed as N simultaneous kick events) instead of at staggered phases.
   // Not saved in state(); the single-particle bath is the same either way.
   void set_synchronous_kicks(bool on);
+  // How a prediction scans its neighbour list (docs/sampler.md §2). Both give the
+  // same events bit for bit; only speed differs. `automatic` (the default) takes
+  // the compacting scan without a bath and the branching one with it, as measured
+  // in bench/README.md. For tests and benchmarks; not saved in state().
+  enum class PairScan { automatic, branching, compacting };
+  void set_pair_scan(PairScan scan);
 
   // Collisions per particle per unit time above which a run is stopped as an
   // inelastic collapse (or jamming during growth).
