@@ -45,7 +45,7 @@ static_assert(sizeof(Hot) == 48);
 // Everything else, one cache line (its cell is that of the list centre, computed).
 struct alignas(64) Cold {
   double event_time;
-  double kick_time;  // next bath kick (absolute), inf without bath
+  double kick_phase;  // next bath kick at (kick_index + kick_phase) dt: the phase kept, not redrawn per kick
   double centre_x, centre_y;  // where the neighbour list was built (docs/sampler.md §2)
   std::uint64_t kick_index;
   std::uint32_t id;
@@ -226,7 +226,7 @@ struct Simulation::Engine {
     return 1.0 - detail::uniform01(detail::philox(seed, detail::Stream::bath_phase, id, 0).v[0]);  // [0, 1)
   }
   double kick_time_of(const Cold& c) const {
-    return model.gamma > 0.0 ? (static_cast<double>(c.kick_index) + phase(c.id)) * model.bath_interval : kInf;
+    return model.gamma > 0.0 ? (static_cast<double>(c.kick_index) + c.kick_phase) * model.bath_interval : kInf;
   }
   void first_kick_index(Cold& c) const {
     if (model.gamma <= 0.0) return;
@@ -489,8 +489,9 @@ struct Simulation::Engine {
     double best = kInf;
     std::uint8_t type = kNoEvent;
     std::int32_t partner = -1;
-    if (pc.kick_time - now < best) {
-      best = pc.kick_time - now;
+    const double kick_time = kick_time_of(pc);
+    if (kick_time - now < best) {
+      best = kick_time - now;
       type = kKick;
     }
     if (rate != 0.0) scan_pairs<true>(i, xi, yi, best, type, partner);
@@ -521,7 +522,7 @@ struct Simulation::Engine {
     pc.event_type = type;
     pc.partner = partner;
     pc.partner_counter = partner >= 0 ? H[partner].counter : 0;
-    pc.event_time = type == kKick ? pc.kick_time : now + best;
+    pc.event_time = type == kKick ? kick_time : now + best;
   }
 
   // ---- event handlers ----
@@ -588,7 +589,6 @@ struct Simulation::Engine {
     p.vy = p.vy * decay + sd * n2;
     ++p.counter;
     ++c.kick_index;
-    c.kick_time = kick_time_of(c);
     ++stats.kicks;
   }
 
@@ -731,7 +731,7 @@ struct Simulation::Engine {
       const Hot& p = H[i];
       C[i].centre_x = p.x;
       C[i].centre_y = p.y;
-      C[i].kick_time = kick_time_of(C[i]);
+      C[i].kick_phase = phase(C[i].id);
       cell_insert(i, cell_of(p.x, p.y));
     }
     events_since_renumber = 0;
