@@ -52,6 +52,14 @@ void timed_run(Simulation& sim, double seconds, double& wall, std::uint64_t& col
   kicks = sim.statistics().kicks - s0.kicks;
 }
 
+void print_detail(const Simulation& sim) {
+  const auto& s = sim.statistics();
+  const double n = static_cast<double>(s.total_collisions());
+  std::printf("  (list length %.2f, shell %.3f sigma_max; per collision: stale %.3f, list updates %.3f, kicks %.3f)\n",
+              sim.mean_list_length(), sim.list_shell(), static_cast<double>(s.stale_events) / n,
+              static_cast<double>(s.list_updates) / n, static_cast<double>(s.kicks) / n);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -92,11 +100,7 @@ int main(int argc, char** argv) {
         if (row('e'))
           std::printf("| %zu | %.2f | %s | none, alpha = 1 | %.3g | 0 | %.0f |\n", N, phi, state, coll / wall,
                       static_cast<double>(sim.memory_bytes()) / N);
-        if (row('e') && std::getenv("GRANMIX_BENCH_DETAIL"))
-          std::printf("  (list length %.2f, shell %.3f sigma_max, stale %.3f, list updates %.3f per collision)\n",
-                      sim.mean_list_length(), sim.list_shell(),
-                      static_cast<double>(sim.statistics().stale_events) / sim.statistics().total_collisions(),
-                      static_cast<double>(sim.statistics().list_updates) / sim.statistics().total_collisions());
+        if (row('e') && std::getenv("GRANMIX_BENCH_DETAIL")) print_detail(sim);
       }
       const double per_collision = wall / coll;
       if (row('b')) {
@@ -106,6 +110,7 @@ int main(int argc, char** argv) {
         timed_run(sim, seconds, wall, coll, kicks);
         std::printf("| %zu | %.2f | %s | seed: alpha 0.94, T_b 34.175, dt 0.01 | %.3g | %.2f | %.0f |\n", N, phi, state,
                     coll / wall, static_cast<double>(kicks) / coll, static_cast<double>(sim.memory_bytes()) / N);
+        if (std::getenv("GRANMIX_BENCH_DETAIL")) print_detail(sim);
       }
       if (row('g')) {
         // The same bath as one global kick every dt (every particle at k dt): the
@@ -124,6 +129,7 @@ int main(int argc, char** argv) {
         ModelParameters ghost = elastic;
         ghost.gamma = 1e-12;
         Simulation sim(ghost, start, 1);
+        sim.set_pair_scan(Simulation::PairScan::compacting);  // the elastic row's scan, so only the kicks differ
         timed_run(sim, seconds, wall, coll, kicks);
         const double per_kick = (wall - coll * per_collision) / static_cast<double>(kicks);
         kick_ratio_sum += per_kick / per_collision;
