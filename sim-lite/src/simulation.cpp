@@ -444,7 +444,10 @@ struct Simulation::Engine {
     const double pvx = p.vx, pvy = p.vy;
     for (int k = 0; k < n; ++k) __builtin_prefetch(hot + (list[k] >> kImageBits));
     // Room for every candidate (list_stride bounds a list's length).
-    if (hit_buffer.size() < 3 * list_stride) hit_buffer.resize(3 * list_stride), hit_index.resize(list_stride);
+    if (hit_buffer.size() < 3 * list_stride) {
+      hit_buffer.resize(3 * list_stride);
+      hit_index.resize(list_stride);
+    }
     double* hit_c = hit_buffer.data();
     double* hit_b = hit_c + list_stride;
     double* hit_disc = hit_b + list_stride;
