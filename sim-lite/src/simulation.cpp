@@ -368,6 +368,31 @@ struct Simulation::Engine {
   }
 
   // ---- prediction ----
+  // i's list (its length in n), with every neighbour's hot record already being
+  // loaded: the scans branch unpredictably, and a mispredicted branch would
+  // otherwise serialise the cache misses.
+  const std::uint32_t* prefetched_list(std::int32_t i, int& n) const {
+    const std::uint32_t* list = list_of(i) + 1;
+    n = static_cast<int>(list[-1]);
+    for (int k = 0; k < n; ++k) __builtin_prefetch(H.data() + (list[k] >> kImageBits));
+    return list;
+  }
+  // Neighbour j (list entry `entry`) relative to i at (xi, yi) with velocity
+  // (pvx, pvy), both now, in the periodic image the entry names.
+  struct Relative {
+    double dx, dy, dvx, dvy;
+    std::int32_t j;
+    int species;
+  };
+  Relative relative(std::uint32_t entry, double xi, double yi, double pvx, double pvy) const {
+    const std::int32_t j = static_cast<std::int32_t>(entry >> kImageBits);
+    const int code = static_cast<int>(entry & kImageMask);
+    const Hot& q = H[j];
+    const double dtj = now - q.t;
+    return {q.x + q.vx * dtj + (image_x[code] - xi), q.y + q.vy * dtj + (image_y[code] - yi), q.vx - pvx, q.vy - pvy,
+            j, q.species};
+  }
+
   // Earliest collision of i (at xi, yi now) with its list neighbours, if earlier
   // than `best`. Each entry's image shift replaces the minimum-image convention.
   template <bool kGrowing>
@@ -375,23 +400,12 @@ struct Simulation::Engine {
     const Hot& p = H[i];
     const double s_now = scale_at(now);
     const double* sig_row = sigma[p.species];
-    const std::uint32_t* list = list_of(i) + 1;
-    const int n = static_cast<int>(list[-1]);
-    const Hot* hot = H.data();
-    const double pvx = p.vx, pvy = p.vy;
-    // Start every neighbour's load first: the loop below branches unpredictably,
-    // and a mispredicted branch would otherwise serialise the cache misses.
-    for (int k = 0; k < n; ++k) __builtin_prefetch(hot + (list[k] >> kImageBits));
+    int n;
+    const std::uint32_t* list = prefetched_list(i, n);
     for (int k = 0; k < n; ++k) {
-      const std::uint32_t entry = list[k];
-      const std::int32_t j = static_cast<std::int32_t>(entry >> kImageBits);
-      const int code = static_cast<int>(entry & kImageMask);
-      const Hot& q = hot[j];
-      const double dtj = now - q.t;
-      const double dx = q.x + q.vx * dtj + (image_x[code] - xi), dy = q.y + q.vy * dtj + (image_y[code] - yi);
-      const double dvx = q.vx - pvx, dvy = q.vy - pvy;
+      const auto [dx, dy, dvx, dvy, j, species] = relative(list[k], xi, yi, p.vx, p.vy);
       const double b = dx * dvx + dy * dvy;
-      const double sig0 = sig_row[q.species];
+      const double sig0 = sig_row[species];
       double t;
       if constexpr (!kGrowing) {
         const double sig = sig0 * s_now;  // s_now = 1 except for a frozen shrunken start
@@ -438,11 +452,8 @@ struct Simulation::Engine {
     const Hot& p = H[i];
     const double s_now = scale_at(now);
     const double* sig_row = sigma[p.species];
-    const std::uint32_t* list = list_of(i) + 1;
-    const int n = static_cast<int>(list[-1]);
-    const Hot* hot = H.data();
-    const double pvx = p.vx, pvy = p.vy;
-    for (int k = 0; k < n; ++k) __builtin_prefetch(hot + (list[k] >> kImageBits));
+    int n;
+    const std::uint32_t* list = prefetched_list(i, n);
     // Room for every candidate (list_stride bounds a list's length).
     if (hit_buffer.size() < 3 * list_stride) {
       hit_buffer.resize(3 * list_stride);
@@ -455,15 +466,9 @@ struct Simulation::Engine {
     int hits = 0;
     const double best0 = best;
     for (int k = 0; k < n; ++k) {
-      const std::uint32_t entry = list[k];
-      const std::int32_t j = static_cast<std::int32_t>(entry >> kImageBits);
-      const int code = static_cast<int>(entry & kImageMask);
-      const Hot& q = hot[j];
-      const double dtj = now - q.t;
-      const double dx = q.x + q.vx * dtj + (image_x[code] - xi), dy = q.y + q.vy * dtj + (image_y[code] - yi);
-      const double dvx = q.vx - pvx, dvy = q.vy - pvy;
+      const auto [dx, dy, dvx, dvy, j, species] = relative(list[k], xi, yi, p.vx, p.vy);
       const double b = dx * dvx + dy * dvy;
-      const double sig = sig_row[q.species] * s_now;
+      const double sig = sig_row[species] * s_now;
       const double Cq = dx * dx + dy * dy - sig * sig;
       const double v2 = dvx * dvx + dvy * dvy;
       const double disc = b * b - v2 * Cq;
