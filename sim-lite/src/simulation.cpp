@@ -116,12 +116,9 @@ struct Simulation::Engine {
   double shell_request = 0.0;  // d / sigma_max asked for by set_list_shell, 0: default
   bool synchronous_kicks = false;  // see Simulation::set_synchronous_kicks
   Simulation::PairScan pair_scan = Simulation::PairScan::automatic;
-  mutable std::vector<double> hit_buffer;  // scratch of scan_pairs_compacting
+  // Scratch of scan_pairs_compacting, room for one full list (size_scratch).
+  mutable std::vector<double> hit_buffer;
   mutable std::vector<std::int32_t> hit_index;
-  bool compacting_scan() const {
-    return pair_scan == Simulation::PairScan::compacting ||
-           (pair_scan == Simulation::PairScan::automatic && model.gamma <= 0.0);
-  }
   double list_cutoff2[2][2]{};  // (sigma_ij + 2 d)^2, with a round-off margin
   double image_x[9]{}, image_y[9]{};
   // cells of list centres, at least the largest list cutoff wide
@@ -228,9 +225,11 @@ struct Simulation::Engine {
   double kick_time_of(const Cold& c) const {
     return model.gamma > 0.0 ? (static_cast<double>(c.kick_index) + c.kick_phase) * model.bath_interval : kInf;
   }
+  // Sets c's kick phase (from its id) and its first kick after now.
   void first_kick_index(Cold& c) const {
+    c.kick_phase = phase(c.id);
     if (model.gamma <= 0.0) return;
-    const double ph = phase(c.id);
+    const double ph = c.kick_phase;
     double k = std::floor(now / model.bath_interval - ph) + 1.0;
     if (k < 0) k = 0;
     c.kick_index = static_cast<std::uint64_t>(k);
@@ -289,6 +288,10 @@ struct Simulation::Engine {
   // ---- neighbour lists ----
   std::uint32_t* list_of(std::int32_t i) { return neighbours.data() + static_cast<size_t>(i) * list_stride; }
   const std::uint32_t* list_of(std::int32_t i) const { return neighbours.data() + static_cast<size_t>(i) * list_stride; }
+  void size_scratch() {
+    hit_buffer.resize(3 * list_stride);
+    hit_index.resize(list_stride);
+  }
   void grow_lists() {  // a list is full: double every list's room (rare, O(N))
     const std::size_t old_stride = list_stride;
     list_stride *= 2;
@@ -296,6 +299,7 @@ struct Simulation::Engine {
     for (size_t i = 0; i < size(); ++i)
       std::copy_n(neighbours.begin() + i * old_stride, 1 + neighbours[i * old_stride], bigger.begin() + i * list_stride);
     neighbours.swap(bigger);
+    size_scratch();
   }
   void list_append(std::int32_t i, std::uint32_t entry) {
     if (list_of(i)[0] + 1 == list_stride) grow_lists();
@@ -454,11 +458,6 @@ struct Simulation::Engine {
     const double* sig_row = sigma[p.species];
     int n;
     const std::uint32_t* list = prefetched_list(i, n);
-    // Room for every candidate (list_stride bounds a list's length).
-    if (hit_buffer.size() < 3 * list_stride) {
-      hit_buffer.resize(3 * list_stride);
-      hit_index.resize(list_stride);
-    }
     double* hit_c = hit_buffer.data();
     double* hit_b = hit_c + list_stride;
     double* hit_disc = hit_b + list_stride;
@@ -487,6 +486,11 @@ struct Simulation::Engine {
       partner = earlier ? hit_j[h] : partner;
     }
     if (partner >= 0) type = kCollision;
+  }
+
+  bool compacting_scan() const {
+    return pair_scan == Simulation::PairScan::compacting ||
+           (pair_scan == Simulation::PairScan::automatic && model.gamma <= 0.0);
   }
 
   void predict(std::int32_t i) {
@@ -739,11 +743,11 @@ struct Simulation::Engine {
       const Hot& p = H[i];
       C[i].centre_x = p.x;
       C[i].centre_y = p.y;
-      C[i].kick_phase = phase(C[i].id);
       cell_insert(i, cell_of(p.x, p.y));
     }
     events_since_renumber = 0;
     neighbours.assign(size() * list_stride, 0);
+    size_scratch();
     for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) collect_neighbours(i, true);
     for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) predict(i);
     queue_build();
@@ -1028,6 +1032,7 @@ Simulation Simulation::from_state(std::string_view state) {
     p.vy = r.get<double>();
     c.kick_index = r.get<std::uint64_t>();
     c.id = r.get<std::uint32_t>();
+    c.kick_phase = e->phase(c.id);  // the kick index is restored as saved
     p.counter = r.get<std::uint32_t>();
     p.species = r.get<std::uint8_t>();
     p.t = e->now;
