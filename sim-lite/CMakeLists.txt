@@ -4,3 +4,5 @@ granmix_add_library(sim
   src/initial_states.cpp
   src/observables.cpp
   src/sampler.cpp)
+# GSL: the ziggurat normals of the bath kicks (src/random.hpp).
+target_link_libraries(granmix_sim PRIVATE GSL::gsl)

@@ -47,8 +47,9 @@ add_executable(granmix_sim_tests
   sim/initial_states_test.cpp
   sim/observables_test.cpp
   sim/sampler_test.cpp
-  sim/event_calendar_test.cpp)
-target_link_libraries(granmix_sim_tests PRIVATE granmix::sim granmix::theory Catch2::Catch2WithMain)
+  sim/event_calendar_test.cpp
+  sim/random_test.cpp)
+target_link_libraries(granmix_sim_tests PRIVATE granmix::sim granmix::theory GSL::gsl Catch2::Catch2WithMain)
 target_include_directories(granmix_sim_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim-lite/src)
 granmix_set_warnings(granmix_sim_tests)
 catch_discover_tests(granmix_sim_tests TEST_PREFIX "sim/")

@@ -344,14 +344,22 @@ struct Simulation::Engine {
     Cold& pc = C[i];
     advance(p);
     std::uint32_t* list = list_of(i);
-    for (std::uint32_t k = 1; k <= list[0]; ++k) list_erase(static_cast<std::int32_t>(list[k] >> kImageBits), i);
-    list[0] = 0;
     const int old_cell = cell_of(pc.centre_x, pc.centre_y);
     p.x = wrap(p.x, Lx);
     p.y = wrap(p.y, Ly);
+    const int c = cell_of(p.x, p.y);
+    // The rebuild reads the 3 x 3 cells around c and edits the neighbours' lists:
+    // start all those loads now rather than miss on them one by one.
+    for (int k = 0; k < 9; ++k) {
+      const CellEntry* cell = members.data() + static_cast<size_t>(stencil[c][k]) * capacity;
+      __builtin_prefetch(cell);
+      __builtin_prefetch(reinterpret_cast<const char*>(cell) + 64);
+    }
+    for (std::uint32_t k = 1; k <= list[0]; ++k) __builtin_prefetch(list_of(static_cast<std::int32_t>(list[k] >> kImageBits)), 1);
+    for (std::uint32_t k = 1; k <= list[0]; ++k) list_erase(static_cast<std::int32_t>(list[k] >> kImageBits), i);
+    list[0] = 0;
     pc.centre_x = p.x;
     pc.centre_y = p.y;
-    const int c = cell_of(p.x, p.y);
     if (c != old_cell) {
       cell_remove(i, old_cell);
       cell_insert(i, c);
@@ -593,9 +601,8 @@ struct Simulation::Engine {
     Hot& p = H[i];
     Cold& c = C[i];
     advance(p);
-    const auto r = detail::philox(seed, detail::Stream::bath_kick, c.id, c.kick_index);
-    double n1, n2;
-    detail::two_normals(r.v[0], r.v[1], n1, n2);
+    detail::CounterNormals normal(seed, detail::Stream::bath_kick, c.id, c.kick_index);
+    const double n1 = normal.next(), n2 = normal.next();
     const double sd = kick_sd[p.species];
     p.vx = p.vx * decay + sd * n1;  // exact Ornstein-Uhlenbeck update (docs/sampler.md Eq. S1)
     p.vy = p.vy * decay + sd * n2;

@@ -42,7 +42,10 @@ if c["hotter"] not in ("crystal", "liquid", "equal within errors"): print("FAIL:
 a = json.load(open("alpha.json"))["fit"]["parameters"]["alpha"]
 if not (abs(a["value"] - 0.94) < 0.01 and a["error"] > 0): print("FAIL: alpha fit", a); bad += 1
 s = json.load(open("chi_s1.json"))
-if s["pairs"]["chi_SS"]["fitted"]: print("FAIL: chi_SS fitted on S1"); bad += 1
+# docs/fitting.md: S-S in S1 is held at zero when no row saw an S-S contact, and fitted
+# when a defect gave some (a rare event in this short scan, but a legitimate one).
+no_contacts = all(p["chi_SS"] == 0 for p in s1)
+if s["pairs"]["chi_SS"]["fitted"] == no_contacts: print("FAIL: chi_SS fitted on S1 is", s["pairs"]["chi_SS"]["fitted"], "with S-S contacts", not no_contacts); bad += 1
 print("python checks:", bad, "failures")
 sys.exit(1 if bad else 0)
 PY

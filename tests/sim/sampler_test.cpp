@@ -38,9 +38,11 @@ TEST_CASE("alpha = 1 with the bath: T_S = T_L = T_b at low and high density", "[
   m.bath_interval = 0.05;  // deliberately coarse: exactness must not depend on dt
   SampleOptions o;
   o.equilibrate = 1;
-  o.time = 20;
+  // 20 blocks of 2 time units (4 relaxation times 1/(2 gamma) each): with fewer, the
+  // block error itself scatters so much that a 4-sigma check fails for some seeds.
+  o.time = 40;
   o.sample_interval = 0.2;
-  o.blocks = 10;
+  o.blocks = 20;
   for (double phi : {0.1, 0.75}) {
     const SampleResult r = sample_fluid(m, 600, phi, 0.5, o, 21);
     INFO("phi " << phi << " T_S " << r.T_S.mean << " +- " << r.T_S.error << " T_L " << r.T_L.mean << " +- " << r.T_L.error);
