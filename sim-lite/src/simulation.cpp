@@ -115,6 +115,7 @@ struct Simulation::Engine {
   double shell = 0.0;  // d: the displacement that triggers a list update
   double shell_request = 0.0;  // d / sigma_max asked for by set_list_shell, 0: default
   bool synchronous_kicks = false;  // see Simulation::set_synchronous_kicks
+  bool prefetch_neighbours = true;  // see prefetched_list
   Simulation::PairScan pair_scan = Simulation::PairScan::automatic;
   // Scratch of scan_pairs_compacting, room for one full list (size_scratch).
   mutable std::vector<double> hit_buffer;
@@ -381,12 +382,15 @@ struct Simulation::Engine {
 
   // ---- prediction ----
   // i's list (its length in n), with every neighbour's hot record already being
-  // loaded: the scans branch unpredictably, and a mispredicted branch would
-  // otherwise serialise the cache misses.
+  // loaded when the records outgrow the cache: the scans branch unpredictably, and
+  // a mispredicted branch would otherwise serialise the cache misses. Below that
+  // size the prefetch loop is pure overhead (measured: +2-5% without it at
+  // N <= 5000, -10% at N = 1e5; bench/README.md).
   const std::uint32_t* prefetched_list(std::int32_t i, int& n) const {
     const std::uint32_t* list = list_of(i) + 1;
     n = static_cast<int>(list[-1]);
-    for (int k = 0; k < n; ++k) __builtin_prefetch(H.data() + (list[k] >> kImageBits));
+    if (prefetch_neighbours)
+      for (int k = 0; k < n; ++k) __builtin_prefetch(H.data() + (list[k] >> kImageBits));
     return list;
   }
   // Neighbour j (list entry `entry`) relative to i at (xi, yi) with velocity
@@ -730,6 +734,7 @@ struct Simulation::Engine {
   // order and state, so a resumed run rebuilds exactly what the original did.
   void rebuild() {
     const auto n = static_cast<std::int32_t>(size());
+    prefetch_neighbours = size() * sizeof(Hot) > (std::size_t{256} << 10);
     std::vector<std::int32_t> cell(n), first(count.size() + 1, 0);
     for (std::int32_t i = 0; i < n; ++i) {
       Hot& p = H[i];
