@@ -19,11 +19,6 @@ using clock_type = std::chrono::steady_clock;
 
 namespace {
 
-struct Measurement {
-  double collisions_per_second, kicks_per_collision, seconds_per_collision, seconds_per_kick_extra;
-  double bytes_per_particle;
-};
-
 Configuration prepare(const ModelParameters& m, std::size_t N, double phi) {
   if (phi > 0.84) {
     LatticeOptions l;
@@ -50,6 +45,37 @@ void timed_run(Simulation& sim, double seconds, double& wall, std::uint64_t& col
   } while (wall < seconds);
   collisions = sim.statistics().total_collisions() - s0.total_collisions();
   kicks = sim.statistics().kicks - s0.kicks;
+}
+
+// Runs a and b in alternating slices of the same simulated time, for about
+// `seconds` of wall time in all: this machine drifts between a slow and a fast
+// mode over seconds to minutes, and interleaving gives both the same mix of
+// modes, so their ratio is robust where two consecutive timed runs are not.
+struct Slices {
+  double wall = 0;
+  std::uint64_t collisions = 0, kicks = 0;
+};
+void interleaved_run(Simulation& a, Simulation& b, double seconds, Slices& sa, Slices& sb) {
+  a.run_until(a.time() + 0.05);
+  b.run_until(b.time() + 0.05);
+  const auto a0 = a.statistics(), b0 = b.statistics();
+  // A slice of ~10 ms: long enough to keep the caches warm, short against the drift.
+  double slice = 0.001;
+  for (auto t0 = clock_type::now(); std::chrono::duration<double>(clock_type::now() - t0).count() < 0.01;)
+    a.run_until(a.time() + slice), slice *= 1.2;
+  b.run_until(a.time());
+  while (sa.wall + sb.wall < seconds) {
+    auto t0 = clock_type::now();
+    a.run_until(a.time() + slice);
+    sa.wall += std::chrono::duration<double>(clock_type::now() - t0).count();
+    t0 = clock_type::now();
+    b.run_until(b.time() + slice);
+    sb.wall += std::chrono::duration<double>(clock_type::now() - t0).count();
+  }
+  sa.collisions = a.statistics().total_collisions() - a0.total_collisions();
+  sb.collisions = b.statistics().total_collisions() - b0.total_collisions();
+  sa.kicks = a.statistics().kicks - a0.kicks;
+  sb.kicks = b.statistics().kicks - b0.kicks;
 }
 
 void print_detail(const Simulation& sim) {
@@ -93,16 +119,14 @@ int main(int argc, char** argv) {
       const char* state = phi > 0.84 ? "S1" : "fluid";
       double wall = 0;
       std::uint64_t coll = 1, kicks = 0;
-      if (row('e') || row('k')) {
+      if (row('e')) {
         Simulation sim(elastic, start, 1);
         if (const char* shell = std::getenv("GRANMIX_SHELL")) sim.set_list_shell(std::atof(shell));
         timed_run(sim, seconds, wall, coll, kicks);
-        if (row('e'))
-          std::printf("| %zu | %.2f | %s | none, alpha = 1 | %.3g | 0 | %.0f |\n", N, phi, state, coll / wall,
+        std::printf("| %zu | %.2f | %s | none, alpha = 1 | %.3g | 0 | %.0f |\n", N, phi, state, coll / wall,
                       static_cast<double>(sim.memory_bytes()) / N);
-        if (row('e') && std::getenv("GRANMIX_BENCH_DETAIL")) print_detail(sim);
+        if (std::getenv("GRANMIX_BENCH_DETAIL")) print_detail(sim);
       }
-      const double per_collision = wall / coll;
       if (row('b')) {
         ModelParameters seed_model;  // alpha = 0.94, gamma = 1, dt = 0.01
         seed_model.bath_temperature = 34.175;
@@ -124,15 +148,18 @@ int main(int argc, char** argv) {
                     coll / wall, static_cast<double>(kicks) / coll, static_cast<double>(sim.memory_bytes()) / N);
       }
       if (row('k')) {
-        // Kick cost: a bath so weak it changes nothing, so the trajectory is the elastic
-        // one and the extra wall time is the kicks' own cost.
+        // Kick cost: a bath so weak it changes nothing, so the trajectory is (all but)
+        // the elastic one and the extra wall time is the kicks' own cost; timed in
+        // slices interleaved with the elastic run (interleaved_run).
         ModelParameters ghost = elastic;
         ghost.gamma = 1e-12;
-        Simulation sim(ghost, start, 1);
+        Simulation reference(elastic, start, 1), sim(ghost, start, 1);
         sim.set_pair_scan(Simulation::PairScan::compacting);  // the elastic row's scan, so only the kicks differ
-        timed_run(sim, seconds, wall, coll, kicks);
-        const double per_kick = (wall - coll * per_collision) / static_cast<double>(kicks);
-        kick_ratio_sum += per_kick / per_collision;
+        Slices e, g;
+        interleaved_run(reference, sim, 2.0 * seconds, e, g);
+        const double per_elastic = e.wall / static_cast<double>(e.collisions);
+        const double per_kick = (g.wall - static_cast<double>(g.collisions) * per_elastic) / static_cast<double>(g.kicks);
+        kick_ratio_sum += per_kick / per_elastic;
         ++kick_ratio_count;
       }
     }
