@@ -21,7 +21,9 @@ namespace granmix::sim {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 enum EventType : std::uint8_t { kNoEvent = 0, kCollision = 1, kListUpdate = 2, kKick = 3 };
-constexpr char kStateMagic[] = "granmix-sim-state-v2";
+// v3: the bath kicks draw ziggurat normals; a v2 state resumed here would continue
+// with another noise stream than the run that wrote it, so it is refused.
+constexpr char kStateMagic[] = "granmix-sim-state-v3";
 
 double wrap(double x, double L) {
   while (x >= L) x -= L;
