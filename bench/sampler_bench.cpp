@@ -11,26 +11,14 @@
 #include <string>
 #include <vector>
 
-#include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/simulation.hpp"
+#include "sampler_states.hpp"
 
 using namespace granmix::sim;
+using granmix::bench::prepare;
 using clock_type = std::chrono::steady_clock;
 
 namespace {
-
-Configuration prepare(const ModelParameters& m, std::size_t N, double phi) {
-  if (phi > 0.84) {
-    LatticeOptions l;
-    l.N = N;
-    l.area_fraction = phi;
-    return make_s1_crystal(m, l, m.bath_temperature, 1);
-  }
-  FluidOptions f;
-  f.N = N;
-  f.area_fraction = phi;
-  return make_fluid(m, f, m.bath_temperature, 1);
-}
 
 // Runs for about `seconds` of wall time after a short warm-up.
 void timed_run(Simulation& sim, double seconds, double& wall, std::uint64_t& collisions, std::uint64_t& kicks) {
@@ -111,10 +99,7 @@ int main(int argc, char** argv) {
     if (N > max_N) break;
     if (N < min_N) continue;
     for (double phi : phis) {
-      ModelParameters elastic;
-      elastic.alpha = {1, 1, 1};
-      elastic.gamma = 0;
-      elastic.bath_temperature = 34.175;
+      const ModelParameters elastic = granmix::bench::elastic_model();
       const Configuration start = prepare(elastic, N, phi);
       const char* state = phi > 0.84 ? "S1" : "fluid";
       double wall = 0;
@@ -128,8 +113,7 @@ int main(int argc, char** argv) {
         if (std::getenv("GRANMIX_BENCH_DETAIL")) print_detail(sim);
       }
       if (row('b')) {
-        ModelParameters seed_model;  // alpha = 0.94, gamma = 1, dt = 0.01
-        seed_model.bath_temperature = 34.175;
+        const ModelParameters seed_model = granmix::bench::seed_bath_model();
         Simulation sim(seed_model, start, 1);
         timed_run(sim, seconds, wall, coll, kicks);
         std::printf("| %zu | %.2f | %s | seed: alpha 0.94, T_b 34.175, dt 0.01 | %.3g | %.2f | %.0f |\n", N, phi, state,
@@ -139,8 +123,7 @@ int main(int argc, char** argv) {
       if (row('g')) {
         // The same bath as one global kick every dt (every particle at k dt): the
         // alternative to staggered per-particle kick events.
-        ModelParameters seed_model;
-        seed_model.bath_temperature = 34.175;
+        const ModelParameters seed_model = granmix::bench::seed_bath_model();
         Simulation sim(seed_model, start, 1);
         sim.set_synchronous_kicks(true);
         timed_run(sim, seconds, wall, coll, kicks);

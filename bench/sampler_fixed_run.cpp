@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/simulation.hpp"
+#include "sampler_states.hpp"
 
 using namespace granmix::sim;
 
@@ -19,24 +19,8 @@ int main(int argc, char** argv) {
   const std::size_t N = std::strtoull(argv[1], nullptr, 10);
   const double phi = std::atof(argv[2]), time = std::atof(argv[3]);
   const bool bath = argc > 4 && std::atoi(argv[4]) != 0;
-  ModelParameters m;  // bath: the seed's parameters (alpha 0.94, gamma 1, dt 0.01), as in the sampler bench
-  m.bath_temperature = 34.175;
-  if (!bath) {
-    m.alpha = {1, 1, 1};
-    m.gamma = 0;
-  }
-  Configuration start;
-  if (phi > 0.84) {
-    LatticeOptions l;
-    l.N = N;
-    l.area_fraction = phi;
-    start = make_s1_crystal(m, l, m.bath_temperature, 1);
-  } else {
-    FluidOptions f;
-    f.N = N;
-    f.area_fraction = phi;
-    start = make_fluid(m, f, m.bath_temperature, 1);
-  }
+  const ModelParameters m = bath ? granmix::bench::seed_bath_model() : granmix::bench::elastic_model();
+  const Configuration start = granmix::bench::prepare(m, N, phi);
   Simulation sim(m, start, 1);
   sim.run_until(0.05);
   const auto s0 = sim.statistics();

@@ -87,6 +87,7 @@ constexpr int kImageBits = 4;
 constexpr std::uint32_t kImageMask = (1u << kImageBits) - 1;
 constexpr std::int64_t kMaxParticles = std::int64_t{1} << (32 - kImageBits);
 std::uint32_t list_entry(std::int32_t j, int code) { return (static_cast<std::uint32_t>(j) << kImageBits) | code; }
+std::int32_t entry_particle(std::uint32_t entry) { return static_cast<std::int32_t>(entry >> kImageBits); }
 
 // Half the neighbour-list shell, in units of the largest contact distance
 // (docs/sampler.md §2): a list holds every pair whose list centres are closer
@@ -313,7 +314,7 @@ struct Simulation::Engine {
     std::uint32_t* list = list_of(i);
     const std::uint32_t n = list[0];
     for (std::uint32_t k = 1; k <= n; ++k)
-      if (static_cast<std::int32_t>(list[k] >> kImageBits) == j) {
+      if (entry_particle(list[k]) == j) {
         list[k] = list[n];
         list[0] = n - 1;
         return;
@@ -358,8 +359,8 @@ struct Simulation::Engine {
       __builtin_prefetch(cell);
       __builtin_prefetch(reinterpret_cast<const char*>(cell) + 64);
     }
-    for (std::uint32_t k = 1; k <= list[0]; ++k) __builtin_prefetch(list_of(static_cast<std::int32_t>(list[k] >> kImageBits)), 1);
-    for (std::uint32_t k = 1; k <= list[0]; ++k) list_erase(static_cast<std::int32_t>(list[k] >> kImageBits), i);
+    for (std::uint32_t k = 1; k <= list[0]; ++k) __builtin_prefetch(list_of(entry_particle(list[k])), 1);
+    for (std::uint32_t k = 1; k <= list[0]; ++k) list_erase(entry_particle(list[k]), i);
     list[0] = 0;
     pc.centre_x = p.x;
     pc.centre_y = p.y;
@@ -392,7 +393,7 @@ struct Simulation::Engine {
     const std::uint32_t* list = list_of(i) + 1;
     n = static_cast<int>(list[-1]);
     if (prefetch_neighbours)
-      for (int k = 0; k < n; ++k) __builtin_prefetch(H.data() + (list[k] >> kImageBits));
+      for (int k = 0; k < n; ++k) __builtin_prefetch(H.data() + entry_particle(list[k]));
     return list;
   }
   // Neighbour j (list entry `entry`) relative to i at (xi, yi) with velocity
@@ -403,7 +404,7 @@ struct Simulation::Engine {
     int species;
   };
   Relative relative(std::uint32_t entry, double xi, double yi, double pvx, double pvy) const {
-    const std::int32_t j = static_cast<std::int32_t>(entry >> kImageBits);
+    const std::int32_t j = entry_particle(entry);
     const int code = static_cast<int>(entry & kImageMask);
     const Hot& q = H[j];
     const double dtj = now - q.t;
@@ -664,7 +665,7 @@ struct Simulation::Engine {
       for (std::uint32_t m = 1; m <= old_list[0]; ++m) {
         const std::uint32_t entry = old_list[m];
         lists2[static_cast<size_t>(k) * list_stride + m] =
-            list_entry(new_index[entry >> kImageBits], static_cast<int>(entry & kImageMask));
+            list_entry(new_index[entry_particle(entry)], static_cast<int>(entry & kImageMask));
       }
     }
     neighbours.swap(lists2);
