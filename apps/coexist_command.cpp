@@ -23,6 +23,7 @@
 #include "common.hpp"
 #include "granmix/fitting/profile_fit.hpp"
 #include "granmix/sim/initial_states.hpp"
+#include "granmix/theory/coexistence.hpp"
 #include "granmix/theory/errors.hpp"
 #include "sampling.hpp"
 
@@ -228,7 +229,7 @@ nlohmann::json coexist_point(CoexistFlags f, int* failed_replicas) {
   if (diff.size() > 1) {
     const auto d = mean_err(diff);
     const double m = d["mean"], e = d["error"];
-    out["hotter"] = std::abs(m) <= 2 * e ? "equal within errors" : (m > 0 ? "crystal" : "liquid");
+    out["hotter"] = theory::hotter_phase(m, e);
   }
   out["lattice"] = {{"a_x", a_x}, {"a_y", a_y}};
   if (f.calibrate) out["calibration"] = calibration;

@@ -8,7 +8,10 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <iostream>
 #include <stdexcept>
 
@@ -19,19 +22,84 @@
 namespace granmix::cli {
 
 void ModelFlags::add_to(CLI::App& app) {
-  app.add_option("--q", q, "size ratio sigma_S/sigma_L, (0, 1]")->capture_default_str();
-  app.add_option("--xs", xs, "number fraction of small disks x_S, [0, 1]")->capture_default_str();
-  app.add_option("--alpha", alpha, "coefficient of normal restitution, (0, 1]")->capture_default_str();
-  app.add_option("--alpha-ss", alpha_ss, "restitution of S-S collisions (default --alpha)");
-  app.add_option("--alpha-ls", alpha_ls, "restitution of L-S collisions (default --alpha)");
-  app.add_option("--alpha-ll", alpha_ll, "restitution of L-L collisions (default --alpha)");
-  app.add_option("--Tb", Tb, "bath temperature T_b in units of epsilon, (0, inf)")->capture_default_str();
-  app.add_option("--gamma", gamma, "bath friction rate gamma, [0, inf)")->capture_default_str();
-  app.add_option("--driving", driving, "bath model: langevin | white-noise")->capture_default_str();
-  app.add_option("--mass-ratio", mass_ratio, "m_S/m_L (default q^2: equal areal mass density)");
+  options_["q"] = app.add_option("--q", q, "size ratio sigma_S/sigma_L, (0, 1]")->capture_default_str();
+  options_["xs"] = app.add_option("--xs", xs, "number fraction of small disks x_S, [0, 1]")->capture_default_str();
+  options_["alpha"] = app.add_option("--alpha", alpha, "coefficient of normal restitution, (0, 1]")->capture_default_str();
+  options_["alpha-ss"] = app.add_option("--alpha-ss", alpha_ss, "restitution of S-S collisions (default --alpha)");
+  options_["alpha-ls"] = app.add_option("--alpha-ls", alpha_ls, "restitution of L-S collisions (default --alpha)");
+  options_["alpha-ll"] = app.add_option("--alpha-ll", alpha_ll, "restitution of L-L collisions (default --alpha)");
+  options_["Tb"] = app.add_option("--Tb", Tb, "bath temperature T_b in units of epsilon, (0, inf)")->capture_default_str();
+  options_["gamma"] = app.add_option("--gamma", gamma, "bath friction rate gamma, [0, inf)")->capture_default_str();
+  options_["driving"] = app.add_option("--driving", driving, "bath model: langevin | white-noise")->capture_default_str();
+  options_["mass-ratio"] = app.add_option("--mass-ratio", mass_ratio, "m_S/m_L (default q^2: equal areal mass density)");
   auto* sls = app.add_option("--sigma-ls", sigma_ls,
                              "S-L contact distance in units of sigma_L (default sqrt(q)), [q, 1]");
-  app.add_flag("--additive", additive, "additive S-L contact distance (sigma_S+sigma_L)/2")->excludes(sls);
+  options_["sigma-ls"] = sls;
+  options_["additive"] = app.add_flag("--additive", additive, "additive S-L contact distance (sigma_S+sigma_L)/2")->excludes(sls);
+}
+
+bool ModelFlags::given(const std::string& flag) const {
+  const auto it = options_.find(flag);
+  return it != options_.end() && it->second->count() > 0;
+}
+
+void ModelFlags::adopt_table_model(const nlohmann::json& p, const std::string& table, bool override_table,
+                                   const std::vector<std::string>& free) {
+  auto is_free = [&](const std::string& name) { return std::find(free.begin(), free.end(), name) != free.end(); };
+  auto number = [&](const char* key) {
+    if (!p.contains(key) || !p[key].is_number())
+      throw InputError(table + ": the table's model line lacks '" + key + "'");
+    return p[key].get<double>();
+  };
+  auto same = [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::max({1.0, std::abs(a), std::abs(b)}); };
+  auto conflict = [&](const std::string& flag, const std::string& mine, const std::string& theirs) {
+    throw InputError("--" + flag + " = " + mine + " contradicts the chi table " + table + ", made with " + flag +
+                     " = " + theirs + " (drop the flag to use the table's model, or pass --override-table-model)");
+  };
+  // Each model quantity: adopt it unless a flag gives it; a given flag must agree.
+  auto scalar = [&](const char* flag, const char* key, double& field) {
+    const double theirs = number(key);
+    if (!given(flag)) field = theirs;
+    else if (!same(field, theirs) && !override_table) conflict(flag, format_number(field), format_number(theirs));
+  };
+  scalar("q", "q", q);
+  scalar("xs", "xs", xs);
+  if (!is_free("Tb")) scalar("Tb", "Tb", Tb);
+  if (!is_free("gamma")) scalar("gamma", "gamma", gamma);
+  if (p.contains("driving") && p["driving"].is_string()) {
+    const std::string theirs = p["driving"].get<std::string>();
+    if (!given("driving")) driving = theirs;
+    else if (driving != theirs && !override_table) conflict("driving", driving, theirs);
+  }
+  // Restitution: the pair values the user's flags give, against the table's.
+  const theory::Restitution mine_r{alpha_ss.value_or(alpha), alpha_ls.value_or(alpha), alpha_ll.value_or(alpha)};
+  const double theirs_r[3] = {number("alpha_SS"), number("alpha_LS"), number("alpha_LL")};
+  const char* alpha_flags[3] = {"alpha-ss", "alpha-ls", "alpha-ll"};
+  std::optional<double>* alpha_fields[3] = {&alpha_ss, &alpha_ls, &alpha_ll};
+  const double mine_alpha[3] = {mine_r.SS, mine_r.LS, mine_r.LL};
+  for (int k = 0; k < 3 && !is_free("alpha"); ++k) {
+    const bool flag_given = given(alpha_flags[k]) || given("alpha");
+    if (!flag_given) *alpha_fields[k] = theirs_r[k];
+    else if (!same(mine_alpha[k], theirs_r[k]) && !override_table)
+      conflict(given(alpha_flags[k]) ? alpha_flags[k] : "alpha", format_number(mine_alpha[k]),
+               format_number(theirs_r[k]) + " (" + std::string(alpha_flags[k]) + ")");
+  }
+  // Masses and the S-L contact distance: compare the values they produce.
+  const double theirs_mass = number("mass_ratio");
+  if (!given("mass-ratio")) mass_ratio = theirs_mass;
+  else if (!same(*mass_ratio, theirs_mass) && !override_table)
+    conflict("mass-ratio", format_number(*mass_ratio), format_number(theirs_mass));
+  const double theirs_sigma = number("sigma_LS");
+  const std::string theirs_rule = p.value("contact_rule", std::string());
+  if (!given("sigma-ls") && !given("additive")) {
+    additive = theirs_rule == "additive";
+    if (!additive && theirs_rule != "geometric") sigma_ls = theirs_sigma;
+    else sigma_ls.reset();
+  } else {
+    const double mine_sigma = additive ? (1.0 + q) / 2.0 : *sigma_ls;
+    if (!same(mine_sigma, theirs_sigma) && !override_table)
+      conflict(additive ? "additive" : "sigma-ls", format_number(mine_sigma), format_number(theirs_sigma));
+  }
 }
 
 theory::Mixture ModelFlags::mixture() const {
@@ -88,15 +156,20 @@ nlohmann::json ModelFlags::to_json() const {
 
 void ChiSourceFlags::add_to(CLI::App& app) {
   app.add_option("--chi", chi, "constant contact values chi_SS,chi_LS,chi_LL (each >= 0)");
-  app.add_option("--chi-model", chi_model, "henderson | jenkins-mancini (default jenkins-mancini)");
+  app.add_option("--chi-model", chi_model,
+                 "lens | jenkins-mancini | henderson | s1-cell (default: lens for a non-additive fluid, "
+                 "jenkins-mancini for an additive one, s1-cell with --branch s1)");
   app.add_option("--chi-table", chi_table, "CSV with columns phi,chi_SS,chi_LS,chi_LL (interpolated in phi)");
-  app.add_option("--branch", branch, "branch of the chi table to use (fluid | s1 | ...)");
+  app.add_option("--branch", branch, "fluid | s1: the phase (its default chi model, or the chi table's rows)");
+  app.add_flag("--override-table-model", override_table_model,
+               "let model flags differ from the model a granmix chi table was made with");
 }
 
-std::unique_ptr<theory::ContactValueModel> ChiSourceFlags::make_model(std::string* description) const {
+std::unique_ptr<theory::ContactValueModel> ChiSourceFlags::make_model(std::string* description,
+                                                                      const theory::Mixture& mixture) const {
   const int sources = !chi.empty() + !chi_model.empty() + !chi_table.empty();
   if (sources > 1) throw ParameterError("chi", "several sources", "exactly one of --chi, --chi-model, --chi-table");
-  if (!branch.empty() && chi_table.empty()) throw ParameterError("branch", branch, "(only with --chi-table)");
+  if (!branch.empty() && !chi.empty()) throw ParameterError("branch", branch, "(not with --chi: constant values have no branch)");
   if (!chi.empty()) {
     const auto v = parse_list("chi", chi, 3);
     for (double x : v)
@@ -108,7 +181,15 @@ std::unique_ptr<theory::ContactValueModel> ChiSourceFlags::make_model(std::strin
     *description = "table";
     return theory::make_table_chi(theory::read_chi_table(chi_table, branch), chi_table);
   }
-  auto model = theory::make_chi_model(chi_model.empty() ? "jenkins-mancini" : chi_model);
+  if (!chi_model.empty()) {
+    auto model = theory::make_chi_model(chi_model);
+    *description = model->name();
+    return model;
+  }
+  const theory::Phase phase = theory::parse_phase(branch.empty() ? "fluid" : branch);
+  auto model = phase == theory::Phase::s1 ? theory::make_s1_cell_chi()
+               : mixture.contact_rule == theory::ContactRule::additive ? theory::make_jenkins_mancini_chi()
+                                                                        : theory::make_lens_fluid_chi();
   *description = model->name();
   return model;
 }
@@ -118,6 +199,54 @@ void ChiSourceFlags::record(nlohmann::json& parameters) const {
   if (!chi_model.empty()) parameters["chi_model"] = chi_model;
   if (!chi_table.empty()) parameters["chi_table"] = chi_table;
   if (!branch.empty()) parameters["branch"] = branch;
+}
+
+std::string chi_table_preamble(const nlohmann::json& provenance) {
+  return "# granmix-chi-table " + std::to_string(kChiTableFormatVersion) + " " + provenance.dump() + "\n";
+}
+
+std::optional<nlohmann::json> read_chi_table_provenance(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open the chi table");
+  std::string line;
+  const std::string tag = "# granmix-chi-table ";
+  while (std::getline(in, line)) {
+    if (line.rfind(tag, 0) == 0) {
+      std::istringstream rest(line.substr(tag.size()));
+      int version = 0;
+      rest >> version;
+      if (version != kChiTableFormatVersion)
+        throw InputError(path + ": chi-table format " + std::to_string(version) + ", this granmix reads format " +
+                         std::to_string(kChiTableFormatVersion) + " (regenerate the table with this version)");
+      std::string json_text;
+      std::getline(rest, json_text);
+      try {
+        const auto j = nlohmann::json::parse(json_text);
+        return j.at("parameters");
+      } catch (const std::exception& e) {
+        throw InputError(path + ":1: the model line is not valid granmix provenance JSON (" + e.what() + ")");
+      }
+    }
+    if (line.empty() || line[0] == '#') continue;
+    // The first non-comment line is the header. granmix's format 1 (before tables
+    // carried their model) wrote these exact contact-route columns and no model line.
+    if (line.rfind("branch,phi,T_S,", 0) == 0 && line.find("chi_SS_contact") != std::string::npos &&
+        line.find("psi6") == std::string::npos)
+      throw InputError(path + ": a chi table written by granmix before chi-table format " +
+                       std::to_string(kChiTableFormatVersion) +
+                       " (no model line): regenerate it with this version (granmix scan / sample)");
+    break;
+  }
+  return std::nullopt;
+}
+
+bool adopt_chi_table_model(ModelFlags& model, const std::string& table, bool override_table,
+                           const std::vector<std::string>& free) {
+  if (table.empty()) return false;
+  const auto parameters = read_chi_table_provenance(table);
+  if (!parameters) return false;
+  model.adopt_table_model(*parameters, table, override_table, free);
+  return true;
 }
 
 std::vector<std::string> expand_config_files(const CLI::App& app, const std::vector<std::string>& args) {

@@ -3,6 +3,7 @@
 // output formats and the mapping of library errors to exit codes.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -33,10 +34,23 @@ struct ModelFlags {
   bool additive = false;
 
   void add_to(CLI::App& app);
+  // Takes the model a granmix chi table was made with (its provenance line,
+  // read_chi_table_provenance): a flag left at its default takes the table's value;
+  // a flag given with another value is an InputError naming both values, unless
+  // `override_table` (--override-table-model). `table` names the file in messages.
+  // Parameters in `free` (alpha, gamma, Tb: fitted) keep the flags' values as
+  // starting guesses.
+  void adopt_table_model(const nlohmann::json& parameters, const std::string& table, bool override_table,
+                         const std::vector<std::string>& free = {});
   theory::Mixture mixture() const;          // throws ParameterError
   theory::Restitution restitution() const;  // throws ParameterError
   theory::Driving driving_model() const;    // throws ParameterError
   nlohmann::json to_json() const;
+
+ private:
+  // The options as registered by add_to, to tell a given flag from a default.
+  std::map<std::string, const CLI::Option*> options_;
+  bool given(const std::string& flag) const;
 };
 
 // Where chi_ij(phi) comes from: exactly one of --chi, --chi-model, --chi-table.
@@ -45,11 +59,29 @@ struct ChiSourceFlags {
   std::string chi_model;
   std::string chi_table;
   std::string branch;
+  bool override_table_model = false;
   void add_to(CLI::App& app);
   // Throws ParameterError / InputError. `description` receives the source's name.
-  std::unique_ptr<theory::ContactValueModel> make_model(std::string* description) const;
+  // Without --chi, --chi-model or --chi-table: the default model of the phase
+  // (--branch, default fluid): lens for a non-additive fluid, jenkins-mancini for an
+  // additive one, s1-cell for the S1 crystal (docs/kinetic-theory.md §4).
+  std::unique_ptr<theory::ContactValueModel> make_model(std::string* description,
+                                                        const theory::Mixture& mixture) const;
   void record(nlohmann::json& parameters) const;
 };
+
+// Chi tables written by granmix (sample, scan) start with one line
+// "# granmix-chi-table <version> <provenance JSON>" carrying the run's model
+// (docs/fitting.md §1). Version 2: chi_ij = collision route, chi_ij_contact = contact route.
+inline constexpr int kChiTableFormatVersion = 2;
+std::string chi_table_preamble(const nlohmann::json& provenance);
+// The provenance of a granmix chi table; nullopt for a table without that line (a
+// user's own table). Throws InputError for a granmix table of another format version
+// or one written before the format carried its model.
+std::optional<nlohmann::json> read_chi_table_provenance(const std::string& path);
+// If `table` is a granmix chi table, model.adopt_table_model(its model). Returns whether it was.
+bool adopt_chi_table_model(ModelFlags& model, const std::string& table, bool override_table,
+                           const std::vector<std::string>& free = {});
 
 // Expands `SUBCOMMAND ... --config FILE.toml ...` into the equivalent flags:
 // each TOML key is a flag name of that subcommand (e.g. phi = 0.8 -> --phi 0.8,

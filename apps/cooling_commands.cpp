@@ -27,7 +27,7 @@ struct CoolingFlags {
 int run_hcs(const CoolingFlags& f) {
   const theory::Mixture mixture = f.model.mixture();
   std::string chi_description;
-  const auto chi_model = f.chi.make_model(&chi_description);
+  const auto chi_model = f.chi.make_model(&chi_description, mixture);
   const theory::ContactValues chi = chi_model->evaluate(mixture, f.phi);
   theory::Driving none = f.model.driving_model();
   none.gamma = 0.0;
@@ -36,6 +36,8 @@ int run_hcs(const CoolingFlags& f) {
   nlohmann::json parameters = f.model.to_json();
   parameters["phi"] = f.phi;
   f.chi.record(parameters);
+  parameters["chi_model"] = chi_model->name();
+  parameters["chi_validity"] = chi_model->validity();
   nlohmann::json j = {{"phi", f.phi},
                       {"T_ratio", state.temperature_ratio},
                       {"cooling_coefficient", state.cooling_coefficient},
@@ -52,7 +54,7 @@ int run_relax(const CoolingFlags& f) {
   const theory::Mixture mixture = f.model.mixture();
   const theory::Restitution restitution = f.model.restitution();
   std::string chi_description;
-  const auto chi_model = f.chi.make_model(&chi_description);
+  const auto chi_model = f.chi.make_model(&chi_description, mixture);
   const theory::ContactValues chi = chi_model->evaluate(mixture, f.phi);
   const theory::Driving after = f.model.driving_model();
   theory::Driving before = after;

@@ -29,6 +29,7 @@ struct FitFlags {
   std::string profile;
   double box_length = 0.0;
   std::string output;
+  bool override_table_model = false;
 };
 
 // Column names after --map NAME=COLUMN (for the user's own tables).
@@ -89,8 +90,9 @@ fitting::ChiFitSummary fit_branch(const fitting::ScanTable& t, const std::string
   return fitting::fit_chi_branch(chi_points(t, rows, col), mixture, {b, divergence});
 }
 
-int run_fit_chi(const FitFlags& f) {
+int run_fit_chi(FitFlags f) {
   if (f.table.empty()) throw ParameterError("table", "missing", "(a CSV with phi, chi_SS, chi_SS_err, ...)");
+  adopt_chi_table_model(f.model, f.table, f.override_table_model);
   if (f.branch.empty()) throw ParameterError("branch", "missing", "{fluid, s1}");
   const Columns col(f.map);
   const theory::Mixture mixture = f.model.mixture();
@@ -129,9 +131,16 @@ nlohmann::json curve_json(const std::vector<fitting::CurvePoint>& c) {
   return a;
 }
 
-int run_fit_temperature(const FitFlags& f) {
+int run_fit_temperature(FitFlags f) {
   if (f.curve_points < 2) throw ParameterError("curve-points", static_cast<double>(f.curve_points), "[2, inf)");
   if (f.table.empty()) throw ParameterError("table", "missing", "(a CSV with phi, chi_ij, T_S, T_S_err, T_L, T_L_err, T, T_err)");
+  {
+    std::vector<std::string> free;
+    std::string item;
+    std::istringstream in(f.free);
+    while (std::getline(in, item, ',')) free.push_back(item);
+    adopt_chi_table_model(f.model, f.table, f.override_table_model, free);
+  }
   const Columns col(f.map);
   const theory::Mixture mixture = f.model.mixture();
   const theory::Restitution restitution = f.model.restitution();
@@ -283,6 +292,7 @@ void register_fit(CLI::App& app, std::function<void(int)> set_exit) {
   auto chi = std::make_shared<FitFlags>();
   CLI::App* c = fit->add_subcommand("chi", "fit the branch model of chi_ij(phi) to a table (weighted by the errors)");
   chi->model.add_to(*c);
+  c->add_flag("--override-table-model", chi->override_table_model, "let model flags differ from the table's model line");
   c->add_option("--table", chi->table, "CSV with phi, chi_SS, chi_SS_err, chi_LS, chi_LS_err, chi_LL, chi_LL_err");
   c->add_option("--branch", chi->branch, "fluid | s1");
   c->add_option("--divergence", chi->divergence, "phi where chi diverges (default 0.84 fluid, S1 close packing)");
@@ -292,6 +302,7 @@ void register_fit(CLI::App& app, std::function<void(int)> set_exit) {
   auto temp = std::make_shared<FitFlags>();
   CLI::App* t = fit->add_subcommand("temperature", "theory vs measured T at measured chi; optionally fit alpha[,gamma|Tb]");
   temp->model.add_to(*t);
+  t->add_flag("--override-table-model", temp->override_table_model, "let model flags differ from the table's model line");
   t->add_option("--table", temp->table, "CSV with phi, chi_ij, T_S, T_S_err, T_L, T_L_err, T, T_err [, branch, chi_*_err]");
   t->add_option("--branch", temp->branch, "use only this branch's rows");
   t->add_option("--free", temp->free, "parameters to fit: alpha, gamma, Tb (comma-separated)");

@@ -83,7 +83,8 @@ int run_sample(SampleFlags f) {
   j["provenance"] = run_record["provenance"];
 
   const std::string branch = branch_of(run_record.value("init", std::string("fluid")));
-  const std::string chi_rows = chi_table_header() + chi_table_row(branch, r);
+  const std::string chi_rows =
+      chi_table_preamble(run_record["provenance"]) + chi_table_header() + chi_table_row(branch, r);
   if (!out_dir.empty()) {
     write_text(out_dir / "summary.json", j.dump(2) + "\n");
     write_text(out_dir / "chi_table.csv", chi_rows);
@@ -109,10 +110,10 @@ int run_sample(SampleFlags f) {
     auto line = [&](const char* name, const sim::Estimate& e) { t << fmt::format("{:>22} {:>14.6g} +- {:.2g}\n", name, e.mean, e.error); };
     line("T_S", r.T_S), line("T_L", r.T_L), line("T", r.T);
     for (int p = 0; p < 3; ++p) {
-      line((std::string("chi_") + pairs[p] + " (contact)").c_str(), r.chi_contact[p]);
-      line((std::string("chi_") + pairs[p] + " (collision)").c_str(), r.chi_collision[p]);
+      line((std::string("chi_") + pairs[p]).c_str(), r.chi[p]);
+      line((std::string("chi_") + pairs[p] + "_contact").c_str(), r.chi_contact[p]);
     }
-    line("Z", r.Z), line("q4", r.q4), line("q6", r.q6), line("F_S1", r.F_S1);
+    line("Z", r.Z), line("q4", r.q4), line("q6", r.q6), line("psi6", r.psi6), line("F_S1", r.F_S1);
     t << fmt::format("{:>22} {:>14}\n{:>22} {:>14.4g}\n", "collisions", r.collisions, "collisions/s", r.collisions_per_second);
     write_output("", t.str());
   }

@@ -106,6 +106,10 @@ std::string branch_of(const std::string& init) { return init == "s1" ? "s1" : "f
 
 nlohmann::json summary_json(const sim::SampleResult& r) {
   nlohmann::json j;
+  // Format 2: chi_ij is the collision route (what the theory consumes), chi_ij_contact the
+  // contact route (docs/sampler.md §5). Format 1 used chi_ij for the contact route.
+  j["format"] = "granmix-sample-summary";
+  j["format_version"] = kSummaryFormatVersion;
   auto put = [&j](const std::string& key, const sim::Estimate& e) {
     j[key] = e.mean;
     j[key + "_err"] = e.error;
@@ -115,13 +119,14 @@ nlohmann::json summary_json(const sim::SampleResult& r) {
   put("T", r.T);
   const char* pairs[3] = {"SS", "LS", "LL"};
   for (int p = 0; p < 3; ++p) {
-    put(std::string("chi_") + pairs[p], r.chi_contact[p]);
-    put(std::string("chi_") + pairs[p] + "_collision", r.chi_collision[p]);
+    put(std::string("chi_") + pairs[p], r.chi[p]);
+    put(std::string("chi_") + pairs[p] + "_contact", r.chi_contact[p]);
     put(std::string("chi_") + pairs[p] + "_route_difference", r.chi_difference[p]);
   }
   put("Z", r.Z);
   put("q4", r.q4);
   put("q6", r.q6);
+  put("psi6", r.psi6);
   put("F_S1", r.F_S1);
   put("kurtosis_S", r.kurtosis[0]);
   put("kurtosis_L", r.kurtosis[1]);
@@ -143,18 +148,19 @@ nlohmann::json summary_json(const sim::SampleResult& r) {
 std::string chi_table_header() {
   return "branch,phi,T_S,T_S_err,T_L,T_L_err,T,T_err,chi_SS,chi_SS_err,chi_LS,chi_LS_err,chi_LL,chi_LL_err,"
          "chi_SS_contact,chi_SS_contact_err,chi_LS_contact,chi_LS_contact_err,chi_LL_contact,chi_LL_contact_err,"
-         "Z,Z_err,q4,q4_err,F_S1,F_S1_err\n";
+         "Z,Z_err,q4,q4_err,q6,q6_err,psi6,psi6_err,F_S1,F_S1_err\n";
 }
 
 std::string chi_table_row(const std::string& branch, const sim::SampleResult& r) {
   // chi_ij are the collision-route values (the route the kinetic theory's rates
   // rest on); phi to 12 digits (the box area carries round-off in the last ones).
-  return fmt::format("{},{:.12g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", branch, r.phi,
-                     r.T_S.mean, r.T_S.error, r.T_L.mean, r.T_L.error, r.T.mean, r.T.error, r.chi_collision[0].mean,
-                     r.chi_collision[0].error, r.chi_collision[1].mean, r.chi_collision[1].error,
-                     r.chi_collision[2].mean, r.chi_collision[2].error, r.chi_contact[0].mean, r.chi_contact[0].error,
-                     r.chi_contact[1].mean, r.chi_contact[1].error, r.chi_contact[2].mean, r.chi_contact[2].error,
-                     r.Z.mean, r.Z.error, r.q4.mean, r.q4.error, r.F_S1.mean, r.F_S1.error);
+  std::string row = fmt::format("{},{:.12g}", branch, r.phi);
+  auto put = [&row](const sim::Estimate& e) { row += fmt::format(",{},{}", e.mean, e.error); };
+  put(r.T_S), put(r.T_L), put(r.T);
+  for (const auto& e : r.chi) put(e);
+  for (const auto& e : r.chi_contact) put(e);
+  put(r.Z), put(r.q4), put(r.q6), put(r.psi6), put(r.F_S1);
+  return row + "\n";
 }
 
 }  // namespace granmix::cli

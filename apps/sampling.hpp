@@ -41,7 +41,11 @@ std::string branch_of(const std::string& init);
 // The JSON summary of a run (every average with <key>_err).
 nlohmann::json summary_json(const sim::SampleResult& r);
 
-// The chi-table columns and one row (the format `predict --chi-table` reads).
+// Version of summary.json (docs/sampler.md §5): 2 = chi_ij is the collision route.
+inline constexpr int kSummaryFormatVersion = 2;
+
+// The chi-table columns and one row (the format `predict --chi-table` reads);
+// granmix writes chi_table_preamble() (the run's model) above the header.
 std::string chi_table_header();
 std::string chi_table_row(const std::string& branch, const sim::SampleResult& r);
 

@@ -66,7 +66,7 @@ PointResult run_point(const ScanFlags& f, const Point& p) {
 
 nlohmann::json point_record(const ScanFlags& f, const Point& p) {
   return {{"run", f.run.to_json()}, {"branch", p.branch}, {"phi", p.phi}, {"index", p.index},
-          {"seed", f.run.seed + p.index}};
+          {"seed", f.run.seed + p.index}, {"chi_table_format", kChiTableFormatVersion}};
 }
 
 fs::path point_file(const fs::path& work, const Point& p) { return work / fmt::format("point-{:05d}.json", p.index); }
@@ -227,14 +227,16 @@ int run_scan(ScanFlags f) {
     }
   }
 #endif
+  nlohmann::json parameters = f.run.to_json();
+  parameters.update({{"branch", f.branch}, {"phi", phis}, {"seed_rule", "point k uses seed + k"}});
   std::size_t ok = 0, bad = 0;
-  std::string table = chi_table_header();
+  // The table's model line leaves out the rank count: the table does not depend on it.
+  std::string table = chi_table_preamble(provenance("scan", parameters)) + chi_table_header();
+  parameters["ranks"] = ranks;
   for (const auto& r : results) {
     if (r.ok) table += r.row, ++ok;
     else ++bad;
   }
-  nlohmann::json parameters = f.run.to_json();
-  parameters.update({{"branch", f.branch}, {"phi", phis}, {"ranks", ranks}, {"seed_rule", "point k uses seed + k"}});
   write_output(f.out, table);
   write_output(f.out + ".provenance.json", provenance("scan", parameters).dump(2) + "\n");
   std::cerr << fmt::format("scan: wrote {} ({} of {} points{})\n", f.out, ok, points.size(),

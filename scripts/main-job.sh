@@ -23,14 +23,14 @@ run=(--N "$N" --time "$TIME" --equilibrate "$EQUILIBRATE" --seed "$SEED")
 # Both branches, state points in parallel on the local cores; resumable (results/*.points).
 "$g" scan "${model[@]}" "${run[@]}" --branch fluid --phi 0.05,0.2,0.4,0.6,0.75,0.8 --out "$out/scan-fluid.csv"
 "$g" scan "${model[@]}" "${run[@]}" --branch s1 --phi 0.86,0.88,0.90 --out "$out/scan-s1.csv"
-{ cat "$out/scan-fluid.csv"; tail -n +2 "$out/scan-s1.csv"; } > "$table"
+{ cat "$out/scan-fluid.csv"; tail -n +3 "$out/scan-s1.csv"; } > "$table"  # s1 minus its model line and header
 for branch in fluid s1; do
   "$g" predict "${model[@]}" --chi-table "$table" --branch "$branch" --format csv -o "$out/predicted-$branch.csv"
 done
 # Join measured (chi table) and predicted rows by branch and phi.
 awk -F, '
   FNR == 1 { file++ }
-  file <= 2 && /^#/ { next }
+  /^#/ { next }
   file <= 2 && $1 == "phi" { next }
   file <= 2 { pred[(file == 1 ? "fluid" : "s1") "," $1] = $4 "," $2 "," $3; next }
   $1 == "branch" { print "branch,phi,T_measured,T_err,T_S_measured,T_L_measured,T_theory,T_S_theory,T_L_theory,relative_error"; next }

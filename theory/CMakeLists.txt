@@ -3,6 +3,8 @@ granmix_add_library(theory
   src/mixture.cpp
   src/energy_balance.cpp
   src/contact_values.cpp
+  src/virial_contact.cpp
+  src/coexistence.cpp
   src/steady_state.cpp
   src/newton_solver.cpp
   src/gsl_solver.cpp

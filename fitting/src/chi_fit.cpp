@@ -19,12 +19,6 @@ Branch parse_branch(const std::string& name) {
 
 double PairFit::error(int k) const { return std::sqrt(std::max(0.0, covariance[k * 3])); }
 
-double s1_close_packing(const theory::Mixture& m) {
-  const double q = m.diameter(theory::kSmall);
-  const double a = std::max(m.contact_distance(theory::kLarge, theory::kLarge),
-                            std::sqrt(2.0) * m.contact_distance(theory::kSmall, theory::kLarge));
-  return std::numbers::pi * (1.0 + q * q) / (4.0 * a * a);
-}
 
 namespace {
 // Basis functions: chi = p0 f0(phi) + p1 f1(phi) + offset(phi).
@@ -128,7 +122,7 @@ ChiFitSummary fit_chi_branch(const std::vector<ChiPoint>& data, const theory::Mi
   ChiFitSummary s;
   s.model.branch = options.branch;
   s.model.divergence = options.divergence > 0 ? options.divergence
-                                              : (options.branch == Branch::fluid ? 0.84 : s1_close_packing(mixture));
+                                              : (options.branch == Branch::fluid ? 0.84 : theory::s1_close_packing(mixture).area_fraction);
   const char* names[3] = {"chi_SS", "chi_LS", "chi_LL"};
   for (const auto& d : data)
     if (!(d.phi > 0 && d.phi < s.model.divergence))

@@ -1,5 +1,7 @@
 #include "granmix/fitting/temperature.hpp"
 
+#include "granmix/theory/coexistence.hpp"
+
 #include <ceres/ceres.h>
 
 #include <cmath>
@@ -69,9 +71,7 @@ Coexistence coexistence_temperatures(const ChiBranchModel& fluid, const ChiBranc
   c.crystal = temperature_curve(s1, mixture, restitution, driving, {phi_sol}).front();
   c.difference = c.crystal.T - c.liquid.T;
   c.difference_err = std::hypot(c.crystal.T_err, c.liquid.T_err);
-  c.hotter = std::abs(c.difference) <= 2 * c.difference_err ? "equal within errors"
-             : c.difference > 0                            ? "crystal"
-                                                           : "liquid";
+  c.hotter = theory::hotter_phase(c.difference, c.difference_err);
   return c;
 }
 

@@ -167,7 +167,26 @@ PYBIND11_MODULE(_granmix, m) {
   py::class_<ContactValueModel, std::shared_ptr<ContactValueModel>>(m, "ContactValueModel")
       .def("evaluate", &ContactValueModel::evaluate, py::arg("mixture"), py::arg("phi"), "chi_ij at phi (Eqs. 18-21)")
       .def("name", &ContactValueModel::name)
-      .def("max_area_fraction", &ContactValueModel::max_area_fraction, py::arg("mixture"));
+      .def("validity", &ContactValueModel::validity, "what the model describes and where it was validated")
+      .def("min_area_fraction", &ContactValueModel::min_area_fraction, py::arg("mixture"))
+      .def("max_area_fraction", &ContactValueModel::max_area_fraction, py::arg("mixture"))
+      .def("__repr__", [](const ContactValueModel& c) { return "<granmix.ContactValueModel '" + c.name() + "'>"; });
+  m.def("lens_fluid", [] { return std::shared_ptr<ContactValueModel>(make_lens_fluid_chi()); },
+        "fluid contact values of (non-)additive binary disks, exact to second order (docs Eqs. 26-28); the default fluid model");
+  m.def("s1_cell", [] { return std::shared_ptr<ContactValueModel>(make_s1_cell_chi()); },
+        "S1 crystal contact values, bond free-volume theory (docs Eqs. 29-31); the default S1 model");
+  m.def("chi_model", [](const std::string& name) { return std::shared_ptr<ContactValueModel>(make_chi_model(name)); },
+        py::arg("name"), "a chi model by its CLI name: lens, henderson, jenkins-mancini, s1-cell");
+  py::class_<S1ClosePacking>(m, "S1ClosePacking")
+      .def_readonly("area_fraction", &S1ClosePacking::area_fraction)
+      .def_readonly("lattice_constant", &S1ClosePacking::lattice_constant)
+      .def_readonly("limiting_pair", &S1ClosePacking::limiting_pair);
+  m.def("s1_close_packing", &s1_close_packing, py::arg("mixture"),
+        "close packing of the S1 crystal: phi_cp, a_cp and the pair that touches first (docs Eq. 29)");
+  m.def("first_order_chi_coefficients", [](const Mixture& mix) { return first_order_chi_coefficients(mix); },
+        py::arg("mixture"), "exact c_ij of chi_ij = 1 + c_ij phi + O(phi^2): lens areas (docs Eq. 26)");
+  m.def("second_order_chi_coefficients", [](const Mixture& mix) { return second_order_chi_coefficients(mix); },
+        py::arg("mixture"), "exact d_ij of chi_ij = 1 + c_ij phi + d_ij phi^2 + O(phi^3) (docs Eq. 28)");
   m.def("henderson", [] { return std::shared_ptr<ContactValueModel>(make_henderson_chi()); }, "Henderson (1975), Eq. (19)");
   m.def("jenkins_mancini", [] { return std::shared_ptr<ContactValueModel>(make_jenkins_mancini_chi()); },
         "Jenkins-Mancini (1987) / SYL with Henderson, Eq. (20)");
@@ -370,10 +389,12 @@ PYBIND11_MODULE(_granmix, m) {
             d["T_S"] = estimate(r.T_S), d["T_L"] = estimate(r.T_L), d["T"] = estimate(r.T);
             const char* pairs[3] = {"SS", "LS", "LL"};
             for (int p = 0; p < 3; ++p) {
-              d[py::str(std::string("chi_") + pairs[p])] = estimate(r.chi_contact[p]);
-              d[py::str(std::string("chi_") + pairs[p] + "_collision")] = estimate(r.chi_collision[p]);
+              // chi_ij: collision route (what the theory consumes); chi_ij_contact: g_ij(sigma_ij+).
+              d[py::str(std::string("chi_") + pairs[p])] = estimate(r.chi[p]);
+              d[py::str(std::string("chi_") + pairs[p] + "_contact")] = estimate(r.chi_contact[p]);
             }
             d["Z"] = estimate(r.Z), d["q4"] = estimate(r.q4), d["q6"] = estimate(r.q6), d["F_S1"] = estimate(r.F_S1);
+            d["psi6"] = estimate(r.psi6);
             d["kurtosis_S"] = estimate(r.kurtosis[0]), d["kurtosis_L"] = estimate(r.kurtosis[1]);
             d["phi"] = r.phi, d["N"] = r.N, d["collisions"] = r.collisions;
             d["collisions_per_second"] = r.collisions_per_second;

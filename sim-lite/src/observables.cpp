@@ -99,6 +99,31 @@ BondOrder bond_order(const Configuration& c, double cutoff, double q4_threshold)
   return out;
 }
 
+double hexatic_order(const Configuration& c, const ModelParameters& model, double relative_cutoff) {
+  const size_t n = c.size();
+  if (n == 0) return 0.0;
+  double cutoff2[3];
+  for (int a = 0; a < 2; ++a)
+    for (int b = a; b < 2; ++b) {
+      const double r = relative_cutoff * model.contact_distance(a, b);
+      cutoff2[pair_index(a, b)] = r * r;
+    }
+  std::vector<std::complex<double>> psi6(n);
+  std::vector<int> neighbours(n, 0);
+  Grid grid(c, relative_cutoff * model.max_contact_distance());
+  grid.for_pairs(c, relative_cutoff * model.max_contact_distance(),
+                 [&](std::int32_t i, std::int32_t j, double dx, double dy, double r2) {
+                   if (r2 >= cutoff2[pair_index(c.species[i], c.species[j])]) return;
+                   const std::complex<double> e6 = std::polar(1.0, 6.0 * std::atan2(dy, dx));
+                   psi6[i] += e6, psi6[j] += e6;
+                   ++neighbours[i], ++neighbours[j];
+                 });
+  std::complex<double> total = 0.0;
+  for (size_t i = 0; i < n; ++i)
+    if (neighbours[i] > 0) total += psi6[i] / static_cast<double>(neighbours[i]);
+  return std::abs(total) / static_cast<double>(n);
+}
+
 void ContactHistogram::clear() {
   for (auto& v : counts) v.assign(static_cast<size_t>(bins), 0.0);
 }

@@ -16,11 +16,11 @@
 namespace granmix::sim {
 namespace {
 
-constexpr char kCheckpointMagic[] = "granmix-sampler-checkpoint-v1";
+constexpr char kCheckpointMagic[] = "granmix-sampler-checkpoint-v2";
 
 struct BlockData {
   double samples = 0;
-  double sum_TS = 0, sum_TL = 0, sum_T = 0, sum_q4 = 0, sum_q6 = 0, sum_F = 0;
+  double sum_TS = 0, sum_TL = 0, sum_T = 0, sum_q4 = 0, sum_q6 = 0, sum_F = 0, sum_psi6 = 0;
   double v2[2] = {0, 0}, v4[2] = {0, 0}, vcount[2] = {0, 0};
   ContactHistogram histogram;
   CollisionStatistics start, end;
@@ -28,7 +28,7 @@ struct BlockData {
 
 void put_block(detail::BinaryWriter& w, const BlockData& b) {
   w.put(b.samples);
-  w.put(b.sum_TS), w.put(b.sum_TL), w.put(b.sum_T), w.put(b.sum_q4), w.put(b.sum_q6), w.put(b.sum_F);
+  w.put(b.sum_TS), w.put(b.sum_TL), w.put(b.sum_T), w.put(b.sum_q4), w.put(b.sum_q6), w.put(b.sum_F), w.put(b.sum_psi6);
   for (int s = 0; s < 2; ++s) w.put(b.v2[s]), w.put(b.v4[s]), w.put(b.vcount[s]);
   for (const auto& v : b.histogram.counts) w.put_vector(v);
   w.put(b.start);
@@ -39,7 +39,8 @@ BlockData get_block(detail::BinaryReader& r) {
   BlockData b;
   b.samples = r.get<double>();
   b.sum_TS = r.get<double>(), b.sum_TL = r.get<double>(), b.sum_T = r.get<double>();
-  b.sum_q4 = r.get<double>(), b.sum_q6 = r.get<double>(), b.sum_F = r.get<double>();
+  b.sum_q4 = r.get<double>(), b.sum_q6 = r.get<double>(), b.sum_F = r.get<double>(),
+  b.sum_psi6 = r.get<double>();
   for (int s = 0; s < 2; ++s) b.v2[s] = r.get<double>(), b.v4[s] = r.get<double>(), b.vcount[s] = r.get<double>();
   for (auto& v : b.histogram.counts) v = r.get_vector<double>();
   b.histogram.bins = static_cast<int>(b.histogram.counts[0].size());
@@ -186,6 +187,7 @@ struct Sampler::State {
     bd.samples += 1;
     bd.sum_TS += TS, bd.sum_TL += TL, bd.sum_T += T;
     bd.sum_q4 += order.q4, bd.sum_q6 += order.q6, bd.sum_F += order.F_S1;
+    bd.sum_psi6 += hexatic_order(c, m);
     bd.histogram.relative_width = options.contact_bin;
     bd.histogram.bins = options.contact_bins;
     bd.histogram.add(c, m);
@@ -210,12 +212,13 @@ struct Sampler::State {
     const double area = c.Lx * c.Ly;
     const double N[2] = {static_cast<double>(r.N_S), static_cast<double>(r.N_L)};
     const double tau = block_length();
-    std::vector<double> TS, TL, T, q4, q6, F, Z, kurt[2], chi_k[3];
+    std::vector<double> TS, TL, T, q4, q6, F, psi6, Z, kurt[2], chi_k[3];
     for (const auto& b : blocks) {
       if (b.samples <= 0) continue;
       const double bTS = b.sum_TS / b.samples, bTL = b.sum_TL / b.samples, bT = b.sum_T / b.samples;
       TS.push_back(bTS), TL.push_back(bTL), T.push_back(bT);
       q4.push_back(b.sum_q4 / b.samples), q6.push_back(b.sum_q6 / b.samples), F.push_back(b.sum_F / b.samples);
+      psi6.push_back(b.sum_psi6 / b.samples);
       for (int s = 0; s < 2; ++s) {
         const double m2 = b.v2[s] / std::max(1.0, b.vcount[s]), m4 = b.v4[s] / std::max(1.0, b.vcount[s]);
         kurt[s].push_back(m2 > 0 ? m4 / (m2 * m2) - 3.0 : 0.0);
@@ -263,10 +266,11 @@ struct Sampler::State {
     }
     r.T_S = estimate(TS), r.T_L = estimate(TL), r.T = estimate(T);
     r.q4 = estimate(q4), r.q6 = estimate(q6), r.F_S1 = estimate(F), r.Z = estimate(Z);
+    r.psi6 = estimate(psi6);
     for (int s = 0; s < 2; ++s) r.kurtosis[s] = estimate(kurt[s]);
     const double B = static_cast<double>(leave_one_out.size());
     for (int p = 0; p < 3; ++p) {
-      r.chi_collision[p] = estimate(chi_k[p]);
+      r.chi[p] = estimate(chi_k[p]);
       double jk_mean = 0;
       for (const auto& v : leave_one_out) jk_mean += v[p];
       double var = 0;
@@ -277,7 +281,7 @@ struct Sampler::State {
       }
       r.chi_contact[p] = {chi_all[p], std::sqrt(var)};
       // Error of the difference: both errors added in quadrature (conservative).
-      r.chi_difference[p] = {r.chi_collision[p].mean - chi_all[p], std::sqrt(var + std::pow(r.chi_collision[p].error, 2))};
+      r.chi_difference[p] = {r.chi[p].mean - chi_all[p], std::sqrt(var + std::pow(r.chi[p].error, 2))};
     }
     if (!blocks.empty()) {
       const CollisionStatistics& first = blocks.front().start;

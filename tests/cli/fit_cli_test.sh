@@ -14,7 +14,7 @@ model=(--q 0.476 --xs 0.5 --alpha 0.94 --Tb 34.175)
 run=(--N 600 --time 6 --equilibrate 3 --seed 2)
 "$granmix" scan "${model[@]}" "${run[@]}" --branch fluid --phi 0.3,0.55,0.7,0.8 --out fluid.csv 2> /dev/null || failures=$((failures+1))
 "$granmix" scan "${model[@]}" "${run[@]}" --branch s1 --phi 0.86,0.88,0.9 --out s1.csv 2> /dev/null || failures=$((failures+1))
-{ cat fluid.csv; tail -n +2 s1.csv; } > table.csv
+{ cat fluid.csv; grep -v '^#' s1.csv | tail -n +2; } > table.csv
 "$granmix" fit temperature --table table.csv "${model[@]}" --coexistence 0.8,0.86 -o theory.json || { echo "FAIL: fit temperature"; failures=$((failures+1)); }
 "$granmix" fit temperature --table table.csv --q 0.476 --xs 0.5 --Tb 34.175 --alpha 0.97 --free alpha -o alpha.json || { echo "FAIL: fit temperature --free alpha"; failures=$((failures+1)); }
 "$granmix" fit chi --table table.csv --branch fluid -o chi_fluid.json || { echo "FAIL: fit chi fluid"; failures=$((failures+1)); }
@@ -51,13 +51,13 @@ sys.exit(1 if bad else 0)
 PY
 
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
-cut -d, -f1-3,5- table.csv > missing.csv  # drops T_S_err
+grep -v '^#' table.csv | cut -d, -f1-3,5- > missing.csv  # drops T_S_err
 expect_error "missing column 'T_S_err'" fit temperature --table missing.csv
-sed '3s/^fluid,\([^,]*\),[^,]*,/fluid,\1,nan,/' table.csv > nan.csv
+grep -v '^#' table.csv | sed '3s/^fluid,\([^,]*\),[^,]*,/fluid,\1,nan,/' > nan.csv
 expect_error "nan.csv:3: column 'T_S' is not a finite number" fit temperature --table nan.csv
-awk -F, 'BEGIN{OFS=","} NR==2{$4=-0.5} {print}' table.csv > negative.csv
+grep -v '^#' table.csv | awk -F, 'BEGIN{OFS=","} NR==2{$4=-0.5} {print}' > negative.csv
 expect_error "negative.csv:2: column 'T_S_err' = -0.5 is a negative error" fit temperature --table negative.csv
-head -3 table.csv > two.csv
+grep -v '^#' table.csv | head -3 > two.csv
 expect_error "too few" fit chi --table two.csv --branch fluid
 expect_error "--branch = liquid" fit chi --table table.csv --branch liquid
 expect_error "--free = beta" fit temperature --table table.csv --free beta

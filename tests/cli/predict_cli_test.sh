@@ -12,7 +12,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 p=(predict)
 expect_error "--phi = 0 is outside the allowed range (0, 0.84)" "${p[@]}" --phi 0
 expect_error "--phi = -0.2" "${p[@]}" --phi -0.2
-expect_error "--phi = 0.9 is outside the allowed range (0, 0.84) for chi model 'jenkins-mancini'" "${p[@]}" --phi 0.9
+expect_error "--phi = 0.9 is outside the allowed range (0, 0.84) for chi model 'lens'" "${p[@]}" --phi 0.9
 expect_error "--phi = 0.85" "${p[@]}" --phi 0.85 --chi-model henderson
 expect_error "--phi = 1 is outside the allowed range (0, 1)" "${p[@]}" --phi 1 --chi 1,1,1
 expect_error "--alpha = 1.2 is outside the allowed range (0, 1]" "${p[@]}" --phi 0.1 --alpha 1.2
@@ -44,7 +44,12 @@ expect_error "missing column 'chi_LS'" "${p[@]}" --phi 0.15 --chi-table "$data/c
 expect_error "chi_table_not_a_number.csv:3: column 'chi_LL' holds 'abc'" "${p[@]}" --phi 0.15 --chi-table "$data/chi_table_not_a_number.csv"
 expect_error "several branches" "${p[@]}" --phi 0.15 --chi-table "$data/chi_table_two_branches.csv"
 expect_error "--phi = 0.8 is outside the allowed range [0.1, 0.7]" "${p[@]}" --phi 0.8 --chi-table "$data/chi_table_two_branches.csv" --branch fluid
-expect_error "--branch = fluid is outside the allowed range (only with --chi-table)" "${p[@]}" --phi 0.1 --branch fluid
+expect_error "--branch = fluid is outside the allowed range (not with --chi: constant values have no branch)" "${p[@]}" --phi 0.1 --chi 1,1,1 --branch fluid
+expect_error "--branch = crystal is outside the allowed range {fluid, s1}" "${p[@]}" --phi 0.1 --branch crystal
+expect_error "--phi = 0.8 is outside the allowed range [0.84, 0.96335" "${p[@]}" --phi 0.8 --branch s1
+expect_error "--xs = 0.6 is outside the allowed range {0.5} for chi model 's1-cell'" "${p[@]}" --phi 0.88 --branch s1 --xs 0.6
+expect_error "--coexistence = 0.86,0.83 is outside the allowed range phi_liq,phi_sol with 0 < phi_liq < phi_sol < 1" "${p[@]}" --coexistence 0.86,0.83
+expect_error "--phi = 0.85 is outside the allowed range (0, 0.84) for chi model 'lens'" "${p[@]}" --coexistence 0.85,0.9
 expect_error "Could not convert" "${p[@]}" --phi abc
 expect_error "--phi = 0.9" hcs --phi 0.9
 expect_error "--times = 1:2" relax --phi 0.1 --times 1:2

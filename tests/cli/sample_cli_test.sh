@@ -31,10 +31,13 @@ expect_error "--resume" sample --resume "$tmp/nothing-here"
 # A small good run from a TOML file with the same keys as the flags.
 printf 'N = 300\nphi = 0.5\nalpha = 0.94\nTb = 25\ntime = 2\nequilibrate = 0.5\nseed = 4\nblocks = 4\n' > "$tmp/run.toml"
 out=$("$granmix" sample --config "$tmp/run.toml" --out "$tmp/run" --validate) || { echo "FAIL: sample from TOML"; failures=$((failures+1)); }
-for key in T_S T_S_err T_L T_L_err T T_err chi_SS chi_SS_err chi_LS chi_LL chi_SS_collision chi_LS_collision_err \
-           chi_LL_collision Z Z_err q4 q6 F_S1 F_S1_err phi N collisions collisions_per_second seed git_revision; do
+for key in T_S T_S_err T_L T_L_err T T_err chi_SS chi_SS_err chi_LS chi_LL chi_SS_contact chi_LS_contact_err \
+           chi_LL_contact chi_LL_route_difference Z Z_err q4 q6 psi6 F_S1 F_S1_err phi N collisions \
+           collisions_per_second seed git_revision format_version; do
   grep -q "\"$key\"" <<<"$out" || { echo "FAIL: summary lacks $key"; failures=$((failures+1)); }
 done
+# The old key of the collision route is gone (format 2: chi_ij is the collision route).
+if grep -q '_collision"' <<<"$out"; then echo "FAIL: summary still has *_collision keys"; failures=$((failures+1)); fi
 if grep -Eqiw 'nan|inf' <<<"$out"; then echo "FAIL: NaN in the summary"; failures=$((failures+1)); fi
 for f in summary.json run.json timeseries.csv profiles.csv chi_table.csv final.xyz; do
   [ -s "$tmp/run/$f" ] || { echo "FAIL: missing $tmp/run/$f"; failures=$((failures+1)); }

@@ -11,10 +11,10 @@ cd "$tmp"
 args=(scan --N 300 --time 1 --equilibrate 0.5 --sample-interval 0.05 --blocks 4 --phi 0.3,0.6 --branch both --seed 3)
 
 "$granmix" "${args[@]}" --jobs 2 --out serial.csv 2> serial.log || { echo "FAIL: serial scan"; cat serial.log; failures=$((failures+1)); }
-[ "$(tail -n +2 serial.csv | wc -l)" -eq 4 ] || { echo "FAIL: expected 4 rows"; failures=$((failures+1)); }
+[ "$(grep -v '^#' serial.csv | tail -n +2 | wc -l)" -eq 4 ] || { echo "FAIL: expected 4 rows"; failures=$((failures+1)); }
 grep -q '^fluid,0.3,' serial.csv && grep -q '^s1,0.6,' serial.csv || { echo "FAIL: rows for both branches"; failures=$((failures+1)); }
 for col in branch phi T_S T_S_err T_L T_L_err T T_err chi_SS chi_SS_err chi_LS chi_LS_err chi_LL chi_LL_err q4 q4_err F_S1 F_S1_err; do
-  head -1 serial.csv | tr , '\n' | grep -qx "$col" || { echo "FAIL: column $col missing"; failures=$((failures+1)); }
+  grep -v '^#' serial.csv | head -1 | tr , '\n' | grep -qx "$col" || { echo "FAIL: column $col missing"; failures=$((failures+1)); }
 done
 # The table feeds predict for each branch.
 "$granmix" predict --chi-table serial.csv --branch s1 --format csv > /dev/null || { echo "FAIL: predict from scan"; failures=$((failures+1)); }
@@ -36,7 +36,7 @@ grep -q "different scan" mixed.log || { echo "FAIL: no message for mixed paramet
 rc=$?
 [ "$rc" -eq 3 ] || { echo "FAIL: exit code $rc for a failed point (want 3)"; failures=$((failures+1)); }
 grep -q "point fluid phi = 0.87 failed" fail.log || { echo "FAIL: failure not reported"; cat fail.log; failures=$((failures+1)); }
-[ "$(tail -n +2 fail.csv | wc -l)" -eq 1 ] || { echo "FAIL: the good point was lost"; failures=$((failures+1)); }
+[ "$(grep -v '^#' fail.csv | tail -n +2 | wc -l)" -eq 1 ] || { echo "FAIL: the good point was lost"; failures=$((failures+1)); }
 expect_bad() { "$granmix" "$@" 2> bad.log >/dev/null; local rc=$?; [ $rc -eq 2 ] || { echo "FAIL: granmix $* rc=$rc"; failures=$((failures+1)); }; }
 expect_bad scan --phi 0.5 --branch liquid --out x.csv
 expect_bad scan --out x.csv

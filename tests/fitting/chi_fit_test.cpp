@@ -62,7 +62,7 @@ TEST_CASE("S1 branch fit: free-volume divergence, chi_SS held at zero", "[fittin
   theory::Mixture m;  // q = 0.476: a_min = sigma_L, phi_cp = pi (1 + q^2) / 4
   ChiBranchModel truth;
   truth.branch = Branch::s1;
-  truth.divergence = s1_close_packing(m);
+  truth.divergence = theory::s1_close_packing(m).area_fraction;
   truth.pairs[1] = {true, {0.35, 1.2}, {}, 0, 0};
   truth.pairs[2] = {true, {0.30, 0.8}, {}, 0, 0};
   const std::vector<double> phis = {0.84, 0.85, 0.86, 0.87, 0.88, 0.89, 0.9, 0.91};

@@ -84,7 +84,7 @@ TEST_CASE("temperature curves propagate chi uncertainties; coexistence picks the
   for (int k = 0; k < 3; ++k) fluid.pairs[k] = {true, {-0.4, 0.1}, {1e-4, 0, 0, 1e-4}, 0, 10};
   ChiBranchModel s1;
   s1.branch = Branch::s1;
-  s1.divergence = s1_close_packing(m);
+  s1.divergence = theory::s1_close_packing(m).area_fraction;
   s1.pairs[1] = {true, {0.3, 1.0}, {1e-6, 0, 0, 1e-6}, 0, 10};
   s1.pairs[2] = {true, {0.3, 0.5}, {1e-6, 0, 0, 1e-6}, 0, 10};
   const theory::Driving d{theory::DrivingModel::langevin, 1.0, 34.175};

@@ -110,8 +110,8 @@ TEST_CASE("binary elastic mixture: virial pressure equals the contact-value rout
   // In equilibrium the collision-frequency route gives the same contact values.
   for (int p = 0; p < 3; ++p) {
     INFO("pair " << p << " contact " << r.chi_contact[p].mean << " +- " << r.chi_contact[p].error << " collision "
-                 << r.chi_collision[p].mean << " +- " << r.chi_collision[p].error);
-    CHECK(std::abs(r.chi_difference[p].mean) < 4 * r.chi_difference[p].error + 0.02 * r.chi_collision[p].mean);
+                 << r.chi[p].mean << " +- " << r.chi[p].error);
+    CHECK(std::abs(r.chi_difference[p].mean) < 4 * r.chi_difference[p].error + 0.02 * r.chi[p].mean);
   }
 }
 
@@ -132,7 +132,7 @@ TEST_CASE("dilute inelastic mixture: T_S and T_L agree with the kinetic theory",
   const SampleResult r = sample_fluid(m, 1000, phi, 0.5, o, 13);
   theory::Mixture mix;
   const theory::Driving d{theory::DrivingModel::langevin, 0.05, 25.0};
-  const theory::ContactValues chi{r.chi_collision[0].mean, r.chi_collision[1].mean, r.chi_collision[2].mean};
+  const theory::ContactValues chi{r.chi[0].mean, r.chi[1].mean, r.chi[2].mean};
   const auto with_measured_chi = theory::steady_state_temperatures(
       theory::EnergyBalance(mix, phi, theory::Restitution::uniform(0.8), d, chi));
   const auto with_chi_one = theory::steady_state_temperatures(
@@ -199,12 +199,12 @@ TEST_CASE("S1 crystal: chi_SS = 0; stable at phi = 0.88, melts at phi = 0.78 (al
   const SampleResult solid = run(0.88);
   CHECK(solid.F_S1.mean > 0.95);
   CHECK(solid.q4.mean > 0.9);
-  CHECK(solid.chi_collision[0].mean == 0.0);  // S-S pairs never touch in S1
+  CHECK(solid.chi[0].mean == 0.0);  // S-S pairs never touch in S1
   CHECK(solid.chi_contact[0].mean == 0.0);
-  CHECK(solid.chi_collision[2].mean > 0.0);
+  CHECK(solid.chi[2].mean > 0.0);
   const SampleResult liquid = run(0.78);
   CHECK(liquid.series.back().F_S1 < 0.1);
-  CHECK(liquid.chi_collision[0].mean > 0.0);
+  CHECK(liquid.chi[0].mean > 0.0);
 }
 
 TEST_CASE("checkpoint and resume reproduce the uninterrupted run bit for bit", "[sim][sampler][checkpoint]") {

@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <array>
 #include <map>
+#include <mutex>
+#include <numbers>
 #include <sstream>
 
 #include "granmix/theory/errors.hpp"
@@ -16,18 +19,82 @@ namespace {
 // Random close packing of (bidisperse) disks, phi_J ~ 0.84 (O'Hern et al.,
 // PRE 68, 011306 (2003)): fluid contact-value formulas are used below it only.
 constexpr double kFluidLimit = 0.84;
+// A table row's phi matches a requested phi within this (granmix prints phi to 12
+// digits in tables and to 17 in summaries: 0.88 and 0.8800000000000405 are one phi).
+constexpr double kTablePhiTolerance = 1e-9;
+// Lens model (Eq. 27): resummation exponent p and the one-component correction h, r,
+// fitted to tests/data/reference_chi (all 21 mixtures, fluid points with phi <= 0.77).
+constexpr double kLensP = 1.2162;
+constexpr double kLensH = 0.0645;
+constexpr double kLensR = 0.3846;
+// S1 model (Eq. 31): prefactor kappa_ij(phi) = k0 + k1 x + k2 x^2, x = phi - 0.88, fitted
+// (weighted least squares) to tests/data/s1_chi/fit.csv (alpha = 1, q = 0.476, x_S = 0.5).
+constexpr double kS1ReferencePhi = 0.88;
+constexpr double kS1KappaLS[3] = {0.6923, -0.9068, -7.5501};
+constexpr double kS1KappaLL[3] = {0.6896, 0.6708, 22.0302};
+// Below it the S1 crystal melts (the seed's coexistence lies at phi ~ 0.83-0.86).
+constexpr double kS1MinPhi = 0.84;
 }  // namespace
 
 ContactValues ContactValueModel::evaluate(const Mixture& mixture, double phi) const {
+  check_mixture(mixture);
   const double lo = min_area_fraction(mixture), hi = max_area_fraction(mixture);
-  const bool low_ok = includes_min() ? phi >= lo : phi > lo;
-  if (!std::isfinite(phi) || !low_ok || !(phi <= hi && (phi < hi || includes_min()))) {
+  const double tol = range_tolerance();
+  const bool low_ok = includes_min() ? phi >= lo - tol : phi > lo;
+  const bool high_ok = includes_max() ? phi <= hi + tol : phi < hi;
+  if (!std::isfinite(phi) || !low_ok || !high_ok) {
     const std::string range = std::string(includes_min() ? "[" : "(") + format_number(lo) + ", " +
-                              format_number(hi) + (includes_min() ? "]" : ")") + " for chi model '" +
+                              format_number(hi) + (includes_max() ? "]" : ")") + " for chi model '" +
                               name() + "'";
     throw ParameterError("phi", phi, range);
   }
-  return evaluate_unchecked(mixture, phi);
+  return evaluate_unchecked(mixture, std::clamp(phi, lo, hi));
+}
+
+std::string to_string(Phase phase) { return phase == Phase::s1 ? "s1" : "fluid"; }
+
+Phase parse_phase(const std::string& name) {
+  if (name == "fluid") return Phase::fluid;
+  if (name == "s1") return Phase::s1;
+  throw ParameterError("branch", name, "{fluid, s1}");
+}
+
+double lens_area(double a, double b, double d) {
+  if (d >= a + b) return 0.0;
+  if (d <= std::abs(a - b)) return std::numbers::pi * std::min(a, b) * std::min(a, b);
+  // Two circular segments minus nothing: Eq. (26b).
+  const double ca = std::clamp((d * d + a * a - b * b) / (2.0 * d * a), -1.0, 1.0);
+  const double cb = std::clamp((d * d + b * b - a * a) / (2.0 * d * b), -1.0, 1.0);
+  const double k = (-d + a + b) * (d + a - b) * (d - a + b) * (d + a + b);
+  return a * a * std::acos(ca) + b * b * std::acos(cb) - 0.5 * std::sqrt(std::max(0.0, k));
+}
+
+ContactValues first_order_chi_coefficients(const Mixture& m) {
+  m.validate();
+  // Eq. (26): y_ij(sigma_ij) = 1 + sum_k n_k A(sigma_ik, sigma_jk; sigma_ij) + O(n^2),
+  // n_k = x_k n, n = 4 phi / (pi M2).
+  double M2 = 0.0;
+  for (int k = 0; k < kSpecies; ++k) M2 += m.number_fraction(k) * m.diameter(k) * m.diameter(k);
+  auto c = [&](int i, int j) {
+    double sum = 0.0;
+    for (int k = 0; k < kSpecies; ++k)
+      sum += m.number_fraction(k) * lens_area(m.contact_distance(i, k), m.contact_distance(j, k), m.contact_distance(i, j));
+    return 4.0 / (std::numbers::pi * M2) * sum;
+  };
+  return {c(kSmall, kSmall), c(kSmall, kLarge), c(kLarge, kLarge)};
+}
+
+S1ClosePacking s1_close_packing(const Mixture& m) {
+  m.validate();
+  // Eq. (29): the L square lattice closes when L-L touch (a = sigma_LL) or when the
+  // centred S touches its four L (a / sqrt 2 = sigma_LS), whichever comes first.
+  const double ll = m.contact_distance(kLarge, kLarge), ls = std::sqrt(2.0) * m.contact_distance(kSmall, kLarge);
+  S1ClosePacking cp;
+  cp.lattice_constant = std::max(ll, ls);
+  cp.limiting_pair = std::abs(ll - ls) <= 1e-12 ? "LL+LS" : ll > ls ? "LL" : "LS";
+  const double sS = m.diameter(kSmall), sL = m.diameter(kLarge);
+  cp.area_fraction = std::numbers::pi * (sS * sS + sL * sL) / (4.0 * cp.lattice_constant * cp.lattice_constant);
+  return cp;
 }
 
 namespace {
@@ -46,6 +113,50 @@ class ConstantChi final : public ContactValueModel {
 };
 
 double henderson(double phi) { return (1.0 - 7.0 * phi / 16.0) / ((1.0 - phi) * (1.0 - phi)); }
+
+// Eq. (27): the lens fluid model. chi_ij = B_ij(phi) exp[e_ij phi^2/(1-phi)^p - h phi^3/(1-phi)^r],
+// B_ij = 1/(1-phi) + (c_ij - 1) phi/(1-phi)^2, e_ij = d_ij - 2 c_ij + 1: exact to second
+// order in phi for any sigma_LS; p, h, r fitted once to the alpha = 1 reference table.
+class LensFluidChi final : public ContactValueModel {
+ public:
+  std::string name() const override { return "lens"; }
+  std::string validity() const override {
+    return "fluid of binary disks, any q, x_S, sigma_LS in [q, 1]; exact to second order in phi (docs Eqs. 26-28); "
+           "against the alpha = 1 reference table (tests/data/reference_chi, 21 mixtures): within 1.5 % for "
+           "phi <= 0.5, rms 1.4 % (max 9 %) for phi <= 0.7, worse beyond (docs §4)";
+  }
+  double max_area_fraction(const Mixture&) const override { return kFluidLimit; }
+
+ protected:
+  ContactValues evaluate_unchecked(const Mixture& m, double phi) const override {
+    const auto [c, d] = coefficients(m);
+    const double u = 1.0 - phi;
+    auto chi = [&](double cij, double dij) {
+      const double base = 1.0 / u + (cij - 1.0) * phi / (u * u);
+      const double e = dij - 2.0 * cij + 1.0;
+      return base * std::exp(e * phi * phi / std::pow(u, kLensP) - kLensH * phi * phi * phi / std::pow(u, kLensR));
+    };
+    return {chi(c.SS, d.SS), chi(c.LS, d.LS), chi(c.LL, d.LL)};
+  }
+
+ private:
+  // The coefficients depend on the mixture only; the second-order quadrature costs
+  // ~10 ms, so they are kept for the last mixture seen (fits and phi scans reuse it).
+  std::pair<ContactValues, ContactValues> coefficients(const Mixture& m) const {
+    const std::array<double, 4> key = {m.size_ratio, m.small_fraction, m.contact_distance(kSmall, kLarge), 0.0};
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!cached_ || key != key_) {
+      value_ = {first_order_chi_coefficients(m), second_order_chi_coefficients(m)};
+      key_ = key;
+      cached_ = true;
+    }
+    return value_;
+  }
+  mutable std::mutex mutex_;
+  mutable bool cached_ = false;
+  mutable std::array<double, 4> key_{};
+  mutable std::pair<ContactValues, ContactValues> value_;
+};
 
 class HendersonChi final : public ContactValueModel {
  public:
@@ -79,6 +190,43 @@ class JenkinsManciniChi final : public ContactValueModel {
       return 1.0 / (1.0 - phi) + 9.0 / 16.0 * phi / ((1.0 - phi) * (1.0 - phi)) * z;
     };
     return {chi(kSmall, kSmall), chi(kSmall, kLarge), chi(kLarge, kLarge)};
+  }
+};
+
+// Eq. (30)-(31): S1 bond free-volume theory. Valid at x_S = 0.5 (one S per L).
+class S1CellChi final : public ContactValueModel {
+ public:
+  std::string name() const override { return "s1-cell"; }
+  std::string validity() const override {
+    return "S1 crystal, x_S = 0.5; bond free-volume theory (docs Eq. 30) with the prefactor fitted to the "
+           "sampler at q = 0.476, alpha = 1 (Eq. 31); validated 0.84 <= phi <= 0.93 at q = 0.476";
+  }
+  void check_mixture(const Mixture& m) const override {
+    m.validate();
+    if (std::abs(m.small_fraction - 0.5) > 1e-12)
+      throw ParameterError("xs", m.small_fraction, "{0.5} for chi model 's1-cell' (the S1 cell holds one S per L)");
+  }
+  double min_area_fraction(const Mixture&) const override { return kS1MinPhi; }
+  double max_area_fraction(const Mixture& m) const override { return s1_close_packing(m).area_fraction; }
+
+ protected:
+  bool includes_min() const override { return true; }
+  bool includes_max() const override { return false; }
+  ContactValues evaluate_unchecked(const Mixture& m, double phi) const override {
+    const double sS = m.diameter(kSmall), sL = m.diameter(kLarge);
+    // Square L lattice with one S per cell: a^2 holds one L and one S (Eq. 29).
+    const double a = std::sqrt(std::numbers::pi * (sS * sS + sL * sL) / (4.0 * phi));
+    const double n_j = 1.0 / (a * a);  // n_S = n_L = n / 2
+    auto bond = [&](double distance, double sigma, double kappa) {
+      // Eq. (30): chi = kappa z / (2 pi sigma n_j h), z = 4 bonds, h = distance - sigma.
+      return kappa * 4.0 / (2.0 * std::numbers::pi * sigma * n_j * (distance - sigma));
+    };
+    const double x = phi - kS1ReferencePhi;
+    ContactValues v;
+    v.SS = 0.0;  // S sit in distinct cells, a apart, and a > sigma_SS: they never touch
+    v.LS = bond(a / std::sqrt(2.0), m.contact_distance(kSmall, kLarge), kS1KappaLS[0] + x * (kS1KappaLS[1] + x * kS1KappaLS[2]));
+    v.LL = bond(a, m.contact_distance(kLarge, kLarge), kS1KappaLL[0] + x * (kS1KappaLL[1] + x * kS1KappaLL[2]));
+    return v;
   }
 };
 
@@ -122,6 +270,7 @@ class TableChi final : public ContactValueModel {
 
  protected:
   bool includes_min() const override { return true; }
+  double range_tolerance() const override { return kTablePhiTolerance; }
   ContactValues evaluate_unchecked(const Mixture&, double phi) const override {
     if (rows_.size() == 1) return {rows_[0].SS, rows_[0].LS, rows_[0].LL};
     double v[3];
@@ -170,10 +319,18 @@ std::vector<double> table_area_fractions(const ContactValueModel& model) {
   return {};
 }
 
+std::unique_ptr<ContactValueModel> make_lens_fluid_chi() { return std::make_unique<LensFluidChi>(); }
+std::unique_ptr<ContactValueModel> make_s1_cell_chi() { return std::make_unique<S1CellChi>(); }
+std::unique_ptr<ContactValueModel> make_default_chi(Phase phase) {
+  return phase == Phase::s1 ? make_s1_cell_chi() : make_lens_fluid_chi();
+}
+
 std::unique_ptr<ContactValueModel> make_chi_model(const std::string& name) {
+  if (name == "lens") return make_lens_fluid_chi();
   if (name == "henderson") return make_henderson_chi();
   if (name == "jenkins-mancini" || name == "jm" || name == "syl") return make_jenkins_mancini_chi();
-  throw ParameterError("chi-model", name, "{henderson, jenkins-mancini}");
+  if (name == "s1-cell") return make_s1_cell_chi();
+  throw ParameterError("chi-model", name, "{lens, henderson, jenkins-mancini, s1-cell}");
 }
 
 std::vector<ChiTableRow> read_chi_table(const std::string& path, const std::string& branch) {

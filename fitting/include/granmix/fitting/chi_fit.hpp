@@ -66,7 +66,6 @@ struct ChiFitSummary {
 ChiFitSummary fit_chi_branch(const std::vector<ChiPoint>& data, const theory::Mixture& mixture,
                              const ChiFitOptions& options);
 
-// The S1 close packing of a mixture (Eq. F2).
-double s1_close_packing(const theory::Mixture& mixture);
+// The S1 close packing is theory::s1_close_packing (docs/kinetic-theory.md Eq. 29).
 
 }  // namespace granmix::fitting

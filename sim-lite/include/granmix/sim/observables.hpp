@@ -18,6 +18,13 @@ struct BondOrder {
 };
 BondOrder bond_order(const Configuration& c, double cutoff, double q4_threshold = 0.8);
 
+// Global hexatic order |<psi6_k>| over all particles (docs/sampler.md §6):
+// psi6_k = mean of exp(6 i theta_kj) over the neighbours j with r_kj < relative_cutoff
+// sigma_kj (any species). About 1/sqrt(N) in an isotropic fluid, O(1) in a
+// hexatic or hexagonal-crystal state: the reference table uses it to say where
+// a mixture stops being a homogeneous fluid.
+double hexatic_order(const Configuration& c, const ModelParameters& model, double relative_cutoff = 1.4);
+
 // Pair counts in shells [sigma_ij (1 + k w), sigma_ij (1 + (k+1) w)), k < bins.
 struct ContactHistogram {
   double relative_width = 0.005;

@@ -45,12 +45,13 @@ struct Profiles {
 
 struct SampleResult {
   Estimate T_S, T_L, T;
-  // chi_ij: contact route (g_ij(r) pooled over the run, extrapolated to contact;
-  // jackknife error over blocks) and collision route (Eq. S4, block averages);
-  // chi_difference = collision - contact (jackknife).
-  std::array<Estimate, 3> chi_contact, chi_collision, chi_difference;  // SS, LS, LL
+  // chi: the collision route (Eq. S4, block averages), what the kinetic theory
+  // consumes; chi_contact: g_ij(r) pooled over the run, extrapolated to contact
+  // (jackknife error over blocks); chi_difference = chi - chi_contact (jackknife).
+  std::array<Estimate, 3> chi_contact, chi, chi_difference;  // SS, LS, LL
   Estimate Z;
   Estimate q4, q6, F_S1;
+  Estimate psi6;  // global hexatic order, all particles (hexatic_order)
   std::array<Estimate, 2> kurtosis;  // excess kurtosis of a velocity component, S and L
   double phi = 0;
   std::size_t N = 0, N_S = 0, N_L = 0;

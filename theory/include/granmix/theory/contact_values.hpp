@@ -17,13 +17,48 @@ class ContactValueModel {
   virtual double max_area_fraction(const Mixture& mixture) const = 0;
   // Smallest area fraction (exclusive unless a table says otherwise).
   virtual double min_area_fraction(const Mixture&) const { return 0.0; }
-  // chi_ij at phi. Throws ParameterError("phi", ...) outside the valid range.
+  // chi_ij at phi. Throws ParameterError("phi", ...) outside the valid range
+  // (and ParameterError for a mixture the model does not describe).
   ContactValues evaluate(const Mixture& mixture, double area_fraction) const;
+  // What the model is and where it has been checked, for the output's provenance.
+  virtual std::string validity() const { return ""; }
+  // Throws ParameterError if the model does not describe this mixture.
+  virtual void check_mixture(const Mixture&) const {}
 
  protected:
   virtual ContactValues evaluate_unchecked(const Mixture& mixture, double area_fraction) const = 0;
   virtual bool includes_min() const { return false; }
+  virtual bool includes_max() const { return includes_min(); }
+  // How far outside [min, max] a phi may lie and still count as inside (tables: the
+  // phi a run printed and the phi its table row holds differ in the last digits).
+  virtual double range_tolerance() const { return 0.0; }
 };
+
+// The phase whose contact values a model describes.
+enum class Phase { fluid, s1 };
+std::string to_string(Phase phase);
+Phase parse_phase(const std::string& name);  // "fluid" | "s1"; throws ParameterError("branch", ...)
+
+// Exact first-order coefficients c_ij of chi_ij = 1 + c_ij phi + O(phi^2) for any
+// sigma_LS (lens areas of the exclusion disks, docs/kinetic-theory.md Eq. 26).
+ContactValues first_order_chi_coefficients(const Mixture& mixture);
+
+// Exact second-order coefficients d_ij of chi_ij = 1 + c_ij phi + d_ij phi^2 + O(phi^3)
+// (the eight two-field-point diagrams of the cavity function, Eq. 28; deterministic
+// quadrature, ~10 ms). For one-component disks d = 4 B4/B2^3 = 2.12892.
+ContactValues second_order_chi_coefficients(const Mixture& mixture);
+
+// Area of the intersection of two disks of radii a, b whose centres are d apart (Eq. 26).
+double lens_area(double a, double b, double d);
+
+// Close packing of the S1 crystal (a square lattice of L with one S at each cell
+// centre): lattice constant a_cp = max(sigma_LL, sqrt(2) sigma_LS), Eq. (29).
+struct S1ClosePacking {
+  double area_fraction = 0;     // phi_cp = pi (sigma_S^2 + sigma_L^2) / (4 a_cp^2)
+  double lattice_constant = 0;  // a_cp
+  std::string limiting_pair;    // "LL", "LS" or "LL+LS" (both touch at a_cp)
+};
+S1ClosePacking s1_close_packing(const Mixture& mixture);
 
 // Values given by the user, the same at every phi (Eq. 18).
 std::unique_ptr<ContactValueModel> make_constant_chi(const ContactValues& values);
@@ -55,7 +90,22 @@ std::vector<double> table_area_fractions(const ContactValueModel& model);
 // Throws InputError naming the file, line and column.
 std::vector<ChiTableRow> read_chi_table(const std::string& path, const std::string& branch = "");
 
-// "henderson" | "jenkins-mancini" (alias "jm", "syl"). Throws ParameterError("chi-model", ...).
+// Fluid contact values of non-additive (and additive) binary disks, exact to first
+// order in phi (Eq. 26), higher orders by Eq. (27); validated against the sampler's
+// alpha = 1 reference table (tests/data/reference_chi) for phi <= 0.82. The default
+// fluid model.
+std::unique_ptr<ContactValueModel> make_lens_fluid_chi();
+
+// S1 crystal (x_S = 0.5): chi_SS = 0, chi_LS and chi_LL from the bond free-volume
+// (cell) theory of Eq. (30), diverging at the S1 close packing, with the fitted
+// prefactor of Eq. (31). The default S1 model.
+std::unique_ptr<ContactValueModel> make_s1_cell_chi();
+
+// The default model of a phase: lens (fluid), s1-cell (S1).
+std::unique_ptr<ContactValueModel> make_default_chi(Phase phase);
+
+// "lens" | "henderson" | "jenkins-mancini" (alias "jm", "syl") | "s1-cell".
+// Throws ParameterError("chi-model", ...).
 std::unique_ptr<ContactValueModel> make_chi_model(const std::string& name);
 
 }  // namespace granmix::theory
