@@ -166,7 +166,8 @@ void ChiSourceFlags::add_to(CLI::App& app) {
 }
 
 std::unique_ptr<theory::ContactValueModel> ChiSourceFlags::make_model(std::string* description,
-                                                                      const theory::Mixture& mixture) const {
+                                                                      const theory::Mixture& mixture,
+                                                                      const theory::Restitution& restitution) const {
   const int sources = !chi.empty() + !chi_model.empty() + !chi_table.empty();
   if (sources > 1) throw ParameterError("chi", "several sources", "exactly one of --chi, --chi-model, --chi-table");
   if (!branch.empty() && !chi.empty()) throw ParameterError("branch", branch, "(not with --chi: constant values have no branch)");
@@ -182,14 +183,11 @@ std::unique_ptr<theory::ContactValueModel> ChiSourceFlags::make_model(std::strin
     return theory::make_table_chi(theory::read_chi_table(chi_table, branch), chi_table);
   }
   if (!chi_model.empty()) {
-    auto model = theory::make_chi_model(chi_model);
+    auto model = theory::make_chi_model(chi_model, restitution);
     *description = model->name();
     return model;
   }
-  const theory::Phase phase = theory::parse_phase(branch.empty() ? "fluid" : branch);
-  auto model = phase == theory::Phase::s1 ? theory::make_s1_cell_chi()
-               : mixture.contact_rule == theory::ContactRule::additive ? theory::make_jenkins_mancini_chi()
-                                                                        : theory::make_lens_fluid_chi();
+  auto model = theory::make_default_chi(theory::parse_phase(branch.empty() ? "fluid" : branch), mixture, restitution);
   *description = model->name();
   return model;
 }

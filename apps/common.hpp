@@ -65,8 +65,8 @@ struct ChiSourceFlags {
   // Without --chi, --chi-model or --chi-table: the default model of the phase
   // (--branch, default fluid): lens for a non-additive fluid, jenkins-mancini for an
   // additive one, s1-cell for the S1 crystal (docs/kinetic-theory.md §4).
-  std::unique_ptr<theory::ContactValueModel> make_model(std::string* description,
-                                                        const theory::Mixture& mixture) const;
+  std::unique_ptr<theory::ContactValueModel> make_model(std::string* description, const theory::Mixture& mixture,
+                                                        const theory::Restitution& restitution) const;
   void record(nlohmann::json& parameters) const;
 };
 

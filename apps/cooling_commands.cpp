@@ -27,7 +27,7 @@ struct CoolingFlags {
 int run_hcs(const CoolingFlags& f) {
   const theory::Mixture mixture = f.model.mixture();
   std::string chi_description;
-  const auto chi_model = f.chi.make_model(&chi_description, mixture);
+  const auto chi_model = f.chi.make_model(&chi_description, mixture, f.model.restitution());
   const theory::ContactValues chi = chi_model->evaluate(mixture, f.phi);
   theory::Driving none = f.model.driving_model();
   none.gamma = 0.0;
@@ -54,7 +54,7 @@ int run_relax(const CoolingFlags& f) {
   const theory::Mixture mixture = f.model.mixture();
   const theory::Restitution restitution = f.model.restitution();
   std::string chi_description;
-  const auto chi_model = f.chi.make_model(&chi_description, mixture);
+  const auto chi_model = f.chi.make_model(&chi_description, mixture, f.model.restitution());
   const theory::ContactValues chi = chi_model->evaluate(mixture, f.phi);
   const theory::Driving after = f.model.driving_model();
   theory::Driving before = after;

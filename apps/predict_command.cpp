@@ -70,10 +70,10 @@ int run_coexistence(const PredictFlags& f, const theory::Mixture& mixture, const
     s1 = theory::make_table_chi(theory::read_chi_table(f.chi.chi_table, "s1"), f.chi.chi_table + " (s1)");
   } else {
     ChiSourceFlags source = f.chi;
-    fluid = source.make_model(&fluid_name, mixture);
+    fluid = source.make_model(&fluid_name, mixture, restitution);
     if (!f.chi.chi_model.empty()) throw ParameterError("chi-model", f.chi.chi_model, "(not with --coexistence: each phase uses its default model)");
     source.branch = "s1";
-    s1 = source.make_model(&s1_name, mixture);
+    s1 = source.make_model(&s1_name, mixture, restitution);
   }
   const auto c = theory::predict_coexistence(mixture, restitution, driving, v[0], v[1], *fluid, *s1, options);
   nlohmann::json parameters = f.model.to_json();
@@ -116,7 +116,7 @@ int run_predict(PredictFlags f) {
 
   if (!f.coexistence.empty()) return run_coexistence(f, mixture, restitution, driving, options);
   std::string chi_description;
-  const auto chi_model = f.chi.make_model(&chi_description, mixture);
+  const auto chi_model = f.chi.make_model(&chi_description, mixture, restitution);
 
   std::vector<double> phis;
   if (f.phi && !f.phi_range.empty()) throw ParameterError("phi", "both --phi and --phi-range", "one of them");

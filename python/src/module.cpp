@@ -11,6 +11,7 @@
 #include "granmix/fitting/temperature.hpp"
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/sampler.hpp"
+#include "granmix/theory/coexistence.hpp"
 #include "granmix/theory/contact_values.hpp"
 #include "granmix/theory/errors.hpp"
 #include "granmix/theory/steady_state.hpp"
@@ -173,10 +174,40 @@ PYBIND11_MODULE(_granmix, m) {
       .def("__repr__", [](const ContactValueModel& c) { return "<granmix.ContactValueModel '" + c.name() + "'>"; });
   m.def("lens_fluid", [] { return std::shared_ptr<ContactValueModel>(make_lens_fluid_chi()); },
         "fluid contact values of (non-)additive binary disks, exact to second order (docs Eqs. 26-28); the default fluid model");
-  m.def("s1_cell", [] { return std::shared_ptr<ContactValueModel>(make_s1_cell_chi()); },
-        "S1 crystal contact values, bond free-volume theory (docs Eqs. 29-31); the default S1 model");
-  m.def("chi_model", [](const std::string& name) { return std::shared_ptr<ContactValueModel>(make_chi_model(name)); },
-        py::arg("name"), "a chi model by its CLI name: lens, henderson, jenkins-mancini, s1-cell");
+  m.def("s1_cell", [](const Restitution& r) { return std::shared_ptr<ContactValueModel>(make_s1_cell_chi(r)); },
+        py::arg("restitution") = Restitution::uniform(1.0),
+        "S1 crystal contact values, bond free-volume theory with its inelastic factor (docs Eqs. 29-31); the default S1 model");
+  m.def("chi_model",
+        [](const std::string& name, const Restitution& r) { return std::shared_ptr<ContactValueModel>(make_chi_model(name, r)); },
+        py::arg("name"), py::arg("restitution") = Restitution::uniform(1.0),
+        "a chi model by its CLI name: lens, henderson, jenkins-mancini, s1-cell");
+  m.def("default_chi",
+        [](const std::string& branch, const Mixture& mix, const Restitution& r) {
+          return std::shared_ptr<ContactValueModel>(make_default_chi(parse_phase(branch), mix, r));
+        },
+        py::arg("branch"), py::arg("mixture"), py::arg("restitution") = Restitution::uniform(1.0),
+        "the default chi model of a branch ('fluid' or 's1'), as granmix predict picks it");
+  py::class_<PhaseTemperatures>(m, "PhaseTemperatures")
+      .def_readonly("phi", &PhaseTemperatures::phi)
+      .def_readonly("chi", &PhaseTemperatures::chi)
+      .def_readonly("T_S", &PhaseTemperatures::T_S)
+      .def_readonly("T_L", &PhaseTemperatures::T_L)
+      .def_readonly("T", &PhaseTemperatures::T)
+      .def_readonly("chi_model", &PhaseTemperatures::chi_model);
+  py::class_<CoexistencePrediction>(m, "CoexistencePrediction")
+      .def_readonly("liquid", &CoexistencePrediction::liquid)
+      .def_readonly("crystal", &CoexistencePrediction::crystal)
+      .def_readonly("difference", &CoexistencePrediction::difference)
+      .def_readonly("hotter", &CoexistencePrediction::hotter);
+  m.def(
+      "predict_coexistence",
+      [](const Mixture& mix, const Restitution& r, const Driving& d, double phi_liq, double phi_sol) {
+        return predict_coexistence(mix, r, d, phi_liq, phi_sol, *make_default_chi(Phase::fluid, mix, r),
+                                   *make_default_chi(Phase::s1, mix, r));
+      },
+      py::arg("mixture"), py::arg("restitution"), py::arg("driving"), py::arg("phi_liq"), py::arg("phi_sol"),
+      "theory-only T_S, T_L, T of the fluid at phi_liq and the S1 crystal at phi_sol with the default chi "
+      "models (docs/coexistence.md §4); .difference = T_crystal - T_liquid");
   py::class_<S1ClosePacking>(m, "S1ClosePacking")
       .def_readonly("area_fraction", &S1ClosePacking::area_fraction)
       .def_readonly("lattice_constant", &S1ClosePacking::lattice_constant)

@@ -32,6 +32,10 @@ constexpr double kLensR = 0.3846;
 constexpr double kS1ReferencePhi = 0.88;
 constexpr double kS1KappaLS[3] = {0.6923, -0.9068, -7.5501};
 constexpr double kS1KappaLL[3] = {0.6896, 0.6708, 22.0302};
+// Inelastic enhancement (Eq. 31b): kappa_ij *= 1 + u (b1 + b2 u + b3 x), u = 1 - alpha_ij,
+// fitted to the sampler at alpha = 0.97 and 0.85 (T_b = 34.175, gamma = 1), checked at 0.94.
+constexpr double kS1InelasticLS[3] = {0.5842, 1.8084, -0.954};
+constexpr double kS1InelasticLL[3] = {0.6574, 2.9859, -11.3108};
 // Below it the S1 crystal melts (the seed's coexistence lies at phi ~ 0.83-0.86).
 constexpr double kS1MinPhi = 0.84;
 }  // namespace
@@ -196,10 +200,13 @@ class JenkinsManciniChi final : public ContactValueModel {
 // Eq. (30)-(31): S1 bond free-volume theory. Valid at x_S = 0.5 (one S per L).
 class S1CellChi final : public ContactValueModel {
  public:
+  explicit S1CellChi(const Restitution& restitution) : restitution_(restitution) { restitution_.validate(); }
   std::string name() const override { return "s1-cell"; }
   std::string validity() const override {
     return "S1 crystal, x_S = 0.5; bond free-volume theory (docs Eq. 30) with the prefactor fitted to the "
-           "sampler at q = 0.476, alpha = 1 (Eq. 31); validated 0.84 <= phi <= 0.93 at q = 0.476";
+           "sampler at q = 0.476, alpha = 1, and its inelastic factor at alpha = 0.85, 0.97 in the "
+           "collision-dominated regime (Eq. 31); within 3 % of held-out runs for 0.84 <= phi <= 0.93, "
+           "alpha in {1, 0.94}, at q = 0.476";
   }
   void check_mixture(const Mixture& m) const override {
     m.validate();
@@ -222,12 +229,19 @@ class S1CellChi final : public ContactValueModel {
       return kappa * 4.0 / (2.0 * std::numbers::pi * sigma * n_j * (distance - sigma));
     };
     const double x = phi - kS1ReferencePhi;
+    auto kappa = [x](const double k[3], const double b[3], double alpha) {
+      const double u = 1.0 - alpha;
+      return (k[0] + x * (k[1] + x * k[2])) * (1.0 + u * (b[0] + b[1] * u + b[2] * x));
+    };
     ContactValues v;
     v.SS = 0.0;  // S sit in distinct cells, a apart, and a > sigma_SS: they never touch
-    v.LS = bond(a / std::sqrt(2.0), m.contact_distance(kSmall, kLarge), kS1KappaLS[0] + x * (kS1KappaLS[1] + x * kS1KappaLS[2]));
-    v.LL = bond(a, m.contact_distance(kLarge, kLarge), kS1KappaLL[0] + x * (kS1KappaLL[1] + x * kS1KappaLL[2]));
+    v.LS = bond(a / std::sqrt(2.0), m.contact_distance(kSmall, kLarge), kappa(kS1KappaLS, kS1InelasticLS, restitution_.LS));
+    v.LL = bond(a, m.contact_distance(kLarge, kLarge), kappa(kS1KappaLL, kS1InelasticLL, restitution_.LL));
     return v;
   }
+
+ private:
+  Restitution restitution_;
 };
 
 class TableChi final : public ContactValueModel {
@@ -320,16 +334,19 @@ std::vector<double> table_area_fractions(const ContactValueModel& model) {
 }
 
 std::unique_ptr<ContactValueModel> make_lens_fluid_chi() { return std::make_unique<LensFluidChi>(); }
-std::unique_ptr<ContactValueModel> make_s1_cell_chi() { return std::make_unique<S1CellChi>(); }
-std::unique_ptr<ContactValueModel> make_default_chi(Phase phase) {
-  return phase == Phase::s1 ? make_s1_cell_chi() : make_lens_fluid_chi();
+std::unique_ptr<ContactValueModel> make_s1_cell_chi(const Restitution& restitution) {
+  return std::make_unique<S1CellChi>(restitution);
+}
+std::unique_ptr<ContactValueModel> make_default_chi(Phase phase, const Mixture& mixture, const Restitution& restitution) {
+  if (phase == Phase::s1) return make_s1_cell_chi(restitution);
+  return mixture.contact_rule == ContactRule::additive ? make_jenkins_mancini_chi() : make_lens_fluid_chi();
 }
 
-std::unique_ptr<ContactValueModel> make_chi_model(const std::string& name) {
+std::unique_ptr<ContactValueModel> make_chi_model(const std::string& name, const Restitution& restitution) {
   if (name == "lens") return make_lens_fluid_chi();
   if (name == "henderson") return make_henderson_chi();
   if (name == "jenkins-mancini" || name == "jm" || name == "syl") return make_jenkins_mancini_chi();
-  if (name == "s1-cell") return make_s1_cell_chi();
+  if (name == "s1-cell") return make_s1_cell_chi(restitution);
   throw ParameterError("chi-model", name, "{lens, henderson, jenkins-mancini, s1-cell}");
 }
 

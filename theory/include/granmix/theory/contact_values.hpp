@@ -98,14 +98,18 @@ std::unique_ptr<ContactValueModel> make_lens_fluid_chi();
 
 // S1 crystal (x_S = 0.5): chi_SS = 0, chi_LS and chi_LL from the bond free-volume
 // (cell) theory of Eq. (30), diverging at the S1 close packing, with the fitted
-// prefactor of Eq. (31). The default S1 model.
-std::unique_ptr<ContactValueModel> make_s1_cell_chi();
+// prefactor of Eq. (31) and its inelastic factor (alpha_LS, alpha_LL of
+// `restitution`). The default S1 model.
+std::unique_ptr<ContactValueModel> make_s1_cell_chi(const Restitution& restitution = Restitution::uniform(1.0));
 
-// The default model of a phase: lens (fluid), s1-cell (S1).
-std::unique_ptr<ContactValueModel> make_default_chi(Phase phase);
+// The default model of a phase: S1 -> s1-cell; fluid -> jenkins-mancini for an
+// additive mixture, lens otherwise (docs/kinetic-theory.md §4).
+std::unique_ptr<ContactValueModel> make_default_chi(Phase phase, const Mixture& mixture,
+                                                    const Restitution& restitution = Restitution::uniform(1.0));
 
-// "lens" | "henderson" | "jenkins-mancini" (alias "jm", "syl") | "s1-cell".
-// Throws ParameterError("chi-model", ...).
-std::unique_ptr<ContactValueModel> make_chi_model(const std::string& name);
+// "lens" | "henderson" | "jenkins-mancini" (alias "jm", "syl") | "s1-cell" (with
+// `restitution`). Throws ParameterError("chi-model", ...).
+std::unique_ptr<ContactValueModel> make_chi_model(const std::string& name,
+                                                  const Restitution& restitution = Restitution::uniform(1.0));
 
 }  // namespace granmix::theory
