@@ -11,6 +11,8 @@
 #include "granmix/fitting/profile_fit.hpp"
 #include "granmix/fitting/scan_table.hpp"
 #include "granmix/fitting/temperature.hpp"
+#include "granmix/theory/coexistence.hpp"
+#include "granmix/theory/contact_values.hpp"
 #include "granmix/theory/errors.hpp"
 
 namespace granmix::cli {
@@ -194,6 +196,7 @@ int run_fit_temperature(FitFlags f) {
   j["points"] = pts;
   // Smooth T(phi) per branch from fitted chi_ij(phi), when the table has enough points.
   std::map<std::string, fitting::ChiBranchModel> models;
+  std::map<std::string, std::pair<double, double>> data_ranges;  // phi range of each fitted branch
   if (t.has_column(col("chi_SS_err")) && t.has_column(col("chi_LS_err")) && t.has_column(col("chi_LL_err"))) {
     nlohmann::json curves = nlohmann::json::object();
     for (const char* b : {"fluid", "s1"}) {
@@ -207,6 +210,7 @@ int run_fit_temperature(FitFlags f) {
       curves[b] = {{"chi_model", model_json(fit.model)},
                    {"curve", curve_json(fitting::temperature_curve(fit.model, mixture, r_used, d_used, grid))}};
       models[b] = fit.model;
+      data_ranges[b] = {lo, hi};
     }
     j["curves"] = curves;
   }
@@ -235,19 +239,42 @@ int run_fit_temperature(FitFlags f) {
     const std::string given = fmt::format("{},{}", v[0], v[1]);
     if (!(v[0] > 0 && v[0] < v[1] && v[1] < 1))
       throw ParameterError(flag, given, "phi_liq,phi_sol with 0 < phi_liq < phi_sol < 1");
-    if (models.count("fluid") && !(v[0] < models["fluid"].divergence))
-      throw ParameterError(flag, given, "(phi_liq below the fluid model's divergence " + format_number(models["fluid"].divergence) + ")");
-    if (models.count("s1") && !(v[1] < models["s1"].divergence))
-      throw ParameterError(flag, given, "(phi_sol below the S1 close packing " + format_number(models["s1"].divergence) + ")");
-    if (!models.count("fluid") || !models.count("s1"))
-      throw ParameterError(f.coexistence.empty() ? "coexistence-profile" : "coexistence",
-                           f.coexistence.empty() ? f.coexistence_profile : f.coexistence,
-                           "(needs >= 3 rows of each branch with chi_*_err columns)");
-    const auto c = fitting::coexistence_temperatures(models["fluid"], models["s1"], mixture, r_used, d_used, v[0], v[1]);
-    j["coexistence"] = {{"phi_liq", v[0]}, {"phi_sol", v[1]},
-                        {"liquid", {{"T", c.liquid.T}, {"T_err", c.liquid.T_err}, {"T_S", c.liquid.T_S}, {"T_L", c.liquid.T_L}}},
-                        {"crystal", {{"T", c.crystal.T}, {"T_err", c.crystal.T_err}, {"T_S", c.crystal.T_S}, {"T_L", c.crystal.T_L}}},
-                        {"difference", c.difference}, {"difference_err", c.difference_err}, {"hotter", c.hotter}};
+    // Each phase from its fitted branch model where the table has data there; outside
+    // the data the branch's theory model (never a fitted model extrapolated past its data).
+    nlohmann::json phases = nlohmann::json::object();
+    double T[2] = {0, 0}, T_err[2] = {0, 0};
+    const char* branch_names[2] = {"fluid", "s1"};
+    const char* phase_names[2] = {"liquid", "crystal"};
+    for (int k = 0; k < 2; ++k) {
+      const double phi = v[k];
+      const auto range = data_ranges.find(branch_names[k]);
+      const bool inside = models.count(branch_names[k]) && range != data_ranges.end() &&
+                          phi >= range->second.first - 1e-9 && phi <= range->second.second + 1e-9;
+      nlohmann::json j_phase;
+      if (inside) {
+        const auto point = fitting::temperature_curve(models[branch_names[k]], mixture, r_used, d_used, {phi}).front();
+        T[k] = point.T, T_err[k] = point.T_err;
+        j_phase = {{"phi", phi}, {"T", point.T}, {"T_err", point.T_err}, {"T_S", point.T_S}, {"T_L", point.T_L},
+                   {"chi_source", std::string("fitted ") + branch_names[k] + " branch model (inside its data)"}};
+      } else {
+        const auto model = theory::make_default_chi(theory::parse_phase(branch_names[k]), mixture, r_used);
+        const auto p = theory::phase_temperatures(mixture, r_used, d_used, phi, *model);
+        T[k] = p.T;
+        std::string why = range == data_ranges.end()
+                              ? std::string("no ") + branch_names[k] + " rows with chi_*_err in the table"
+                              : fmt::format("phi = {} outside the {} data [{}, {}]", phi, branch_names[k],
+                                            range->second.first, range->second.second);
+        std::cerr << "granmix fit temperature: note: " << phase_names[k] << " at " << why << ": using the theory's "
+                  << model->name() << " chi model there, not the fitted one\n";
+        j_phase = {{"phi", phi}, {"T", p.T}, {"T_err", 0.0}, {"T_S", p.T_S}, {"T_L", p.T_L},
+                   {"chi_source", model->name() + " (" + why + ")"}};
+      }
+      phases[phase_names[k]] = j_phase;
+    }
+    const double difference = T[1] - T[0], difference_err = std::hypot(T_err[0], T_err[1]);
+    j["coexistence"] = {{"phi_liq", v[0]}, {"phi_sol", v[1]}, {"liquid", phases["liquid"]},
+                        {"crystal", phases["crystal"]}, {"difference", difference},
+                        {"difference_err", difference_err}, {"hotter", theory::hotter_phase(difference, difference_err)}};
   }
   nlohmann::json parameters = f.model.to_json();
   parameters.update({{"table", f.table}, {"branch", f.branch}, {"free", f.free}, {"coexistence", f.coexistence},

@@ -30,6 +30,8 @@ if(GRANMIX_BUILD_APPS)
   set_tests_properties(cli/coexist_hot_crystal_lever_rule PROPERTIES TIMEOUT 1800)
   add_test(NAME cli/sample_errors_and_outputs
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sample_cli_test.sh $<TARGET_FILE:granmix>)
+  add_test(NAME cli/chi_tables_carry_their_model
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/table_model_cli_test.sh $<TARGET_FILE:granmix>)
 endif()
 
 # Builds tests/package/consumer against an install of this tree into a temporary prefix.

@@ -15,6 +15,9 @@ trap 'rm -rf "$tmp"' EXIT
 cd "$tmp"
 run=(coexist --N 2000 --aspect 4 --equilibrate 30 --time 30 --sample-interval 0.5 --replicas 4)
 "$granmix" "${run[@]}" --phi 0.83 --alpha 0.94 --Tb 34.175 -o hot.json || exit 1
+# Theory alone (lens at phi_liq, s1-cell at phi_sol) at the densities this run measured.
+coex=$($py -c "import json; h = json.load(open('hot.json')); print(f\"{h['phi_liq']['mean']},{h['phi_sol']['mean']}\")")
+"$granmix" predict --coexistence "$coex" --alpha 0.94 --Tb 34.175 -o theory.json || exit 1
 # T_b only sets the time scale of hard disks: compare runs of equal length in collision
 # times (t ~ 1/sqrt(T_b)): 30 time units at T_b = 25 and 18.75 at T_b = 64.
 tb=(coexist --N 2000 --aspect 4 --sample-interval 0.25 --replicas 4 --phi 0.82 --alpha 1)
@@ -33,6 +36,13 @@ ok(hot["outcome"] == "coexistence", "coexistence at alpha = 0.94")
 for key in ("T_crystal_minus_liquid", "T_S_crystal_minus_liquid", "T_L_crystal_minus_liquid"):
     d = hot[key]
     ok(d["mean"] > 3 * d["error"] > 0, f"{key} = {d['mean']:.4f} +- {d['error']:.4f} (crystal hotter by > 3 sigma)")
+# The theory's difference within a factor 2 of the measured one (of a value within two
+# standard errors of it: a bulk theory for a slab of a few lattice rows, docs/coexistence.md §4).
+th = json.load(open("theory.json"))
+m, e = hot["T_crystal_minus_liquid"]["mean"], hot["T_crystal_minus_liquid"]["error"]
+ok(th["hotter"] == "crystal", f"theory: the crystal is hotter (T_crystal - T_liquid = {th['difference']:.4f})")
+ok((m - 2 * e) / 2 <= th["difference"] <= 2 * (m + 2 * e),
+   f"theory {th['difference']:.4f} within a factor 2 of the measured {m:.4f} +- {e:.4f}")
 a, b = json.load(open("tb25.json")), json.load(open("tb64.json"))
 for key in ("phi_liq", "phi_sol"):
     x, y = a[key], b[key]

@@ -16,6 +16,9 @@ run=(--N 600 --time 6 --equilibrate 3 --seed 2)
 "$granmix" scan "${model[@]}" "${run[@]}" --branch s1 --phi 0.86,0.88,0.9 --out s1.csv 2> /dev/null || failures=$((failures+1))
 { cat fluid.csv; grep -v '^#' s1.csv | tail -n +2; } > table.csv
 "$granmix" fit temperature --table table.csv "${model[@]}" --coexistence 0.8,0.86 -o theory.json || { echo "FAIL: fit temperature"; failures=$((failures+1)); }
+# phi_liq = 0.83 lies past the fluid data (0.3-0.8): the theory's fluid model, said so on stderr.
+"$granmix" fit temperature --table table.csv "${model[@]}" --coexistence 0.83,0.86 -o outside.json 2> outside.log || { echo "FAIL: fit temperature outside the data"; failures=$((failures+1)); }
+grep -q "note: liquid at phi = 0.83 outside the fluid data \[0.3, 0.8\]: using the theory's lens chi model" outside.log || { echo "FAIL: no note on the extrapolation"; cat outside.log; failures=$((failures+1)); }
 "$granmix" fit temperature --table table.csv --q 0.476 --xs 0.5 --Tb 34.175 --alpha 0.97 --free alpha -o alpha.json || { echo "FAIL: fit temperature --free alpha"; failures=$((failures+1)); }
 "$granmix" fit chi --table table.csv --branch fluid -o chi_fluid.json || { echo "FAIL: fit chi fluid"; failures=$((failures+1)); }
 "$granmix" fit chi --table table.csv --branch s1 -o chi_s1.json || { echo "FAIL: fit chi s1"; failures=$((failures+1)); }
@@ -39,6 +42,11 @@ for b in ("fluid", "s1"):
     if len(t["curves"][b]["curve"]) < 10 or not all(c["T_err"] > 0 for c in t["curves"][b]["curve"]): print("FAIL: curve", b); bad += 1
 c = t["coexistence"]
 if c["hotter"] not in ("crystal", "liquid", "equal within errors"): print("FAIL: coexistence"); bad += 1
+if not c["liquid"]["chi_source"].startswith("fitted fluid"): print("FAIL: inside the data the fitted model", c["liquid"]); bad += 1
+o = json.load(open("outside.json"))["coexistence"]
+if not o["liquid"]["chi_source"].startswith("lens (phi = 0.83 outside"): print("FAIL: outside the data", o["liquid"]); bad += 1
+if not o["crystal"]["chi_source"].startswith("fitted s1"): print("FAIL: crystal inside its data", o["crystal"]); bad += 1
+if not (o["liquid"]["T"] > 0 and o["crystal"]["T"] > 0): print("FAIL: temperatures", o); bad += 1
 a = json.load(open("alpha.json"))["fit"]["parameters"]["alpha"]
 if not (abs(a["value"] - 0.94) < 0.01 and a["error"] > 0): print("FAIL: alpha fit", a); bad += 1
 s = json.load(open("chi_s1.json"))
