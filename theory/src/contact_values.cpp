@@ -126,8 +126,8 @@ class LensFluidChi final : public ContactValueModel {
   std::string name() const override { return "lens"; }
   std::string validity() const override {
     return "fluid of binary disks, any q, x_S, sigma_LS in [q, 1]; exact to second order in phi (docs Eqs. 26-28); "
-           "against the alpha = 1 reference table (tests/data/reference_chi, 21 mixtures): within 1.5 % for "
-           "phi <= 0.5, rms 1.4 % (max 9 %) for phi <= 0.7, worse beyond (docs §4)";
+           "against the alpha = 1 sampler (tests/data/reference_chi, 21 mixtures): within 1.5 % for phi <= 0.5, "
+           "3.5 % to 0.6, 5 % to 0.65; up to 9 % at 0.7 and 25 % at 0.8 (docs/kinetic-theory.md §4a)";
   }
   double max_area_fraction(const Mixture&) const override { return kFluidLimit; }
 
@@ -165,6 +165,10 @@ class LensFluidChi final : public ContactValueModel {
 class HendersonChi final : public ContactValueModel {
  public:
   std::string name() const override { return "henderson"; }
+  std::string validity() const override {
+    return "one-component hard-disk fluid; against the alpha = 1 sampler at q = 1: within 1.5 % for phi <= 0.5, "
+           "2.5 % to 0.65 (the fluid orders above ~0.70)";
+  }
   double max_area_fraction(const Mixture&) const override { return kFluidLimit; }
 
  protected:
@@ -177,6 +181,10 @@ class HendersonChi final : public ContactValueModel {
 class JenkinsManciniChi final : public ContactValueModel {
  public:
   std::string name() const override { return "jenkins-mancini"; }
+  std::string validity() const override {
+    return "fluid of additive binary disks; against the alpha = 1 sampler (tests/data/reference_chi): within 3 % "
+           "for phi <= 0.5 and 4 % to 0.7 (additive and one-component mixtures)";
+  }
   double max_area_fraction(const Mixture&) const override { return kFluidLimit; }
 
  protected:
