@@ -206,3 +206,34 @@ def test_errors_are_python_exceptions_with_the_cli_messages():
         g.Configuration(10, 10, np.array([1], dtype=np.uint8), np.array([1.0, 2.0]), np.array([1.0]), np.zeros(1), np.zeros(1))
     with pytest.raises(g.ParameterError, match="N = 1"):
         g.make_fluid(g.ModelParameters(), 1, 0.3)
+
+
+def test_default_chi_models_and_coexistence_match_the_cli():
+    mix = g.Mixture(q=0.476, xs=0.5)
+    r = g.Restitution(0.94)
+    fluid = g.default_chi("fluid", mix, r)
+    s1 = g.default_chi("s1", mix, r)
+    assert fluid.name() == "lens" and s1.name() == "s1-cell"
+    assert "validated" in s1.validity() or "within" in s1.validity()
+    assert g.default_chi("fluid", g.Mixture(q=0.476, xs=0.5, contact_rule=g.ContactRule.additive)).name() == "jenkins-mancini"
+    j = cli("predict", "--phi", "0.5", "--Tb", "34.175")
+    chi = fluid.evaluate(mix, 0.5)
+    assert close(chi.SS, j["chi_SS"]) and close(chi.LL, j["chi_LL"])
+    assert j["provenance"]["parameters"]["chi_model"] == "lens"
+    js = cli("predict", "--phi", "0.88", "--branch", "s1", "--Tb", "34.175")
+    v = s1.evaluate(mix, 0.88)
+    assert v.SS == 0 and close(v.LS, js["chi_LS"]) and close(v.LL, js["chi_LL"])
+    c = g.predict_coexistence(mix, r, g.Driving(gamma=1, Tb=34.175), 0.8125, 0.857)
+    jc = cli("predict", "--coexistence", "0.8125,0.857", "--Tb", "34.175")
+    assert c.hotter == jc["hotter"] == "crystal"
+    assert close(c.difference, jc["difference"]) and close(c.liquid.T, jc["liquid"]["T"])
+    cp = g.s1_close_packing(mix)
+    assert cp.limiting_pair == "LL" and abs(cp.area_fraction - 0.96335) < 1e-5
+    c1 = g.first_order_chi_coefficients(g.Mixture(q=1.0))
+    assert close(c1.LL, 8 / 3 - 2 * math.sqrt(3) / math.pi, 1e-13)
+    d1 = g.second_order_chi_coefficients(g.Mixture(q=1.0))
+    assert abs(d1.LL / (4 * (2 - 9 * math.sqrt(3) / (2 * math.pi) + 10 / math.pi**2)) - 1) < 1e-4
+    with pytest.raises(g.ParameterError, match="xs = 0.6"):
+        s1.evaluate(g.Mixture(q=0.476, xs=0.6), 0.88)
+    with pytest.raises(ValueError, match="chi-model = carnahan"):
+        g.chi_model("carnahan")
