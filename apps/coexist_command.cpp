@@ -359,13 +359,13 @@ void add_coexist_flags(CLI::App* sub, CoexistFlags* f) {
   f->run.add_to(*sub);
   sub->add_option("--phi", f->phi, "global area fraction (sets the free space beside the slab)")->capture_default_str();
   sub->add_option("--crystal-phi", f->crystal_phi, "density of the initial S1 slab if --a-x/--a-y are not given")->capture_default_str();
-  sub->add_option("--replicas", f->replicas, "independent runs (seeds seed, seed+1, ...)")->capture_default_str();
+  sub->add_option("--replicas", f->replicas, "independent runs (seeds seed, seed+1, ...)")->capture_default_str()->check(decimal_integer(1, 10000));
   sub->add_option("--q4-solid", f->q4_solid, "bins with q4 above this are crystal")->capture_default_str();
   sub->add_option("--q4-liquid", f->q4_liquid, "bins with q4 below this are liquid")->capture_default_str();
   sub->add_flag("--calibrate", f->calibrate, "iterate the lattice spacing until the crystal is strain-free (a_x = a_y)");
-  sub->add_option("--calibrate-iterations", f->calibrate_iterations, "at most this many calibration runs")->capture_default_str();
+  sub->add_option("--calibrate-iterations", f->calibrate_iterations, "at most this many calibration runs")->capture_default_str()->check(decimal_integer(1, 1000));
   sub->add_option("--strain-tolerance", f->strain_tolerance, "|a_x/a_y - 1| accepted as strain-free")->capture_default_str();
-  sub->add_option("--jobs", f->jobs, "replicas run in parallel on this many threads (default: cores)");
+  sub->add_option("--jobs", f->jobs, "replicas run in parallel on this many threads (default: cores)")->check(decimal_integer(0, 4096));
 }
 
 void register_coexist(CLI::App& app, std::function<void(int)> set_exit) {

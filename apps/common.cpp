@@ -7,7 +7,10 @@
 #include <toml++/toml.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <cstdlib>
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -334,6 +337,25 @@ std::string gather_text_on_root(const std::string& mine) {
 }
 #endif
 
+CLI::Validator decimal_integer(unsigned long long lo, unsigned long long hi) {
+  const std::string range = "a decimal integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [lo, hi, range](std::string& text) -> std::string {
+        std::string digits = text;
+        if (!digits.empty() && digits[0] == '+') digits.erase(0, 1);
+        const bool plain = !digits.empty() && digits.size() <= 20 &&
+                           std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }) &&
+                           (digits.size() == 1 || digits[0] != '0');
+        errno = 0;
+        const unsigned long long value = plain ? std::strtoull(digits.c_str(), nullptr, 10) : 0;
+        if (!plain || errno == ERANGE || value < lo || value > hi)
+          return "= " + text + " is outside the allowed range " + range;
+        text = digits;
+        return "";
+      },
+      "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
 std::vector<double> parse_range(const std::string& flag, const std::string& text) {
   const std::string allowed = "START:STOP:COUNT with finite START, STOP and an integer COUNT >= 1";
   const auto a = text.find(':');
@@ -388,28 +410,76 @@ nlohmann::json provenance(const std::string& command, const nlohmann::json& para
           {"parameters", parameters}};
 }
 
-void write_output(const std::string& path, const std::string& text) {
-  if (path.empty()) {
-    std::cout << text << std::flush;
-    return;
-  }
-  const std::filesystem::path target(path);
-  const std::filesystem::path temp = target.string() + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw InputError(path + ": cannot write (" + std::strerror(errno) + ")");
+namespace {
+// Writes all of `text` to `fd`; throws naming `path` and errno on failure.
+void write_all(int fd, const std::string& path, const std::string& text) {
   size_t written = 0;
   while (written < text.size()) {
     const ssize_t n = ::write(fd, text.data() + written, text.size() - written);
-    if (n <= 0) {
-      ::close(fd);
-      std::filesystem::remove(temp);
-      throw InputError(path + ": write failed");
-    }
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) throw std::runtime_error(path + ": write failed (" + std::strerror(n < 0 ? errno : EIO) + ")");
     written += static_cast<size_t>(n);
   }
-  ::fsync(fd);
-  ::close(fd);
-  std::filesystem::rename(temp, target);
+}
+}  // namespace
+
+void write_output(const std::string& path, const std::string& text) {
+  if (path.empty()) {
+    std::cout << text << std::flush;
+    if (!std::cout) throw std::runtime_error("stdout: write failed");
+    return;
+  }
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path target(path);
+  // A symlink is followed (even a dangling one): the file it names is written, the link stays.
+  for (int hops = 0; fs::is_symlink(fs::symlink_status(target, ec)); ++hops) {
+    const fs::path next = fs::read_symlink(target, ec);
+    if (ec || hops > 40) throw std::runtime_error(path + ": cannot resolve the symbolic link");
+    target = next.is_absolute() ? next : target.parent_path() / next;
+  }
+  const fs::file_status status = fs::status(target, ec);
+  if (fs::exists(status) && fs::is_directory(status)) throw InputError(path + ": is a directory, not a file");
+  if (fs::exists(status) && !fs::is_regular_file(status)) {
+    // A device or a FIFO (/dev/stdout, a pipe): written through, never replaced by a file.
+    const int fd = ::open(target.c_str(), O_WRONLY | O_NOCTTY);
+    if (fd < 0) throw std::runtime_error(path + ": cannot open for writing (" + std::strerror(errno) + ")");
+    try {
+      write_all(fd, path, text);
+    } catch (...) {
+      ::close(fd);
+      throw;
+    }
+    ::close(fd);
+    return;
+  }
+  // A regular file (or none): temp file beside it, fsync, rename over, fsync the directory.
+  const fs::path temp = target.string() + ".tmp." + std::to_string(::getpid());
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw std::runtime_error(path + ": cannot write (" + std::strerror(errno) + ")");
+  try {
+    write_all(fd, path, text);
+    if (::fsync(fd) != 0) throw std::runtime_error(path + ": fsync failed (" + std::strerror(errno) + ")");
+  } catch (...) {
+    ::close(fd);
+    fs::remove(temp, ec);
+    throw;
+  }
+  if (::close(fd) != 0) {
+    fs::remove(temp, ec);
+    throw std::runtime_error(path + ": close failed (" + std::strerror(errno) + ")");
+  }
+  fs::rename(temp, target, ec);
+  if (ec) {
+    fs::remove(temp, ec);
+    throw std::runtime_error(path + ": cannot replace the file (" + ec.message() + ")");
+  }
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
 }
 
 int report_error(const std::string& command, const std::exception& e, int code) {

@@ -94,6 +94,10 @@ std::vector<std::string> expand_config_files(const CLI::App& app, const std::vec
 std::string gather_text_on_root(const std::string& mine);
 #endif
 
+// A CLI11 check for integer flags: a plain decimal integer (no sign but an optional
+// '+', no leading zeros: "0500" is not 320 in octal, "-1" does not wrap) in [lo, hi].
+CLI::Validator decimal_integer(unsigned long long lo, unsigned long long hi);
+
 // Parses "START:STOP:COUNT" (COUNT >= 1) into COUNT evenly spaced values.
 std::vector<double> parse_range(const std::string& flag, const std::string& text);
 // Parses "a,b,c" into exactly `count` numbers.

@@ -336,7 +336,7 @@ void register_fit(CLI::App& app, std::function<void(int)> set_exit) {
   t->add_option("--coexistence", temp->coexistence, "phi_liq,phi_sol: temperatures of the two phases at coexistence");
   t->add_option("--coexistence-profile", temp->coexistence_profile,
                  "CSV x,phi[,phi_err] of a direct-coexistence run: phi_liq, phi_sol from its tanh fit");
-  t->add_option("--curve-points", temp->curve_points, "points of each branch's T(phi) curve")->capture_default_str();
+  t->add_option("--curve-points", temp->curve_points, "points of each branch's T(phi) curve")->capture_default_str()->check(decimal_integer(2, 100000));
   common(t, *temp);
   t->callback([temp, set_exit] { set_exit(run_guarded("fit temperature", [&] { return run_fit_temperature(*temp); })); });
 

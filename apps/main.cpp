@@ -55,6 +55,13 @@ int main(int argc, char** argv) {
   std::reverse(args.begin(), args.end());  // CLI11 takes the arguments in reverse order
   try {
     app.parse(args);
+  } catch (const CLI::ValidationError& e) {
+    // decimal_integer's message, in the house form: "--N = 0500 is outside the allowed range ...".
+    std::string message = e.what();
+    const auto at = message.find(": = ");
+    if (at != std::string::npos) message.replace(at, 4, " = ");
+    std::cerr << "granmix: error: " << message << '\n';
+    return granmix::cli::kExitBadInput;
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : granmix::cli::kExitBadInput;

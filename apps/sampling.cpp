@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/theory/errors.hpp"
@@ -11,19 +13,22 @@ namespace granmix::cli {
 
 void RunFlags::add_to(CLI::App& app) {
   model.add_to(app);
-  app.add_option("--N", N, "number of disks, >= 2")->capture_default_str();
+  app.add_option("--N", N, "number of disks, >= 2")->capture_default_str()->check(decimal_integer(2, 100000000));
   app.add_option("--aspect", aspect, "box aspect ratio Lx/Ly")->capture_default_str();
   app.add_option("--dt", dt, "interval of the Ornstein-Uhlenbeck bath kicks (keep gamma dt <= 0.01)")->capture_default_str();
   app.add_option("--time", time, "production time (after equilibration)")->capture_default_str();
   app.add_option("--equilibrate", equilibrate, "equilibration time")->capture_default_str();
   app.add_option("--sample-interval", sample_interval, "time between snapshots")->capture_default_str();
-  app.add_option("--blocks", blocks, "blocks for block-averaged errors, >= 2")->capture_default_str();
-  app.add_option("--seed", seed, "random seed (same seed, same trajectory)")->capture_default_str();
+  app.add_option("--blocks", blocks, "blocks for block-averaged errors, >= 2")->capture_default_str()->check(decimal_integer(2, 1000000));
+  app.add_option("--seed", seed, "random seed (same seed, same trajectory)")
+      ->capture_default_str()
+      ->check(decimal_integer(0, std::numeric_limits<std::uint64_t>::max()));
   app.add_option("--rc", rc, "neighbour cutoff for q4, q6 (large disks only), in sigma_L")->capture_default_str();
   app.add_option("--profile-bin", profile_bin, "bin width of the x-profiles")->capture_default_str();
   app.add_option("--elastic-threshold", elastic_threshold, "inelastic-collapse guard (units of sqrt(T_b/m_L))")->capture_default_str();
   app.add_option("--a-x", a_x, "slab lattice constant along x (0: from the crystal density 0.86)");
   app.add_option("--a-y", a_y, "slab lattice constant along y (0: from the crystal density 0.86)");
+  app.add_flag("--allow-large-dt", allow_large_dt, "allow gamma dt > 0.01 (a biased bath, docs/sampler.md §3)");
 }
 
 sim::ModelParameters RunFlags::sim_model() const {
@@ -44,7 +49,23 @@ sim::ModelParameters RunFlags::sim_model() const {
   if (N < 2) throw ParameterError("N", static_cast<double>(N), "[2, inf)");
   if (!(time > 0)) throw ParameterError("time", time, "(0, inf)");
   if (!(equilibrate >= 0)) throw ParameterError("equilibrate", equilibrate, "[0, inf)");
-  if (!(rc > 0)) throw ParameterError("rc", rc, "(0, inf)");
+  if (!(rc > 0) || !std::isfinite(rc)) throw ParameterError("rc", rc, "(0, inf)");
+  // A box far from square holds fewer than a few disks across (the cell grid needs three).
+  if (!std::isfinite(aspect) || !(aspect >= 0.01 && aspect <= 100)) throw ParameterError("aspect", aspect, "[0.01, 100]");
+  // dt: the bath's kick interval. Below 1e-6 the kick count per particle is absurd (a
+  // denormal dt never ends); gamma dt > 0.01 biases T (docs/sampler.md §3).
+  if (!(dt >= 1e-6)) throw ParameterError("dt", dt, "[1e-6, inf)");
+  if (model.gamma * dt > 0.01 && !allow_large_dt)
+    throw ParameterError("dt", dt, "(0, 0.01/gamma] = (0, " + format_number(0.01 / model.gamma) +
+                                       "]: gamma dt beyond 0.01 biases the bath (docs/sampler.md §3); "
+                                       "pass --allow-large-dt to run anyway");
+  for (auto [name, v] : {std::pair<const char*, double>{"time", time}, {"equilibrate", equilibrate},
+                         {"sample-interval", sample_interval}, {"profile-bin", profile_bin}})
+    if (!std::isfinite(v)) throw ParameterError(name, v, "(finite numbers only)");
+  if (!(sample_interval >= 1e-6)) throw ParameterError("sample-interval", sample_interval, "[1e-6, inf)");
+  if (time / sample_interval > 1e8)
+    throw ParameterError("sample-interval", sample_interval,
+                         "[time / 1e8, inf) = [" + format_number(time / 1e8) + ", inf): at most 1e8 snapshots");
   return m;
 }
 

@@ -24,6 +24,7 @@ struct RunFlags {
   double profile_bin = 2.2;
   double elastic_threshold = 1e-7;
   double a_x = 0.0, a_y = 0.0;
+  bool allow_large_dt = false;
 
   void add_to(CLI::App& app);
   sim::ModelParameters sim_model() const;  // throws ParameterError

@@ -256,7 +256,7 @@ void register_scan(CLI::App& app, std::function<void(int)> set_exit) {
   sub->add_option("--branch", f->branch, "fluid (disordered start) | s1 (perfect S1 start) | both")->capture_default_str();
   sub->add_option("--out", f->out, "the chi table (CSV) to write")->capture_default_str();
   sub->add_option("--work", f->work, "directory of per-point results (default OUT.points): resume skips finished points");
-  sub->add_option("--jobs", f->jobs, "threads on this machine (default: cores / MPI ranks per machine)");
+  sub->add_option("--jobs", f->jobs, "threads on this machine (default: cores / MPI ranks per machine)")->check(decimal_integer(0, 4096));
   sub->callback([f, set_exit] { set_exit(run_guarded("scan", [&] { return run_scan(*f); })); });
 }
 

@@ -32,6 +32,8 @@ if(GRANMIX_BUILD_APPS)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sample_cli_test.sh $<TARGET_FILE:granmix>)
   add_test(NAME cli/chi_tables_carry_their_model
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/table_model_cli_test.sh $<TARGET_FILE:granmix>)
+  add_test(NAME cli/output_and_input_safety
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/output_and_input_safety_test.sh $<TARGET_FILE:granmix>)
   add_test(NAME docs/readme_examples_run
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_examples_test.sh $<TARGET_FILE:granmix>
                    ${PROJECT_SOURCE_DIR}/README.md)

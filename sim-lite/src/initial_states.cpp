@@ -1,5 +1,7 @@
 #include "granmix/sim/initial_states.hpp"
 
+#include "binary_io.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -290,10 +292,8 @@ Configuration make_hex_patches(const ModelParameters& model, const FluidOptions&
 }
 
 void write_xyz(const std::string& path, const Configuration& c, const ModelParameters& model) {
-  const std::string tmp = path + ".tmp";
   {
-    std::ofstream out(tmp);
-    if (!out) throw SimulationError(path + ": cannot write");
+    std::ostringstream out;
     out.precision(17);
     out << c.size() << '\n';
     out << "Lattice=\"" << c.Lx << " 0 0 0 " << c.Ly << " 0 0 0 1\" Origin=\"0 0 0\" "
@@ -301,10 +301,8 @@ void write_xyz(const std::string& path, const Configuration& c, const ModelParam
     for (size_t i = 0; i < c.size(); ++i)
       out << (c.species[i] == kSmall ? 'S' : 'L') << ' ' << c.x[i] << ' ' << c.y[i] << " 0 " << c.vx[i] << ' '
           << c.vy[i] << " 0 " << 0.5 * model.diameter(c.species[i]) << '\n';
-    out.flush();
-    if (!out) throw SimulationError(path + ": write failed");
+    detail::write_file_atomically(path, out.str());
   }
-  std::rename(tmp.c_str(), path.c_str());
 }
 
 Configuration read_xyz(const std::string& path, const ModelParameters& model) {

@@ -62,28 +62,6 @@ Estimate estimate(const std::vector<double>& values) {
   return e;
 }
 
-void write_file_atomically(const std::string& path, const std::string& data) {
-  const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw SimulationError(path + ": cannot write checkpoint (" + std::strerror(errno) + ")");
-  size_t done = 0;
-  while (done < data.size()) {
-    const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
-    if (n <= 0) {
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw SimulationError(path + ": checkpoint write failed");
-    }
-    done += static_cast<size_t>(n);
-  }
-  if (::fsync(fd) != 0) {
-    ::close(fd);
-    throw SimulationError(path + ": fsync failed");
-  }
-  ::close(fd);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw SimulationError(path + ": rename failed");
-}
-
 }  // namespace
 
 bool SampleOptions::IsValid(std::string* error) const {
@@ -385,7 +363,7 @@ SampleResult Sampler::run(const ProgressCallback& progress) {
       ++s.checkpoints_done;
       if (s.in_production) s.production_wall += std::chrono::duration<double>(clock::now() - wall_start).count();
       wall_start = clock::now();
-      write_file_atomically(s.options.checkpoint_path, s.serialize());
+      detail::write_file_atomically(s.options.checkpoint_path, s.serialize());
       ++checkpoints_this_run;
       if (s.stop_after >= 0 && checkpoints_this_run >= s.stop_after)
         throw SamplerInterrupted("stopped after " + std::to_string(checkpoints_this_run) + " checkpoint(s)");

@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# Issue 16, items 5a and 6 (part): outputs never replace what is not a regular file (a FIFO
+# is written through, a symlink's target is written and the link kept, a device node is
+# written through); integer flags are decimal and bounded (no wrap, no octal); non-finite,
+# denormal or bias-breaking values of aspect, dt, sample-interval exit 2 naming the flag.
+# Usage: output_and_input_safety_test.sh GRANMIX
+set -u
+granmix=$1
+failures=0
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+
+# A FIFO: written through (a reader gets the JSON), still a FIFO afterwards.
+mkfifo "$tmp/fifo"
+cat "$tmp/fifo" > "$tmp/from_fifo" &
+reader=$!
+timeout 20 "$granmix" predict --phi 0.1 -o "$tmp/fifo" || { echo "FAIL: predict -o FIFO"; failures=$((failures+1)); }
+wait $reader
+[ -p "$tmp/fifo" ] || { echo "FAIL: the FIFO was replaced"; failures=$((failures+1)); }
+grep -q '"T_S"' "$tmp/from_fifo" || { echo "FAIL: nothing came through the FIFO"; failures=$((failures+1)); }
+# A symlink (dangling, relative): its target is written, the link stays a link.
+ln -s target.json "$tmp/link.json"
+"$granmix" predict --phi 0.1 -o "$tmp/link.json" || { echo "FAIL: predict -o symlink"; failures=$((failures+1)); }
+[ -L "$tmp/link.json" ] || { echo "FAIL: the symlink was replaced"; failures=$((failures+1)); }
+grep -q '"T_S"' "$tmp/target.json" || { echo "FAIL: the symlink's target was not written"; failures=$((failures+1)); }
+# A device node in the scratch directory (needs root for mknod; /dev/full is ENOSPC).
+if mknod "$tmp/full" c 1 7 2>/dev/null; then
+  expect_error "$tmp/full: write failed (No space left on device)" predict --phi 0.1 -o "$tmp/full"
+  [ -c "$tmp/full" ] || { echo "FAIL: the device node was replaced"; failures=$((failures+1)); }
+  mknod "$tmp/null" c 1 3
+  "$granmix" predict --phi 0.1 -o "$tmp/null" || { echo "FAIL: predict -o a null device"; failures=$((failures+1)); }
+  [ -c "$tmp/null" ] || { echo "FAIL: the null device was replaced"; failures=$((failures+1)); }
+else
+  echo "skip: mknod needs root"
+fi
+expect_error "is a directory" predict --phi 0.1 -o "$tmp"
+
+# Integers: decimal, bounded, no wrap, no octal.
+s=(sample --N 200 --phi 0.3 --time 0.5 --equilibrate 0.1 --blocks 2)
+expect_error "--seed = -1 is outside the allowed range a decimal integer in [0, 18446744073709551615]" "${s[@]}" --seed -1
+expect_error "--seed = 18446744073709551616 is outside the allowed range" "${s[@]}" --seed 18446744073709551616
+expect_error "--seed = 1e23 is outside the allowed range" "${s[@]}" --seed 1e23
+expect_error "--N = 0500 is outside the allowed range a decimal integer in [2, 100000000]" sample --N 0500 --phi 0.3
+expect_error "--blocks = 1 is outside the allowed range a decimal integer in [2, 1000000]" "${s[@]}" --blocks 1
+expect_error "--jobs = -2 is outside the allowed range" scan --phi 0.3 --jobs -2 --out "$tmp/x.csv"
+expect_error "--replicas = 0x10 is outside the allowed range" coexist --replicas 0x10
+# Physical scales: finite, not denormal, within the documented limits.
+expect_error "--aspect = inf is outside the allowed range [0.01, 100]" "${s[@]}" --aspect inf
+expect_error "--aspect = 1e+06 is outside the allowed range [0.01, 100]" "${s[@]}" --aspect 1e6
+expect_error "--dt = 4.94066e-324 is outside the allowed range [1e-6, inf)" "${s[@]}" --dt 4.9e-324
+expect_error "--dt = 0.5 is outside the allowed range (0, 0.01/gamma] = (0, 0.01]" "${s[@]}" --dt 0.5
+expect_error "--sample-interval = 1e-300 is outside the allowed range [1e-6, inf)" "${s[@]}" --sample-interval 1e-300
+expect_error "--time = inf" sample --N 200 --phi 0.3 --time inf
+"$granmix" "${s[@]}" --dt 0.05 --allow-large-dt > /dev/null || { echo "FAIL: --allow-large-dt"; failures=$((failures+1)); }
+echo "$failures failures"
+[ "$failures" -eq 0 ]
