@@ -46,7 +46,17 @@ struct ChiResidual {
 };
 }  // namespace
 
+namespace {
+// The pair index and phi of a query: pair in {0, 1, 2} (SS, LS, LL), phi in [0, divergence).
+void check_query(int pair, double phi, double divergence) {
+  if (pair < 0 || pair > 2) throw ParameterError("pair", static_cast<double>(pair), "{0, 1, 2} (SS, LS, LL)");
+  if (!std::isfinite(phi) || !(phi >= 0 && phi < divergence))
+    throw ParameterError("phi", phi, "[0, " + format_number(divergence) + ") below the branch model's divergence");
+}
+}  // namespace
+
 double ChiBranchModel::chi(int pair, double phi) const {
+  check_query(pair, phi, divergence);
   const PairFit& f = pairs[pair];
   if (!f.fitted) return 0.0;
   const Basis b = basis(branch, divergence, phi);
@@ -54,6 +64,7 @@ double ChiBranchModel::chi(int pair, double phi) const {
 }
 
 std::array<double, 2> ChiBranchModel::gradient(int pair, double phi) const {
+  check_query(pair, phi, divergence);
   if (!pairs[pair].fitted) return {0, 0};
   const Basis b = basis(branch, divergence, phi);
   return {b.f0, b.f1};

@@ -2,6 +2,10 @@
 // docs/fitting.md). NumPy arrays of a Configuration view its memory (no copy).
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+
+#include <mutex>
+#include <set>
+#include <stdexcept>
 #include <pybind11/stl.h>
 
 #include <stdexcept>
@@ -20,6 +24,36 @@
 
 namespace py = pybind11;
 using namespace granmix;
+
+namespace {
+// Refuses a second concurrent use of one C++ object from Python threads (its run()
+// releases the GIL): a clear error instead of two threads mutating one engine.
+class ExclusiveUse {
+ public:
+  ExclusiveUse(const void* object, const char* what) : object_(object) {
+    std::lock_guard<std::mutex> lock(mutex());
+    if (!busy().insert(object).second)
+      throw std::runtime_error(std::string(what) + " is already running on this object in another thread");
+  }
+  ~ExclusiveUse() {
+    std::lock_guard<std::mutex> lock(mutex());
+    busy().erase(object_);
+  }
+  ExclusiveUse(const ExclusiveUse&) = delete;
+  ExclusiveUse& operator=(const ExclusiveUse&) = delete;
+
+ private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  static std::set<const void*>& busy() {
+    static std::set<const void*> s;
+    return s;
+  }
+  const void* object_;
+};
+}  // namespace
 
 namespace {
 
@@ -362,7 +396,12 @@ PYBIND11_MODULE(_granmix, m) {
   py::class_<sim::Simulation>(m, "Simulation", "The EDMD engine (docs/sampler.md §2-4).")
       .def(py::init<const sim::ModelParameters&, const sim::Configuration&, std::uint64_t, double>(), py::arg("model"),
            py::arg("configuration"), py::arg("seed"), py::arg("diameter_scale") = 1.0)
-      .def("run", [](sim::Simulation& s, double duration) { s.run_until(s.time() + duration); }, py::arg("time"),
+      .def("run",
+           [](sim::Simulation& s, double duration) {
+             const ExclusiveUse busy(&s, "Simulation.run()");
+             s.run_until(s.time() + duration);
+           },
+           py::arg("time"),
            py::call_guard<py::gil_scoped_release>(), "advance the dynamics by `time`")
       .def("run_until", &sim::Simulation::run_until, py::arg("t"), py::call_guard<py::gil_scoped_release>())
       .def_property_readonly("time", &sim::Simulation::time)
@@ -413,6 +452,7 @@ PYBIND11_MODULE(_granmix, m) {
           [](sim::Sampler& s) {
             sim::SampleResult r;
             {
+              const ExclusiveUse busy(&s, "Sampler.run()");  // another thread must not run it meanwhile
               py::gil_scoped_release release;
               r = s.run();
             }

@@ -237,3 +237,38 @@ def test_default_chi_models_and_coexistence_match_the_cli():
         s1.evaluate(g.Mixture(q=0.476, xs=0.6), 0.88)
     with pytest.raises(ValueError, match="chi-model = carnahan"):
         g.chi_model("carnahan")
+
+
+def test_misuse_raises_instead_of_crashing():
+    # Issue 16: these segfaulted before.
+    import threading
+    m = g.ModelParameters()
+    c = g.make_s1_crystal(m, 200, 0.86, temperature=25, seed=1)
+    c.x[3] = float("nan")
+    with pytest.raises(g.SimulationError, match="particle 3 at .* is outside the box"):
+        g.bond_order(c)
+    c.x[3] = 1e9
+    with pytest.raises(g.SimulationError, match="outside the box"):
+        g.bond_order(c)
+    phi = np.array([0.3, 0.5, 0.6, 0.7])
+    chi = np.array([[1.5, 1.6, 1.8], [2, 2.5, 3], [2.5, 3, 4], [3, 4, 5]])
+    model, ill, warning = g.fit_chi_branch(phi, chi, chi * 0.01, g.Branch.fluid)
+    with pytest.raises(g.ParameterError, match="pair = -100000"):
+        model.chi_error(-100000, 0.5)
+    with pytest.raises(g.ParameterError, match="phi = 0.9"):
+        model.chi(0, 0.9)
+    s = g.Sampler(m, g.make_s1_crystal(m, 800, 0.86, temperature=25, seed=1), 1, g.SampleOptions(time=3, equilibrate=0.5))
+    errors = []
+
+    def run():
+        try:
+            s.run()
+        except RuntimeError as e:
+            errors.append(str(e))
+
+    threads = [threading.Thread(target=run) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == ["Sampler.run() is already running on this object in another thread"]

@@ -14,6 +14,21 @@ struct Grid {
   double wx, wy, Lx, Ly;
   std::vector<std::int32_t> head, next;
   Grid(const Configuration& c, double reach) : Lx(c.Lx), Ly(c.Ly) {
+    // A snapshot handed in from outside (Python, a file) is checked before indexing cells.
+    if (!(std::isfinite(c.Lx) && std::isfinite(c.Ly) && c.Lx > 0 && c.Ly > 0))
+      throw SimulationError("configuration: box " + std::to_string(c.Lx) + " x " + std::to_string(c.Ly) +
+                            " is not a finite positive box");
+    if (!(std::isfinite(reach) && reach > 0)) throw InvalidParameter("rc", reach, "(0, inf)");
+    if (c.x.size() != c.species.size() || c.y.size() != c.species.size())
+      throw SimulationError("configuration: x, y and species have different lengths");
+    for (size_t i = 0; i < c.species.size(); ++i) {
+      if (!(c.x[i] >= 0 && c.x[i] < c.Lx && c.y[i] >= 0 && c.y[i] < c.Ly))
+        throw SimulationError("configuration: particle " + std::to_string(i) + " at (" + std::to_string(c.x[i]) +
+                              ", " + std::to_string(c.y[i]) + ") is outside the box [0, Lx) x [0, Ly)");
+      if (c.species[i] != kSmall && c.species[i] != kLarge)
+        throw SimulationError("configuration: particle " + std::to_string(i) + " has species " +
+                              std::to_string(static_cast<int>(c.species[i])) + ", not 0 (S) or 1 (L)");
+    }
     ncx = std::max(1, static_cast<int>(c.Lx / reach));
     ncy = std::max(1, static_cast<int>(c.Ly / reach));
     wx = c.Lx / ncx;
