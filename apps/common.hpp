@@ -46,11 +46,12 @@ struct ModelFlags {
   theory::Restitution restitution() const;  // throws ParameterError
   theory::Driving driving_model() const;    // throws ParameterError
   nlohmann::json to_json() const;
+  // Whether the flag (without dashes, e.g. "Tb") was given on the command line.
+  bool given(const std::string& flag) const;
 
  private:
   // The options as registered by add_to, to tell a given flag from a default.
   std::map<std::string, const CLI::Option*> options_;
-  bool given(const std::string& flag) const;
 };
 
 // Where chi_ij(phi) comes from: exactly one of --chi, --chi-model, --chi-table.

@@ -25,6 +25,10 @@ struct CoolingFlags {
 };
 
 int run_hcs(const CoolingFlags& f) {
+  // The homogeneous cooling state has no bath: bath flags would be silently ignored.
+  for (const char* flag : {"gamma", "Tb", "driving"})
+    if (f.model.given(flag))
+      throw ParameterError(flag, "given", "(none: hcs is free cooling without a bath; use predict or relax for a bath)");
   const theory::Mixture mixture = f.model.mixture();
   std::string chi_description;
   const auto chi_model = f.chi.make_model(&chi_description, mixture, f.model.restitution());

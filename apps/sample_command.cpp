@@ -47,6 +47,19 @@ int run_sample(SampleFlags f) {
     if (!in) throw ParameterError("resume", f.resume, "(a directory holding run.json from --out)");
     in >> run_record;
     sampler.emplace(sim::Sampler::resume(ckpt.string()));
+    // The checkpoint must be this directory's run: its model, N and seed against run.json.
+    const auto& p = run_record.at("provenance").at("parameters");
+    const auto& m = sampler->simulation().model();
+    const std::pair<const char*, double> fields[] = {
+        {"q", m.size_ratio}, {"alpha_SS", m.alpha[0]}, {"alpha_LS", m.alpha[1]}, {"alpha_LL", m.alpha[2]},
+        {"gamma", m.gamma}, {"Tb", m.bath_temperature}, {"dt", m.bath_interval},
+        {"N", static_cast<double>(sampler->simulation().configuration().size())},
+        {"seed", static_cast<double>(sampler->simulation().seed())}};
+    for (auto [key, value] : fields)
+      if (!p.contains(key) || p[key].get<double>() != value)
+        throw InputError(ckpt.string() + ": the checkpoint is not the run of " + (out_dir / "run.json").string() +
+                         " (" + key + " = " + format_number(value) + " in the checkpoint, " +
+                         (p.contains(key) ? p[key].dump() : std::string("missing")) + " in run.json)");
     f.format = run_record.value("format", f.format);
   } else {
     const sim::ModelParameters m = f.run.sim_model();
@@ -77,9 +90,15 @@ int run_sample(SampleFlags f) {
   };
   const sim::SampleResult r = sampler->run(progress);
   if (tty) std::cerr << '\n';
-  if (f.validate) sampler->simulation().check_no_overlaps();
+  nlohmann::json validation;
+  if (f.validate) {
+    sampler->simulation().check_no_overlaps();  // throws SimulationError naming the first overlapping pair
+    const double n = static_cast<double>(r.N);
+    validation = {{"overlapping_pairs", 0}, {"pairs_checked", n * (n - 1) / 2}, {"relative_tolerance", 1e-9}};
+  }
 
   nlohmann::json j = summary_json(r);
+  if (f.validate) j["validation"] = validation;
   j["provenance"] = run_record["provenance"];
 
   const std::string branch = branch_of(run_record.value("init", std::string("fluid")));
@@ -135,7 +154,17 @@ void register_sample(CLI::App& app, std::function<void(int)> set_exit) {
   sub->add_option("--resume", f->resume, "continue the run checkpointed in this --out directory");
   sub->add_option("--format", f->format, "json | table")->capture_default_str();
   sub->add_flag("--validate", f->validate, "check every pair for overlaps at the end");
-  sub->callback([f, set_exit] { set_exit(run_guarded("sample", [&] { return run_sample(*f); })); });
+  sub->callback([f, sub, set_exit] {
+    set_exit(run_guarded("sample", [&] {
+      // A resumed run continues with the parameters of its run.json: other flags would be ignored.
+      if (!f->resume.empty())
+        for (const CLI::Option* opt : sub->get_options())
+          if (opt->count() > 0 && opt->get_name() != "--resume")
+            throw ParameterError(opt->get_name().substr(2), "given with --resume",
+                                 "(none: a resumed run keeps the parameters in its run.json)");
+      return run_sample(*f);
+    }));
+  });
 }
 
 }  // namespace granmix::cli

@@ -53,5 +53,19 @@ expect_error "--dt = 0.5 is outside the allowed range (0, 0.01/gamma] = (0, 0.01
 expect_error "--sample-interval = 1e-300 is outside the allowed range [1e-6, inf)" "${s[@]}" --sample-interval 1e-300
 expect_error "--time = inf" sample --N 200 --phi 0.3 --time inf
 "$granmix" "${s[@]}" --dt 0.05 --allow-large-dt > /dev/null || { echo "FAIL: --allow-large-dt"; failures=$((failures+1)); }
+
+# Silent traps made explicit: a foreign checkpoint, flags with --resume, bath flags for hcs,
+# and --validate saying what it checked.
+c=(sample --N 300 --phi 0.5 --time 1 --equilibrate 0.2 --blocks 2 --checkpoint-every 0.5)
+"$granmix" "${c[@]}" --seed 1 --out "$tmp/ra" > /dev/null || failures=$((failures+1))
+"$granmix" "${c[@]}" --seed 2 --out "$tmp/rb" > /dev/null || failures=$((failures+1))
+cp "$tmp/rb/checkpoint.bin" "$tmp/ra/checkpoint.bin"
+expect_error "the checkpoint is not the run of $tmp/ra/run.json (seed = 2 in the checkpoint, 1 in run.json)" sample --resume "$tmp/ra"
+expect_error "--time = given with --resume" sample --resume "$tmp/rb" --time 40
+expect_error "--Tb = given is outside the allowed range (none: hcs is free cooling without a bath" hcs --phi 0.2 --Tb 30
+expect_error "--gamma = given" hcs --phi 0.2 --gamma 2
+out=$("$granmix" sample --N 300 --phi 0.5 --time 0.5 --equilibrate 0.1 --blocks 2 --validate)
+grep -q '"overlapping_pairs": 0' <<<"$out" && grep -q '"pairs_checked": 44850' <<<"$out" \
+  || { echo "FAIL: --validate does not report what it checked"; failures=$((failures+1)); }
 echo "$failures failures"
 [ "$failures" -eq 0 ]
