@@ -7,7 +7,9 @@
 #   2. `granmix predict --chi-table` solves the kinetic theory with the measured chi_ij,
 #   3. results/T_of_phi.csv holds measured and predicted T with the relative error,
 #   4. `granmix fit temperature` fits chi_ij(phi) per branch and draws T(phi) with bands:
-#      results/fit.json and the figure results/T_of_phi.png (scripts/plot_temperature.py).
+#      results/fit.json and the figure results/T_of_phi.png (scripts/plot_temperature.py),
+#   5. `granmix predict --coexistence` gives the theory-only temperatures of the coexisting
+#      fluid and S1 crystal (results/coexistence.txt): which phase is hotter.
 # Environment overrides: N (default 1000), TIME (10), EQUILIBRATE (5), SEED (1).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -41,8 +43,14 @@ awk -F, '
 # Fitted chi_ij(phi) per branch -> smooth T(phi) with bands; the seed's figure as a PNG.
 "$g" fit temperature "${model[@]}" --table "$table" -o "$out/fit.json"
 /usr/bin/python3 scripts/plot_temperature.py "$out/fit.json" "$out/T_of_phi.png"
+# Theory alone (no sampler input): the fluid's lens model and the S1 crystal's s1-cell model at
+# the coexistence densities granmix coexist measures at these parameters (docs/coexistence.md §4).
+"$g" predict "${model[@]}" --coexistence 0.8128,0.8588 --format table -o "$out/coexistence.txt"
 echo
 column -s, -t "$out/T_of_phi.csv" 2>/dev/null || cat "$out/T_of_phi.csv"
 echo
+cat "$out/coexistence.txt"
+echo
 echo "wrote $out/T_of_phi.csv (measured vs predicted), $out/T_of_phi.png (figure), $out/fit.json (fits, curves),"
-echo "      $out/chi_table.csv (measured chi_ij; per-point results in $out/scan-*.csv.points)"
+echo "      $out/chi_table.csv (measured chi_ij; per-point results in $out/scan-*.csv.points),"
+echo "      $out/coexistence.txt (theory alone: fluid vs S1 crystal at coexistence)"
