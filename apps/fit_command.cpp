@@ -79,7 +79,8 @@ nlohmann::json model_json(const fitting::ChiBranchModel& m) {
                  : m.branch == fitting::Branch::fluid ? "(1 + p0 phi + p1 phi^2) / (1 - phi/divergence)^2"
                                                       : "p0 / (1 - sqrt(phi/divergence)) + p1"},
         {"parameters", f.parameters}, {"errors", {f.error(0), f.error(1)}}, {"covariance", f.covariance},
-        {"chi2", f.chi2}, {"points", f.points}, {"reduced_chi2", f.reduced_chi2()}};
+        {"chi2", f.chi2}, {"points", f.points}, {"reduced_chi2", f.reduced_chi2()}, {"p_value", f.p_value},
+        {"error_scale", f.error_scale}, {"rejected", f.rejected}};
   }
   return {{"branch", to_string(m.branch)}, {"divergence", m.divergence}, {"pairs", pairs}};
 }
@@ -103,6 +104,7 @@ int run_fit_chi(FitFlags f) {
   const auto s = fit_branch(t, f.branch, col, mixture, f.divergence);
   nlohmann::json j = model_json(s.model);
   j["ill_conditioned"] = s.ill_conditioned;
+  j["rejected"] = s.rejected;
   j["warning"] = s.warning;
   nlohmann::json pts = nlohmann::json::array();
   for (const auto& p : chi_points(t, t.rows(f.branch), col)) {
@@ -120,7 +122,7 @@ int run_fit_chi(FitFlags f) {
   nlohmann::json parameters = f.model.to_json();
   parameters.update({{"table", f.table}, {"branch", f.branch}, {"divergence", f.divergence}, {"map", f.map}});
   j["provenance"] = provenance("fit chi", parameters);
-  if (s.ill_conditioned) std::cerr << "granmix fit chi: warning: " << s.warning << '\n';
+  if (s.ill_conditioned || s.rejected) std::cerr << "granmix fit chi: warning: " << s.warning << '\n';
   write_output(f.output, j.dump(2) + "\n");
   return kExitOk;
 }
@@ -178,8 +180,10 @@ int run_fit_temperature(FitFlags f) {
     nlohmann::json fitted = nlohmann::json::object();
     for (const auto& p : s.parameters) fitted[p.name] = {{"value", p.value}, {"error", p.error}};
     j["fit"] = {{"parameters", fitted}, {"chi2", s.chi2}, {"dof", s.dof}, {"reduced_chi2", s.reduced_chi2},
+                {"p_value", s.p_value}, {"error_scale", s.error_scale}, {"rejected", s.rejected},
                 {"converged", s.converged}, {"ill_conditioned", s.ill_conditioned}, {"warning", s.warning}};
-    if (s.ill_conditioned || !s.converged) std::cerr << "granmix fit temperature: warning: " << s.warning << '\n';
+    if (s.ill_conditioned || s.rejected || !s.converged)
+      std::cerr << "granmix fit temperature: warning: " << s.warning << '\n';
     compared = s.points;
     r_used = s.restitution;
     d_used = s.driving;
@@ -207,7 +211,9 @@ int run_fit_temperature(FitFlags f) {
       for (const auto& r : rows) lo = std::min(lo, t.value(r, col("phi"))), hi = std::max(hi, t.value(r, col("phi")));
       std::vector<double> grid;
       for (int k = 0; k < f.curve_points; ++k) grid.push_back(lo + (hi - lo) * k / std::max(1, f.curve_points - 1));
-      curves[b] = {{"chi_model", model_json(fit.model)},
+      if (fit.rejected || fit.ill_conditioned)
+        std::cerr << "granmix fit temperature: warning: " << b << " branch chi model: " << fit.warning << '\n';
+      curves[b] = {{"chi_model", model_json(fit.model)}, {"rejected", fit.rejected}, {"warning", fit.warning},
                    {"curve", curve_json(fitting::temperature_curve(fit.model, mixture, r_used, d_used, grid))}};
       models[b] = fit.model;
       data_ranges[b] = {lo, hi};

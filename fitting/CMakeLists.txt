@@ -5,4 +5,4 @@ granmix_add_library(fitting
   src/temperature.cpp
   src/profile_fit.cpp)
 # Ceres (and the glog it brings) stays private: glog redefines Catch2's CHECK.
-target_link_libraries(granmix_fitting PUBLIC granmix_theory PRIVATE Ceres::ceres)
+target_link_libraries(granmix_fitting PUBLIC granmix_theory PRIVATE Ceres::ceres GSL::gsl)

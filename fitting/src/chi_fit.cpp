@@ -1,6 +1,7 @@
 #include "granmix/fitting/chi_fit.hpp"
 
 #include <ceres/ceres.h>
+#include <gsl/gsl_cdf.h>
 
 #include <cmath>
 #include <numbers>
@@ -15,6 +16,11 @@ Branch parse_branch(const std::string& name) {
   if (name == "fluid") return Branch::fluid;
   if (name == "s1") return Branch::s1;
   throw ParameterError("branch", name, "{fluid, s1}");
+}
+
+double chi2_p_value(double chi2, int dof) {
+  if (dof <= 0 || !(chi2 >= 0)) return 1.0;
+  return gsl_cdf_chisq_Q(chi2, static_cast<double>(dof));
 }
 
 double PairFit::error(int k) const { return std::sqrt(std::max(0.0, covariance[k * 3])); }
@@ -122,7 +128,7 @@ std::string ChiFitSummary::BriefReport() const {
     out << " chi_" << names[p] << ": p = (" << f.parameters[0] << " +- " << f.error(0) << ", " << f.parameters[1]
         << " +- " << f.error(1) << "), chi2/dof = " << f.reduced_chi2() << ";";
   }
-  if (ill_conditioned) out << " WARNING: " << warning;
+  if (ill_conditioned || rejected) out << " WARNING: " << warning;
   return out.str();
 }
 
@@ -174,13 +180,28 @@ ChiFitSummary fit_chi_branch(const std::vector<ChiPoint>& data, const theory::Mi
     f.parameters = {params[0], params[1]};
     f.chi2 = 2.0 * summary.final_cost;
     f.points = static_cast<int>(data.size());
+    const int dof = f.points - 2;
+    f.p_value = chi2_p_value(f.chi2, dof);
+    f.rejected = dof > 0 && f.p_value < kRejectPValue;
+    // Birge ratio: with chi2/dof > 1 the errors are scaled up by sqrt(chi2/dof) (docs §2).
+    f.error_scale = dof > 0 && f.chi2 > dof ? std::sqrt(f.chi2 / dof) : 1.0;
+    if (f.rejected) {
+      s.rejected = true;
+      std::ostringstream w;
+      w << names[p] << ": the data reject the " << (options.branch == Branch::fluid ? "(F1)" : "(F2)")
+        << " form: chi2/dof = " << f.reduced_chi2() << " (dof " << dof << ", p = " << f.p_value
+        << "); parameter errors and bands scaled by sqrt(chi2/dof) = " << f.error_scale
+        << ", but the form does not describe these points; ";
+      s.warning += w.str();
+    }
     ceres::Covariance::Options co;
     ceres::Covariance covariance(co);
     std::vector<std::pair<const double*, const double*>> blocks = {{params, params}};
     if (covariance.Compute(blocks, &problem)) {
       double C[4];
       covariance.GetCovarianceBlock(params, params, C);
-      f.covariance = {C[0], C[1], C[2], C[3]};
+      const double k2 = f.error_scale * f.error_scale;
+      f.covariance = {C[0] * k2, C[1] * k2, C[2] * k2, C[3] * k2};
       const double corr = C[1] / std::sqrt(C[0] * C[3]);
       if (std::abs(corr) > 0.999) {
         s.ill_conditioned = true;

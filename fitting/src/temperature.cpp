@@ -1,4 +1,5 @@
 #include "granmix/fitting/temperature.hpp"
+#include "granmix/fitting/chi_fit.hpp"
 
 #include "granmix/theory/coexistence.hpp"
 
@@ -102,7 +103,7 @@ std::string TemperatureFitSummary::BriefReport() const {
   out << "granmix temperature fit: " << (converged ? "CONVERGED" : "NOT CONVERGED");
   for (const auto& p : parameters) out << ", " << p.name << " = " << p.value << " +- " << p.error;
   out << ", chi2/dof = " << reduced_chi2 << " (dof " << dof << ")";
-  if (ill_conditioned) out << " WARNING: " << warning;
+  if (ill_conditioned || rejected) out << " WARNING: " << warning;
   return out.str();
 }
 
@@ -191,6 +192,17 @@ TemperatureFitSummary fit_temperatures(const std::vector<MeasuredPoint>& points,
   s.chi2 = 2.0 * summary.final_cost;
   s.dof = residuals - static_cast<int>(free.size());
   s.reduced_chi2 = s.chi2 / s.dof;
+  s.p_value = chi2_p_value(s.chi2, s.dof);
+  s.rejected = s.dof > 0 && s.p_value < kRejectPValue;
+  s.error_scale = s.dof > 0 && s.chi2 > s.dof ? std::sqrt(s.reduced_chi2) : 1.0;
+  if (s.rejected) {
+    std::ostringstream w;
+    w << "the data reject the fit: chi2/dof = " << s.reduced_chi2 << " (dof " << s.dof << ", p = " << s.p_value
+      << "); the theory at these parameters does not describe the measured temperatures within their errors "
+         "(parameter errors scaled by sqrt(chi2/dof) = "
+      << s.error_scale << ", but treat the values as biased); ";
+    s.warning += w.str();
+  }
   setup.apply(x.data(), s.restitution, s.driving);
   std::vector<double> C(free.size() * free.size(), 0.0);
   ceres::Covariance::Options co;
@@ -203,7 +215,8 @@ TemperatureFitSummary fit_temperatures(const std::vector<MeasuredPoint>& points,
     s.warning += "covariance is rank deficient (the data do not constrain the free parameters); ";
   }
   const size_t n = free.size();
-  for (size_t k = 0; k < n; ++k) s.parameters.push_back({to_string(free[k]), x[k], std::sqrt(std::max(0.0, C[k * n + k]))});
+  for (size_t k = 0; k < n; ++k)
+    s.parameters.push_back({to_string(free[k]), x[k], s.error_scale * std::sqrt(std::max(0.0, C[k * n + k]))});
   for (size_t a = 0; a < n; ++a)
     for (size_t b = a + 1; b < n; ++b) {
       const double corr = C[a * n + b] / std::sqrt(C[a * n + a] * C[b * n + b]);

@@ -52,8 +52,10 @@ TEST_CASE("fluid branch fit recovers the parameters within its errors (coverage)
     reduced += s.model.pairs[2].reduced_chi2();
   }
   // Gaussian errors: 68% within 1 sigma, 99.7% within 3; binomial slack for 180 pulls.
+  // The errors are scaled up by sqrt(chi2/dof) when that exceeds 1 (Birge ratio, docs/fitting.md
+  // §2), which raises the expected 1-sigma coverage at 8 dof to ~72 %: the upper bound allows it.
   CHECK(within1 > 0.55 * total);
-  CHECK(within1 < 0.80 * total);
+  CHECK(within1 < 0.86 * total);
   CHECK(within3 >= 0.97 * total);
   CHECK(reduced / 30 == Approx(1.0).epsilon(0.25));  // chi2/dof ~ 1 for correct errors
 }
@@ -91,4 +93,42 @@ TEST_CASE("chi fits reject unusable data", "[fitting][chi][errors]") {
   std::vector<ChiPoint> dense = {{0.9, {1, 1, 1}, {0.1, 0.1, 0.1}}};
   CHECK_THROWS_WITH(fit_chi_branch(dense, m, {Branch::fluid, 0.84}), Catch::Contains("phi = 0.9"));
   CHECK_THROWS_WITH(parse_branch("liquid"), Catch::Contains("branch = liquid"));
+}
+
+TEST_CASE("chi-square p-values: textbook quantiles", "[fitting][quality]") {
+  // chi2 quantiles (e.g. Abramowitz & Stegun, Table 26.8): P(chi2_1 >= 3.841) = 0.05,
+  // P(chi2_10 >= 23.209) = 0.01, P(chi2_5 >= 4.351) = 0.5.
+  CHECK(chi2_p_value(3.841459, 1) == Approx(0.05).epsilon(1e-5));
+  CHECK(chi2_p_value(23.209251, 10) == Approx(0.01).epsilon(1e-5));
+  CHECK(chi2_p_value(4.351460, 5) == Approx(0.5).epsilon(1e-5));
+  CHECK(chi2_p_value(1.0, 0) == 1.0);
+}
+
+TEST_CASE("a fit the data reject says so, and its errors are scaled by sqrt(chi2/dof)", "[fitting][quality]") {
+  // Data from another form (chi = exp(3 phi), 0.2 % errors) that (F1) cannot follow.
+  std::vector<ChiPoint> data;
+  for (double phi : {0.05, 0.15, 0.25, 0.35, 0.45, 0.55, 0.62, 0.7, 0.75, 0.8}) {
+    const double chi = std::exp(3 * phi);
+    data.push_back({phi, {chi, chi, chi}, {0.002 * chi, 0.002 * chi, 0.002 * chi}});
+  }
+  const ChiFitSummary bad = fit_chi_branch(data, theory::Mixture{}, {Branch::fluid, 0.84});
+  CHECK(bad.rejected);
+  const PairFit& f = bad.model.pairs[2];
+  CHECK(f.rejected);
+  CHECK(f.p_value < 1e-6);
+  CHECK(f.error_scale == Approx(std::sqrt(f.reduced_chi2())).epsilon(1e-12));
+  CHECK(f.error_scale > 3);
+  CHECK_THAT(bad.warning, Catch::Contains("chi_LL: the data reject the (F1) form"));
+  CHECK_THAT(bad.BriefReport(), Catch::Contains("WARNING"));
+
+  // Data from the form itself with honest errors: rejected about 1 time in 1000.
+  ChiBranchModel truth;
+  truth.divergence = 0.84;
+  for (int k = 0; k < 3; ++k) truth.pairs[k] = {true, {-0.35, 0.08}, {}, 0, 0};
+  int rejected = 0;
+  for (std::uint64_t seed = 1; seed <= 30; ++seed)
+    rejected += fit_chi_branch(synthetic(truth, {0.05, 0.2, 0.35, 0.5, 0.6, 0.7, 0.8}, 0.02, seed), theory::Mixture{},
+                               {Branch::fluid, 0.84})
+                    .rejected;
+  CHECK(rejected <= 1);
 }

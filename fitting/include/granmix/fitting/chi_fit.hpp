@@ -21,12 +21,21 @@ Branch parse_branch(const std::string& name);  // throws ParameterError("branch"
 struct PairFit {
   bool fitted = false;          // false: the pair is held at chi = 0 (S-S in S1 without contacts)
   std::array<double, 2> parameters{0, 0};  // (c1, c2) or (A, B)
-  std::array<double, 4> covariance{0, 0, 0, 0};  // row-major 2 x 2
+  // Row-major 2 x 2, scaled by error_scale^2 (docs/fitting.md §2).
+  std::array<double, 4> covariance{0, 0, 0, 0};
   double chi2 = 0;
   int points = 0;
+  double p_value = 1;           // P(chi2 >= observed | the model holds), dof = points - 2
+  double error_scale = 1;       // sqrt(chi2/dof) when > 1, else 1
+  bool rejected = false;        // p_value < kRejectPValue: the data reject the form
   double reduced_chi2() const { return points > 2 ? chi2 / (points - 2) : 0.0; }
   double error(int k) const;
 };
+
+// A fit whose chi-square has a p-value below this is reported as rejected by the data.
+inline constexpr double kRejectPValue = 1e-3;
+// P(X >= chi2) for X ~ chi-square with dof degrees of freedom (1 for dof <= 0).
+double chi2_p_value(double chi2, int dof);
 
 struct ChiBranchModel {
   Branch branch = Branch::fluid;
@@ -56,6 +65,7 @@ struct ChiFitOptions {
 
 struct ChiFitSummary {
   ChiBranchModel model;
+  bool rejected = false;  // some pair's form is rejected by the data (PairFit::rejected)
   bool ill_conditioned = false;
   std::string warning;
   std::string BriefReport() const;

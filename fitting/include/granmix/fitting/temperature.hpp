@@ -61,6 +61,9 @@ struct TemperatureFitSummary {
   theory::Driving driving;
   double chi2 = 0, reduced_chi2 = 0;
   int dof = 0;
+  double p_value = 1;      // chi2_p_value(chi2, dof)
+  double error_scale = 1;  // sqrt(chi2/dof) when > 1: parameter errors are scaled by it
+  bool rejected = false;   // p_value < kRejectPValue: the theory does not describe the data
   bool converged = false;
   bool ill_conditioned = false;
   std::string warning;
