@@ -306,8 +306,10 @@ int run_fit_profile(const FitFlags& f) {
   nlohmann::json j = {{"phi_liq", p.phi_liq}, {"phi_liq_err", p.phi_liq_err}, {"phi_sol", p.phi_sol},
                       {"phi_sol_err", p.phi_sol_err}, {"x1", p.x1}, {"x2", p.x2}, {"width", p.width},
                       {"width_err", p.width_err}, {"reduced_chi2", p.reduced_chi2}, {"weighted", p.weighted},
-                      {"converged", p.converged},
+                      {"converged", p.converged}, {"width_undetermined", p.width_undetermined},
+                      {"rejected", p.rejected}, {"warning", p.warning},
                       {"model", "phi_liq + (phi_sol - phi_liq)/2 [tanh((x - x1)/w) - tanh((x - x2)/w)]"}};
+  if (!p.warning.empty()) std::cerr << "granmix fit profile: warning: " << p.warning << '\n';
   j["provenance"] = provenance("fit profile", {{"profile", f.profile}, {"box_length", f.box_length}, {"map", f.map}});
   write_output(f.output, j.dump(2) + "\n");
   return p.converged ? kExitOk : kExitNoSolution;

@@ -1,5 +1,8 @@
 #include "granmix/fitting/profile_fit.hpp"
 
+#include "granmix/fitting/chi_fit.hpp"
+#include "granmix/theory/errors.hpp"
+
 #include <ceres/ceres.h>
 
 #include <algorithm>
@@ -32,6 +35,7 @@ std::string ProfileFit::BriefReport() const {
   out << "granmix tanh profile fit: phi_liq = " << phi_liq << " +- " << phi_liq_err << ", phi_sol = " << phi_sol
       << " +- " << phi_sol_err << ", interfaces at " << x1 << " and " << x2 << ", width " << width << " +- "
       << width_err << ", chi2/dof = " << reduced_chi2;
+  if (!warning.empty()) out << " WARNING: " << warning;
   return out.str();
 }
 
@@ -95,6 +99,19 @@ ProfileFit fit_tanh_profile(const std::vector<double>& x, const std::vector<doub
   f.phi_sol = p[1], f.phi_sol_err = std::sqrt(std::max(0.0, C[6] * scale));
   f.x1 = std::fmod(p[2] - shift + 2 * L, L), f.x2 = std::fmod(p[3] - shift + 2 * L, L);
   f.width = std::abs(p[4]), f.width_err = std::sqrt(std::max(0.0, C[24] * scale));
+  // Undetermined: an error as large as the width, or interfaces sharper than half a bin (then
+  // any smaller w fits as well and the local curvature's error means nothing).
+  if (!(f.width_err < f.width) || f.width < 0.5 * dx) {
+    f.width_undetermined = true;
+    f.warning += "the interface width is not determined by the data (w = " + format_number(f.width) + " +- " +
+                 format_number(f.width_err) + ", bins of " + format_number(dx) +
+                 "); phi_liq and phi_sol still come from the plateaus; ";
+  }
+  if (f.weighted && chi2_p_value(2.0 * summary.final_cost, dof) < kRejectPValue) {
+    f.rejected = true;
+    f.warning += "the data reject the two-tanh profile: chi2/dof = " + format_number(f.reduced_chi2) + "; ";
+  }
+  if (!f.converged) f.warning += "the fit did not converge; ";
   return f;
 }
 

@@ -29,7 +29,29 @@ TEST_CASE("tanh profile fit recovers the coexistence densities, even across the 
     CHECK(std::abs(f.phi_sol - 0.855) < 4 * f.phi_sol_err);
     CHECK(f.phi_sol_err < 0.001);
     CHECK(f.reduced_chi2 == Approx(1.0).margin(0.7));
+    CHECK_FALSE(f.width_undetermined);  // a resolved interface: its width is measured
+    CHECK(f.warning.empty());
   }
+}
+
+TEST_CASE("tanh profile fit says when the interface width is not determined", "[fitting][profile]") {
+  // Interfaces sharper than a bin: a step profile, noise-free up to 1e-4. The plateaus are
+  // well measured, the width is not (any w well below a bin fits).
+  const double L = 66.0, dx = 2.2;
+  std::vector<double> x, phi, err;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int k = 0; k < 30; ++k) {
+    const double xc = (k + 0.5) * dx;
+    x.push_back(xc);
+    err.push_back(1e-4);
+    phi.push_back((xc > 20.9 && xc < 45.1 ? 0.855 : 0.826) + 1e-4 * g(rng));  // steps midway between bins
+  }
+  const ProfileFit f = fit_tanh_profile(x, phi, err, L);
+  INFO(f.BriefReport());
+  CHECK(std::abs(f.phi_sol - 0.855) < 1e-3);
+  CHECK(f.width_undetermined);
+  CHECK_THAT(f.warning, Catch::Contains("the interface width is not determined"));
 }
 
 TEST_CASE("tanh profile fit refuses profiles without an interface", "[fitting][profile][errors]") {

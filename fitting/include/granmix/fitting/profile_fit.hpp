@@ -14,6 +14,11 @@ struct ProfileFit {
   double reduced_chi2 = 0;
   bool weighted = false;  // false: no errors given, covariance scaled by chi2/dof
   bool converged = false;
+  // The interface width is not determined by the data (width_err >= width: e.g. the
+  // interfaces are sharper than a bin, or there is no interface); `warning` says so.
+  bool width_undetermined = false;
+  bool rejected = false;  // weighted fit with p(chi2) < 1e-3 (docs/fitting.md §2)
+  std::string warning;
   std::string BriefReport() const;
 };
 
