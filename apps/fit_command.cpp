@@ -85,10 +85,28 @@ nlohmann::json model_json(const fitting::ChiBranchModel& m) {
   return {{"branch", to_string(m.branch)}, {"divergence", m.divergence}, {"pairs", pairs}};
 }
 
+// Rows of the S1 branch whose crystal melted during the run (F_S1 < 0.5, when the table
+// has the column) are fluid points mislabelled by their start: never fitted as S1.
+constexpr double kMeltedFS1 = 0.5;
+std::vector<fitting::TableRow> crystal_rows(const fitting::ScanTable& t, const std::vector<fitting::TableRow>& rows,
+                                            const Columns& col, const std::string& command) {
+  if (!t.has_column(col("F_S1"))) return rows;
+  std::vector<fitting::TableRow> kept;
+  std::string melted;
+  for (const auto& r : rows) {
+    if (t.value(r, col("F_S1")) < kMeltedFS1) melted += (melted.empty() ? "" : ", ") + format_number(t.value(r, col("phi")));
+    else kept.push_back(r);
+  }
+  if (!melted.empty())
+    std::cerr << "granmix " << command << ": note: s1 rows at phi = " << melted << " have F_S1 < " << kMeltedFS1
+              << " (the crystal melted): left out of the S1 fit\n";
+  return kept;
+}
+
 fitting::ChiFitSummary fit_branch(const fitting::ScanTable& t, const std::string& branch, const Columns& col,
                                   const theory::Mixture& mixture, double divergence) {
   const fitting::Branch b = fitting::parse_branch(branch);
-  const auto rows = t.rows(branch);
+  const auto rows = b == fitting::Branch::s1 ? crystal_rows(t, t.rows(branch), col, "fit chi") : t.rows(branch);
   if (rows.empty()) throw InputError(t.source() + ": no rows of branch '" + branch + "'");
   return fitting::fit_chi_branch(chi_points(t, rows, col), mixture, {b, divergence});
 }
@@ -204,7 +222,8 @@ int run_fit_temperature(FitFlags f) {
   if (t.has_column(col("chi_SS_err")) && t.has_column(col("chi_LS_err")) && t.has_column(col("chi_LL_err"))) {
     nlohmann::json curves = nlohmann::json::object();
     for (const char* b : {"fluid", "s1"}) {
-      const auto rows = t.has_column(col("branch")) ? t.rows(b) : (std::string(b) == "fluid" ? t.rows() : std::vector<fitting::TableRow>{});
+      auto rows = t.has_column(col("branch")) ? t.rows(b) : (std::string(b) == "fluid" ? t.rows() : std::vector<fitting::TableRow>{});
+      if (std::string(b) == "s1") rows = crystal_rows(t, rows, col, "fit temperature");
       if (rows.size() < 3 || (!f.branch.empty() && f.branch != b)) continue;
       const auto fit = fitting::fit_chi_branch(chi_points(t, rows, col), mixture, {fitting::parse_branch(b), 0.0});
       double lo = 1, hi = 0;

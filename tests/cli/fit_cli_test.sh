@@ -22,6 +22,15 @@ grep -q "note: liquid at phi = 0.83 outside the fluid data \[0.3, 0.8\]: using t
 "$granmix" fit temperature --table table.csv --q 0.476 --xs 0.5 --Tb 34.175 --alpha 0.97 --free alpha -o alpha.json || { echo "FAIL: fit temperature --free alpha"; failures=$((failures+1)); }
 "$granmix" fit chi --table table.csv --branch fluid -o chi_fluid.json || { echo "FAIL: fit chi fluid"; failures=$((failures+1)); }
 "$granmix" fit chi --table table.csv --branch s1 -o chi_s1.json || { echo "FAIL: fit chi s1"; failures=$((failures+1)); }
+# An S1 start at phi = 0.6 melts: its row (F_S1 ~ 0) must not enter the S1 fit.
+"$granmix" scan "${model[@]}" "${run[@]}" --branch s1 --phi 0.6 --out melt.csv 2> /dev/null || failures=$((failures+1))
+{ cat s1.csv; tail -n +3 melt.csv; } > s1_melt.csv
+"$granmix" fit chi --table s1_melt.csv --branch s1 -o chi_melt.json 2> melt.log || { echo "FAIL: fit chi with a melted row"; failures=$((failures+1)); }
+grep -q "note: s1 rows at phi = 0.6 have F_S1 < 0.5 (the crystal melted): left out of the S1 fit" melt.log \
+  || { echo "FAIL: melted S1 row not flagged"; cat melt.log; failures=$((failures+1)); }
+cmp -s <($py -c "import json; print(json.load(open('chi_s1.json'))['pairs'])") \
+       <($py -c "import json; print(json.load(open('chi_melt.json'))['pairs'])") \
+  || { echo "FAIL: the melted row changed the S1 fit"; failures=$((failures+1)); }
 $py - <<'PY' || failures=$((failures+1))
 import json, sys
 t = json.load(open("theory.json"))
