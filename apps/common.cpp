@@ -16,6 +16,7 @@
 #include <fstream>
 #include <sstream>
 #include <iostream>
+#include <limits>
 #include <stdexcept>
 
 #include "granmix/sim/model.hpp"
@@ -354,6 +355,26 @@ CLI::Validator decimal_integer(unsigned long long lo, unsigned long long hi) {
         return "";
       },
       "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+CLI::Validator finite_number() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const double v = std::strtod(text.c_str(), &end);
+        if (end == text.c_str()) return "";  // not a number at all: CLI11's own conversion reports it
+        if (!std::isfinite(v) || (v != 0.0 && std::abs(v) < std::numeric_limits<double>::min()))
+          return "= " + text + " is outside the allowed range (finite numbers, not subnormal)";
+        return "";
+      },
+      "");
+}
+
+void check_every_float_option(CLI::App& app) {
+  for (CLI::Option* opt : app.get_options())
+    if (opt->get_type_name() == "FLOAT") opt->check(finite_number());
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) check_every_float_option(*sub);
 }
 
 std::vector<double> parse_range(const std::string& flag, const std::string& text) {

@@ -98,6 +98,11 @@ std::string gather_text_on_root(const std::string& mine);
 // A CLI11 check for integer flags: a plain decimal integer (no sign but an optional
 // '+', no leading zeros: "0500" is not 320 in octal, "-1" does not wrap) in [lo, hi].
 CLI::Validator decimal_integer(unsigned long long lo, unsigned long long hi);
+// A CLI11 check for floating-point flags: finite and not subnormal (no physical scale is
+// 1e-310). main() puts it on every FLOAT option of every subcommand.
+CLI::Validator finite_number();
+// Adds finite_number() to every FLOAT option of `app` and of its subcommands, recursively.
+void check_every_float_option(CLI::App& app);
 
 // Parses "START:STOP:COUNT" (COUNT >= 1) into COUNT evenly spaced values.
 std::vector<double> parse_range(const std::string& flag, const std::string& text);

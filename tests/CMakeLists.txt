@@ -34,6 +34,8 @@ if(GRANMIX_BUILD_APPS)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/table_model_cli_test.sh $<TARGET_FILE:granmix>)
   add_test(NAME cli/output_and_input_safety
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/output_and_input_safety_test.sh $<TARGET_FILE:granmix>)
+  add_test(NAME cli/every_flag_bad_numbers
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/every_flag_bad_numbers_test.sh $<TARGET_FILE:granmix>)
   add_test(NAME docs/readme_examples_run
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_examples_test.sh $<TARGET_FILE:granmix>
                    ${PROJECT_SOURCE_DIR}/README.md)
