@@ -46,10 +46,11 @@ expect_error "--blocks = 1 is outside the allowed range a decimal integer in [2,
 expect_error "--jobs = -2 is outside the allowed range" scan --phi 0.3 --jobs -2 --out "$tmp/x.csv"
 expect_error "--replicas = 0x10 is outside the allowed range" coexist --replicas 0x10
 # Physical scales: finite, not denormal, within the documented limits.
-expect_error "--aspect = inf is outside the allowed range [0.01, 100]" "${s[@]}" --aspect inf
+expect_error "--aspect = inf is outside the allowed range (finite numbers, not subnormal)" "${s[@]}" --aspect inf
 expect_error "--aspect = 1e+06 is outside the allowed range [0.01, 100]" "${s[@]}" --aspect 1e6
-expect_error "--dt = 4.94066e-324 is outside the allowed range [1e-6, inf)" "${s[@]}" --dt 4.9e-324
+expect_error "--dt = 4.9e-324 is outside the allowed range (finite numbers, not subnormal)" "${s[@]}" --dt 4.9e-324
 expect_error "--dt = 0.5 is outside the allowed range (0, 0.01/gamma] = (0, 0.01]" "${s[@]}" --dt 0.5
+expect_error "--dt = 1e-09 is outside the allowed range [1e-6, inf)" "${s[@]}" --dt 1e-9
 expect_error "--sample-interval = 1e-300 is outside the allowed range [1e-6, inf)" "${s[@]}" --sample-interval 1e-300
 expect_error "--time = inf" sample --N 200 --phi 0.3 --time inf
 "$granmix" "${s[@]}" --dt 0.05 --allow-large-dt > /dev/null || { echo "FAIL: --allow-large-dt"; failures=$((failures+1)); }
