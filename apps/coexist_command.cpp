@@ -130,7 +130,7 @@ nlohmann::json coexist_point(CoexistFlags f, int* failed_replicas);
 int run_coexist(CoexistFlags f) {
   int failed = 0;
   const nlohmann::json out = coexist_point(f, &failed);
-  write_output(f.output, out.dump(2) + "\n");
+  write_output(f.output, checked_dump(out, 2) + "\n");
   if (failed) std::cerr << "granmix coexist: " << failed << " replica(s) failed (see \"replicas\")\n";
   return failed == f.replicas ? kExitNoSolution : kExitOk;
 }
@@ -347,7 +347,7 @@ int run_coexist_scan(CoexistScanFlags f) {
   nlohmann::json parameters = f.point.run.to_json();
   parameters.update({{"alphas", alphas}, {"Tbs", Tbs}, {"phi", f.point.phi}, {"replicas", f.point.replicas},
                      {"seed_rule", "point k: seed + 1000 k, replica r: + r"}});
-  write_output(f.out + ".provenance.json", provenance("coexist-scan", parameters).dump(2) + "\n");
+  write_output(f.out + ".provenance.json", checked_dump(provenance("coexist-scan", parameters), 2) + "\n");
   std::cerr << "coexist-scan: wrote " << f.out << '\n';
   return failures ? kExitNoSolution : kExitOk;
 }

@@ -503,6 +503,26 @@ void write_output(const std::string& path, const std::string& text) {
   }
 }
 
+namespace {
+void find_non_finite(const nlohmann::json& j, const std::string& where, std::string* found) {
+  if (!found->empty()) return;
+  if (j.is_number_float() && !std::isfinite(j.get<double>())) *found = where.empty() ? "/" : where;
+  else if (j.is_object())
+    for (auto it = j.begin(); it != j.end(); ++it) find_non_finite(it.value(), where + "/" + it.key(), found);
+  else if (j.is_array())
+    for (size_t k = 0; k < j.size(); ++k) find_non_finite(j[k], where + "/" + std::to_string(k), found);
+}
+}  // namespace
+
+std::string checked_dump(const nlohmann::json& j, int indent) {
+  std::string where;
+  find_non_finite(j, "", &where);
+  if (!where.empty())
+    throw std::runtime_error("internal error: the result holds a non-finite number at " + where +
+                             "; nothing was written (please report this with the command line)");
+  return j.dump(indent);
+}
+
 int report_error(const std::string& command, const std::exception& e, int code) {
   std::cerr << "granmix " << command << ": error: " << e.what() << '\n';
   return code;

@@ -112,6 +112,10 @@ std::vector<double> parse_list(const std::string& flag, const std::string& text,
 // {"program","version","git_revision","command","parameters"}.
 nlohmann::json provenance(const std::string& command, const nlohmann::json& parameters);
 
+// j.dump(indent), refusing a JSON with a non-finite number anywhere (nlohmann writes NaN
+// as null): throws std::runtime_error naming the key, so no such file is ever written.
+std::string checked_dump(const nlohmann::json& j, int indent = 2);
+
 // Writes text to `path` atomically (temp file + fsync + rename), or to stdout if path is empty.
 void write_output(const std::string& path, const std::string& text);
 

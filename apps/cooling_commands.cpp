@@ -50,7 +50,7 @@ int run_hcs(const CoolingFlags& f) {
                       {"chi_LS", chi.LS},
                       {"chi_LL", chi.LL},
                       {"provenance", provenance("hcs", parameters)}};
-  write_output(f.output, j.dump(2) + "\n");
+  write_output(f.output, checked_dump(j, 2) + "\n");
   return kExitOk;
 }
 

@@ -61,6 +61,10 @@ std::vector<fitting::ChiPoint> chi_points(const fitting::ScanTable& t, const std
     fitting::ChiPoint p{t.value(r, col("phi")), {}, {}};
     for (int k = 0; k < 3; ++k) {
       p.chi[k] = t.value(r, col(std::string("chi_") + kPairs[k]));
+      // Contact values of disks stay far below 1e6 even a hair from jamming: larger is not chi.
+      if (!(p.chi[k] >= 0 && p.chi[k] <= 1e6))
+        throw InputError(t.source() + ":" + std::to_string(r.line) + ": column '" + col(std::string("chi_") + kPairs[k]) +
+                         "' = " + format_number(p.chi[k]) + " is outside [0, 1e6] (a contact value)");
       // A zero chi with a zero error (S-S in S1) is allowed: such a pair is not fitted.
       p.error[k] = t.value(r, col(std::string("chi_") + kPairs[k] + "_err"), p.chi[k] == 0.0);
     }
@@ -141,7 +145,7 @@ int run_fit_chi(FitFlags f) {
   parameters.update({{"table", f.table}, {"branch", f.branch}, {"divergence", f.divergence}, {"map", f.map}});
   j["provenance"] = provenance("fit chi", parameters);
   if (s.ill_conditioned || s.rejected) std::cerr << "granmix fit chi: warning: " << s.warning << '\n';
-  write_output(f.output, j.dump(2) + "\n");
+  write_output(f.output, checked_dump(j, 2) + "\n");
   return kExitOk;
 }
 
@@ -305,7 +309,7 @@ int run_fit_temperature(FitFlags f) {
   parameters.update({{"table", f.table}, {"branch", f.branch}, {"free", f.free}, {"coexistence", f.coexistence},
                      {"coexistence_profile", f.coexistence_profile}, {"map", f.map}});
   j["provenance"] = provenance("fit temperature", parameters);
-  write_output(f.output, j.dump(2) + "\n");
+  write_output(f.output, checked_dump(j, 2) + "\n");
   return kExitOk;
 }
 
@@ -330,7 +334,7 @@ int run_fit_profile(const FitFlags& f) {
                       {"model", "phi_liq + (phi_sol - phi_liq)/2 [tanh((x - x1)/w) - tanh((x - x2)/w)]"}};
   if (!p.warning.empty()) std::cerr << "granmix fit profile: warning: " << p.warning << '\n';
   j["provenance"] = provenance("fit profile", {{"profile", f.profile}, {"box_length", f.box_length}, {"map", f.map}});
-  write_output(f.output, j.dump(2) + "\n");
+  write_output(f.output, checked_dump(j, 2) + "\n");
   return p.converged ? kExitOk : kExitNoSolution;
 }
 

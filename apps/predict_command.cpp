@@ -86,7 +86,7 @@ int run_coexistence(const PredictFlags& f, const theory::Mixture& mixture, const
                       {"provenance", provenance("predict", parameters)}};
   std::ostringstream out;
   if (f.format == "json") {
-    out << j.dump(2) << '\n';
+    out << checked_dump(j, 2) << '\n';
   } else if (f.format == "csv") {
     out << "# " << j["provenance"].dump() << '\n' << "phase,phi,T_S,T_L,T,chi_SS,chi_LS,chi_LL,chi_model\n";
     for (const auto* p : {&c.liquid, &c.crystal})
@@ -163,7 +163,7 @@ int run_predict(PredictFlags f) {
     if (rows.size() == 1 && f.phi) {
       nlohmann::json j = row_json(rows.front());
       j["provenance"] = prov;
-      out << j.dump(2) << '\n';
+      out << checked_dump(j, 2) << '\n';
     } else {
       nlohmann::json arr = nlohmann::json::array();
       for (const auto& r : rows) {
@@ -171,7 +171,7 @@ int run_predict(PredictFlags f) {
         j["provenance"] = prov;
         arr.push_back(std::move(j));
       }
-      out << arr.dump(2) << '\n';
+      out << checked_dump(arr, 2) << '\n';
     }
   } else if (f.format == "csv") {
     out << "# " << prov.dump() << '\n';

@@ -79,7 +79,7 @@ int run_sample(SampleFlags f) {
     nlohmann::json parameters = f.run.to_json();
     parameters.update({{"phi_requested", f.phi}, {"init", f.init}, {"checkpoint_every", f.checkpoint_every}});
     run_record = {{"provenance", provenance("sample", parameters)}, {"format", f.format}, {"init", f.init}};
-    if (!out_dir.empty()) write_text(out_dir / "run.json", run_record.dump(2) + "\n");
+    if (!out_dir.empty()) write_text(out_dir / "run.json", checked_dump(run_record, 2) + "\n");
     sampler.emplace(std::move(simulation), o);
   }
 
@@ -105,7 +105,7 @@ int run_sample(SampleFlags f) {
   const std::string chi_rows =
       chi_table_preamble(run_record["provenance"]) + chi_table_header() + chi_table_row(branch, r);
   if (!out_dir.empty()) {
-    write_text(out_dir / "summary.json", j.dump(2) + "\n");
+    write_text(out_dir / "summary.json", checked_dump(j, 2) + "\n");
     write_text(out_dir / "chi_table.csv", chi_rows);
     std::ostringstream ts;
     ts << "t,T_S,T_L,T,q4,F_S1\n";
@@ -120,7 +120,7 @@ int run_sample(SampleFlags f) {
     sim::write_xyz((out_dir / "final.xyz").string(), sampler->simulation().configuration(), sampler->simulation().model());
   }
   if (f.format == "json") {
-    write_output("", j.dump(2) + "\n");
+    write_output("", checked_dump(j, 2) + "\n");
   } else {
     std::ostringstream t;
     t << fmt::format("# granmix {} ({}) sample: N={} phi={:.4f} seed={}\n", granmix::version(), granmix::git_revision(),

@@ -93,7 +93,7 @@ std::optional<PointResult> finished(const fs::path& work, const ScanFlags& f, co
 
 void save_point(const fs::path& work, const ScanFlags& f, const Point& p, const PointResult& r) {
   const nlohmann::json j = {{"parameters", point_record(f, p)}, {"ok", r.ok}, {"row", r.row}, {"message", r.message}};
-  write_output(point_file(work, p).string(), j.dump(1) + "\n");
+  write_output(point_file(work, p).string(), checked_dump(j, 1) + "\n");
 }
 
 int run_scan(ScanFlags f) {
@@ -238,7 +238,7 @@ int run_scan(ScanFlags f) {
     else ++bad;
   }
   write_output(f.out, table);
-  write_output(f.out + ".provenance.json", provenance("scan", parameters).dump(2) + "\n");
+  write_output(f.out + ".provenance.json", checked_dump(provenance("scan", parameters), 2) + "\n");
   std::cerr << fmt::format("scan: wrote {} ({} of {} points{})\n", f.out, ok, points.size(),
                            bad ? fmt::format(", {} failed: see above or {}", bad, work.string()) : "");
   return bad ? kExitNoSolution : kExitOk;

@@ -43,6 +43,9 @@ void ModelParameters::validate() const {
   if (!(gamma >= 0)) throw InvalidParameter("gamma", gamma, "[0, inf)");
   finite("Tb", bath_temperature);
   if (!(bath_temperature > 0)) throw InvalidParameter("Tb", bath_temperature, "(0, inf)");
+  // Velocities ~ sqrt(T/m): beyond these their fourth powers (kurtosis) under- or overflow.
+  if (!(bath_temperature >= 1e-100 && bath_temperature <= 1e100))
+    throw InvalidParameter("Tb", bath_temperature, "[1e-100, 1e100] for the sampler (units of epsilon)");
   finite("dt", bath_interval);
   if (!(bath_interval > 0)) throw InvalidParameter("dt", bath_interval, "(0, inf)");
   if (!(elastic_threshold >= 0 && elastic_threshold < 1))

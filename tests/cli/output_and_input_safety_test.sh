@@ -54,6 +54,10 @@ expect_error "--dt = 1e-09 is outside the allowed range [1e-6, inf)" "${s[@]}" -
 expect_error "--sample-interval = 1e-300 is outside the allowed range [1e-6, inf)" "${s[@]}" --sample-interval 1e-300
 expect_error "--time = inf" sample --N 200 --phi 0.3 --time inf
 "$granmix" "${s[@]}" --dt 0.05 --allow-large-dt > /dev/null || { echo "FAIL: --allow-large-dt"; failures=$((failures+1)); }
+# Values that made NaN or null in outputs: refused before running.
+expect_error "--Tb = 1e-200 is outside the allowed range [1e-100, 1e100] for the sampler" "${s[@]}" --Tb 1e-200
+printf 'phi,chi_SS,chi_SS_err,chi_LS,chi_LS_err,chi_LL,chi_LL_err\n0.1,1e300,1e298,1,0.01,1,0.01\n0.2,2,0.01,2,0.01,2,0.01\n0.3,3,0.01,3,0.01,3,0.01\n' > "$tmp/big.csv"
+expect_error "big.csv:2: column 'chi_SS' = 1e+300 is outside [0, 1e6] (a contact value)" fit chi --table "$tmp/big.csv" --branch fluid
 
 # Silent traps made explicit: a foreign checkpoint, flags with --resume, bath flags for hcs,
 # and --validate saying what it checked.
