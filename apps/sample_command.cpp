@@ -30,6 +30,7 @@ struct SampleFlags {
   std::string resume;
   std::string format = "json";
   bool validate = false;
+  bool N_given = false, phi_given = false;  // set from the command line (for --init FILE)
 };
 
 void write_text(const fs::path& path, const std::string& text) { write_output(path.string(), text); }
@@ -75,6 +76,15 @@ int run_sample(SampleFlags f) {
     o.checkpoint_every = f.checkpoint_every;
     if (!out_dir.empty()) o.checkpoint_path = (out_dir / "checkpoint.bin").string();
     sim::Configuration initial = initial_configuration(f.run, m, f.init, f.phi, f.run.seed);
+    // A start file fixes N and phi: a flag that says otherwise would be silently ignored.
+    if (f.init != "fluid" && f.init != "s1" && f.init != "hex-patches" && f.init != "slab") {
+      if (f.N_given && initial.size() != f.run.N)
+        throw ParameterError("N", static_cast<double>(f.run.N),
+                             "{" + std::to_string(initial.size()) + "}: the disks of --init " + f.init);
+      const double phi_file = initial.area_fraction(m);
+      if (f.phi_given && std::abs(phi_file - f.phi) > 1e-9)
+        throw ParameterError("phi", f.phi, "{" + format_number(phi_file) + "}: the area fraction of --init " + f.init);
+    }
     sim::Simulation simulation(m, initial, f.run.seed);
     nlohmann::json parameters = f.run.to_json();
     parameters.update({{"phi_requested", f.phi}, {"init", f.init}, {"checkpoint_every", f.checkpoint_every}});
@@ -99,6 +109,18 @@ int run_sample(SampleFlags f) {
 
   nlohmann::json j = summary_json(r);
   if (f.validate) j["validation"] = validation;
+  {
+    // Free cooling has no steady state: say so instead of presenting drifting means as averages.
+    const auto& m = sampler->simulation().model();
+    const bool dissipative = m.alpha[0] < 1 || m.alpha[1] < 1 || m.alpha[2] < 1;
+    j["stationary"] = !(m.gamma == 0 && dissipative);
+    if (m.gamma == 0 && dissipative) {
+      j["warning"] = "free cooling (gamma = 0 with alpha < 1): T decays during the run, so the means and block "
+                     "errors describe a drifting run, not a steady state; see timeseries.csv (and granmix hcs "
+                     "for the homogeneous cooling state)";
+      std::cerr << "granmix sample: warning: " << j["warning"].get<std::string>() << '\n';
+    }
+  }
   j["provenance"] = run_record["provenance"];
 
   const std::string branch = branch_of(run_record.value("init", std::string("fluid")));
@@ -162,6 +184,8 @@ void register_sample(CLI::App& app, std::function<void(int)> set_exit) {
           if (opt->count() > 0 && opt->get_name() != "--resume")
             throw ParameterError(opt->get_name().substr(2), "given with --resume",
                                  "(none: a resumed run keeps the parameters in its run.json)");
+      f->N_given = sub->count("--N") > 0;
+      f->phi_given = sub->count("--phi") > 0;
       return run_sample(*f);
     }));
   });

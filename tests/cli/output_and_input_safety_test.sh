@@ -72,5 +72,15 @@ expect_error "--gamma = given" hcs --phi 0.2 --gamma 2
 out=$("$granmix" sample --N 300 --phi 0.5 --time 0.5 --equilibrate 0.1 --blocks 2 --validate)
 grep -q '"overlapping_pairs": 0' <<<"$out" && grep -q '"pairs_checked": 44850' <<<"$out" \
   || { echo "FAIL: --validate does not report what it checked"; failures=$((failures+1)); }
+# A start file fixes N and phi; free cooling says it is not a steady state.
+"$granmix" sample --N 300 --phi 0.5 --time 0.3 --equilibrate 0.1 --blocks 2 --out "$tmp/start" > /dev/null || failures=$((failures+1))
+expect_error "--N = 400 is outside the allowed range {300}: the disks of --init" sample --init "$tmp/start/final.xyz" --N 400 --time 0.3
+expect_error "--phi = 0.6 is outside the allowed range {0.5" sample --init "$tmp/start/final.xyz" --phi 0.6 --time 0.3
+"$granmix" sample --init "$tmp/start/final.xyz" --N 300 --time 0.3 --equilibrate 0.1 --blocks 2 > /dev/null \
+  || { echo "FAIL: --init FILE with its own N"; failures=$((failures+1)); }
+out=$("$granmix" sample --N 300 --phi 0.3 --gamma 0 --alpha 0.9 --time 0.5 --equilibrate 0.1 --blocks 2 2> "$tmp/cool.log")
+grep -q '"stationary": false' <<<"$out" && grep -q "free cooling" "$tmp/cool.log" \
+  || { echo "FAIL: free cooling not flagged"; failures=$((failures+1)); }
+grep -q '"stationary": true' <<<"$("$granmix" "${s[@]}")" || { echo "FAIL: a bath run is stationary"; failures=$((failures+1)); }
 echo "$failures failures"
 [ "$failures" -eq 0 ]
