@@ -1,6 +1,7 @@
 #include "common.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #ifdef GRANMIX_HAVE_MPI
 #include <mpi.h>
 #endif
@@ -429,6 +430,21 @@ nlohmann::json provenance(const std::string& command, const nlohmann::json& para
           {"git_revision", granmix::git_revision()},
           {"command", command},
           {"parameters", parameters}};
+}
+
+DirectoryLock::DirectoryLock(const std::string& path, const std::string& what) {
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT, 0644);
+  if (fd_ < 0) throw std::runtime_error(path + ": cannot create the lock file (" + std::strerror(errno) + ")");
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd_);
+    fd_ = -1;
+    throw InputError(what + " is in use by another granmix process (lock " + path +
+                     "); wait for it to finish or choose another output");
+  }
+}
+
+DirectoryLock::~DirectoryLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing releases the flock
 }
 
 namespace {

@@ -116,6 +116,20 @@ nlohmann::json provenance(const std::string& command, const nlohmann::json& para
 // as null): throws std::runtime_error naming the key, so no such file is ever written.
 std::string checked_dump(const nlohmann::json& j, int indent = 2);
 
+// An exclusive lock on `path` (created if missing) held while the object lives, so two
+// processes never write one output directory. Throws InputError naming `what` if another
+// process holds it. The kernel releases it when the process dies (flock).
+class DirectoryLock {
+ public:
+  DirectoryLock(const std::string& path, const std::string& what);
+  ~DirectoryLock();
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 // Writes text to `path` atomically (temp file + fsync + rename), or to stdout if path is empty.
 void write_output(const std::string& path, const std::string& text);
 

@@ -40,8 +40,10 @@ int run_sample(SampleFlags f) {
   nlohmann::json run_record;
   std::optional<sim::Sampler> sampler;
   fs::path out_dir;
+  std::optional<DirectoryLock> lock;  // one process per output directory
   if (!f.resume.empty()) {
     out_dir = f.resume;
+    if (fs::is_directory(out_dir)) lock.emplace((out_dir / "lock").string(), "the run directory " + out_dir.string());
     const fs::path ckpt = out_dir / "checkpoint.bin";
     if (!fs::exists(ckpt)) throw ParameterError("resume", f.resume, "(a directory holding checkpoint.bin from --out)");
     std::ifstream in(out_dir / "run.json");
@@ -69,6 +71,7 @@ int run_sample(SampleFlags f) {
     if (!f.out.empty()) {
       out_dir = f.out;
       fs::create_directories(out_dir);
+      lock.emplace((out_dir / "lock").string(), "the run directory " + out_dir.string());
       // A fresh run must never leave an older run's checkpoint for a later --resume.
       fs::remove(out_dir / "checkpoint.bin");
     }

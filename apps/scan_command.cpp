@@ -128,6 +128,9 @@ int run_scan(ScanFlags f) {
 #endif
   const fs::path work = f.work.empty() ? fs::path(f.out + ".points") : fs::path(f.work);
   fs::create_directories(work);
+  // One scan per work directory: rank 0 holds the lock (the other ranks are its own).
+  std::optional<DirectoryLock> lock;
+  if (rank == 0) lock.emplace((work / "lock").string(), "the scan output " + f.out);
 
   // This rank's points (round-robin), minus those finished by an earlier run. A work
   // directory of another scan is refused by every rank together (no rank may leave the

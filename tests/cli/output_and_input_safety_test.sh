@@ -72,6 +72,15 @@ expect_error "--gamma = given" hcs --phi 0.2 --gamma 2
 out=$("$granmix" sample --N 300 --phi 0.5 --time 0.5 --equilibrate 0.1 --blocks 2 --validate)
 grep -q '"overlapping_pairs": 0' <<<"$out" && grep -q '"pairs_checked": 44850' <<<"$out" \
   || { echo "FAIL: --validate does not report what it checked"; failures=$((failures+1)); }
+# Two processes on one output: the second is refused (an flock the kernel drops with the process).
+"$granmix" scan --N 1000 --phi 0.7,0.75 --branch fluid --time 200 --jobs 1 --out "$tmp/busy.csv" 2>/dev/null &
+first=$!
+for _ in $(seq 50); do [ -e "$tmp/busy.csv.points/lock" ] && break; sleep 0.1; done
+expect_error "the scan output $tmp/busy.csv is in use by another granmix process" scan --N 300 --phi 0.3 --branch fluid --time 1 --out "$tmp/busy.csv"
+kill "$first"; wait "$first" 2>/dev/null
+"$granmix" scan --N 300 --phi 0.3 --branch fluid --time 0.3 --equilibrate 0.1 --blocks 2 --out "$tmp/busy.csv" 2>/dev/null \
+  || { echo "FAIL: the lock outlived the killed scan"; failures=$((failures+1)); }
+
 # A start file fixes N and phi; free cooling says it is not a steady state.
 "$granmix" sample --N 300 --phi 0.5 --time 0.3 --equilibrate 0.1 --blocks 2 --out "$tmp/start" > /dev/null || failures=$((failures+1))
 expect_error "--N = 400 is outside the allowed range {300}: the disks of --init" sample --init "$tmp/start/final.xyz" --N 400 --time 0.3
