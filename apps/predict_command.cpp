@@ -69,9 +69,10 @@ int run_coexistence(const PredictFlags& f, const theory::Mixture& mixture, const
     fluid = theory::make_table_chi(theory::read_chi_table(f.chi.chi_table, "fluid"), f.chi.chi_table + " (fluid)");
     s1 = theory::make_table_chi(theory::read_chi_table(f.chi.chi_table, "s1"), f.chi.chi_table + " (s1)");
   } else {
+    if (!f.chi.chi_model.empty())
+      throw ParameterError("chi-model", f.chi.chi_model, "(not with --coexistence: each phase uses its default model)");
     ChiSourceFlags source = f.chi;
     fluid = source.make_model(&fluid_name, mixture, restitution);
-    if (!f.chi.chi_model.empty()) throw ParameterError("chi-model", f.chi.chi_model, "(not with --coexistence: each phase uses its default model)");
     source.branch = "s1";
     s1 = source.make_model(&s1_name, mixture, restitution);
   }
