@@ -5,6 +5,7 @@ add_executable(granmix_theory_tests
   theory/contact_values_test.cpp
   theory/virial_contact_test.cpp
   theory/chi_reference_test.cpp
+  theory/coexistence_test.cpp
   theory/steady_state_test.cpp
   theory/transient_test.cpp)
 target_link_libraries(granmix_theory_tests PRIVATE granmix::theory Catch2::Catch2WithMain GSL::gsl)
