@@ -145,7 +145,7 @@ class LensFluidChi final : public ContactValueModel {
 
  private:
   // The coefficients depend on the mixture only; the second-order quadrature costs
-  // ~10 ms, so they are kept for the last mixture seen (fits and phi scans reuse it).
+  // ~0.1 s, so they are kept for the last mixture seen (fits and phi scans reuse it).
   std::pair<ContactValues, ContactValues> coefficients(const Mixture& m) const {
     const std::array<double, 4> key = {m.size_ratio, m.small_fraction, m.contact_distance(kSmall, kLarge), 0.0};
     std::lock_guard<std::mutex> lock(mutex_);

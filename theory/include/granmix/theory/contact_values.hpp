@@ -45,7 +45,7 @@ ContactValues first_order_chi_coefficients(const Mixture& mixture);
 
 // Exact second-order coefficients d_ij of chi_ij = 1 + c_ij phi + d_ij phi^2 + O(phi^3)
 // (the eight two-field-point diagrams of the cavity function, Eq. 28; deterministic
-// quadrature, ~10 ms). For one-component disks d = 4 B4/B2^3 = 2.12892.
+// quadrature, ~0.1 s per mixture). For one-component disks d = 4 B4/B2^3 = 2.12892.
 ContactValues second_order_chi_coefficients(const Mixture& mixture);
 
 // Area of the intersection of two disks of radii a, b whose centres are d apart (Eq. 26).
