@@ -129,7 +129,9 @@ double hexatic_order(const Configuration& c, const ModelParameters& model, doubl
   grid.for_pairs(c, relative_cutoff * model.max_contact_distance(),
                  [&](std::int32_t i, std::int32_t j, double dx, double dy, double r2) {
                    if (r2 >= cutoff2[pair_index(c.species[i], c.species[j])]) return;
-                   const std::complex<double> e6 = std::polar(1.0, 6.0 * std::atan2(dy, dx));
+                   // exp(6 i theta) = ((dx + i dy)/r)^6: three complex products instead of atan2 and polar.
+                   const std::complex<double> z = std::complex<double>(dx, dy) / std::sqrt(r2), z2 = z * z;
+                   const std::complex<double> e6 = z2 * z2 * z2;
                    psi6[i] += e6, psi6[j] += e6;
                    ++neighbours[i], ++neighbours[j];
                  });
