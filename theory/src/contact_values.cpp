@@ -147,7 +147,7 @@ class LensFluidChi final : public ContactValueModel {
   // The coefficients depend on the mixture only; the second-order quadrature costs
   // ~0.1 s, so they are kept for the last mixture seen (fits and phi scans reuse it).
   std::pair<ContactValues, ContactValues> coefficients(const Mixture& m) const {
-    const std::array<double, 4> key = {m.size_ratio, m.small_fraction, m.contact_distance(kSmall, kLarge), 0.0};
+    const std::array<double, 3> key = {m.size_ratio, m.small_fraction, m.contact_distance(kSmall, kLarge)};
     std::lock_guard<std::mutex> lock(mutex_);
     if (!cached_ || key != key_) {
       value_ = {first_order_chi_coefficients(m), second_order_chi_coefficients(m)};
@@ -158,7 +158,7 @@ class LensFluidChi final : public ContactValueModel {
   }
   mutable std::mutex mutex_;
   mutable bool cached_ = false;
-  mutable std::array<double, 4> key_{};
+  mutable std::array<double, 3> key_{};
   mutable std::pair<ContactValues, ContactValues> value_;
 };
 
