@@ -28,6 +28,7 @@ find_package(GSL REQUIRED)
 find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS kinsol cvode nvecserial)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
+add_subdirectory(core)
 add_subdirectory(theory)
 add_subdirectory(sim-lite)
 add_subdirectory(fitting)

@@ -24,7 +24,8 @@
 #include "granmix/fitting/profile_fit.hpp"
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/theory/coexistence.hpp"
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
+#include "granmix/core/statistics.hpp"
 #include "sampling.hpp"
 
 namespace granmix::cli {
@@ -116,13 +117,8 @@ Replica run_replica(const CoexistFlags& f, std::uint64_t seed, double a_x, doubl
 
 nlohmann::json mean_err(const std::vector<double>& v) {
   if (v.empty()) return nullptr;
-  double m = 0;
-  for (double x : v) m += x;
-  m /= v.size();
-  double ss = 0;
-  for (double x : v) ss += (x - m) * (x - m);
-  const double err = v.size() > 1 ? std::sqrt(ss / (v.size() * (v.size() - 1.0))) : 0.0;
-  return {{"mean", m}, {"error", err}, {"replicas", v.size()}};
+  const Estimate e = mean_and_standard_error(v);
+  return {{"mean", e.mean}, {"error", e.error}, {"replicas", v.size()}};
 }
 
 nlohmann::json coexist_point(CoexistFlags f, int* failed_replicas);
@@ -165,7 +161,7 @@ nlohmann::json coexist_point(CoexistFlags f, int* failed_replicas) {
     std::vector<double> phis;
     for (const auto& r : reps)
       if (r.error.empty() && r.solid.present) phis.push_back(r.solid.phi);
-    if (phis.empty()) throw std::domain_error("calibration: no crystal left in any replica (the slab melted)");
+    if (phis.empty()) throw NoSolution("calibration: no crystal left in any replica (the slab melted)");
     double phi_sol = 0;
     for (double p : phis) phi_sol += p / phis.size();
     const double ax_measured = std::numbers::pi * (1 + q * q) / (4 * phi_sol * a_y);

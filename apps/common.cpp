@@ -21,8 +21,8 @@
 #include <stdexcept>
 
 #include "granmix/sim/model.hpp"
-#include "granmix/theory/errors.hpp"
-#include "granmix/theory/version.hpp"
+#include "granmix/core/errors.hpp"
+#include "granmix/core/version.hpp"
 
 namespace granmix::cli {
 
@@ -432,91 +432,13 @@ nlohmann::json provenance(const std::string& command, const nlohmann::json& para
           {"parameters", parameters}};
 }
 
-DirectoryLock::DirectoryLock(const std::string& path, const std::string& what) {
-  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT, 0644);
-  if (fd_ < 0) throw std::runtime_error(path + ": cannot create the lock file (" + std::strerror(errno) + ")");
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    ::close(fd_);
-    fd_ = -1;
-    throw InputError(what + " is in use by another granmix process (lock " + path +
-                     "); wait for it to finish or choose another output");
-  }
-}
-
-DirectoryLock::~DirectoryLock() {
-  if (fd_ >= 0) ::close(fd_);  // closing releases the flock
-}
-
-namespace {
-// Writes all of `text` to `fd`; throws naming `path` and errno on failure.
-void write_all(int fd, const std::string& path, const std::string& text) {
-  size_t written = 0;
-  while (written < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + written, text.size() - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) throw std::runtime_error(path + ": write failed (" + std::strerror(n < 0 ? errno : EIO) + ")");
-    written += static_cast<size_t>(n);
-  }
-}
-}  // namespace
-
 void write_output(const std::string& path, const std::string& text) {
   if (path.empty()) {
     std::cout << text << std::flush;
-    if (!std::cout) throw std::runtime_error("stdout: write failed");
+    if (!std::cout) throw FileError("stdout: write failed");
     return;
   }
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::path target(path);
-  // A symlink is followed (even a dangling one): the file it names is written, the link stays.
-  for (int hops = 0; fs::is_symlink(fs::symlink_status(target, ec)); ++hops) {
-    const fs::path next = fs::read_symlink(target, ec);
-    if (ec || hops > 40) throw std::runtime_error(path + ": cannot resolve the symbolic link");
-    target = next.is_absolute() ? next : target.parent_path() / next;
-  }
-  const fs::file_status status = fs::status(target, ec);
-  if (fs::exists(status) && fs::is_directory(status)) throw InputError(path + ": is a directory, not a file");
-  if (fs::exists(status) && !fs::is_regular_file(status)) {
-    // A device or a FIFO (/dev/stdout, a pipe): written through, never replaced by a file.
-    const int fd = ::open(target.c_str(), O_WRONLY | O_NOCTTY);
-    if (fd < 0) throw std::runtime_error(path + ": cannot open for writing (" + std::strerror(errno) + ")");
-    try {
-      write_all(fd, path, text);
-    } catch (...) {
-      ::close(fd);
-      throw;
-    }
-    ::close(fd);
-    return;
-  }
-  // A regular file (or none): temp file beside it, fsync, rename over, fsync the directory.
-  const fs::path temp = target.string() + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw std::runtime_error(path + ": cannot write (" + std::strerror(errno) + ")");
-  try {
-    write_all(fd, path, text);
-    if (::fsync(fd) != 0) throw std::runtime_error(path + ": fsync failed (" + std::strerror(errno) + ")");
-  } catch (...) {
-    ::close(fd);
-    fs::remove(temp, ec);
-    throw;
-  }
-  if (::close(fd) != 0) {
-    fs::remove(temp, ec);
-    throw std::runtime_error(path + ": close failed (" + std::strerror(errno) + ")");
-  }
-  fs::rename(temp, target, ec);
-  if (ec) {
-    fs::remove(temp, ec);
-    throw std::runtime_error(path + ": cannot replace the file (" + ec.message() + ")");
-  }
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
+  write_file_atomically(path, text);
 }
 
 namespace {
@@ -550,14 +472,9 @@ int handle_current_exception(const std::string& command) {
   } catch (const ParameterError& e) {
     std::cerr << "granmix " << command << ": error: --" << e.what() << '\n';
     return kExitBadInput;
-  } catch (const sim::InvalidParameter& e) {
-    std::cerr << "granmix " << command << ": error: --" << e.what() << '\n';
-    return kExitBadInput;
-  } catch (const sim::SimulationError& e) {
-    return report_error(command, e, kExitNoSolution);
   } catch (const InputError& e) {
     return report_error(command, e, kExitBadInput);
-  } catch (const std::domain_error& e) {
+  } catch (const NoSolution& e) {  // sim::SimulationError too
     return report_error(command, e, kExitNoSolution);
   } catch (const std::exception& e) {
     return report_error(command, e, kExitFailure);

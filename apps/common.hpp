@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "granmix/core/files.hpp"
 #include "granmix/theory/contact_values.hpp"
 #include "granmix/theory/mixture.hpp"
 
@@ -116,21 +117,10 @@ nlohmann::json provenance(const std::string& command, const nlohmann::json& para
 // as null): throws std::runtime_error naming the key, so no such file is ever written.
 std::string checked_dump(const nlohmann::json& j, int indent = 2);
 
-// An exclusive lock on `path` (created if missing) held while the object lives, so two
-// processes never write one output directory. Throws InputError naming `what` if another
-// process holds it. The kernel releases it when the process dies (flock).
-class DirectoryLock {
- public:
-  DirectoryLock(const std::string& path, const std::string& what);
-  ~DirectoryLock();
-  DirectoryLock(const DirectoryLock&) = delete;
-  DirectoryLock& operator=(const DirectoryLock&) = delete;
+// One process per output directory: granmix::FileLock (core/files.hpp).
+using DirectoryLock = granmix::FileLock;
 
- private:
-  int fd_ = -1;
-};
-
-// Writes text to `path` atomically (temp file + fsync + rename), or to stdout if path is empty.
+// Writes text to stdout if `path` is empty, else granmix::write_file_atomically(path, text).
 void write_output(const std::string& path, const std::string& text);
 
 // Runs a subcommand body, mapping library exceptions to messages and exit codes.

@@ -6,7 +6,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 #include "granmix/theory/steady_state.hpp"
 #include "granmix/theory/transient.hpp"
 
@@ -68,10 +68,10 @@ int run_relax(const CoolingFlags& f) {
   const theory::EnergyBalance old_balance(mixture, f.phi, restitution, before, chi);
   const theory::EnergyBalance new_balance(mixture, f.phi, restitution, after, chi);
   const auto start = theory::steady_state_temperatures(old_balance);
-  if (!start.converged) throw std::domain_error("initial steady state: " + start.BriefReport());
+  if (!start.converged) throw NoSolution("initial steady state: " + start.BriefReport());
   const std::vector<double> times = parse_range("times", f.times);
   const auto history = theory::integrate_temperatures(new_balance, start.temperatures, times);
-  if (!history.success) throw std::domain_error(history.message);
+  if (!history.success) throw NoSolution(history.message);
   nlohmann::json parameters = f.model.to_json();
   parameters["phi"] = f.phi;
   parameters["from_Tb"] = before.bath_temperature;

@@ -13,7 +13,7 @@
 #include "granmix/fitting/temperature.hpp"
 #include "granmix/theory/coexistence.hpp"
 #include "granmix/theory/contact_values.hpp"
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 
 namespace granmix::cli {
 namespace {

@@ -11,7 +11,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "granmix/theory/version.hpp"
+#include "granmix/core/version.hpp"
 
 int main(int argc, char** argv) {
 #ifdef GRANMIX_HAVE_MPI

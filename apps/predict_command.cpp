@@ -10,9 +10,9 @@
 #include "common.hpp"
 #include "granmix/theory/coexistence.hpp"
 #include "granmix/theory/contact_values.hpp"
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 #include "granmix/theory/steady_state.hpp"
-#include "granmix/theory/version.hpp"
+#include "granmix/core/version.hpp"
 
 namespace granmix::cli {
 namespace {
@@ -133,7 +133,7 @@ int run_predict(PredictFlags f) {
   for (double phi : phis) {
     const theory::ContactValues chi = chi_model->evaluate(mixture, phi);
     const theory::EnergyBalance balance(mixture, phi, restitution, driving, chi);
-    if (!balance.has_steady_state(&reason)) throw std::domain_error(reason);
+    if (!balance.has_steady_state(&reason)) throw NoSolution(reason);
     theory::SteadyStateSummary summary = solver->solve(balance, options);
     if (!summary.converged) {
       std::cerr << "granmix predict: error: no steady state found at phi = " << format_number(phi) << ": "

@@ -13,8 +13,8 @@
 #include "sampling.hpp"
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/sampler.hpp"
-#include "granmix/theory/errors.hpp"
-#include "granmix/theory/version.hpp"
+#include "granmix/core/errors.hpp"
+#include "granmix/core/version.hpp"
 
 namespace granmix::cli {
 namespace {

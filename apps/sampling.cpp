@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "granmix/sim/initial_states.hpp"
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 
 namespace granmix::cli {
 
@@ -77,8 +77,7 @@ sim::SampleOptions RunFlags::sample_options() const {
   o.blocks = blocks;
   o.order_cutoff = rc;
   o.profile_bin = profile_bin;
-  std::string why;
-  if (!o.IsValid(&why)) throw ParameterError(why.substr(0, why.find(' ')), why, "(see granmix sample --help)");
+  o.validate();
   return o;
 }
 

@@ -18,7 +18,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 #include "sampling.hpp"
 
 namespace granmix::cli {

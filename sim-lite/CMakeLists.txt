@@ -5,4 +5,4 @@ granmix_add_library(sim
   src/observables.cpp
   src/sampler.cpp)
 # GSL: the ziggurat normals of the bath kicks (src/random.hpp).
-target_link_libraries(granmix_sim PRIVATE GSL::gsl)
+target_link_libraries(granmix_sim PUBLIC granmix_core PRIVATE GSL::gsl)

@@ -1,4 +1,14 @@
 # Catch2 v2 tests. One file per unit, named after it (theory/src/x.cpp -> theory/x_test.cpp).
+add_executable(granmix_core_tests
+  core/errors_test.cpp
+  core/csv_test.cpp
+  core/files_test.cpp
+  core/model_test.cpp
+  core/statistics_test.cpp)
+target_link_libraries(granmix_core_tests PRIVATE granmix::core Catch2::Catch2WithMain)
+granmix_set_warnings(granmix_core_tests)
+catch_discover_tests(granmix_core_tests TEST_PREFIX "core/")
+
 add_executable(granmix_theory_tests
   theory/mixture_test.cpp
   theory/energy_balance_test.cpp
@@ -85,6 +95,7 @@ endif()
 
 # Every public header compiles on its own (one translation unit per header).
 file(GLOB_RECURSE GRANMIX_PUBLIC_HEADERS RELATIVE ${PROJECT_SOURCE_DIR}
+     ${PROJECT_SOURCE_DIR}/core/include/granmix/*.hpp
      ${PROJECT_SOURCE_DIR}/theory/include/granmix/*.hpp
      ${PROJECT_SOURCE_DIR}/sim-lite/include/granmix/*.hpp
      ${PROJECT_SOURCE_DIR}/fitting/include/granmix/*.hpp)

@@ -1,5 +1,4 @@
 granmix_add_library(theory
-  src/errors.cpp
   src/mixture.cpp
   src/energy_balance.cpp
   src/contact_values.cpp
@@ -9,8 +8,7 @@ granmix_add_library(theory
   src/newton_solver.cpp
   src/gsl_solver.cpp
   src/kinsol_solver.cpp
-  src/transient.cpp
-  ${GRANMIX_BUILD_INFO_CPP})
-add_dependencies(granmix_theory granmix_build_info)
+  src/transient.cpp)
 target_link_libraries(granmix_theory
+  PUBLIC granmix_core
   PRIVATE GSL::gsl Eigen3::Eigen SUNDIALS::kinsol SUNDIALS::cvode SUNDIALS::nvecserial)

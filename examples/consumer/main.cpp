@@ -2,7 +2,7 @@
 // alpha = 1 limit (T_S = T_L = T_b), which needs no reference numbers.
 #include <granmix/theory/contact_values.hpp>
 #include <granmix/theory/steady_state.hpp>
-#include <granmix/theory/version.hpp>
+#include <granmix/core/version.hpp>
 #include <granmix/sim/initial_states.hpp>
 #include <granmix/sim/simulation.hpp>
 #include <granmix/fitting/profile_fit.hpp>

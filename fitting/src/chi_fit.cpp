@@ -7,7 +7,7 @@
 #include <numbers>
 #include <sstream>
 
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 
 namespace granmix::fitting {
 
@@ -107,13 +107,11 @@ std::unique_ptr<theory::ContactValueModel> ChiBranchModel::as_contact_model() co
   return std::make_unique<FittedChiModel>(*this);
 }
 
-bool ChiFitOptions::IsValid(std::string* error) const {
-  if (!(divergence >= 0.0 && divergence < 1.0)) {
-    if (error) *error = "divergence = " + format_number(divergence) + " is outside the allowed range [0, 1)";
-    return false;
-  }
-  return true;
+void ChiFitOptions::validate() const {
+  require_parameter(divergence >= 0.0 && divergence < 1.0, "divergence", divergence, "[0, 1) (0: the branch default)");
 }
+
+bool ChiFitOptions::IsValid(std::string* error) const { return is_valid(*this, error); }
 
 std::string ChiFitSummary::BriefReport() const {
   std::ostringstream out;
@@ -134,8 +132,7 @@ std::string ChiFitSummary::BriefReport() const {
 
 ChiFitSummary fit_chi_branch(const std::vector<ChiPoint>& data, const theory::Mixture& mixture,
                              const ChiFitOptions& options) {
-  if (!(options.divergence >= 0.0 && options.divergence < 1.0))
-    throw ParameterError("divergence", options.divergence, "[0, 1) (0: the branch default)");
+  options.validate();
   ChiFitSummary s;
   s.model.branch = options.branch;
   s.model.divergence = options.divergence > 0 ? options.divergence

@@ -1,7 +1,7 @@
 #include "granmix/fitting/profile_fit.hpp"
 
 #include "granmix/fitting/chi_fit.hpp"
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 
 #include <ceres/ceres.h>
 
@@ -9,7 +9,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 
 namespace granmix::fitting {
 namespace {

@@ -2,25 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/csv.hpp"
+#include "granmix/core/errors.hpp"
 
 namespace granmix::fitting {
-namespace {
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) {
-    const auto b = field.find_first_not_of(" \t\r"), e = field.find_last_not_of(" \t\r");
-    out.push_back(b == std::string::npos ? "" : field.substr(b, e - b + 1));
-  }
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-}  // namespace
 
 ScanTable ScanTable::from_rows(std::string source, std::vector<std::string> columns, std::vector<TableRow> rows) {
   ScanTable t;
@@ -31,38 +17,23 @@ ScanTable ScanTable::from_rows(std::string source, std::vector<std::string> colu
 }
 
 ScanTable ScanTable::read(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the table");
+  const CsvTable csv = CsvTable::read(path, "table");
   ScanTable t;
   t.source_ = path;
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
-    if (t.columns_.empty()) {
-      t.columns_ = split(line);
-      continue;
-    }
-    const auto fields = split(line);
-    if (fields.size() != t.columns_.size())
-      throw InputError(path + ":" + std::to_string(number) + ": expected " + std::to_string(t.columns_.size()) +
-                       " fields, found " + std::to_string(fields.size()));
+  t.columns_ = csv.columns();
+  for (const CsvRow& r : csv.rows()) {
     TableRow row;
-    row.line = number;
-    for (size_t c = 0; c < fields.size(); ++c) {
+    row.line = r.line;
+    for (size_t c = 0; c < r.fields.size(); ++c) {
       if (t.columns_[c] == "branch") {
-        row.branch = fields[c];
+        row.branch = r.fields[c];
         continue;
       }
-      char* end = nullptr;
-      const double v = std::strtod(fields[c].c_str(), &end);
       // Non-numeric text is kept as NaN and reported only if the column is used.
-      row.values[t.columns_[c]] = (fields[c].empty() || *end != '\0') ? std::nan("") : v;
+      row.values[t.columns_[c]] = parse_number(r.fields[c]).value_or(std::nan(""));
     }
     t.rows_.push_back(std::move(row));
   }
-  if (t.columns_.empty()) throw InputError(path + ": empty table (no header)");
   return t;
 }
 

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 #include "granmix/theory/steady_state.hpp"
 
 namespace granmix::fitting {
@@ -18,7 +18,7 @@ theory::Temperatures solve(const theory::Mixture& m, double phi, const theory::R
                            const theory::Driving& d, const theory::ContactValues& chi) {
   const theory::EnergyBalance balance(m, phi, r, d, chi);
   const theory::SteadyStateSummary s = theory::steady_state_temperatures(balance);
-  if (!s.converged) throw std::domain_error("no steady state at phi = " + format_number(phi) + ": " + s.BriefReport());
+  if (!s.converged) throw NoSolution("no steady state at phi = " + format_number(phi) + ": " + s.BriefReport());
   return s.temperatures;
 }
 

@@ -11,8 +11,10 @@ Sampler:  ModelParameters, Configuration, Simulation, Sampler, SampleOptions, ma
           make_s1_crystal, make_slab, make_hex_patches, read_xyz, write_xyz.
 Fitting:  fit_chi_branch, ChiBranchModel, temperature_curve, coexistence_temperatures,
           compare_temperatures, fit_temperatures, fit_tanh_profile.
-Errors:   ParameterError (bad parameter: name, value, allowed range), InputError (bad
-          file), SimulationError (overlap, collapse, jamming); NoSteadyState.
+Errors:   ParameterError (bad parameter: name, value, allowed range; a ValueError),
+          InputError (bad file; a ValueError), FileError (an output not written; an
+          OSError), NoSolution (no steady state, no convergence; a RuntimeError; also
+          named NoSteadyState) and its subclass SimulationError (overlap, collapse, jamming).
 """
 from ._granmix import *  # noqa: F401,F403
 from ._granmix import __version__, git_revision  # noqa: F401

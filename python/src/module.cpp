@@ -17,10 +17,10 @@
 #include "granmix/sim/sampler.hpp"
 #include "granmix/theory/coexistence.hpp"
 #include "granmix/theory/contact_values.hpp"
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 #include "granmix/theory/steady_state.hpp"
 #include "granmix/theory/transient.hpp"
-#include "granmix/theory/version.hpp"
+#include "granmix/core/version.hpp"
 
 namespace py = pybind11;
 using namespace granmix;
@@ -81,21 +81,24 @@ PYBIND11_MODULE(_granmix, m) {
   // Deliberately leaked: destroying them after the interpreter has shut down would crash.
   static auto& parameter_error = *new py::exception<ParameterError>(m, "ParameterError", PyExc_ValueError);
   static auto& input_error = *new py::exception<InputError>(m, "InputError", PyExc_ValueError);
-  static auto& simulation_error = *new py::exception<sim::SimulationError>(m, "SimulationError", PyExc_RuntimeError);
-  static auto& no_steady_state = *new py::exception<std::domain_error>(m, "NoSteadyState", PyExc_RuntimeError);
+  static auto& file_error = *new py::exception<FileError>(m, "FileError", PyExc_OSError);
+  static auto& no_solution = *new py::exception<NoSolution>(m, "NoSolution", PyExc_RuntimeError);
+  // A run that failed is a NoSolution too (core/errors.hpp), so `except NoSolution` catches both.
+  static auto& simulation_error = *new py::exception<sim::SimulationError>(m, "SimulationError", no_solution.ptr());
+  m.attr("NoSteadyState") = no_solution;  // the name of granmix <= 0.1 for the same class
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const ParameterError& e) {
       PyErr_SetString(parameter_error.ptr(), e.what());
-    } catch (const sim::InvalidParameter& e) {
-      PyErr_SetString(parameter_error.ptr(), e.what());
     } catch (const InputError& e) {
       PyErr_SetString(input_error.ptr(), e.what());
+    } catch (const FileError& e) {
+      PyErr_SetString(file_error.ptr(), e.what());
     } catch (const sim::SimulationError& e) {
       PyErr_SetString(simulation_error.ptr(), e.what());
-    } catch (const std::domain_error& e) {
-      PyErr_SetString(no_steady_state.ptr(), e.what());
+    } catch (const NoSolution& e) {
+      PyErr_SetString(no_solution.ptr(), e.what());
     }
   });
 
@@ -192,7 +195,7 @@ PYBIND11_MODULE(_granmix, m) {
         SolverOptions o;
         o.solver = solver;
         const SteadyStateSummary s = steady_state_temperatures(b, o);
-        if (!s.converged) throw std::domain_error("no steady state: " + s.BriefReport());
+        if (!s.converged) throw NoSolution("no steady state: " + s.BriefReport());
         return s;
       },
       py::arg("balance"), py::arg("solver") = SolverKind::newton,
@@ -279,7 +282,7 @@ PYBIND11_MODULE(_granmix, m) {
       "integrate_temperatures",
       [](const EnergyBalance& b, const Temperatures& initial, const std::vector<double>& times) {
         const TemperatureHistory h = integrate_temperatures(b, initial, times);
-        if (!h.success) throw std::domain_error(h.message);
+        if (!h.success) throw NoSolution(h.message);
         py::array_t<double> T({static_cast<py::ssize_t>(h.times.size()), py::ssize_t{2}});
         auto r = T.mutable_unchecked<2>();
         for (size_t k = 0; k < h.times.size(); ++k) r(k, 0) = h.temperatures[k][0], r(k, 1) = h.temperatures[k][1];
@@ -429,8 +432,7 @@ PYBIND11_MODULE(_granmix, m) {
              sim::SampleOptions o;
              o.equilibrate = equilibrate, o.time = time, o.sample_interval = sample_interval, o.blocks = blocks;
              o.order_cutoff = rc, o.checkpoint_every = checkpoint_every, o.checkpoint_path = checkpoint_path;
-             std::string why;
-             if (!o.IsValid(&why)) throw ParameterError("sample options", why, "(see granmix sample --help)");
+             o.validate();
              return o;
            }),
            py::arg("equilibrate") = 5.0, py::arg("time") = 20.0, py::arg("sample_interval") = 0.1, py::arg("blocks") = 10,

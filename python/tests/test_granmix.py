@@ -272,3 +272,14 @@ def test_misuse_raises_instead_of_crashing():
     for t in threads:
         t.join()
     assert errors == ["Sampler.run() is already running on this object in another thread"]
+
+
+def test_error_classes_form_one_hierarchy():
+    # core/errors.hpp: a failed run is a NoSolution; bad values and files are ValueErrors.
+    assert issubclass(g.SimulationError, g.NoSolution)
+    assert g.NoSteadyState is g.NoSolution
+    assert issubclass(g.NoSolution, RuntimeError)
+    assert issubclass(g.ParameterError, ValueError) and issubclass(g.InputError, ValueError)
+    assert issubclass(g.FileError, OSError)
+    with pytest.raises(g.NoSolution, match="gamma = 0"):
+        g.steady_state(g.EnergyBalance(g.Mixture(), 0.3, g.Restitution(0.9), g.Driving(gamma=0.0), g.ContactValues()))

@@ -1,9 +1,6 @@
 #pragma once
 // Minimal binary serialization for checkpoints: raw little-endian PODs and
-// vectors, and an FNV-1a checksum so a truncated or corrupted file is detected.
-#include <fcntl.h>
-#include <unistd.h>
-
+// vectors; the FNV-1a checksum (core/files.hpp) detects a truncated or corrupted file.
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
@@ -12,18 +9,12 @@
 #include <string_view>
 #include <vector>
 
+#include "granmix/core/files.hpp"
 #include "granmix/sim/model.hpp"
 
 namespace granmix::sim::detail {
 
-inline std::uint64_t fnv1a(std::string_view data) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : data) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
+using granmix::fnv1a;  // core/files.hpp
 
 class BinaryWriter {
  public:
@@ -84,41 +75,6 @@ class BinaryReader {
   std::size_t pos_ = 0;
 };
 
-// Writes `data` to `path` atomically: a temp file beside it, fsync, rename over it,
-// fsync of the directory. Throws SimulationError naming the file and errno.
-inline void write_file_atomically(const std::string& path, const std::string& data) {
-  const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw SimulationError(path + ": cannot write (" + std::strerror(errno) + ")");
-  size_t done = 0;
-  while (done < data.size()) {
-    const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int e = n < 0 ? errno : EIO;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw SimulationError(path + ": write failed (" + std::strerror(e) + ")");
-    }
-    done += static_cast<size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const int e = errno;
-    ::unlink(tmp.c_str());
-    throw SimulationError(path + ": fsync/close failed (" + std::strerror(e) + ")");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    ::unlink(tmp.c_str());
-    throw SimulationError(path + ": rename failed (" + std::strerror(e) + ")");
-  }
-  const auto slash = path.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash + 1);
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
-}
+using granmix::write_file_atomically;  // core/files.hpp: the one atomic writer
 
 }  // namespace granmix::sim::detail

@@ -20,7 +20,7 @@ double mean_disk_area(const ModelParameters& m, double xs) {
 }
 
 void check_count(std::size_t N) {
-  if (N < 2) throw InvalidParameter("N", static_cast<double>(N), "[2, inf)");
+  if (N < 2) throw ParameterError("N", static_cast<double>(N), "[2, inf)");
 }
 
 }  // namespace
@@ -59,11 +59,11 @@ Configuration make_fluid(const ModelParameters& model, const FluidOptions& o, do
                          std::uint64_t seed) {
   model.validate();
   check_count(o.N);
-  if (!(o.small_fraction >= 0 && o.small_fraction <= 1)) throw InvalidParameter("xs", o.small_fraction, "[0, 1]");
-  if (!(o.aspect > 0)) throw InvalidParameter("aspect", o.aspect, "(0, inf)");
+  if (!(o.small_fraction >= 0 && o.small_fraction <= 1)) throw ParameterError("xs", o.small_fraction, "[0, 1]");
+  if (!(o.aspect > 0)) throw ParameterError("aspect", o.aspect, "(0, inf)");
   // The densest binary disk fluid reachable by compression is ~0.82-0.84 (jamming).
   if (!(o.area_fraction > 0 && o.area_fraction <= 0.82))
-    throw InvalidParameter("phi", o.area_fraction, "(0, 0.82] for --init fluid (random close packing ~0.84)");
+    throw ParameterError("phi", o.area_fraction, "(0, 0.82] for --init fluid (random close packing ~0.84)");
   const size_t NS = static_cast<size_t>(std::llround(o.small_fraction * static_cast<double>(o.N)));
   Configuration c;
   const double area = static_cast<double>(o.N) * mean_disk_area(model, static_cast<double>(NS) / o.N) / o.area_fraction;
@@ -156,13 +156,10 @@ Configuration make_fluid(const ModelParameters& model, const FluidOptions& o, do
 }
 
 double s1_min_lattice_constant(const ModelParameters& model) {
-  return std::max(model.contact_distance(kLarge, kLarge), std::sqrt(2.0) * model.contact_distance(kSmall, kLarge));
+  return granmix::s1_close_packing(model.mixture()).lattice_constant;
 }
 
-double s1_close_packing(const ModelParameters& model) {
-  const double q = model.diameter(kSmall), a = s1_min_lattice_constant(model);
-  return std::numbers::pi * (1.0 + q * q) / (4.0 * a * a);
-}
+double s1_close_packing(const ModelParameters& model) { return granmix::s1_close_packing(model.mixture()).area_fraction; }
 
 namespace {
 // Places nx x ny S1 cells with lattice constants ax, ay starting at x0.
@@ -195,13 +192,12 @@ std::pair<int, int> factor_cells(std::size_t cells, double ratio) {
 Configuration make_s1_crystal(const ModelParameters& model, const LatticeOptions& o, double temperature,
                               std::uint64_t seed) {
   model.validate();
-  if (o.N < 2 || o.N % 2) throw InvalidParameter("N", static_cast<double>(o.N), "(even, >= 2: one S and one L per S1 cell)");
+  if (o.N < 2 || o.N % 2) throw ParameterError("N", static_cast<double>(o.N), "(even, >= 2: one S and one L per S1 cell)");
   const double phi_cp = s1_close_packing(model);
   if (!(o.area_fraction > 0 && o.area_fraction < phi_cp))
-    throw InvalidParameter("phi", o.area_fraction,
+    throw ParameterError("phi", o.area_fraction,
                            "(0, " + std::to_string(phi_cp) + ") below the S1 close packing for this q and sigma_LS");
-  const double q = model.diameter(kSmall);
-  const double a = std::sqrt(std::numbers::pi * (1.0 + q * q) / (4.0 * o.area_fraction));
+  const double a = granmix::s1_lattice_constant(model.mixture(), o.area_fraction);
   const auto [nx, ny] = factor_cells(o.N / 2, o.aspect);
   Configuration c;
   c.Lx = nx * a;
@@ -213,23 +209,23 @@ Configuration make_s1_crystal(const ModelParameters& model, const LatticeOptions
 
 Configuration make_slab(const ModelParameters& model, const SlabOptions& o, double temperature, std::uint64_t seed) {
   model.validate();
-  if (o.N < 2 || o.N % 2) throw InvalidParameter("N", static_cast<double>(o.N), "(even, >= 2)");
-  if (!(o.aspect >= 1)) throw InvalidParameter("aspect", o.aspect, "[1, inf) for a slab");
+  if (o.N < 2 || o.N % 2) throw ParameterError("N", static_cast<double>(o.N), "(even, >= 2)");
+  if (!(o.aspect >= 1)) throw ParameterError("aspect", o.aspect, "[1, inf) for a slab");
   const double q = model.diameter(kSmall);
   const double cell_area_covered = std::numbers::pi * (1.0 + q * q) / 4.0;
   double ax = o.a_x, ay = o.a_y;
   if (ax <= 0 || ay <= 0) {
     if (!(o.crystal_fraction > 0 && o.crystal_fraction < s1_close_packing(model)))
-      throw InvalidParameter("phi-crystal", o.crystal_fraction, "(0, S1 close packing)");
+      throw ParameterError("phi-crystal", o.crystal_fraction, "(0, S1 close packing)");
     const double a = std::sqrt(cell_area_covered / o.crystal_fraction);
     if (ax <= 0) ax = a;
     if (ay <= 0) ay = a;
   }
   const double amin = s1_min_lattice_constant(model);
   if (ax < amin || ay < amin)
-    throw InvalidParameter("a", std::min(ax, ay), "[" + std::to_string(amin) + ", inf): S1 cells would overlap");
+    throw ParameterError("a", std::min(ax, ay), "[" + std::to_string(amin) + ", inf): S1 cells would overlap");
   if (!(o.area_fraction > 0 && o.area_fraction < cell_area_covered / (ax * ay)))
-    throw InvalidParameter("phi", o.area_fraction,
+    throw ParameterError("phi", o.area_fraction,
                            "(0, " + std::to_string(cell_area_covered / (ax * ay)) + "): below the slab's own density");
   const double area = static_cast<double>(o.N) / 2.0 * cell_area_covered / o.area_fraction;
   const double Ly_target = std::sqrt(area / o.aspect);
@@ -245,7 +241,7 @@ Configuration make_slab(const ModelParameters& model, const SlabOptions& o, doub
   c.Ly = static_cast<double>(ny) * ay;
   c.Lx = area / c.Ly;
   if (static_cast<double>(nx) * ax > c.Lx)
-    throw InvalidParameter("phi", o.area_fraction, "(too dense: the slab does not fit; lower --phi or a_x)");
+    throw ParameterError("phi", o.area_fraction, "(too dense: the slab does not fit; lower --phi or a_x)");
   place_s1_block(c, static_cast<int>(nx), static_cast<int>(ny), ax, ay, 0.0);
   assign_velocities(model, c, temperature, seed);
   return c;
@@ -283,7 +279,7 @@ Configuration make_hex_patches(const ModelParameters& model, const FluidOptions&
         return;
       }
     }
-    throw InvalidParameter("phi", o.area_fraction, "(too dense for segregated hexagonal patches)");
+    throw ParameterError("phi", o.area_fraction, "(too dense for segregated hexagonal patches)");
   };
   place_hex(NL, kLarge, 0.0, split - 0.5 * model.contact_distance(kSmall, kLarge), 1.0);
   place_hex(NS, kSmall, split, c.Lx - split - 0.5, q);
@@ -307,9 +303,9 @@ void write_xyz(const std::string& path, const Configuration& c, const ModelParam
 
 Configuration read_xyz(const std::string& path, const ModelParameters& model) {
   std::ifstream in(path);
-  if (!in) throw InvalidParameter("init", path, "(a readable extended-XYZ file)");
+  if (!in) throw ParameterError("init", path, "(a readable extended-XYZ file)");
   auto fail = [&](int line, const std::string& why) {
-    throw InvalidParameter("init", path + ":" + std::to_string(line), "(" + why + ")");
+    throw ParameterError("init", path + ":" + std::to_string(line), "(" + why + ")");
   };
   std::string line;
   if (!std::getline(in, line)) fail(1, "empty file");

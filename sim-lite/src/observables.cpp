@@ -18,7 +18,7 @@ struct Grid {
     if (!(std::isfinite(c.Lx) && std::isfinite(c.Ly) && c.Lx > 0 && c.Ly > 0))
       throw SimulationError("configuration: box " + std::to_string(c.Lx) + " x " + std::to_string(c.Ly) +
                             " is not a finite positive box");
-    if (!(std::isfinite(reach) && reach > 0)) throw InvalidParameter("rc", reach, "(0, inf)");
+    if (!(std::isfinite(reach) && reach > 0)) throw ParameterError("rc", reach, "(0, inf)");
     if (c.x.size() != c.species.size() || c.y.size() != c.species.size())
       throw SimulationError("configuration: x, y and species have different lengths");
     for (size_t i = 0; i < c.species.size(); ++i) {

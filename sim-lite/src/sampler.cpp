@@ -49,43 +49,26 @@ BlockData get_block(detail::BinaryReader& r) {
   return b;
 }
 
-Estimate estimate(const std::vector<double>& values) {
-  Estimate e;
-  if (values.empty()) return e;
-  for (double v : values) e.mean += v;
-  e.mean /= static_cast<double>(values.size());
-  if (values.size() < 2) return e;
-  double ss = 0;
-  for (double v : values) ss += (v - e.mean) * (v - e.mean);
-  const double B = static_cast<double>(values.size());
-  e.error = std::sqrt(ss / (B * (B - 1.0)));
-  return e;
-}
+Estimate estimate(const std::vector<double>& values) { return granmix::mean_and_standard_error(values); }
 
 }  // namespace
 
-bool SampleOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  auto num = [](double v) {
-    std::ostringstream o;
-    o << v;
-    return o.str();
-  };
-  if (!(equilibrate >= 0 && std::isfinite(equilibrate))) return fail("equilibrate = " + num(equilibrate) + " is outside the allowed range [0, inf)");
-  if (!(time > 0 && std::isfinite(time))) return fail("time = " + num(time) + " is outside the allowed range (0, inf)");
-  if (!(sample_interval > 0 && sample_interval <= time)) return fail("sample-interval = " + num(sample_interval) + " is outside the allowed range (0, time]");
-  if (blocks < 2) return fail("blocks = " + std::to_string(blocks) + " is outside the allowed range [2, inf)");
-  if (!(checkpoint_every >= 0)) return fail("checkpoint-every = " + num(checkpoint_every) + " is outside the allowed range [0, inf)");
-  if (checkpoint_every > 0 && checkpoint_path.empty()) return fail("checkpoint-every needs a checkpoint path (--out DIR)");
-  if (!(order_cutoff > 0)) return fail("rc = " + num(order_cutoff) + " is outside the allowed range (0, inf)");
-  if (!(contact_bin > 0 && contact_bin < 0.5)) return fail("contact-bin = " + num(contact_bin) + " is outside the allowed range (0, 0.5)");
-  if (contact_bins < 3) return fail("contact-bins = " + std::to_string(contact_bins) + " is outside the allowed range [3, inf)");
-  if (!(profile_bin > 0)) return fail("profile-bin = " + num(profile_bin) + " is outside the allowed range (0, inf)");
-  return true;
+void SampleOptions::validate() const {
+  require_parameter(equilibrate >= 0, "equilibrate", equilibrate, "[0, inf)");
+  require_parameter(time > 0, "time", time, "(0, inf)");
+  require_parameter(sample_interval > 0 && sample_interval <= time, "sample-interval", sample_interval,
+                    "(0, time] = (0, " + format_number(time) + "]");
+  if (blocks < 2) throw ParameterError("blocks", std::to_string(blocks), "[2, inf)");
+  require_parameter(checkpoint_every >= 0, "checkpoint-every", checkpoint_every, "[0, inf)");
+  if (checkpoint_every > 0 && checkpoint_path.empty())
+    throw ParameterError("checkpoint-every", checkpoint_every, "0 without a checkpoint path (--out DIR)");
+  require_parameter(order_cutoff > 0, "rc", order_cutoff, "(0, inf)");
+  require_parameter(contact_bin > 0 && contact_bin < 0.5, "contact-bin", contact_bin, "(0, 0.5)");
+  if (contact_bins < 3) throw ParameterError("contact-bins", std::to_string(contact_bins), "[3, inf)");
+  require_parameter(profile_bin > 0, "profile-bin", profile_bin, "(0, inf)");
 }
+
+bool SampleOptions::IsValid(std::string* error) const { return is_valid(*this, error); }
 
 struct Sampler::State {
   Simulation sim;
@@ -290,15 +273,14 @@ Sampler::Sampler(Sampler&&) noexcept = default;
 
 Sampler::Sampler(Simulation simulation, const SampleOptions& options)
     : state_(std::make_unique<State>(std::move(simulation), options)) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InvalidParameter("sample options", why, "(see granmix sample --help)");
+  options.validate();
   state_->start_time = state_->sim.time();
   state_->profiles.bin_width = options.profile_bin;
 }
 
 Sampler Sampler::resume(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InvalidParameter("resume", path, "(a readable granmix checkpoint)");
+  if (!in) throw ParameterError("resume", path, "(a readable granmix checkpoint)");
   std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (data.size() < 8) throw SimulationError(path + ": checkpoint too short");
   const std::string_view body(data.data(), data.size() - 8);

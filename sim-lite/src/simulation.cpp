@@ -199,7 +199,7 @@ struct Simulation::Engine {
       std::ostringstream m;
       m << "box " << Lx << " x " << Ly << " is too small for cell lists (needs at least 3 x 3 cells of "
         << w << "); use more particles";
-      throw InvalidParameter("N", static_cast<double>(size()), "(larger: " + m.str() + ")");
+      throw ParameterError("N", static_cast<double>(size()), "(larger: " + m.str() + ")");
     }
     wx = Lx / ncx;
     wy = Ly / ncy;
@@ -675,10 +675,10 @@ struct Simulation::Engine {
   }
 
   void run_until(double t_stop) {
-    if (!(t_stop >= now)) throw InvalidParameter("time", t_stop, "[now, inf) with now = " + std::to_string(now));
+    if (!(t_stop >= now)) throw ParameterError("time", t_stop, "[now, inf) with now = " + std::to_string(now));
     // Cells are sized for contact distances at scale 1: growth must stop there.
     if (rate > 0.0 && scale_at(t_stop) > 1.0 + 1e-12)
-      throw InvalidParameter("time", t_stop, "[now, " + std::to_string(t_ref + (1.0 - scale_ref) / rate) +
+      throw ParameterError("time", t_stop, "[now, " + std::to_string(t_ref + (1.0 - scale_ref) / rate) +
                                                 "]: the growing disks would exceed their full size");
     while (true) {
       if (next_event_time() > t_stop) break;
@@ -792,18 +792,18 @@ Simulation::Simulation(const ModelParameters& model, const Configuration& initia
     : engine_(std::make_unique<Engine>()) {
   model.validate();
   if (!(diameter_scale > 0.0 && diameter_scale <= 1.0))
-    throw InvalidParameter("diameter-scale", diameter_scale, "(0, 1]");
+    throw ParameterError("diameter-scale", diameter_scale, "(0, 1]");
   Engine& e = *engine_;
   e.model = model;
   e.seed = seed;
   const size_t n = initial.size();
-  if (n < 2) throw InvalidParameter("N", static_cast<double>(n), "[2, inf)");
+  if (n < 2) throw ParameterError("N", static_cast<double>(n), "[2, inf)");
   if (n >= static_cast<size_t>(kMaxParticles))
-    throw InvalidParameter("N", static_cast<double>(n), "[2, 2^28)");
+    throw ParameterError("N", static_cast<double>(n), "[2, 2^28)");
   if (initial.x.size() != n || initial.y.size() != n || initial.vx.size() != n || initial.vy.size() != n)
-    throw InvalidParameter("configuration", "inconsistent array sizes", "(one x, y, vx, vy per particle)");
+    throw ParameterError("configuration", "inconsistent array sizes", "(one x, y, vx, vy per particle)");
   if (!(initial.Lx > 0 && initial.Ly > 0 && std::isfinite(initial.Lx) && std::isfinite(initial.Ly)))
-    throw InvalidParameter("box", std::to_string(initial.Lx) + " x " + std::to_string(initial.Ly), "(0, inf)^2");
+    throw ParameterError("box", std::to_string(initial.Lx) + " x " + std::to_string(initial.Ly), "(0, inf)^2");
   e.Lx = initial.Lx;
   e.Ly = initial.Ly;
   e.now = initial.time;
@@ -817,9 +817,9 @@ Simulation::Simulation(const ModelParameters& model, const Configuration& initia
     Cold& pc = e.C[i];
     p = Hot{};
     pc = Cold{};
-    if (initial.species[i] > 1) throw InvalidParameter("species", initial.species[i], "{0 (S), 1 (L)}");
+    if (initial.species[i] > 1) throw ParameterError("species", initial.species[i], "{0 (S), 1 (L)}");
     for (double v : {initial.x[i], initial.y[i], initial.vx[i], initial.vy[i]})
-      if (!std::isfinite(v)) throw InvalidParameter("configuration", "non-finite position or velocity", "(finite)");
+      if (!std::isfinite(v)) throw ParameterError("configuration", "non-finite position or velocity", "(finite)");
     p.x = initial.x[i];
     p.y = initial.y[i];
     p.vx = initial.vx[i];
@@ -868,7 +868,7 @@ void Simulation::set_synchronous_kicks(bool on) {
 }
 void Simulation::set_pair_scan(PairScan scan) { engine_->pair_scan = scan; }
 void Simulation::set_list_shell(double half_width) {
-  if (!(half_width > 0.0 && half_width <= 2.0)) throw InvalidParameter("list-shell", half_width, "(0, 2]");
+  if (!(half_width > 0.0 && half_width <= 2.0)) throw ParameterError("list-shell", half_width, "(0, 2]");
   Engine& e = *engine_;
   e.shell_request = half_width;
   e.set_cells();
@@ -876,7 +876,7 @@ void Simulation::set_list_shell(double half_width) {
 }
 
 void Simulation::set_collision_rate_limit(double limit) {
-  if (!(limit > 0)) throw InvalidParameter("collision-rate-limit", limit, "(0, inf)");
+  if (!(limit > 0)) throw ParameterError("collision-rate-limit", limit, "(0, inf)");
   engine_->rate_limit = limit;
 }
 
@@ -938,8 +938,8 @@ void Simulation::check_no_overlaps(double tolerance) const {
 }
 
 void Simulation::set_diameter_scale(double scale, double rate) {
-  if (!(scale > 0.0 && scale <= 1.0)) throw InvalidParameter("diameter-scale", scale, "(0, 1]");
-  if (!std::isfinite(rate)) throw InvalidParameter("growth-rate", rate, "(finite)");
+  if (!(scale > 0.0 && scale <= 1.0)) throw ParameterError("diameter-scale", scale, "(0, 1]");
+  if (!std::isfinite(rate)) throw ParameterError("growth-rate", rate, "(finite)");
   Engine& e = *engine_;
   e.scale_ref = scale;
   e.rate = rate;
@@ -948,7 +948,7 @@ void Simulation::set_diameter_scale(double scale, double rate) {
 }
 
 void Simulation::scale_velocities(double factor) {
-  if (!(factor > 0.0 && std::isfinite(factor))) throw InvalidParameter("velocity-scale", factor, "(0, inf)");
+  if (!(factor > 0.0 && std::isfinite(factor))) throw ParameterError("velocity-scale", factor, "(0, inf)");
   Engine& e = *engine_;
   for (size_t i = 0; i < e.size(); ++i) {
     e.advance(e.H[i]);

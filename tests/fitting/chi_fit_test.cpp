@@ -5,7 +5,7 @@
 #include <random>
 
 #include "granmix/fitting/chi_fit.hpp"
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 
 using namespace granmix;
 using namespace granmix::fitting;

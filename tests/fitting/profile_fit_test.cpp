@@ -4,7 +4,7 @@
 #include <random>
 
 #include "granmix/fitting/profile_fit.hpp"
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 
 using namespace granmix::fitting;
 

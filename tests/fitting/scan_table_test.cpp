@@ -3,7 +3,7 @@
 #include <fstream>
 
 #include "granmix/fitting/scan_table.hpp"
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 
 using namespace granmix::fitting;
 

@@ -6,7 +6,7 @@
 
 #include "granmix/fitting/temperature.hpp"
 #include "granmix/theory/contact_values.hpp"
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 #include "granmix/theory/steady_state.hpp"
 
 using namespace granmix;

@@ -10,7 +10,7 @@
 
 #include "granmix/theory/coexistence.hpp"
 #include "granmix/theory/contact_values.hpp"
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 #include "granmix/theory/steady_state.hpp"
 
 using namespace granmix::theory;

@@ -4,7 +4,7 @@
 
 #include "granmix/theory/coexistence.hpp"
 #include "granmix/theory/energy_balance.hpp"
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 
 using namespace granmix::theory;
 

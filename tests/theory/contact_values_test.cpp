@@ -4,7 +4,7 @@
 #include <fstream>
 
 #include "granmix/theory/contact_values.hpp"
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 
 using namespace granmix::theory;
 using granmix::InputError;

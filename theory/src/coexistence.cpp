@@ -4,7 +4,7 @@
 #include <stdexcept>
 
 #include "granmix/theory/energy_balance.hpp"
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 
 namespace granmix::theory {
 
@@ -16,9 +16,9 @@ PhaseTemperatures phase_temperatures(const Mixture& mixture, const Restitution& 
   p.chi_model = model.name();
   const EnergyBalance balance(mixture, phi, restitution, driving, p.chi);
   std::string reason;
-  if (!balance.has_steady_state(&reason)) throw std::domain_error(reason);
+  if (!balance.has_steady_state(&reason)) throw NoSolution(reason);
   const SteadyStateSummary s = steady_state_temperatures(balance, options);
-  if (!s.converged) throw std::domain_error("no steady state found at phi = " + format_number(phi) + ": " + s.BriefReport());
+  if (!s.converged) throw NoSolution("no steady state found at phi = " + format_number(phi) + ": " + s.BriefReport());
   p.T_S = s.T_S();
   p.T_L = s.T_L();
   p.T = s.mean_temperature;

@@ -11,7 +11,8 @@
 #include <numbers>
 #include <sstream>
 
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/csv.hpp"
+#include "granmix/core/errors.hpp"
 
 namespace granmix::theory {
 
@@ -88,18 +89,6 @@ ContactValues first_order_chi_coefficients(const Mixture& m) {
   return {c(kSmall, kSmall), c(kSmall, kLarge), c(kLarge, kLarge)};
 }
 
-S1ClosePacking s1_close_packing(const Mixture& m) {
-  m.validate();
-  // Eq. (29): the L square lattice closes when L-L touch (a = sigma_LL) or when the
-  // centred S touches its four L (a / sqrt 2 = sigma_LS), whichever comes first.
-  const double ll = m.contact_distance(kLarge, kLarge), ls = std::sqrt(2.0) * m.contact_distance(kSmall, kLarge);
-  S1ClosePacking cp;
-  cp.lattice_constant = std::max(ll, ls);
-  cp.limiting_pair = std::abs(ll - ls) <= 1e-12 ? "LL+LS" : ll > ls ? "LL" : "LS";
-  const double sS = m.diameter(kSmall), sL = m.diameter(kLarge);
-  cp.area_fraction = std::numbers::pi * (sS * sS + sL * sL) / (4.0 * cp.lattice_constant * cp.lattice_constant);
-  return cp;
-}
 
 namespace {
 
@@ -228,9 +217,8 @@ class S1CellChi final : public ContactValueModel {
   bool includes_min() const override { return true; }
   bool includes_max() const override { return false; }
   ContactValues evaluate_unchecked(const Mixture& m, double phi) const override {
-    const double sS = m.diameter(kSmall), sL = m.diameter(kLarge);
     // Square L lattice with one S per cell: a^2 holds one L and one S (Eq. 29).
-    const double a = std::sqrt(std::numbers::pi * (sS * sS + sL * sL) / (4.0 * phi));
+    const double a = s1_lattice_constant(m, phi);
     const double n_j = 1.0 / (a * a);  // n_S = n_L = n / 2
     auto bond = [&](double distance, double sigma, double kappa) {
       // Eq. (30): chi = kappa z / (2 pi sigma n_j h), z = 4 bonds, h = distance - sigma.
@@ -311,19 +299,6 @@ class TableChi final : public ContactValueModel {
   gsl_interp* interp_[3] = {nullptr, nullptr, nullptr};
 };
 
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> fields;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) {
-    // trim spaces and a trailing CR
-    const auto b = field.find_first_not_of(" \t\r");
-    const auto e = field.find_last_not_of(" \t\r");
-    fields.push_back(b == std::string::npos ? "" : field.substr(b, e - b + 1));
-  }
-  if (!line.empty() && line.back() == ',') fields.emplace_back();
-  return fields;
-}
 
 }  // namespace
 
@@ -359,56 +334,34 @@ std::unique_ptr<ContactValueModel> make_chi_model(const std::string& name, const
 }
 
 std::vector<ChiTableRow> read_chi_table(const std::string& path, const std::string& branch) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the chi table");
-  std::string line;
-  int line_number = 0;
-  std::vector<std::string> header;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
-    header = split_csv_line(line);
-    break;
-  }
-  if (header.empty()) throw InputError(path + ": empty file, expected a CSV header with phi,chi_SS,chi_LS,chi_LL");
-  std::map<std::string, size_t> column;
-  for (size_t c = 0; c < header.size(); ++c) column[header[c]] = c;
+  const CsvTable table = CsvTable::read(path, "chi table");
   const char* required[] = {"phi", "chi_SS", "chi_LS", "chi_LL"};
-  for (const char* name : required)
-    if (!column.count(name))
-      throw InputError(path + ": missing column '" + name + "' in the header (line " +
-                       std::to_string(line_number) + ")");
-  const bool has_branch = column.count("branch") > 0;
+  size_t index[4];
+  for (int k = 0; k < 4; ++k) {
+    const auto c = table.column(required[k]);
+    if (!c)
+      throw InputError(path + ": missing column '" + required[k] + "' in the header (line " +
+                       std::to_string(table.header_line()) + ")");
+    index[k] = *c;
+  }
+  const auto branch_column = table.column("branch");
+  const bool has_branch = branch_column.has_value();
   std::vector<ChiTableRow> rows;
   std::map<std::string, int> branches_seen;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
-    const auto fields = split_csv_line(line);
-    if (fields.size() != header.size())
-      throw InputError(path + ":" + std::to_string(line_number) + ": expected " + std::to_string(header.size()) +
-                       " fields, found " + std::to_string(fields.size()));
+  for (const CsvRow& row : table.rows()) {
     if (has_branch) {
-      const std::string& b = fields[column["branch"]];
+      const std::string& b = row.fields[*branch_column];
       ++branches_seen[b];
       if (!branch.empty() && b != branch) continue;
     }
     double values[4];
-    for (int k = 0; k < 4; ++k) {
-      const std::string& text = fields[column[required[k]]];
-      char* end = nullptr;
-      values[k] = std::strtod(text.c_str(), &end);
-      if (text.empty() || *end != '\0' || !std::isfinite(values[k]))
-        throw InputError(path + ":" + std::to_string(line_number) + ": column '" + required[k] + "' holds '" + text +
-                         "', not a finite number");
-    }
+    for (int k = 0; k < 4; ++k) values[k] = table.number(row, index[k]);
     if (!(values[0] > 0.0 && values[0] < 1.0))
-      throw InputError(path + ":" + std::to_string(line_number) + ": column 'phi' = " + format_number(values[0]) +
-                       " is outside (0, 1)");
+      throw InputError(table.where(row, index[0]) + " = " + format_number(values[0]) + " is outside (0, 1)");
     for (int k = 1; k < 4; ++k)
       if (values[k] < 0.0)
-        throw InputError(path + ":" + std::to_string(line_number) + ": column '" + required[k] + "' = " +
-                         format_number(values[k]) + " is negative (allowed [0, inf))");
+        throw InputError(table.where(row, index[k]) + " = " + format_number(values[k]) +
+                         " is negative (allowed [0, inf))");
     rows.push_back({values[0], values[1], values[2], values[3]});
   }
   if (has_branch && branch.empty() && branches_seen.size() > 1) {

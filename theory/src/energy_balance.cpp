@@ -5,7 +5,7 @@
 #include <cstring>
 #include <numbers>
 
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 
 namespace granmix::theory {
 

@@ -1,99 +1,18 @@
 #include "granmix/theory/mixture.hpp"
 
 #include <cmath>
-#include <numbers>
+#include <utility>
 
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 
 namespace granmix::theory {
-namespace {
-void require_finite(const char* name, double v) {
-  if (!std::isfinite(v)) throw ParameterError(name, v, "(finite numbers only)");
-}
-}  // namespace
-
-void Mixture::validate() const {
-  require_finite("q", size_ratio);
-  if (!(size_ratio > 0.0 && size_ratio <= 1.0)) throw ParameterError("q", size_ratio, "(0, 1]");
-  require_finite("xs", small_fraction);
-  if (!(small_fraction >= 0.0 && small_fraction <= 1.0))
-    throw ParameterError("xs", small_fraction, "[0, 1]");
-  if (mass_ratio) {
-    require_finite("mass-ratio", *mass_ratio);
-    if (!(*mass_ratio > 0.0)) throw ParameterError("mass-ratio", *mass_ratio, "(0, inf)");
-  }
-  if (contact_rule == ContactRule::explicit_value) {
-    require_finite("sigma-ls", explicit_sigma_LS);
-    // A pair distance below the smaller diameter or above the larger one is
-    // not a binary disk model any more (the sampler could not place the S1 cell).
-    if (!(explicit_sigma_LS >= size_ratio && explicit_sigma_LS <= 1.0))
-      throw ParameterError("sigma-ls", explicit_sigma_LS,
-                           "[q, 1] = [" + format_number(size_ratio) + ", 1] (units of sigma_L)");
-  }
-}
-
-bool Mixture::IsValid(std::string* error) const {
-  try {
-    validate();
-    return true;
-  } catch (const ParameterError& e) {
-    if (error) *error = e.what();
-    return false;
-  }
-}
-
-double Mixture::contact_distance(int i, int j) const {
-  if (i == j) return diameter(i);
-  switch (contact_rule) {
-    case ContactRule::geometric: return std::sqrt(diameter(kSmall) * diameter(kLarge));
-    case ContactRule::additive: return 0.5 * (diameter(kSmall) + diameter(kLarge));
-    case ContactRule::explicit_value: return explicit_sigma_LS;
-  }
-  return 0.0;
-}
-
-double Mixture::number_density(double area_fraction) const {
-  double second_moment = 0.0;
-  for (int i = 0; i < kSpecies; ++i) second_moment += number_fraction(i) * diameter(i) * diameter(i);
-  return 4.0 * area_fraction / (std::numbers::pi * second_moment);
-}
-
-void Restitution::validate() const {
-  const std::pair<const char*, double> pairs[] = {{"alpha-ss", SS}, {"alpha-ls", LS}, {"alpha-ll", LL}};
-  const bool uniform = SS == LS && LS == LL;
-  for (auto [name, value] : pairs) {
-    const char* reported = uniform ? "alpha" : name;
-    require_finite(reported, value);
-    if (!(value > 0.0 && value <= 1.0)) throw ParameterError(reported, value, "(0, 1]");
-  }
-}
-
-void Driving::validate() const {
-  require_finite("gamma", gamma);
-  if (!(gamma >= 0.0)) throw ParameterError("gamma", gamma, "[0, inf)");
-  require_finite("Tb", bath_temperature);
-  if (!(bath_temperature > 0.0)) throw ParameterError("Tb", bath_temperature, "(0, inf)");
-}
 
 void ContactValues::validate() const {
   const std::pair<const char*, double> pairs[] = {{"chi_SS", SS}, {"chi_LS", LS}, {"chi_LL", LL}};
   for (auto [name, value] : pairs) {
-    require_finite(name, value);
+    if (!std::isfinite(value)) throw ParameterError(name, value, "(finite numbers only)");
     if (!(value >= 0.0)) throw ParameterError(name, value, "[0, inf)");
   }
-}
-
-std::string to_string(ContactRule rule) {
-  switch (rule) {
-    case ContactRule::geometric: return "geometric";
-    case ContactRule::additive: return "additive";
-    case ContactRule::explicit_value: return "explicit";
-  }
-  return "?";
-}
-
-std::string to_string(DrivingModel model) {
-  return model == DrivingModel::langevin ? "langevin" : "white-noise";
 }
 
 }  // namespace granmix::theory

@@ -4,7 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 #include "steady_state_internal.hpp"
 
 namespace granmix::theory {
@@ -25,22 +25,15 @@ SolverKind parse_solver_kind(const std::string& name) {
   throw ParameterError("solver", name, "{newton, gsl, kinsol}");
 }
 
-bool SolverOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& message) {
-    if (error) *error = message;
-    return false;
-  };
-  if (max_iterations < 1) return fail("max_iterations = " + std::to_string(max_iterations) + " must be >= 1");
-  if (!(residual_tolerance > 0.0) || !std::isfinite(residual_tolerance))
-    return fail("residual_tolerance = " + format_number(residual_tolerance) + " must be in (0, inf)");
-  if (!(step_tolerance > 0.0) || !std::isfinite(step_tolerance))
-    return fail("step_tolerance = " + format_number(step_tolerance) + " must be in (0, inf)");
+void SolverOptions::validate() const {
+  if (max_iterations < 1) throw ParameterError("max_iterations", std::to_string(max_iterations), "[1, inf)");
+  require_parameter(residual_tolerance > 0.0, "residual_tolerance", residual_tolerance, "(0, inf)");
+  require_parameter(step_tolerance > 0.0, "step_tolerance", step_tolerance, "(0, inf)");
   if (initial_guess)
-    for (double T : *initial_guess)
-      if (!(T > 0.0) || !std::isfinite(T))
-        return fail("initial_guess temperature = " + format_number(T) + " must be in (0, inf)");
-  return true;
+    for (double T : *initial_guess) require_parameter(T > 0.0, "initial_guess", T, "(0, inf)");
 }
+
+bool SolverOptions::IsValid(std::string* error) const { return is_valid(*this, error); }
 
 std::string SteadyStateSummary::BriefReport() const {
   std::ostringstream out;
@@ -95,9 +88,9 @@ std::unique_ptr<SteadyStateSolver> make_steady_state_solver(SolverKind kind) {
 }
 
 SteadyStateSummary steady_state_temperatures(const EnergyBalance& balance, const SolverOptions& options) {
+  options.validate();
   std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("solver options: " + why);
-  if (!balance.has_steady_state(&why)) throw std::domain_error(why);
+  if (!balance.has_steady_state(&why)) throw NoSolution(why);
   return make_steady_state_solver(options.solver)->solve(balance, options);
 }
 

@@ -13,22 +13,17 @@
 #include <cstdlib>
 #include <stdexcept>
 
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 
 namespace granmix::theory {
 
-bool TransientOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(relative_tolerance > 0.0 && relative_tolerance < 1.0))
-    return fail("relative_tolerance = " + format_number(relative_tolerance) + " must be in (0, 1)");
-  if (!(absolute_tolerance > 0.0 && absolute_tolerance < 1.0))
-    return fail("absolute_tolerance = " + format_number(absolute_tolerance) + " must be in (0, 1)");
-  if (max_steps < 1) return fail("max_steps must be >= 1");
-  return true;
+void TransientOptions::validate() const {
+  require_parameter(relative_tolerance > 0.0 && relative_tolerance < 1.0, "relative_tolerance", relative_tolerance, "(0, 1)");
+  require_parameter(absolute_tolerance > 0.0 && absolute_tolerance < 1.0, "absolute_tolerance", absolute_tolerance, "(0, 1)");
+  if (max_steps < 1) throw ParameterError("max_steps", std::to_string(max_steps), "[1, inf)");
 }
+
+bool TransientOptions::IsValid(std::string* error) const { return is_valid(*this, error); }
 
 namespace {
 
@@ -73,8 +68,7 @@ struct Cvode {
 TemperatureHistory integrate_temperatures(const EnergyBalance& balance, const Temperatures& initial,
                                           const std::vector<double>& output_times,
                                           const TransientOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("transient options: " + why);
+  options.validate();
   for (int i = 0; i < kSpecies; ++i)
     if (!(initial[i] > 0.0) || !std::isfinite(initial[i]))
       throw ParameterError(i == kSmall ? "T_S(0)" : "T_L(0)", initial[i], "(0, inf)");
@@ -144,7 +138,7 @@ CoolingState homogeneous_cooling_state(const EnergyBalance& balance) {
     // Uncoupled species cool independently; no common ratio exists unless
     // one is absent, in which case the tracer ratio still follows Eq. (23).
     if (balance.number_density(kSmall) > 0.0 && balance.number_density(kLarge) > 0.0)
-      throw std::domain_error("chi_LS = 0: the two species cool independently, no common temperature ratio");
+      throw NoSolution("chi_LS = 0: the two species cool independently, no common temperature ratio");
   }
   CoolingRootData data{&balance};
   gsl_function F{&cooling_mismatch, &data};
@@ -152,7 +146,7 @@ CoolingState homogeneous_cooling_state(const EnergyBalance& balance) {
   for (int k = 0; k < 60 && cooling_mismatch(lo, &data) > 0.0; ++k) lo *= 2.0;
   for (int k = 0; k < 60 && cooling_mismatch(hi, &data) < 0.0; ++k) hi *= 2.0;
   if (!(cooling_mismatch(lo, &data) <= 0.0 && cooling_mismatch(hi, &data) >= 0.0))
-    throw std::domain_error("homogeneous cooling state: cannot bracket the temperature ratio");
+    throw NoSolution("homogeneous cooling state: cannot bracket the temperature ratio");
   gsl_set_error_handler_off();
   gsl_root_fsolver* solver = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
   gsl_root_fsolver_set(solver, &F, lo, hi);

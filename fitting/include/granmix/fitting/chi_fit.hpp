@@ -60,6 +60,7 @@ struct ChiPoint {
 struct ChiFitOptions {
   Branch branch = Branch::fluid;
   double divergence = 0.0;  // 0: phi_J = 0.84 (fluid) or the S1 close packing of the mixture
+  void validate() const;  // throws granmix::ParameterError
   bool IsValid(std::string* error) const;
 };
 

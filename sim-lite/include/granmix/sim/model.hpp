@@ -6,31 +6,23 @@
 #include <array>
 #include <cstdint>
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "granmix/core/errors.hpp"
+#include "granmix/core/model.hpp"
+
 namespace granmix::sim {
 
-inline constexpr int kSmall = 0;
-inline constexpr int kLarge = 1;
+using granmix::kLarge;
+using granmix::kSmall;
 
-// Bad input: "<parameter> = <value> is outside the allowed range <allowed>" (the
-// same wording as granmix::ParameterError, so the CLI reports both alike).
-class InvalidParameter : public std::invalid_argument {
+// Bad input is granmix::ParameterError (core/errors.hpp), as in the theory.
+// A physical or numerical failure during a run (overlap, inelastic collapse, jamming,
+// a corrupt checkpoint): the NoSolution category (exit 3).
+class SimulationError : public granmix::NoSolution {
  public:
-  InvalidParameter(std::string parameter, const std::string& value, std::string allowed);
-  InvalidParameter(std::string parameter, double value, std::string allowed);
-  const std::string& parameter() const noexcept { return parameter_; }
-
- private:
-  std::string parameter_;
-};
-
-// A physical or numerical failure during a run (overlap, inelastic collapse, jamming).
-class SimulationError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
+  using granmix::NoSolution::NoSolution;
 };
 
 struct ModelParameters {
@@ -46,10 +38,15 @@ struct ModelParameters {
   // sqrt(T_b / m_L)) are elastic: the inelastic-collapse guard (docs/sampler.md §4).
   double elastic_threshold = 1e-7;
 
-  void validate() const;  // throws InvalidParameter
+  // The shared part (q, mass ratio, sigma_LS, alpha, gamma, T_b) is validated by
+  // granmix::Mixture / Restitution / Driving; the rest here. Throws ParameterError.
+  void validate() const;
+  granmix::Mixture mixture() const;  // x_S is the configuration's, not the model's: 0.5 here
+  granmix::Restitution restitution() const { return {alpha[0], alpha[1], alpha[2]}; }
+  granmix::Driving driving() const { return {granmix::DrivingModel::langevin, gamma, bath_temperature}; }
   double diameter(int species) const { return species == kSmall ? size_ratio : 1.0; }
   double mass(int species) const { return species == kSmall ? mass_ratio.value_or(size_ratio * size_ratio) : 1.0; }
-  double contact_distance(int a, int b) const;
+  double contact_distance(int a, int b) const { return mixture().contact_distance(a, b); }
   double restitution(int a, int b) const { return alpha[a + b]; }  // 0 SS, 1 LS, 2 LL
   double max_contact_distance() const;
 };

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "granmix/core/statistics.hpp"
 #include "granmix/sim/observables.hpp"
 #include "granmix/sim/simulation.hpp"
 
@@ -28,12 +29,11 @@ struct SampleOptions {
   bool align_profiles = false;    // centre the crystalline slab before binning (coexistence runs)
   double contact_bin = 0.005;     // g_ij(r) shell width near contact, in units of sigma_ij
   int contact_bins = 10;          // shells used by the extrapolation to contact (Eq. S5)
+  void validate() const;  // throws ParameterError naming the option (its CLI flag)
   bool IsValid(std::string* error) const;
 };
 
-struct Estimate {
-  double mean = 0, error = 0;
-};
+using granmix::Estimate;  // core/statistics.hpp
 
 struct TimeSeriesRow {
   double t, T_S, T_L, T, q4, F_S1;

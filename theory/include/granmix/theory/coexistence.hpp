@@ -24,7 +24,7 @@ struct CoexistencePrediction {
 };
 
 // The steady state at one phi with chi from `model`. Throws ParameterError outside
-// the model's range and std::domain_error if there is no steady state.
+// the model's range and granmix::NoSolution if there is no steady state.
 PhaseTemperatures phase_temperatures(const Mixture& mixture, const Restitution& restitution, const Driving& driving,
                                      double phi, const ContactValueModel& model, const SolverOptions& options = {});
 

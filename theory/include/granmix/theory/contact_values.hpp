@@ -51,14 +51,7 @@ ContactValues second_order_chi_coefficients(const Mixture& mixture);
 // Area of the intersection of two disks of radii a, b whose centres are d apart (Eq. 26).
 double lens_area(double a, double b, double d);
 
-// Close packing of the S1 crystal (a square lattice of L with one S at each cell
-// centre): lattice constant a_cp = max(sigma_LL, sqrt(2) sigma_LS), Eq. (29).
-struct S1ClosePacking {
-  double area_fraction = 0;     // phi_cp = pi (sigma_S^2 + sigma_L^2) / (4 a_cp^2)
-  double lattice_constant = 0;  // a_cp
-  std::string limiting_pair;    // "LL", "LS" or "LL+LS" (both touch at a_cp)
-};
-S1ClosePacking s1_close_packing(const Mixture& mixture);
+// Close packing of the S1 crystal: granmix::s1_close_packing (core/model.hpp, Eq. 29).
 
 // Values given by the user, the same at every phi (Eq. 18).
 std::unique_ptr<ContactValueModel> make_constant_chi(const ContactValues& values);

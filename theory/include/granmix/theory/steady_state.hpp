@@ -31,6 +31,8 @@ struct SolverOptions {
   // Starting point; default: the equal-temperature guess of Eq. (16).
   std::optional<Temperatures> initial_guess;
 
+  void validate() const;  // throws granmix::ParameterError
+
   bool IsValid(std::string* error) const;
 };
 
@@ -61,7 +63,7 @@ class SteadyStateSolver {
 std::unique_ptr<SteadyStateSolver> make_steady_state_solver(SolverKind kind);
 
 // Convenience: one solve with options.solver. Throws ParameterError for invalid
-// options and std::domain_error when no steady state exists (gamma = 0, ...).
+// options and granmix::NoSolution when no steady state exists (gamma = 0, ...).
 SteadyStateSummary steady_state_temperatures(const EnergyBalance& balance,
                                              const SolverOptions& options = {});
 

@@ -14,6 +14,7 @@ struct TransientOptions {
   // Absolute tolerance as a fraction of max(T_i(0), T_b).
   double absolute_tolerance = 1e-14;
   long max_steps = 1000000;
+  void validate() const;  // throws granmix::ParameterError
   bool IsValid(std::string* error) const;
 };
 

@@ -1,7 +1,8 @@
-#include "granmix/theory/errors.hpp"
+#include "granmix/core/errors.hpp"
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 namespace granmix {
 
@@ -20,9 +21,15 @@ std::string format_number(double value) {
 ParameterError::ParameterError(std::string parameter, const std::string& value, std::string allowed)
     : std::invalid_argument(parameter + " = " + value + " is outside the allowed range " + allowed),
       parameter_(std::move(parameter)),
+      value_(value),
       allowed_(std::move(allowed)) {}
 
 ParameterError::ParameterError(std::string parameter, double value, std::string allowed)
     : ParameterError(std::move(parameter), format_number(value), std::move(allowed)) {}
+
+void require_parameter(bool in_range, const std::string& parameter, double value, const std::string& allowed) {
+  if (!std::isfinite(value)) throw ParameterError(parameter, value, allowed + " (finite numbers only)");
+  if (!in_range) throw ParameterError(parameter, value, allowed);
+}
 
 }  // namespace granmix
