@@ -32,6 +32,7 @@ add_subdirectory(core)
 add_subdirectory(theory)
 add_subdirectory(sim-lite)
 add_subdirectory(fitting)
+add_subdirectory(workflows)
 
 option(GRANMIX_BUILD_PYTHON "Build the Python bindings (pybind11)" ON)
 if(GRANMIX_BUILD_PYTHON)

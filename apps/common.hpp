@@ -12,6 +12,7 @@
 #include "granmix/core/files.hpp"
 #include "granmix/theory/contact_values.hpp"
 #include "granmix/theory/mixture.hpp"
+#include "granmix/workflows/chi_table.hpp"
 
 namespace granmix::cli {
 
@@ -75,7 +76,7 @@ struct ChiSourceFlags {
 // Chi tables written by granmix (sample, scan) start with one line
 // "# granmix-chi-table <version> <provenance JSON>" carrying the run's model
 // (docs/fitting.md §1). Version 2: chi_ij = collision route, chi_ij_contact = contact route.
-inline constexpr int kChiTableFormatVersion = 2;
+using workflows::kChiTableFormatVersion;
 std::string chi_table_preamble(const nlohmann::json& provenance);
 // The provenance of a granmix chi table; nullopt for a table without that line (a
 // user's own table). Throws InputError for a granmix table of another format version

@@ -78,7 +78,7 @@ int run_sample(SampleFlags f) {
     sim::SampleOptions o = f.run.sample_options();
     o.checkpoint_every = f.checkpoint_every;
     if (!out_dir.empty()) o.checkpoint_path = (out_dir / "checkpoint.bin").string();
-    sim::Configuration initial = initial_configuration(f.run, m, f.init, f.phi, f.run.seed);
+    sim::Configuration initial = workflows::make_start(m, f.run.start(f.init), f.phi, f.run.seed);
     // A start file fixes N and phi: a flag that says otherwise would be silently ignored.
     if (f.init != "fluid" && f.init != "s1" && f.init != "hex-patches" && f.init != "slab") {
       if (f.N_given && initial.size() != f.run.N)

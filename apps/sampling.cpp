@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <limits>
 
-#include "granmix/sim/initial_states.hpp"
 #include "granmix/core/errors.hpp"
 
 namespace granmix::cli {
@@ -90,39 +89,17 @@ nlohmann::json RunFlags::to_json() const {
   return p;
 }
 
-sim::Configuration initial_configuration(const RunFlags& f, const sim::ModelParameters& m, const std::string& init,
-                                         double phi, std::uint64_t seed) {
-  if (f.N < 2) throw ParameterError("N", static_cast<double>(f.N), "[2, inf)");
-  if (init == "fluid" || init == "hex-patches") {
-    sim::FluidOptions o;
-    o.N = f.N;
-    o.small_fraction = f.model.xs;
-    o.area_fraction = phi;
-    o.aspect = f.aspect;
-    return init == "fluid" ? sim::make_fluid(m, o, f.model.Tb, seed) : sim::make_hex_patches(m, o, f.model.Tb, seed);
-  }
-  if (init == "s1" || init == "slab") {
-    if (f.model.xs != 0.5) throw ParameterError("xs", f.model.xs, "{0.5} for --init " + init + " (one S per L)");
-    if (init == "s1") {
-      sim::LatticeOptions o;
-      o.N = f.N;
-      o.area_fraction = phi;
-      o.aspect = f.aspect;
-      return sim::make_s1_crystal(m, o, f.model.Tb, seed);
-    }
-    sim::SlabOptions o;
-    o.N = f.N;
-    o.area_fraction = phi;
-    o.aspect = f.aspect;
-    o.a_x = f.a_x;
-    o.a_y = f.a_y;
-    return sim::make_slab(m, o, f.model.Tb, seed);
-  }
-  if (std::filesystem::exists(init)) return sim::read_xyz(init, m);
-  throw ParameterError("init", init, "{fluid, s1, hex-patches, slab} or an existing extended-XYZ file");
+workflows::StartSpec RunFlags::start(const std::string& kind) const {
+  workflows::StartSpec s;
+  s.kind = kind;
+  s.N = N;
+  s.small_fraction = model.xs;
+  s.aspect = aspect;
+  s.temperature = model.Tb;
+  s.a_x = a_x;
+  s.a_y = a_y;
+  return s;
 }
-
-std::string branch_of(const std::string& init) { return init == "s1" ? "s1" : "fluid"; }
 
 nlohmann::json summary_json(const sim::SampleResult& r) {
   nlohmann::json j;
@@ -163,24 +140,6 @@ nlohmann::json summary_json(const sim::SampleResult& r) {
   j["blocks"] = r.blocks;
   j["samples_per_block"] = r.samples_per_block;
   return j;
-}
-
-std::string chi_table_header() {
-  return "branch,phi,T_S,T_S_err,T_L,T_L_err,T,T_err,chi_SS,chi_SS_err,chi_LS,chi_LS_err,chi_LL,chi_LL_err,"
-         "chi_SS_contact,chi_SS_contact_err,chi_LS_contact,chi_LS_contact_err,chi_LL_contact,chi_LL_contact_err,"
-         "Z,Z_err,q4,q4_err,q6,q6_err,psi6,psi6_err,F_S1,F_S1_err\n";
-}
-
-std::string chi_table_row(const std::string& branch, const sim::SampleResult& r) {
-  // chi_ij are the collision-route values (the route the kinetic theory's rates
-  // rest on); phi to 12 digits (the box area carries round-off in the last ones).
-  std::string row = fmt::format("{},{:.12g}", branch, r.phi);
-  auto put = [&row](const sim::Estimate& e) { row += fmt::format(",{},{}", e.mean, e.error); };
-  put(r.T_S), put(r.T_L), put(r.T);
-  for (const auto& e : r.chi) put(e);
-  for (const auto& e : r.chi_contact) put(e);
-  put(r.Z), put(r.q4), put(r.q6), put(r.psi6), put(r.F_S1);
-  return row + "\n";
 }
 
 }  // namespace granmix::cli

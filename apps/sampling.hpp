@@ -7,6 +7,8 @@
 
 #include "common.hpp"
 #include "granmix/sim/sampler.hpp"
+#include "granmix/workflows/chi_table.hpp"
+#include "granmix/workflows/start.hpp"
 
 namespace granmix::cli {
 
@@ -29,15 +31,10 @@ struct RunFlags {
   void add_to(CLI::App& app);
   sim::ModelParameters sim_model() const;  // throws ParameterError
   sim::SampleOptions sample_options() const;
+  // The initial state `kind` (fluid | s1 | hex-patches | slab | FILE) as these flags give it.
+  workflows::StartSpec start(const std::string& kind) const;
   nlohmann::json to_json() const;
 };
-
-// The initial state `init` (fluid | s1 | hex-patches | slab | FILE) at `phi`.
-sim::Configuration initial_configuration(const RunFlags& f, const sim::ModelParameters& m, const std::string& init,
-                                         double phi, std::uint64_t seed);
-
-// "fluid" or "s1": the branch a run belongs to in a chi table.
-std::string branch_of(const std::string& init);
 
 // The JSON summary of a run (every average with <key>_err).
 nlohmann::json summary_json(const sim::SampleResult& r);
@@ -45,9 +42,9 @@ nlohmann::json summary_json(const sim::SampleResult& r);
 // Version of summary.json (docs/sampler.md §5): 2 = chi_ij is the collision route.
 inline constexpr int kSummaryFormatVersion = 2;
 
-// The chi-table columns and one row (the format `predict --chi-table` reads);
-// granmix writes chi_table_preamble() (the run's model) above the header.
-std::string chi_table_header();
-std::string chi_table_row(const std::string& branch, const sim::SampleResult& r);
+// The chi-table format: granmix::workflows chi_table.hpp (chi_table_header, chi_table_row).
+using workflows::branch_of;
+using workflows::chi_table_header;
+using workflows::chi_table_row;
 
 }  // namespace granmix::cli

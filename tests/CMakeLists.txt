@@ -86,6 +86,15 @@ target_link_libraries(granmix_fitting_tests PRIVATE granmix::fitting Catch2::Cat
 granmix_set_warnings(granmix_fitting_tests)
 catch_discover_tests(granmix_fitting_tests TEST_PREFIX "fitting/")
 
+# workflows tests (scan, coexistence, the resume store).
+add_executable(granmix_workflows_tests
+  workflows/point_store_test.cpp
+  workflows/scan_test.cpp
+  workflows/coexistence_test.cpp)
+target_link_libraries(granmix_workflows_tests PRIVATE granmix::workflows Catch2::Catch2WithMain)
+granmix_set_warnings(granmix_workflows_tests)
+catch_discover_tests(granmix_workflows_tests TEST_PREFIX "workflows/")
+
 if(GRANMIX_BUILD_PYTHON AND GRANMIX_BUILD_APPS)
   add_test(NAME python/pytest
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
@@ -98,7 +107,8 @@ file(GLOB_RECURSE GRANMIX_PUBLIC_HEADERS RELATIVE ${PROJECT_SOURCE_DIR}
      ${PROJECT_SOURCE_DIR}/core/include/granmix/*.hpp
      ${PROJECT_SOURCE_DIR}/theory/include/granmix/*.hpp
      ${PROJECT_SOURCE_DIR}/sim-lite/include/granmix/*.hpp
-     ${PROJECT_SOURCE_DIR}/fitting/include/granmix/*.hpp)
+     ${PROJECT_SOURCE_DIR}/fitting/include/granmix/*.hpp
+     ${PROJECT_SOURCE_DIR}/workflows/include/granmix/*.hpp)
 set(header_tus "")
 foreach(h IN LISTS GRANMIX_PUBLIC_HEADERS)
   string(REGEX REPLACE "^.*/include/" "" include_name "${h}")
@@ -109,7 +119,7 @@ foreach(h IN LISTS GRANMIX_PUBLIC_HEADERS)
   list(APPEND header_tus ${tu})
 endforeach()
 add_library(granmix_header_check OBJECT ${header_tus})
-target_link_libraries(granmix_header_check PRIVATE granmix::theory granmix::sim granmix::fitting)
+target_link_libraries(granmix_header_check PRIVATE granmix::theory granmix::sim granmix::fitting granmix::workflows)
 granmix_set_warnings(granmix_header_check)
 add_test(NAME package/public_headers_compile_alone
          COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target granmix_header_check)

@@ -1,0 +1,21 @@
+#pragma once
+// The chi-table format granmix writes (docs/fitting.md §0): one row per run, the
+// columns of chi_table_columns(). Version 2: chi_ij = collision route, chi_ij_contact =
+// contact route. A granmix table's first line "# granmix-chi-table 2 {provenance}"
+// carries the run's model (written by the CLI, which owns the JSON).
+#include <string>
+#include <vector>
+
+#include "granmix/sim/sampler.hpp"
+
+namespace granmix::workflows {
+
+inline constexpr int kChiTableFormatVersion = 2;
+
+// branch, phi, then every measured value with its _err.
+const std::vector<std::string>& chi_table_columns();
+std::string chi_table_header();  // the columns joined, with '\n'
+// One row (with '\n'): phi to 12 digits (the box area carries round-off in the last ones).
+std::string chi_table_row(const std::string& branch, const sim::SampleResult& result);
+
+}  // namespace granmix::workflows

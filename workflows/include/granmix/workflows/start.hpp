@@ -1,0 +1,27 @@
+#pragma once
+// Initial states by name, as the CLI and Python ask for them (docs/sampler.md §1):
+// fluid | s1 | hex-patches | slab | an extended-XYZ file.
+#include <cstdint>
+#include <string>
+
+#include "granmix/sim/model.hpp"
+
+namespace granmix::workflows {
+
+struct StartSpec {
+  std::string kind = "fluid";  // fluid | s1 | hex-patches | slab | path of an extended-XYZ file
+  std::size_t N = 4000;
+  double small_fraction = 0.5;  // x_S (s1 and slab need 0.5: one S per L)
+  double aspect = 1.0;          // Lx / Ly
+  double temperature = 25.0;    // of the initial Maxwellian velocities (the bath's T_b)
+  double a_x = 0, a_y = 0;      // slab lattice constants; 0 = from crystal_phi
+  double crystal_phi = 0.86;    // slab density when a_x / a_y are 0
+};
+
+// The configuration `spec` names at area fraction `phi`. Throws ParameterError.
+sim::Configuration make_start(const sim::ModelParameters& model, const StartSpec& spec, double phi, std::uint64_t seed);
+
+// "fluid" or "s1": the branch a run from `kind` belongs to in a chi table.
+std::string branch_of(const std::string& kind);
+
+}  // namespace granmix::workflows

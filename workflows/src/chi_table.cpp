@@ -1,0 +1,35 @@
+#include "granmix/workflows/chi_table.hpp"
+
+#include <fmt/format.h>
+
+#include "granmix/core/csv.hpp"
+
+namespace granmix::workflows {
+
+const std::vector<std::string>& chi_table_columns() {
+  static const std::vector<std::string> columns = [] {
+    std::vector<std::string> c{"branch", "phi"};
+    for (const char* key : {"T_S", "T_L", "T", "chi_SS", "chi_LS", "chi_LL", "chi_SS_contact", "chi_LS_contact",
+                            "chi_LL_contact", "Z", "q4", "q6", "psi6", "F_S1"}) {
+      c.emplace_back(key);
+      c.push_back(std::string(key) + "_err");
+    }
+    return c;
+  }();
+  return columns;
+}
+
+std::string chi_table_header() { return csv_line(chi_table_columns()); }
+
+std::string chi_table_row(const std::string& branch, const sim::SampleResult& r) {
+  // The same order as chi_table_columns().
+  std::string row = fmt::format("{},{:.12g}", branch, r.phi);
+  auto put = [&row](const sim::Estimate& e) { row += fmt::format(",{},{}", e.mean, e.error); };
+  put(r.T_S), put(r.T_L), put(r.T);
+  for (const auto& e : r.chi) put(e);
+  for (const auto& e : r.chi_contact) put(e);
+  put(r.Z), put(r.q4), put(r.q6), put(r.psi6), put(r.F_S1);
+  return row + "\n";
+}
+
+}  // namespace granmix::workflows

@@ -1,0 +1,47 @@
+#include "granmix/workflows/start.hpp"
+
+#include <filesystem>
+
+#include "granmix/core/errors.hpp"
+#include "granmix/sim/initial_states.hpp"
+
+namespace granmix::workflows {
+
+sim::Configuration make_start(const sim::ModelParameters& m, const StartSpec& spec, double phi, std::uint64_t seed) {
+  if (spec.N < 2) throw ParameterError("N", static_cast<double>(spec.N), "[2, inf)");
+  const std::string& init = spec.kind;
+  if (init == "fluid" || init == "hex-patches") {
+    sim::FluidOptions o;
+    o.N = spec.N;
+    o.small_fraction = spec.small_fraction;
+    o.area_fraction = phi;
+    o.aspect = spec.aspect;
+    return init == "fluid" ? sim::make_fluid(m, o, spec.temperature, seed)
+                           : sim::make_hex_patches(m, o, spec.temperature, seed);
+  }
+  if (init == "s1" || init == "slab") {
+    if (spec.small_fraction != 0.5)
+      throw ParameterError("xs", spec.small_fraction, "{0.5} for --init " + init + " (one S per L)");
+    if (init == "s1") {
+      sim::LatticeOptions o;
+      o.N = spec.N;
+      o.area_fraction = phi;
+      o.aspect = spec.aspect;
+      return sim::make_s1_crystal(m, o, spec.temperature, seed);
+    }
+    sim::SlabOptions o;
+    o.N = spec.N;
+    o.area_fraction = phi;
+    o.aspect = spec.aspect;
+    o.a_x = spec.a_x;
+    o.a_y = spec.a_y;
+    o.crystal_fraction = spec.crystal_phi;
+    return sim::make_slab(m, o, spec.temperature, seed);
+  }
+  if (std::filesystem::exists(init)) return sim::read_xyz(init, m);
+  throw ParameterError("init", init, "{fluid, s1, hex-patches, slab} or an existing extended-XYZ file");
+}
+
+std::string branch_of(const std::string& kind) { return kind == "s1" ? "s1" : "fluid"; }
+
+}  // namespace granmix::workflows
