@@ -14,6 +14,7 @@
 #include "granmix/theory/coexistence.hpp"
 #include "granmix/theory/contact_values.hpp"
 #include "granmix/core/errors.hpp"
+#include "granmix/workflows/table_fits.hpp"
 
 namespace granmix::cli {
 namespace {
@@ -34,44 +35,9 @@ struct FitFlags {
   bool override_table_model = false;
 };
 
-// Column names after --map NAME=COLUMN (for the user's own tables).
-struct Columns {
-  std::map<std::string, std::string> rename;
-  explicit Columns(const std::vector<std::string>& maps) {
-    for (const auto& m : maps) {
-      const auto eq = m.find('=');
-      if (eq == std::string::npos || eq == 0 || eq + 1 == m.size())
-        throw ParameterError("map", m, "NAME=COLUMN, e.g. T_S=Tsmall");
-      if (m.substr(0, eq) == "branch") throw ParameterError("map", m, "(any quantity but branch: name that column 'branch')");
-      rename[m.substr(0, eq)] = m.substr(eq + 1);
-    }
-  }
-  std::string operator()(const std::string& name) const {
-    const auto it = rename.find(name);
-    return it == rename.end() ? name : it->second;
-  }
-};
+using Columns = workflows::ColumnMap;
 
 const char* kPairs[3] = {"SS", "LS", "LL"};
-
-std::vector<fitting::ChiPoint> chi_points(const fitting::ScanTable& t, const std::vector<fitting::TableRow>& rows,
-                                          const Columns& col) {
-  std::vector<fitting::ChiPoint> out;
-  for (const auto& r : rows) {
-    fitting::ChiPoint p{t.value(r, col("phi")), {}, {}};
-    for (int k = 0; k < 3; ++k) {
-      p.chi[k] = t.value(r, col(std::string("chi_") + kPairs[k]));
-      // Contact values of disks stay far below 1e6 even a hair from jamming: larger is not chi.
-      if (!(p.chi[k] >= 0 && p.chi[k] <= 1e6))
-        throw InputError(t.source() + ":" + std::to_string(r.line) + ": column '" + col(std::string("chi_") + kPairs[k]) +
-                         "' = " + format_number(p.chi[k]) + " is outside [0, 1e6] (a contact value)");
-      // A zero chi with a zero error (S-S in S1) is allowed: such a pair is not fitted.
-      p.error[k] = t.value(r, col(std::string("chi_") + kPairs[k] + "_err"), p.chi[k] == 0.0);
-    }
-    out.push_back(p);
-  }
-  return out;
-}
 
 nlohmann::json model_json(const fitting::ChiBranchModel& m) {
   nlohmann::json pairs = nlohmann::json::object();
@@ -89,30 +55,13 @@ nlohmann::json model_json(const fitting::ChiBranchModel& m) {
   return {{"branch", to_string(m.branch)}, {"divergence", m.divergence}, {"pairs", pairs}};
 }
 
-// Rows of the S1 branch whose crystal melted during the run (F_S1 < 0.5, when the table
-// has the column) are fluid points mislabelled by their start: never fitted as S1.
-constexpr double kMeltedFS1 = 0.5;
-std::vector<fitting::TableRow> crystal_rows(const fitting::ScanTable& t, const std::vector<fitting::TableRow>& rows,
-                                            const Columns& col, const std::string& command) {
-  if (!t.has_column(col("F_S1"))) return rows;
-  std::vector<fitting::TableRow> kept;
-  std::string melted;
-  for (const auto& r : rows) {
-    if (t.value(r, col("F_S1")) < kMeltedFS1) melted += (melted.empty() ? "" : ", ") + format_number(t.value(r, col("phi")));
-    else kept.push_back(r);
-  }
-  if (!melted.empty())
-    std::cerr << "granmix " << command << ": note: s1 rows at phi = " << melted << " have F_S1 < " << kMeltedFS1
-              << " (the crystal melted): left out of the S1 fit\n";
-  return kept;
-}
-
-fitting::ChiFitSummary fit_branch(const fitting::ScanTable& t, const std::string& branch, const Columns& col,
-                                  const theory::Mixture& mixture, double divergence) {
-  const fitting::Branch b = fitting::parse_branch(branch);
-  const auto rows = b == fitting::Branch::s1 ? crystal_rows(t, t.rows(branch), col, "fit chi") : t.rows(branch);
-  if (rows.empty()) throw InputError(t.source() + ": no rows of branch '" + branch + "'");
-  return fitting::fit_chi_branch(chi_points(t, rows, col), mixture, {b, divergence});
+// The note for S1 rows whose crystal melted (workflows::branch_rows left them out).
+void note_melted(const std::vector<double>& melted, const std::string& command) {
+  if (melted.empty()) return;
+  std::string phis;
+  for (double phi : melted) phis += (phis.empty() ? "" : ", ") + format_number(phi);
+  std::cerr << "granmix " << command << ": note: s1 rows at phi = " << phis << " have F_S1 < " << workflows::kMeltedFS1
+            << " (the crystal melted): left out of the S1 fit\n";
 }
 
 int run_fit_chi(FitFlags f) {
@@ -123,13 +72,17 @@ int run_fit_chi(FitFlags f) {
   const theory::Mixture mixture = f.model.mixture();
   const auto t = fitting::ScanTable::read(f.table);
   t.require_columns({col("phi"), col("chi_SS"), col("chi_SS_err"), col("chi_LS"), col("chi_LS_err"), col("chi_LL"), col("chi_LL_err")});
-  const auto s = fit_branch(t, f.branch, col, mixture, f.divergence);
+  const fitting::Branch branch = fitting::parse_branch(f.branch);
+  const workflows::BranchRows rows = workflows::branch_rows(t, f.branch, col);
+  note_melted(rows.melted_phi, "fit chi");
+  if (rows.rows.empty()) throw InputError(t.source() + ": no rows of branch '" + f.branch + "'");
+  const auto s = fitting::fit_chi_branch(workflows::chi_points(t, rows.rows, col), mixture, {branch, f.divergence});
   nlohmann::json j = model_json(s.model);
   j["ill_conditioned"] = s.ill_conditioned;
   j["rejected"] = s.rejected;
   j["warning"] = s.warning;
   nlohmann::json pts = nlohmann::json::array();
-  for (const auto& p : chi_points(t, t.rows(f.branch), col)) {
+  for (const auto& p : workflows::chi_points(t, t.rows(f.branch), col)) {
     nlohmann::json q = {{"phi", p.phi}};
     for (int k = 0; k < 3; ++k) {
       const std::string name = std::string("chi_") + kPairs[k];
@@ -158,7 +111,7 @@ nlohmann::json curve_json(const std::vector<fitting::CurvePoint>& c) {
 }
 
 int run_fit_temperature(FitFlags f) {
-  if (f.curve_points < 2) throw ParameterError("curve-points", static_cast<double>(f.curve_points), "[2, inf)");
+  if (f.curve_points < 2) throw ParameterError("curve-points", std::to_string(f.curve_points), "[2, inf)");
   if (f.table.empty()) throw ParameterError("table", "missing", "(a CSV with phi, chi_ij, T_S, T_S_err, T_L, T_L_err, T, T_err)");
   {
     std::vector<std::string> free;
@@ -174,20 +127,7 @@ int run_fit_temperature(FitFlags f) {
   const auto t = fitting::ScanTable::read(f.table);
   t.require_columns({col("phi"), col("chi_SS"), col("chi_LS"), col("chi_LL"), col("T_S"), col("T_S_err"), col("T_L"),
                      col("T_L_err"), col("T"), col("T_err")});
-  std::vector<fitting::MeasuredPoint> points;
-  for (const auto& r : t.rows(f.branch)) {
-    fitting::MeasuredPoint p;
-    p.branch = r.branch.empty() ? "fluid" : r.branch;
-    p.phi = t.value(r, col("phi"));
-    p.chi = {t.value(r, col("chi_SS")), t.value(r, col("chi_LS")), t.value(r, col("chi_LL"))};
-    for (int k = 0; k < 3; ++k)
-      if ((&p.chi.SS)[k] < 0)
-        throw InputError(t.source() + ":" + std::to_string(r.line) + ": column '" + col(std::string("chi_") + kPairs[k]) + "' is negative");
-    p.T_S = t.value(r, col("T_S")), p.T_S_err = t.value(r, col("T_S_err"));
-    p.T_L = t.value(r, col("T_L")), p.T_L_err = t.value(r, col("T_L_err"));
-    p.T = t.value(r, col("T")), p.T_err = t.value(r, col("T_err"));
-    points.push_back(p);
-  }
+  const std::vector<fitting::MeasuredPoint> points = workflows::measured_points(t, f.branch, col);
   if (points.empty()) throw InputError(t.source() + ": no rows" + (f.branch.empty() ? "" : " of branch '" + f.branch + "'"));
   nlohmann::json j;
   std::vector<fitting::PointComparison> compared;
@@ -221,27 +161,17 @@ int run_fit_temperature(FitFlags f) {
                    {"chi_LL", c.measured.chi.LL}});
   j["points"] = pts;
   // Smooth T(phi) per branch from fitted chi_ij(phi), when the table has enough points.
-  std::map<std::string, fitting::ChiBranchModel> models;
-  std::map<std::string, std::pair<double, double>> data_ranges;  // phi range of each fitted branch
+  const auto curves = workflows::branch_curves(t, f.branch, col, mixture, r_used, d_used, f.curve_points);
   if (t.has_column(col("chi_SS_err")) && t.has_column(col("chi_LS_err")) && t.has_column(col("chi_LL_err"))) {
-    nlohmann::json curves = nlohmann::json::object();
-    for (const char* b : {"fluid", "s1"}) {
-      auto rows = t.has_column(col("branch")) ? t.rows(b) : (std::string(b) == "fluid" ? t.rows() : std::vector<fitting::TableRow>{});
-      if (std::string(b) == "s1") rows = crystal_rows(t, rows, col, "fit temperature");
-      if (rows.size() < 3 || (!f.branch.empty() && f.branch != b)) continue;
-      const auto fit = fitting::fit_chi_branch(chi_points(t, rows, col), mixture, {fitting::parse_branch(b), 0.0});
-      double lo = 1, hi = 0;
-      for (const auto& r : rows) lo = std::min(lo, t.value(r, col("phi"))), hi = std::max(hi, t.value(r, col("phi")));
-      std::vector<double> grid;
-      for (int k = 0; k < f.curve_points; ++k) grid.push_back(lo + (hi - lo) * k / std::max(1, f.curve_points - 1));
-      if (fit.rejected || fit.ill_conditioned)
-        std::cerr << "granmix fit temperature: warning: " << b << " branch chi model: " << fit.warning << '\n';
-      curves[b] = {{"chi_model", model_json(fit.model)}, {"rejected", fit.rejected}, {"warning", fit.warning},
-                   {"curve", curve_json(fitting::temperature_curve(fit.model, mixture, r_used, d_used, grid))}};
-      models[b] = fit.model;
-      data_ranges[b] = {lo, hi};
+    nlohmann::json jc = nlohmann::json::object();
+    for (const auto& c : curves) {
+      note_melted(c.melted_phi, "fit temperature");
+      if (c.fit.rejected || c.fit.ill_conditioned)
+        std::cerr << "granmix fit temperature: warning: " << c.branch << " branch chi model: " << c.fit.warning << '\n';
+      jc[c.branch] = {{"chi_model", model_json(c.fit.model)}, {"rejected", c.fit.rejected}, {"warning", c.fit.warning},
+                      {"curve", curve_json(c.curve)}};
     }
-    j["curves"] = curves;
+    j["curves"] = jc;
   }
   if (!f.coexistence.empty() && !f.coexistence_profile.empty())
     throw ParameterError("coexistence", f.coexistence, "(not together with --coexistence-profile)");
@@ -263,47 +193,19 @@ int run_fit_temperature(FitFlags f) {
                                     {"width", prof.width}, {"reduced_chi2", prof.reduced_chi2}};
   }
   if (!coexistence_densities.empty()) {
-    const auto& v = coexistence_densities;
     const std::string flag = f.coexistence.empty() ? "coexistence-profile" : "coexistence";
-    const std::string given = fmt::format("{},{}", v[0], v[1]);
-    if (!(v[0] > 0 && v[0] < v[1] && v[1] < 1))
-      throw ParameterError(flag, given, "phi_liq,phi_sol with 0 < phi_liq < phi_sol < 1");
-    // Each phase from its fitted branch model where the table has data there; outside
-    // the data the branch's theory model (never a fitted model extrapolated past its data).
-    nlohmann::json phases = nlohmann::json::object();
-    double T[2] = {0, 0}, T_err[2] = {0, 0};
-    const char* branch_names[2] = {"fluid", "s1"};
-    const char* phase_names[2] = {"liquid", "crystal"};
-    for (int k = 0; k < 2; ++k) {
-      const double phi = v[k];
-      const auto range = data_ranges.find(branch_names[k]);
-      const bool inside = models.count(branch_names[k]) && range != data_ranges.end() &&
-                          phi >= range->second.first - 1e-9 && phi <= range->second.second + 1e-9;
-      nlohmann::json j_phase;
-      if (inside) {
-        const auto point = fitting::temperature_curve(models[branch_names[k]], mixture, r_used, d_used, {phi}).front();
-        T[k] = point.T, T_err[k] = point.T_err;
-        j_phase = {{"phi", phi}, {"T", point.T}, {"T_err", point.T_err}, {"T_S", point.T_S}, {"T_L", point.T_L},
-                   {"chi_source", std::string("fitted ") + branch_names[k] + " branch model (inside its data)"}};
-      } else {
-        const auto model = theory::make_default_chi(theory::parse_phase(branch_names[k]), mixture, r_used);
-        const auto p = theory::phase_temperatures(mixture, r_used, d_used, phi, *model);
-        T[k] = p.T;
-        std::string why = range == data_ranges.end()
-                              ? std::string("no ") + branch_names[k] + " rows with chi_*_err in the table"
-                              : fmt::format("phi = {} outside the {} data [{}, {}]", phi, branch_names[k],
-                                            range->second.first, range->second.second);
-        std::cerr << "granmix fit temperature: note: " << phase_names[k] << " at " << why << ": using the theory's "
-                  << model->name() << " chi model there, not the fitted one\n";
-        j_phase = {{"phi", phi}, {"T", p.T}, {"T_err", 0.0}, {"T_S", p.T_S}, {"T_L", p.T_L},
-                   {"chi_source", model->name() + " (" + why + ")"}};
-      }
-      phases[phase_names[k]] = j_phase;
-    }
-    const double difference = T[1] - T[0], difference_err = std::hypot(T_err[0], T_err[1]);
-    j["coexistence"] = {{"phi_liq", v[0]}, {"phi_sol", v[1]}, {"liquid", phases["liquid"]},
-                        {"crystal", phases["crystal"]}, {"difference", difference},
-                        {"difference_err", difference_err}, {"hotter", theory::hotter_phase(difference, difference_err)}};
+    const auto c = workflows::coexistence_from_curves(curves, coexistence_densities[0], coexistence_densities[1], mixture,
+                                                      r_used, d_used, flag);
+    auto phase_json = [](const workflows::PhaseEstimate& e, const char* name) {
+      if (!e.from_fit)
+        std::cerr << "granmix fit temperature: note: " << name << " at " << e.reason << ": using the theory's "
+                  << e.chi_model << " chi model there, not the fitted one\n";
+      return nlohmann::json{{"phi", e.phi}, {"T", e.T}, {"T_err", e.T_err}, {"T_S", e.T_S}, {"T_L", e.T_L},
+                            {"chi_source", e.chi_source}};
+    };
+    j["coexistence"] = {{"phi_liq", c.liquid.phi}, {"phi_sol", c.crystal.phi}, {"liquid", phase_json(c.liquid, "liquid")},
+                        {"crystal", phase_json(c.crystal, "crystal")}, {"difference", c.difference},
+                        {"difference_err", c.difference_err}, {"hotter", c.hotter}};
   }
   nlohmann::json parameters = f.model.to_json();
   parameters.update({{"table", f.table}, {"branch", f.branch}, {"free", f.free}, {"coexistence", f.coexistence},

@@ -6,7 +6,8 @@ granmix_add_library(workflows
   src/chi_table.cpp
   src/point_store.cpp
   src/scan.cpp
-  src/coexistence.cpp)
+  src/coexistence.cpp
+  src/table_fits.cpp)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)

@@ -1,0 +1,80 @@
+#pragma once
+// Fits against a table of measurements (a `granmix scan` table or the user's own,
+// docs/fitting.md): the rows of each branch (S1 rows whose crystal melted left out),
+// chi_ij(phi) branch fits, measured temperatures, smooth T(phi) curves per branch, and
+// the temperatures of two coexisting phases from those curves or, outside their data,
+// from the theory's own chi model (never a fitted model extrapolated past its data).
+#include <map>
+#include <string>
+#include <vector>
+
+#include "granmix/fitting/chi_fit.hpp"
+#include "granmix/fitting/scan_table.hpp"
+#include "granmix/fitting/temperature.hpp"
+#include "granmix/theory/mixture.hpp"
+
+namespace granmix::workflows {
+
+// Column names after NAME=COLUMN renames (for the user's own tables).
+class ColumnMap {
+ public:
+  ColumnMap() = default;
+  // Each entry "NAME=COLUMN"; throws ParameterError("map", ...) for a bad one.
+  explicit ColumnMap(const std::vector<std::string>& maps);
+  std::string operator()(const std::string& name) const;
+
+ private:
+  std::map<std::string, std::string> rename_;
+};
+
+// An S1 row with F_S1 below this is a crystal that melted during its run: a fluid point
+// mislabelled by its start (docs/fitting.md §2).
+inline constexpr double kMeltedFS1 = 0.5;
+
+struct BranchRows {
+  std::vector<fitting::TableRow> rows;
+  std::vector<double> melted_phi;  // S1 rows left out (F_S1 < kMeltedFS1)
+};
+// The rows of `branch` ("fluid" or "s1"; every row if the table has no branch column),
+// melted S1 rows left out when the table has F_S1.
+BranchRows branch_rows(const fitting::ScanTable& table, const std::string& branch, const ColumnMap& columns = {});
+
+// chi_ij with errors from rows; InputError for a chi outside [0, 1e6] (not a contact value).
+std::vector<fitting::ChiPoint> chi_points(const fitting::ScanTable& table, const std::vector<fitting::TableRow>& rows,
+                                          const ColumnMap& columns = {});
+// The measured T_i and chi_ij of the rows of `branch` ("" = every row).
+std::vector<fitting::MeasuredPoint> measured_points(const fitting::ScanTable& table, const std::string& branch,
+                                                    const ColumnMap& columns = {});
+
+struct BranchCurve {
+  std::string branch;
+  fitting::ChiFitSummary fit;
+  double phi_min = 0, phi_max = 0;  // the data the fit saw
+  std::vector<fitting::CurvePoint> curve;
+  std::vector<double> melted_phi;
+};
+// Per branch with >= 3 rows (and chi errors in the table): the chi fit and T(phi) on
+// `points` evenly spaced phi across its data. `branch` "" = both.
+std::vector<BranchCurve> branch_curves(const fitting::ScanTable& table, const std::string& branch,
+                                       const ColumnMap& columns, const theory::Mixture& mixture,
+                                       const theory::Restitution& restitution, const theory::Driving& driving,
+                                       int points);
+
+struct PhaseEstimate {
+  double phi = 0, T = 0, T_err = 0, T_S = 0, T_L = 0;
+  bool from_fit = false;   // the fitted branch curve (inside its data), else the theory's model
+  std::string chi_source;  // which chi and why
+  std::string chi_model;   // the theory model's name when !from_fit
+  std::string reason;      // why not the fit (no rows of the branch, phi outside its data)
+};
+struct TableCoexistence {
+  PhaseEstimate liquid, crystal;
+  double difference = 0, difference_err = 0;  // T_crystal - T_liquid
+  std::string hotter;                         // theory::hotter_phase
+};
+// Throws ParameterError(flag, ...) unless 0 < phi_liq < phi_sol < 1.
+TableCoexistence coexistence_from_curves(const std::vector<BranchCurve>& curves, double phi_liq, double phi_sol,
+                                         const theory::Mixture& mixture, const theory::Restitution& restitution,
+                                         const theory::Driving& driving, const std::string& flag = "coexistence");
+
+}  // namespace granmix::workflows
