@@ -4,8 +4,8 @@ find_package(Python3 COMPONENTS Interpreter Development REQUIRED)
 find_package(pybind11 CONFIG REQUIRED)
 
 # NO_EXTRAS: no LTO (its linker notes would trip -Werror builds) and no stripping.
-pybind11_add_module(_granmix MODULE NO_EXTRAS src/module.cpp)
-target_link_libraries(_granmix PRIVATE granmix::theory granmix::sim granmix::fitting)
+pybind11_add_module(_granmix MODULE NO_EXTRAS src/module.cpp src/workflows_bindings.cpp)
+target_link_libraries(_granmix PRIVATE granmix::theory granmix::sim granmix::fitting granmix::workflows)
 granmix_set_warnings(_granmix)
 # The build tree holds an importable package: build/python/granmix/{__init__.py, _granmix*.so}.
 set(GRANMIX_PYTHON_DIR ${PROJECT_BINARY_DIR}/python)

@@ -72,6 +72,8 @@ py::dict estimate(const sim::Estimate& e) { return py::dict(py::arg("mean") = e.
 
 }  // namespace
 
+void bind_workflows(py::module_& m);  // workflows_bindings.cpp
+
 PYBIND11_MODULE(_granmix, m) {
   m.doc() = "granmix C++ core (see the granmix package docstring)";
   m.attr("__version__") = granmix::version();
@@ -428,15 +430,17 @@ PYBIND11_MODULE(_granmix, m) {
 
   py::class_<sim::SampleOptions>(m, "SampleOptions", "Equilibration, production, sampling, blocks (docs/sampler.md §6).")
       .def(py::init([](double equilibrate, double time, double sample_interval, int blocks, double rc,
-                       double checkpoint_every, std::string checkpoint_path) {
+                       double checkpoint_every, std::string checkpoint_path, double profile_bin) {
              sim::SampleOptions o;
              o.equilibrate = equilibrate, o.time = time, o.sample_interval = sample_interval, o.blocks = blocks;
              o.order_cutoff = rc, o.checkpoint_every = checkpoint_every, o.checkpoint_path = checkpoint_path;
+             o.profile_bin = profile_bin;
              o.validate();
              return o;
            }),
            py::arg("equilibrate") = 5.0, py::arg("time") = 20.0, py::arg("sample_interval") = 0.1, py::arg("blocks") = 10,
-           py::arg("rc") = 1.25, py::arg("checkpoint_every") = 0.0, py::arg("checkpoint_path") = "");
+           py::arg("rc") = 1.25, py::arg("checkpoint_every") = 0.0, py::arg("checkpoint_path") = "",
+           py::arg("profile_bin") = 2.2);
 
   py::class_<sim::Sampler>(m, "Sampler", "Compute object: Sampler(simulation, options).run() -> dict of averages.")
       .def(py::init([](const sim::Simulation& s, const sim::SampleOptions& o) {
@@ -587,4 +591,7 @@ PYBIND11_MODULE(_granmix, m) {
       },
       py::arg("x"), py::arg("phi"), py::arg("phi_err") = std::vector<double>{}, py::arg("box_length") = 0.0,
       "Two tanh interfaces, Eq. (F6)");
+
+  // ---- workflows (scan, coexistence, table fits) ----
+  bind_workflows(m);
 }

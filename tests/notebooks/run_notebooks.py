@@ -19,6 +19,13 @@ for path in sorted(glob.glob(os.path.join(notebook_dir, "0*.ipynb"))):
     before = set(glob.glob(os.path.join(figures, "*.png")))
     start = time.time()
     book = nbformat.read(path, as_version=4)
+    # Notebooks call the library (granmix.run_scan, run_coexistence, ...), never the CLI.
+    shelled = [k for k, c in enumerate(book.cells) if c.cell_type == "code" and
+               any(word in c.source for word in ("subprocess", "os.system", "os.popen", "GRANMIX_CLI"))]
+    if shelled:
+        print(f"FAIL: {name} shells out (cells {shelled}): call the granmix package instead")
+        failed += 1
+        continue
     try:
         NotebookClient(book, timeout=600, kernel_name="python3", resources={"metadata": {"path": figures}}).execute()
     except Exception as error:  # report and go on with the other notebooks

@@ -1,0 +1,246 @@
+// Python bindings of granmix::workflows: what the CLI's scan, coexist, coexist-scan and
+// fit temperature do, as compute calls returning classes (docs/sampler.md §7,
+// docs/coexistence.md, docs/fitting.md). The long runs release the GIL.
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "granmix/core/csv.hpp"
+#include "granmix/workflows/chi_table.hpp"
+#include "granmix/workflows/coexistence.hpp"
+#include "granmix/workflows/scan.hpp"
+#include "granmix/workflows/table_fits.hpp"
+
+namespace py = pybind11;
+using namespace granmix;
+using namespace granmix::workflows;
+
+namespace {
+
+// One scan point's result with its place in the grid.
+struct PyScanPoint {
+  ScanPoint point;
+  ScanPointResult result;
+};
+
+// Column name -> value of a chi-table row (numbers as floats, the branch as text).
+py::dict row_values(const std::string& row) {
+  py::dict d;
+  if (row.empty()) return d;
+  const auto fields = split_csv_line(row.substr(0, row.find_last_not_of('\n') + 1));
+  const auto& columns = chi_table_columns();
+  for (size_t k = 0; k < fields.size() && k < columns.size(); ++k) {
+    if (columns[k] == "branch") d[py::str(columns[k])] = fields[k];
+    else d[py::str(columns[k])] = parse_number(fields[k]).value_or(std::nan(""));
+  }
+  return d;
+}
+
+py::object average(const std::optional<ReplicaAverage>& a) {
+  if (!a) return py::none();
+  return py::make_tuple(a->value.mean, a->value.error, a->replicas);
+}
+
+py::dict profile_dict(const sim::Profiles& p) {
+  return py::dict(py::arg("x") = p.x, py::arg("phi") = p.phi, py::arg("x_S") = p.x_S, py::arg("q4") = p.q4,
+                  py::arg("T_S") = p.T_S, py::arg("T_L") = p.T_L);
+}
+
+}  // namespace
+
+void bind_workflows(py::module_& m) {
+  py::class_<StartSpec>(m, "StartSpec", "An initial state by name: fluid | s1 | hex-patches | slab | an XYZ path.")
+      .def(py::init([](std::string kind, std::size_t N, double xs, double aspect, double temperature, double a_x,
+                       double a_y, double crystal_phi) {
+             StartSpec s;
+             s.kind = std::move(kind), s.N = N, s.small_fraction = xs, s.aspect = aspect, s.temperature = temperature;
+             s.a_x = a_x, s.a_y = a_y, s.crystal_phi = crystal_phi;
+             return s;
+           }),
+           py::arg("kind") = "fluid", py::arg("N") = 4000, py::arg("xs") = 0.5, py::arg("aspect") = 1.0,
+           py::arg("temperature") = 25.0, py::arg("a_x") = 0.0, py::arg("a_y") = 0.0, py::arg("crystal_phi") = 0.86)
+      .def_readonly("kind", &StartSpec::kind)
+      .def_readonly("N", &StartSpec::N)
+      .def_readonly("xs", &StartSpec::small_fraction)
+      .def_readonly("aspect", &StartSpec::aspect)
+      .def_readonly("temperature", &StartSpec::temperature, "of the initial Maxwellian velocities (epsilon)")
+      .def("__repr__", [](const StartSpec& s) {
+        return "StartSpec(kind='" + s.kind + "', N=" + std::to_string(s.N) + ", xs=" + format_number(s.small_fraction) +
+               ", aspect=" + format_number(s.aspect) + ", temperature=" + format_number(s.temperature) + ")";
+      });
+  m.def("make_start", &make_start, py::arg("model"), py::arg("start"), py::arg("phi"), py::arg("seed"),
+        "The configuration `start` names at area fraction phi.");
+
+  // ---- scan ----
+  py::class_<PyScanPoint>(m, "ScanPointResult", "One point of run_scan: its grid place, the chi-table row or why it failed.")
+      .def_property_readonly("index", [](const PyScanPoint& p) { return p.point.index; })
+      .def_property_readonly("branch", [](const PyScanPoint& p) { return p.point.branch; })
+      .def_property_readonly("phi", [](const PyScanPoint& p) { return p.point.phi; })
+      .def_property_readonly("ok", [](const PyScanPoint& p) { return p.result.ok; })
+      .def_property_readonly("resumed", [](const PyScanPoint& p) { return p.result.resumed; },
+                             "read from the work directory (finished by an earlier run)")
+      .def_property_readonly("message", [](const PyScanPoint& p) { return p.result.message; })
+      .def_property_readonly("row", [](const PyScanPoint& p) { return p.result.row; }, "the chi-table row (CSV)")
+      .def_property_readonly("values", [](const PyScanPoint& p) { return row_values(p.result.row); },
+                             "column -> value of the row (chi_table_columns())")
+      .def("__repr__", [](const PyScanPoint& p) {
+        return "ScanPointResult(" + p.point.branch + ", phi=" + format_number(p.point.phi) +
+               (p.result.ok ? ", ok" : ", failed: " + p.result.message) + ")";
+      });
+  m.def("chi_table_columns", &chi_table_columns, "The columns of a granmix chi table (docs/fitting.md §0).");
+  m.def(
+      "run_scan",
+      [](const sim::ModelParameters& model, const std::vector<double>& phis, const std::string& branch,
+         const StartSpec& start, const sim::SampleOptions& sampling, std::uint64_t seed, unsigned jobs,
+         const std::string& work_dir) {
+        ScanSetup setup;
+        setup.model = model, setup.start = start, setup.sampling = sampling, setup.seed = seed;
+        const auto points = scan_points(phis, branch);
+        ScanOptions o;
+        o.jobs = jobs, o.work_dir = work_dir;
+        ScanSummary s;
+        {
+          py::gil_scoped_release release;
+          s = run_scan(setup, points, o);
+        }
+        std::vector<PyScanPoint> out;
+        for (const auto& p : points) out.push_back({p, s.results[p.index]});
+        return out;
+      },
+      py::arg("model"), py::arg("phi"), py::arg("branch") = "both", py::arg("start") = StartSpec{},
+      py::arg("sampling") = sim::SampleOptions{}, py::arg("seed") = 1, py::arg("jobs") = 0, py::arg("work_dir") = "",
+      "The sampler over phi on the fluid and/or S1 branch (point k: seed + k), on `jobs` threads; with work_dir, "
+      "resumable. The same rows as `granmix scan` with these inputs.");
+  m.def(
+      "chi_table",
+      [](const std::vector<PyScanPoint>& results) {
+        std::string text = chi_table_header();
+        for (const auto& r : results)
+          if (r.result.ok) text += r.result.row;
+        return text;
+      },
+      py::arg("results"), "The CSV text of a chi table (header + the rows that ran), as ScanTable.read reads it.");
+
+  // ---- table fits ----
+  py::class_<fitting::ScanTable>(m, "ScanTable", "A CSV with named columns (a granmix chi table or your own).")
+      .def_static("read", &fitting::ScanTable::read, py::arg("path"))
+      .def("has_column", &fitting::ScanTable::has_column)
+      .def_property_readonly("source", &fitting::ScanTable::source)
+      .def("__len__", [](const fitting::ScanTable& t) { return t.rows().size(); });
+  py::class_<fitting::PointComparison>(m, "PointComparison", "A measured point beside the theory at its measured chi.")
+      .def_property_readonly("branch", [](const fitting::PointComparison& c) { return c.measured.branch; })
+      .def_property_readonly("phi", [](const fitting::PointComparison& c) { return c.measured.phi; })
+      .def_property_readonly("chi", [](const fitting::PointComparison& c) { return c.measured.chi; })
+      .def_property_readonly("T", [](const fitting::PointComparison& c) { return c.measured.T; })
+      .def_property_readonly("T_err", [](const fitting::PointComparison& c) { return c.measured.T_err; })
+      .def_property_readonly("T_S", [](const fitting::PointComparison& c) { return c.measured.T_S; })
+      .def_property_readonly("T_L", [](const fitting::PointComparison& c) { return c.measured.T_L; })
+      .def_readonly("T_theory", &fitting::PointComparison::T_theory)
+      .def_readonly("T_S_theory", &fitting::PointComparison::T_S_theory)
+      .def_readonly("T_L_theory", &fitting::PointComparison::T_L_theory)
+      .def_readonly("relative_error", &fitting::PointComparison::relative_error, "(T_measured - T_theory) / T_theory");
+  m.def(
+      "compare_table_temperatures",
+      [](const fitting::ScanTable& t, const theory::Mixture& mix, const theory::Restitution& r,
+         const theory::Driving& d, const std::string& branch) {
+        return fitting::compare_temperatures(measured_points(t, branch), mix, r, d);
+      },
+      py::arg("table"), py::arg("mixture"), py::arg("restitution"), py::arg("driving"), py::arg("branch") = "",
+      "The theory at each row's measured chi beside its measured T (as `granmix fit temperature`).");
+  py::class_<BranchCurve>(m, "BranchCurve", "One branch's chi fit and T(phi) across its data.")
+      .def_readonly("branch", &BranchCurve::branch)
+      .def_property_readonly("model", [](const BranchCurve& c) { return c.fit.model; })
+      .def_property_readonly("rejected", [](const BranchCurve& c) { return c.fit.rejected; })
+      .def_property_readonly("warning", [](const BranchCurve& c) { return c.fit.warning; })
+      .def_readonly("phi_min", &BranchCurve::phi_min)
+      .def_readonly("phi_max", &BranchCurve::phi_max)
+      .def_readonly("melted_phi", &BranchCurve::melted_phi, "S1 rows left out: the crystal melted (F_S1 < 0.5)")
+      .def_property_readonly("curve", [](const BranchCurve& c) {
+        std::vector<double> phi, T, T_err, T_S, T_L;
+        for (const auto& p : c.curve)
+          phi.push_back(p.phi), T.push_back(p.T), T_err.push_back(p.T_err), T_S.push_back(p.T_S), T_L.push_back(p.T_L);
+        return py::dict(py::arg("phi") = phi, py::arg("T") = T, py::arg("T_err") = T_err, py::arg("T_S") = T_S,
+                        py::arg("T_L") = T_L);
+      });
+  m.def(
+      "branch_curves",
+      [](const fitting::ScanTable& t, const theory::Mixture& mix, const theory::Restitution& r,
+         const theory::Driving& d, const std::string& branch, int points) {
+        return branch_curves(t, branch, {}, mix, r, d, points);
+      },
+      py::arg("table"), py::arg("mixture"), py::arg("restitution"), py::arg("driving"), py::arg("branch") = "",
+      py::arg("points") = 50, "Per branch: the chi fit (melted S1 rows left out) and T(phi) with bands.");
+
+  // ---- coexistence ----
+  py::class_<CoexistenceOptions>(m, "CoexistenceOptions", "Direct coexistence (docs/coexistence.md).")
+      .def(py::init([](double phi, std::size_t N, double aspect, int replicas, double crystal_phi, double q4_solid,
+                       double q4_liquid, bool calibrate, unsigned jobs) {
+             CoexistenceOptions o;
+             o.phi = phi, o.N = N, o.aspect = aspect, o.replicas = replicas, o.crystal_phi = crystal_phi;
+             o.q4_solid = q4_solid, o.q4_liquid = q4_liquid, o.calibrate = calibrate, o.jobs = jobs;
+             o.validate();
+             return o;
+           }),
+           py::arg("phi") = 0.85, py::arg("N") = 2000, py::arg("aspect") = 3.0, py::arg("replicas") = 3,
+           py::arg("crystal_phi") = 0.86, py::arg("q4_solid") = 0.96, py::arg("q4_liquid") = 0.5,
+           py::arg("calibrate") = false, py::arg("jobs") = 0)
+      .def_readonly("phi", &CoexistenceOptions::phi)
+      .def_readonly("N", &CoexistenceOptions::N)
+      .def_readonly("replicas", &CoexistenceOptions::replicas);
+  py::class_<CoexistenceReplica>(m, "CoexistenceReplica")
+      .def_readonly("seed", &CoexistenceReplica::seed)
+      .def_readonly("error", &CoexistenceReplica::error)
+      .def_readonly("outcome", &CoexistenceReplica::outcome)
+      .def_readonly("crystal_fraction", &CoexistenceReplica::crystal_fraction)
+      .def_property_readonly("profile", [](const CoexistenceReplica& r) { return profile_dict(r.profile); },
+                             "x (slab centred), phi, x_S, q4, T_S, T_L per bin");
+  py::class_<CoexistenceSummary>(m, "CoexistenceSummary",
+                                 "Averages over the coexisting replicas as (mean, error, replicas), or None.")
+      .def_readonly("outcome", &CoexistenceSummary::outcome)
+      .def_readonly("hotter", &CoexistenceSummary::hotter)
+      .def_readonly("replicas", &CoexistenceSummary::replicas)
+      .def_readonly("failed_replicas", &CoexistenceSummary::failed_replicas)
+      .def_property_readonly("phi_liq", [](const CoexistenceSummary& s) { return average(s.phi_liq); })
+      .def_property_readonly("phi_sol", [](const CoexistenceSummary& s) { return average(s.phi_sol); })
+      .def_property_readonly("T_liquid", [](const CoexistenceSummary& s) { return average(s.T_liquid); })
+      .def_property_readonly("T_crystal", [](const CoexistenceSummary& s) { return average(s.T_crystal); })
+      .def_property_readonly("T_crystal_minus_liquid",
+                             [](const CoexistenceSummary& s) { return average(s.T_crystal_minus_liquid); })
+      .def("to_json", &CoexistenceSummary::to_json, "the JSON `granmix coexist` writes (without provenance)")
+      .def("__repr__", &CoexistenceSummary::BriefReport);
+  m.def(
+      "run_coexistence",
+      [](const sim::ModelParameters& model, const sim::SampleOptions& sampling, const CoexistenceOptions& options,
+         std::uint64_t seed) {
+        py::gil_scoped_release release;
+        return run_coexistence(model, sampling, options, seed);
+      },
+      py::arg("model"), py::arg("sampling"), py::arg("options"), py::arg("seed") = 1,
+      "The replicas of `granmix coexist` (replica k: seed + k) and their averages.");
+  py::class_<CoexistenceScanPoint>(m, "CoexistenceScanPoint")
+      .def_readonly("index", &CoexistenceScanPoint::index)
+      .def_readonly("alpha", &CoexistenceScanPoint::alpha)
+      .def_readonly("Tb", &CoexistenceScanPoint::Tb);
+  m.def(
+      "run_coexistence_scan",
+      [](const sim::ModelParameters& model, const sim::SampleOptions& sampling, const CoexistenceOptions& options,
+         const std::vector<double>& alphas, const std::vector<double>& Tbs, std::uint64_t seed,
+         const std::string& work_dir) {
+        CoexistenceScanSetup setup;
+        setup.model = model, setup.sampling = sampling, setup.coexistence = options, setup.seed = seed;
+        const auto points = coexistence_scan_points(alphas, Tbs);
+        CoexistenceScanOptions o;
+        o.work_dir = work_dir;
+        std::vector<CoexistenceScanResult> results;
+        {
+          py::gil_scoped_release release;
+          results = run_coexistence_scan(setup, points, o);
+        }
+        std::string table = coexistence_scan_header();
+        for (const auto& p : points) table += coexistence_scan_row(p, results[p.index].json);
+        return py::make_tuple(points, table);
+      },
+      py::arg("model"), py::arg("sampling"), py::arg("options"), py::arg("alphas"), py::arg("Tbs"),
+      py::arg("seed") = 1, py::arg("work_dir") = "",
+      "`granmix coexist-scan`: run_coexistence over alphas x Tbs (alpha = 1 added; point k: seed + 1000 k). "
+      "Returns (points, the phase-diagram CSV text).");
+}

@@ -1,0 +1,83 @@
+"""Tests of the workflow bindings (scan, coexistence, table fits): each Python call gives
+what the CLI gives on the same inputs, and its results are consistent with themselves."""
+import json
+import os
+import subprocess
+
+import pytest
+
+import granmix as g
+
+CLI = os.environ.get("GRANMIX_CLI", "granmix")
+
+TINY = dict(equilibrate=0.5, time=1.0, sample_interval=0.1, blocks=2)
+
+
+def test_run_scan_gives_the_cli_rows_bit_for_bit(tmp_path):
+    model = g.ModelParameters(alpha=0.9, Tb=1.0)
+    results = g.run_scan(model, [0.3, 0.6], "fluid", g.StartSpec(N=64, temperature=1.0), g.SampleOptions(**TINY),
+                         seed=11, jobs=2)
+    assert [r.phi for r in results] == [0.3, 0.6] and all(r.ok for r in results)
+    out = tmp_path / "scan.csv"
+    subprocess.run([CLI, "scan", "--alpha", "0.9", "--Tb", "1", "--N", "64", "--equilibrate", "0.5", "--time", "1",
+                    "--sample-interval", "0.1", "--blocks", "2", "--seed", "11", "--phi", "0.3,0.6", "--branch", "fluid",
+                    "--out", str(out)], check=True, capture_output=True)
+    cli_rows = [line + "\n" for line in out.read_text().splitlines()[2:]]  # minus the model line and header
+    assert [r.row for r in results] == cli_rows
+    v = results[0].values
+    assert v["branch"] == "fluid" and set(g.chi_table_columns()) == set(v)
+    assert v["T_S"] > 0 and v["T_S_err"] >= 0
+    # The table text reads back as a ScanTable and feeds the table fits.
+    path = tmp_path / "py.csv"
+    path.write_text(g.chi_table(results))
+    t = g.ScanTable.read(str(path))
+    assert len(t) == 2 and t.has_column("chi_LL_contact")
+
+
+def test_a_resumed_python_scan_reads_its_work_directory(tmp_path):
+    model = g.ModelParameters(alpha=0.9, Tb=1.0)
+    args = dict(model=model, phi=[0.4], branch="fluid", start=g.StartSpec(N=64, temperature=1.0),
+                sampling=g.SampleOptions(**TINY), seed=3, work_dir=str(tmp_path / "work"))
+    first = g.run_scan(**args)
+    again = g.run_scan(**args)
+    assert not first[0].resumed and again[0].resumed and again[0].row == first[0].row
+
+
+def test_table_temperatures_and_curves_match_fit_temperature(tmp_path):
+    model = g.ModelParameters(alpha=0.9, Tb=1.0)
+    results = g.run_scan(model, [0.2, 0.4, 0.6], "fluid", g.StartSpec(N=100, temperature=1.0),
+                         g.SampleOptions(**TINY), seed=2)
+    table = tmp_path / "t.csv"
+    table.write_text(g.chi_table(results))
+    mix, r, d = g.Mixture(), g.Restitution(0.9), g.Driving(gamma=1.0, Tb=1.0)
+    t = g.ScanTable.read(str(table))
+    points = g.compare_table_temperatures(t, mix, r, d)
+    curves = g.branch_curves(t, mix, r, d, points=7)
+    j = json.loads(subprocess.run([CLI, "fit", "temperature", "--table", str(table), "--alpha", "0.9", "--Tb", "1",
+                                   "--curve-points", "7"], check=True, capture_output=True, text=True).stdout)
+    assert len(points) == len(j["points"]) == 3
+    for p, q in zip(points, j["points"]):
+        assert p.phi == q["phi"] and abs(p.T_theory - q["T_theory"]) <= 1e-12 * q["T_theory"]
+        assert abs(p.relative_error - (p.T - p.T_theory) / p.T_theory) <= 1e-12
+    assert [c.branch for c in curves] == ["fluid"]
+    assert curves[0].curve["T"] == [v["T"] for v in j["curves"]["fluid"]["curve"]]
+
+
+def test_run_coexistence_averages_its_replicas():
+    model = g.ModelParameters(alpha=0.9, Tb=1.0)
+    s = g.run_coexistence(model, g.SampleOptions(equilibrate=2, time=2, sample_interval=0.2, blocks=2),
+                          g.CoexistenceOptions(phi=0.8, N=400, aspect=3, replicas=2, jobs=2), seed=5)
+    assert [r.seed for r in s.replicas] == [5, 6]
+    assert all(r.error == "" for r in s.replicas)
+    diffs = []
+    for r in s.replicas:
+        if r.outcome == "coexistence":
+            rep = json.loads(s.to_json())["replicas"][s.replicas.index(r)]
+            diffs.append(rep["crystal"]["T"] - rep["liquid"]["T"])
+    if diffs:
+        mean, err, n = s.T_crystal_minus_liquid
+        assert n == len(diffs) and abs(mean - sum(diffs) / n) <= 1e-12 * max(1.0, abs(mean))
+    assert len(s.replicas[0].profile["x"]) == len(s.replicas[0].profile["q4"]) > 0
+    assert "coexistence" in repr(s) or s.outcome in repr(s)
+    with pytest.raises(g.ParameterError, match="replicas = 0"):
+        g.CoexistenceOptions(replicas=0)
