@@ -37,6 +37,10 @@ workflows::CoexistenceOptions coexistence_options(const CoexistFlags& f) {
   o.q4_solid = f.q4_solid, o.q4_liquid = f.q4_liquid;
   o.calibrate = f.calibrate, o.calibrate_iterations = f.calibrate_iterations, o.strain_tolerance = f.strain_tolerance;
   o.jobs = f.jobs;
+  o.on_replica = [](const workflows::CoexistenceReplica& r, int done, int total) {
+    std::cerr << "coexist: replica " << done << "/" << total << " (seed " << r.seed << ") done: "
+              << (r.error.empty() ? r.outcome : "failed: " + r.error) << '\n';
+  };
   o.validate();
   return o;
 }

@@ -252,16 +252,58 @@ bool adopt_chi_table_model(ModelFlags& model, const std::string& table, bool ove
   return true;
 }
 
+namespace {
+std::string toml_template(const CLI::App& sub) {
+  std::string out = "# granmix " + sub.get_name() + ": every flag, its default (granmix " + granmix::version() +
+                    "). Use with --config FILE.toml; flags on the command line win.\n";
+  for (const CLI::Option* opt : sub.get_options()) {
+    if (opt->get_lnames().empty()) continue;
+    const std::string name = opt->get_lnames().front();
+    if (name == "help" || name == "config" || name == "print-config") continue;
+    out += "\n# " + opt->get_description() + "\n";
+    if (opt->get_expected_min() == 0) {
+      out += name + " = false\n";
+      continue;
+    }
+    const std::string value = opt->get_default_str();
+    const std::string type = opt->get_type_name();
+    const bool numeric = type.find("FLOAT") != std::string::npos || type.find("INT") != std::string::npos;
+    if (value.empty()) out += "# " + name + " =\n";
+    else if (numeric) out += name + " = " + value + "\n";
+    else out += name + " = \"" + value + "\"\n";
+  }
+  return out;
+}
+}  // namespace
+
+void add_print_config(CLI::App& app) {
+  for (CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    if (!sub->get_subcommands([](const CLI::App*) { return true; }).empty()) {
+      add_print_config(*sub);  // `fit`: its subcommands run, not it
+      continue;
+    }
+    sub->add_flag_callback("--print-config", [sub] {
+      std::cout << toml_template(*sub);
+      std::exit(0);
+    }, "print a TOML template of these flags (for --config) and exit");
+  }
+}
+
 std::vector<std::string> expand_config_files(const CLI::App& app, const std::vector<std::string>& args) {
   std::vector<std::string> out;
   const CLI::App* sub = nullptr;
   std::vector<std::string> rest;
   size_t config_at = args.size();
   for (size_t k = 0; k < args.size(); ++k) {
-    if (!sub) {
+    // The subcommand the flags belong to: `fit` -> `fit chi` (nested subcommands).
+    const CLI::App* parent = sub ? sub : &app;
+    const CLI::App* named = nullptr;
+    if (rest.empty() && config_at == args.size())
+      for (const CLI::App* s : parent->get_subcommands([](const CLI::App*) { return true; }))
+        if (s->get_name() == args[k]) named = s;
+    if (named || !sub) {
       out.push_back(args[k]);
-      for (const CLI::App* s : app.get_subcommands([](const CLI::App*) { return true; }))
-        if (s->get_name() == args[k]) sub = s;
+      if (named) sub = named;
       continue;
     }
     if ((args[k] == "--config") && k + 1 < args.size() && config_at == args.size()) {

@@ -103,6 +103,10 @@ CLI::Validator decimal_integer(unsigned long long lo, unsigned long long hi);
 // A CLI11 check for floating-point flags: finite and not subnormal (no physical scale is
 // 1e-310). main() puts it on every FLOAT option of every subcommand.
 CLI::Validator finite_number();
+// Adds `--print-config` to every subcommand that runs something: prints a TOML template of
+// its flags (each with its help text and default; flags without a default commented out) that
+// `--config FILE.toml` reads back.
+void add_print_config(CLI::App& app);
 // Adds finite_number() to every FLOAT option of `app` and of its subcommands, recursively.
 void check_every_float_option(CLI::App& app);
 

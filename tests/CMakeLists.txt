@@ -47,9 +47,19 @@ if(GRANMIX_BUILD_APPS)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/output_and_input_safety_test.sh $<TARGET_FILE:granmix>)
   add_test(NAME cli/every_flag_bad_numbers
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/every_flag_bad_numbers_test.sh $<TARGET_FILE:granmix>)
+  add_test(NAME cli/print_config_templates
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/print_config_test.sh $<TARGET_FILE:granmix>)
   add_test(NAME docs/readme_examples_run
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_examples_test.sh $<TARGET_FILE:granmix>
                    ${PROJECT_SOURCE_DIR}/README.md)
+endif()
+
+# pip install --no-build-isolation . into a fresh venv, import, and the README's Python snippet.
+if(GRANMIX_BUILD_PYTHON)
+  add_test(NAME package/pip_install
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/pip_install_test.sh ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/pip-build)
+  set_tests_properties(package/pip_install PROPERTIES TIMEOUT 1200)
 endif()
 
 # Builds tests/package/consumer against an install of this tree into a temporary prefix.

@@ -11,10 +11,24 @@ Sampler:  ModelParameters, Configuration, Simulation, Sampler, SampleOptions, ma
           make_s1_crystal, make_slab, make_hex_patches, read_xyz, write_xyz.
 Fitting:  fit_chi_branch, ChiBranchModel, temperature_curve, coexistence_temperatures,
           compare_temperatures, fit_temperatures, fit_tanh_profile.
+Workflows: run_scan (-> ScanPointResult, chi_table), ScanTable, compare_table_temperatures,
+          branch_curves, run_coexistence (-> CoexistenceSummary), run_coexistence_scan,
+          StartSpec, make_start: what `granmix scan / coexist / coexist-scan / fit` run.
 Errors:   ParameterError (bad parameter: name, value, allowed range; a ValueError),
           InputError (bad file; a ValueError), FileError (an output not written; an
           OSError), NoSolution (no steady state, no convergence; a RuntimeError; also
           named NoSteadyState) and its subclass SimulationError (overlap, collapse, jamming).
 """
-from ._granmix import *  # noqa: F401,F403
-from ._granmix import __version__, git_revision  # noqa: F401
+import sys as _sys
+
+try:  # the module hands results to NumPy: say which interpreter lacks it, before the first array
+    import numpy as _numpy  # noqa: F401
+except ImportError as _error:
+    raise ImportError(
+        f"granmix needs NumPy, which {_sys.executable} cannot import ({_error}). granmix is built for "
+        "Debian's /usr/bin/python3 (apt-get install python3-numpy); a pyenv or other python3 earlier "
+        "on PATH is another interpreter: run /usr/bin/python3, or a venv made with "
+        "`/usr/bin/python3 -m venv --system-site-packages`.") from None
+
+from ._granmix import *  # noqa: E402,F401,F403
+from ._granmix import __version__, git_revision  # noqa: E402,F401

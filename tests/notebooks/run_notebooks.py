@@ -10,7 +10,7 @@ import time
 import nbformat
 from nbclient import NotebookClient
 
-notebook_dir, figures = sys.argv[1], sys.argv[2]
+notebook_dir, figures = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
 os.makedirs(figures, exist_ok=True)
 os.environ["GRANMIX_FIGURES"] = figures
 failed = 0

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
+#include <mutex>
 #include <thread>
 
 #include "granmix/core/errors.hpp"
@@ -124,9 +125,21 @@ CoexistenceSummary run_coexistence(const sim::ModelParameters& model, const sim:
     reps.assign(f.replicas, {});
     std::vector<std::thread> threads;
     std::atomic<int> next{0};
+    int done = 0;
+    std::mutex report;
     for (unsigned t = 0; t < std::min<unsigned>(jobs, f.replicas); ++t)
       threads.emplace_back([&] {
-        for (int k; (k = next++) < f.replicas;) reps[k] = run_replica(model, sampling, f, seed + k, a_x, a_y);
+        for (int k; (k = next++) < f.replicas;) {
+          reps[k] = run_replica(model, sampling, f, seed + k, a_x, a_y);
+          std::lock_guard<std::mutex> lock(report);
+          ++done;
+          if (f.on_replica) {
+            try {
+              f.on_replica(reps[k], done, f.replicas);
+            } catch (...) {  // a progress report never ends a run
+            }
+          }
+        }
       });
     for (auto& t : threads) t.join();
     if (!f.calibrate) break;

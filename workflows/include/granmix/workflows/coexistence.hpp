@@ -28,6 +28,9 @@ struct CoexistenceOptions {
   int calibrate_iterations = 4;
   double strain_tolerance = 0.005;  // |a_x / a_y - 1| accepted as strain-free
   unsigned jobs = 0;                // replicas in parallel (0: cores)
+  // Called after each replica (one at a time): the replica, how many are done, how many run
+  // in this round (a calibration runs several rounds).
+  std::function<void(const struct CoexistenceReplica&, int done, int total)> on_replica;
   void validate() const;            // throws ParameterError
 };
 
