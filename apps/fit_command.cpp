@@ -25,6 +25,7 @@ struct FitFlags {
   std::string branch;
   double divergence = 0.0;
   std::string free;
+  std::string chi_model;    // fit temperature: chi from this theory model, not the table
   std::string coexistence;  // "phi_liq,phi_sol"
   std::string coexistence_profile;  // or: a phi(x) profile to fit with tanh interfaces
   int curve_points = 50;
@@ -125,9 +126,15 @@ int run_fit_temperature(FitFlags f) {
   const theory::Restitution restitution = f.model.restitution();
   const theory::Driving driving = f.model.driving_model();
   const auto t = fitting::ScanTable::read(f.table);
-  t.require_columns({col("phi"), col("chi_SS"), col("chi_LS"), col("chi_LL"), col("T_S"), col("T_S_err"), col("T_L"),
-                     col("T_L_err"), col("T"), col("T_err")});
-  const std::vector<fitting::MeasuredPoint> points = workflows::measured_points(t, f.branch, col);
+  const bool measured_chi = f.chi_model.empty();
+  if (measured_chi)
+    t.require_columns({col("phi"), col("chi_SS"), col("chi_LS"), col("chi_LL"), col("T_S"), col("T_S_err"), col("T_L"),
+                       col("T_L_err"), col("T"), col("T_err")});
+  else
+    t.require_columns({col("phi"), col("T_S"), col("T_S_err"), col("T_L"), col("T_L_err"), col("T"), col("T_err")});
+  const std::vector<fitting::MeasuredPoint> points = workflows::measured_points(t, f.branch, col, measured_chi);
+  // With --chi-model: chi_ij from the theory at each row (s1 rows: s1-cell), re-evaluated at each trial alpha.
+  const fitting::ChiProvider chi = measured_chi ? fitting::ChiProvider{} : workflows::theory_chi(f.chi_model, mixture);
   if (points.empty()) throw InputError(t.source() + ": no rows" + (f.branch.empty() ? "" : " of branch '" + f.branch + "'"));
   nlohmann::json j;
   std::vector<fitting::PointComparison> compared;
@@ -138,7 +145,7 @@ int run_fit_temperature(FitFlags f) {
     std::string item;
     std::istringstream in(f.free);
     while (std::getline(in, item, ',')) free.push_back(fitting::parse_free_parameter(item));
-    const auto s = fitting::fit_temperatures(points, mixture, restitution, driving, free);
+    const auto s = fitting::fit_temperatures(points, mixture, restitution, driving, free, chi);
     nlohmann::json fitted = nlohmann::json::object();
     for (const auto& p : s.parameters) fitted[p.name] = {{"value", p.value}, {"error", p.error}};
     j["fit"] = {{"parameters", fitted}, {"chi2", s.chi2}, {"dof", s.dof}, {"reduced_chi2", s.reduced_chi2},
@@ -150,7 +157,7 @@ int run_fit_temperature(FitFlags f) {
     r_used = s.restitution;
     d_used = s.driving;
   } else {
-    compared = fitting::compare_temperatures(points, mixture, restitution, driving);
+    compared = fitting::compare_temperatures(points, mixture, restitution, driving, chi);
   }
   nlohmann::json pts = nlohmann::json::array();
   for (const auto& c : compared)
@@ -161,8 +168,9 @@ int run_fit_temperature(FitFlags f) {
                    {"chi_LL", c.measured.chi.LL}});
   j["points"] = pts;
   // Smooth T(phi) per branch from fitted chi_ij(phi), when the table has enough points.
-  const auto curves = workflows::branch_curves(t, f.branch, col, mixture, r_used, d_used, f.curve_points);
-  if (t.has_column(col("chi_SS_err")) && t.has_column(col("chi_LS_err")) && t.has_column(col("chi_LL_err"))) {
+  const auto curves = measured_chi ? workflows::branch_curves(t, f.branch, col, mixture, r_used, d_used, f.curve_points)
+                                   : std::vector<workflows::BranchCurve>{};
+  if (measured_chi && t.has_column(col("chi_SS_err")) && t.has_column(col("chi_LS_err")) && t.has_column(col("chi_LL_err"))) {
     nlohmann::json jc = nlohmann::json::object();
     for (const auto& c : curves) {
       note_melted(c.melted_phi, "fit temperature");
@@ -209,6 +217,7 @@ int run_fit_temperature(FitFlags f) {
   }
   nlohmann::json parameters = f.model.to_json();
   parameters.update({{"table", f.table}, {"branch", f.branch}, {"free", f.free}, {"coexistence", f.coexistence},
+                     {"chi_source", measured_chi ? "the table's chi_ij columns" : "theory model " + (f.chi_model == "" ? "default" : f.chi_model) + " (s1 rows: s1-cell)"},
                      {"coexistence_profile", f.coexistence_profile}, {"map", f.map}});
   j["provenance"] = provenance("fit temperature", parameters);
   write_output(f.output, checked_dump(j, 2) + "\n");
@@ -266,6 +275,9 @@ void register_fit(CLI::App& app, std::function<void(int)> set_exit) {
   t->add_option("--table", temp->table, "CSV with phi, chi_ij, T_S, T_S_err, T_L, T_L_err, T, T_err [, branch, chi_*_err]");
   t->add_option("--branch", temp->branch, "use only this branch's rows");
   t->add_option("--free", temp->free, "parameters to fit: alpha, gamma, Tb (comma-separated)");
+  t->add_option("--chi-model", temp->chi_model,
+                "chi_ij from this theory model instead of the table's chi columns (a table of temperatures alone): "
+                "default | lens | jenkins-mancini | henderson | s1-cell; s1 rows use s1-cell");
   t->add_option("--coexistence", temp->coexistence, "phi_liq,phi_sol: temperatures of the two phases at coexistence");
   t->add_option("--coexistence-profile", temp->coexistence_profile,
                  "CSV x,phi[,phi_err] of a direct-coexistence run: phi_liq, phi_sol from its tanh fit");

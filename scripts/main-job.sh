@@ -14,7 +14,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-bash scripts/build.sh
+GRANMIX_BUILD_TARGETS=granmix bash scripts/build.sh  # only the CLI: the tests build the rest
 g=./build/bin/granmix
 N=${N:-1000}; TIME=${TIME:-10}; EQUILIBRATE=${EQUILIBRATE:-5}; SEED=${SEED:-1}
 model=(--q 0.476 --xs 0.5 --alpha 0.94 --Tb 34.175 --gamma 1)

@@ -47,6 +47,8 @@ if(GRANMIX_BUILD_APPS)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/output_and_input_safety_test.sh $<TARGET_FILE:granmix>)
   add_test(NAME cli/every_flag_bad_numbers
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/every_flag_bad_numbers_test.sh $<TARGET_FILE:granmix>)
+  add_test(NAME cli/fit_temperature_chi_model
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fit_chi_model_test.sh $<TARGET_FILE:granmix>)
   add_test(NAME cli/print_config_templates
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/print_config_test.sh $<TARGET_FILE:granmix>)
   add_test(NAME docs/readme_examples_run

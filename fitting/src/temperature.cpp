@@ -78,9 +78,11 @@ Coexistence coexistence_temperatures(const ChiBranchModel& fluid, const ChiBranc
 
 std::vector<PointComparison> compare_temperatures(const std::vector<MeasuredPoint>& points,
                                                   const theory::Mixture& mixture, const theory::Restitution& restitution,
-                                                  const theory::Driving& driving) {
+                                                  const theory::Driving& driving, const ChiProvider& chi) {
   std::vector<PointComparison> out;
-  for (const auto& p : points) {
+  for (const auto& point : points) {
+    MeasuredPoint p = point;
+    if (chi) p.chi = chi(point, restitution);
     const auto T = solve(mixture, p.phi, restitution, driving, p.chi);
     const double Tm = mean_T(mixture, T);
     out.push_back({p, T[0], T[1], Tm, (p.T - Tm) / Tm});
@@ -114,6 +116,7 @@ struct Setup {
   theory::Restitution restitution;
   theory::Driving driving;
   std::vector<FreeParameter> free;
+  const ChiProvider* chi;
   void apply(const double* x, theory::Restitution& r, theory::Driving& d) const {
     r = restitution;
     d = driving;
@@ -135,7 +138,7 @@ struct TemperatureResiduals {
     try {
       size_t k = 0;
       for (const auto& p : *setup->points) {
-        const auto T = solve(*setup->mixture, p.phi, r, d, p.chi);
+        const auto T = solve(*setup->mixture, p.phi, r, d, *setup->chi ? (*setup->chi)(p, r) : p.chi);
         residuals[k++] = (T[0] - p.T_S) / p.T_S_err;
         residuals[k++] = (T[1] - p.T_L) / p.T_L_err;
       }
@@ -149,7 +152,7 @@ struct TemperatureResiduals {
 
 TemperatureFitSummary fit_temperatures(const std::vector<MeasuredPoint>& points, const theory::Mixture& mixture,
                                        const theory::Restitution& restitution, const theory::Driving& driving,
-                                       const std::vector<FreeParameter>& free) {
+                                       const std::vector<FreeParameter>& free, const ChiProvider& chi) {
   if (free.empty()) throw ParameterError("free", "(none)", "{alpha, gamma, Tb}: at least one");
   const int residuals = static_cast<int>(2 * points.size());
   if (residuals <= static_cast<int>(free.size()))
@@ -158,7 +161,7 @@ TemperatureFitSummary fit_temperatures(const std::vector<MeasuredPoint>& points,
   for (const auto& p : points)
     if (!(p.T_S_err > 0 && p.T_L_err > 0))
       throw InputError("T_S_err and T_L_err must be > 0 (phi = " + format_number(p.phi) + ")");
-  Setup setup{&points, &mixture, restitution, driving, free};
+  Setup setup{&points, &mixture, restitution, driving, free, &chi};
   std::vector<double> x;
   for (auto f : free)
     x.push_back(f == FreeParameter::alpha ? restitution.LS : f == FreeParameter::gamma ? driving.gamma : driving.bath_temperature);
@@ -231,7 +234,7 @@ TemperatureFitSummary fit_temperatures(const std::vector<MeasuredPoint>& points,
       s.ill_conditioned = true;
     }
   if (!s.converged) s.warning += std::string("Ceres: ") + summary.message + "; ";
-  s.points = compare_temperatures(points, mixture, s.restitution, s.driving);
+  s.points = compare_temperatures(points, mixture, s.restitution, s.driving, chi);
   return s;
 }
 

@@ -141,11 +141,48 @@ void bind_workflows(py::module_& m) {
   m.def(
       "compare_table_temperatures",
       [](const fitting::ScanTable& t, const theory::Mixture& mix, const theory::Restitution& r,
-         const theory::Driving& d, const std::string& branch) {
-        return fitting::compare_temperatures(measured_points(t, branch), mix, r, d);
+         const theory::Driving& d, const std::string& branch, const std::string& chi_model) {
+        const bool measured = chi_model.empty();
+        return fitting::compare_temperatures(measured_points(t, branch, {}, measured), mix, r, d,
+                                             measured ? fitting::ChiProvider{} : theory_chi(chi_model, mix));
       },
       py::arg("table"), py::arg("mixture"), py::arg("restitution"), py::arg("driving"), py::arg("branch") = "",
-      "The theory at each row's measured chi beside its measured T (as `granmix fit temperature`).");
+      py::arg("chi_model") = "",
+      "The theory at each row's measured chi (or, with chi_model, the theory's chi) beside its measured T "
+      "(as `granmix fit temperature [--chi-model]`).");
+  py::class_<fitting::TemperatureFitSummary>(m, "TemperatureFitSummary",
+                                             "alpha (gamma, Tb) fitted to measured temperatures, with its quality.")
+      .def_property_readonly("parameters",
+                             [](const fitting::TemperatureFitSummary& s) {
+                               py::dict d;
+                               for (const auto& p : s.parameters) d[py::str(p.name)] = py::make_tuple(p.value, p.error);
+                               return d;
+                             }, "name -> (value, error); errors scaled by error_scale")
+      .def_readonly("chi2", &fitting::TemperatureFitSummary::chi2)
+      .def_readonly("dof", &fitting::TemperatureFitSummary::dof)
+      .def_readonly("reduced_chi2", &fitting::TemperatureFitSummary::reduced_chi2)
+      .def_readonly("p_value", &fitting::TemperatureFitSummary::p_value)
+      .def_readonly("error_scale", &fitting::TemperatureFitSummary::error_scale)
+      .def_readonly("rejected", &fitting::TemperatureFitSummary::rejected, "p < 1e-3: the theory does not describe the data")
+      .def_readonly("converged", &fitting::TemperatureFitSummary::converged)
+      .def_readonly("ill_conditioned", &fitting::TemperatureFitSummary::ill_conditioned)
+      .def_readonly("warning", &fitting::TemperatureFitSummary::warning)
+      .def_readonly("points", &fitting::TemperatureFitSummary::points)
+      .def("__repr__", &fitting::TemperatureFitSummary::BriefReport);
+  m.def(
+      "fit_table_temperatures",
+      [](const fitting::ScanTable& t, const theory::Mixture& mix, const theory::Restitution& r,
+         const theory::Driving& d, const std::vector<std::string>& free, const std::string& branch,
+         const std::string& chi_model) {
+        const bool measured = chi_model.empty();
+        std::vector<fitting::FreeParameter> fp;
+        for (const auto& f : free) fp.push_back(fitting::parse_free_parameter(f));
+        return fitting::fit_temperatures(measured_points(t, branch, {}, measured), mix, r, d, fp,
+                                         measured ? fitting::ChiProvider{} : theory_chi(chi_model, mix));
+      },
+      py::arg("table"), py::arg("mixture"), py::arg("restitution"), py::arg("driving"),
+      py::arg("free") = std::vector<std::string>{"alpha"}, py::arg("branch") = "", py::arg("chi_model") = "",
+      "`granmix fit temperature --free ... [--chi-model NAME]`: the restitution and driving are starting guesses.");
   py::class_<BranchCurve>(m, "BranchCurve", "One branch's chi fit and T(phi) across its data.")
       .def_readonly("branch", &BranchCurve::branch)
       .def_property_readonly("model", [](const BranchCurve& c) { return c.fit.model; })

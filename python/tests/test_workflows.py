@@ -81,3 +81,26 @@ def test_run_coexistence_averages_its_replicas():
     assert "coexistence" in repr(s) or s.outcome in repr(s)
     with pytest.raises(g.ParameterError, match="replicas = 0"):
         g.CoexistenceOptions(replicas=0)
+
+
+def test_fit_table_temperatures_with_a_chi_model_matches_the_cli(tmp_path):
+    model = g.ModelParameters(alpha=0.9, Tb=25.0)
+    results = g.run_scan(model, [0.1, 0.2, 0.3], "fluid", g.StartSpec(N=300, temperature=25.0),
+                         g.SampleOptions(equilibrate=2, time=5, blocks=4), seed=7)
+    cols = ["branch", "phi", "T_S", "T_S_err", "T_L", "T_L_err", "T", "T_err"]
+    table = tmp_path / "T_only.csv"
+    with open(table, "w") as out:
+        out.write(",".join(cols) + "\n")
+        for r in results:
+            out.write(",".join(str(r.values[c]) for c in cols) + "\n")
+    t = g.ScanTable.read(str(table))
+    s = g.fit_table_temperatures(t, g.Mixture(), g.Restitution(0.8), g.Driving(gamma=1.0, Tb=25.0), ["alpha"],
+                                 chi_model="lens")
+    j = json.loads(subprocess.run([CLI, "fit", "temperature", "--table", str(table), "--chi-model", "lens", "--free",
+                                   "alpha", "--alpha", "0.8", "--Tb", "25"], check=True, capture_output=True,
+                                  text=True).stdout)
+    assert abs(s.parameters["alpha"][0] - j["fit"]["parameters"]["alpha"]["value"]) <= 1e-9
+    assert s.dof == j["fit"]["dof"] and s.rejected == j["fit"]["rejected"]
+    assert 0.85 < s.parameters["alpha"][0] < 0.95
+    with pytest.raises(g.InputError, match="chi_SS"):
+        g.compare_table_temperatures(t, g.Mixture(), g.Restitution(0.9), g.Driving(gamma=1.0, Tb=25.0))

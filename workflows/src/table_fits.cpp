@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "granmix/core/errors.hpp"
 #include "granmix/theory/coexistence.hpp"
@@ -64,14 +65,14 @@ std::vector<fitting::ChiPoint> chi_points(const fitting::ScanTable& t, const std
 }
 
 std::vector<fitting::MeasuredPoint> measured_points(const fitting::ScanTable& t, const std::string& branch,
-                                                    const ColumnMap& col) {
+                                                    const ColumnMap& col, bool with_chi) {
   std::vector<fitting::MeasuredPoint> points;
   for (const auto& r : t.rows(branch)) {
     fitting::MeasuredPoint p;
     p.branch = r.branch.empty() ? "fluid" : r.branch;
     p.phi = t.value(r, col("phi"));
-    p.chi = {t.value(r, col("chi_SS")), t.value(r, col("chi_LS")), t.value(r, col("chi_LL"))};
-    for (int k = 0; k < 3; ++k)
+    if (with_chi) p.chi = {t.value(r, col("chi_SS")), t.value(r, col("chi_LS")), t.value(r, col("chi_LL"))};
+    for (int k = 0; k < 3 && with_chi; ++k)
       if ((&p.chi.SS)[k] < 0)
         throw InputError(t.source() + ":" + std::to_string(r.line) + ": column '" + col(std::string("chi_") + kPairs[k]) +
                          "' is negative");
@@ -146,6 +147,31 @@ TableCoexistence coexistence_from_curves(const std::vector<BranchCurve>& curves,
   out.difference_err = std::hypot(out.liquid.T_err, out.crystal.T_err);
   out.hotter = theory::hotter_phase(out.difference, out.difference_err);
   return out;
+}
+
+fitting::ChiProvider theory_chi(const std::string& model, const theory::Mixture& mixture) {
+  const std::string name = model == "default" ? "" : model;
+  const theory::Restitution any = theory::Restitution::uniform(1.0);
+  std::shared_ptr<const theory::ContactValueModel> named;
+  theory::Phase named_phase = theory::Phase::fluid;
+  if (!name.empty()) {
+    named = theory::make_chi_model(name, any);  // throws ParameterError("chi-model", ...)
+    if (name == "s1-cell") named_phase = theory::Phase::s1;
+    named->check_mixture(mixture);
+  }
+  // Fluid models do not depend on alpha: one instance. s1-cell does: made per restitution.
+  std::shared_ptr<const theory::ContactValueModel> fluid =
+      named && named_phase == theory::Phase::fluid ? named
+                                                   : std::shared_ptr<const theory::ContactValueModel>(
+                                                         theory::make_default_chi(theory::Phase::fluid, mixture, any));
+  const bool named_s1 = named && named_phase == theory::Phase::s1;
+  return [fluid, named_s1, mixture](const fitting::MeasuredPoint& p, const theory::Restitution& r) {
+    if (p.branch == "s1") {
+      const auto s1 = named_s1 ? theory::make_s1_cell_chi(r) : theory::make_default_chi(theory::Phase::s1, mixture, r);
+      return s1->evaluate(mixture, p.phi);
+    }
+    return fluid->evaluate(mixture, p.phi);
+  };
 }
 
 }  // namespace granmix::workflows

@@ -3,6 +3,7 @@
 // chi_ij(phi) with uncertainty bands, temperatures at coexistence, comparison of
 // measured temperatures with the theory at measured chi_ij, and fits of alpha
 // (optionally gamma or T_b) to measured T_S(phi), T_L(phi).
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -42,10 +43,16 @@ struct PointComparison {
   double T_S_theory, T_L_theory, T_theory;
   double relative_error;  // (T_measured - T_theory) / T_theory
 };
+// Where each point's chi_ij come from while fitting: nothing (the measured chi of the
+// point) or a theory chi model per point, re-evaluated at every trial restitution (the
+// S1 model depends on alpha; docs/kinetic-theory.md §4b). Returns chi at (point, restitution).
+using ChiProvider = std::function<theory::ContactValues(const MeasuredPoint&, const theory::Restitution&)>;
+
 // The theory at each point's measured chi_ij.
+// With `chi`: the theory at the provider's chi (recorded in each comparison's measured.chi).
 std::vector<PointComparison> compare_temperatures(const std::vector<MeasuredPoint>& points,
                                                   const theory::Mixture& mixture, const theory::Restitution& restitution,
-                                                  const theory::Driving& driving);
+                                                  const theory::Driving& driving, const ChiProvider& chi = {});
 
 enum class FreeParameter { alpha, gamma, bath_temperature };
 FreeParameter parse_free_parameter(const std::string& name);  // alpha | gamma | Tb
@@ -71,11 +78,11 @@ struct TemperatureFitSummary {
   std::string BriefReport() const;
 };
 // Weighted least squares on (T_S, T_L) of every point, the theory at the measured
-// chi_ij; starts from `restitution` / `driving`. Derivatives by central
+// chi_ij (or `chi` when given: a table of temperatures alone); starts from `restitution` / `driving`. Derivatives by central
 // differences of the steady-state solution (solved to 1e-13, so a relative step
 // of 1e-6 is safe). Throws InputError for too few points.
 TemperatureFitSummary fit_temperatures(const std::vector<MeasuredPoint>& points, const theory::Mixture& mixture,
                                        const theory::Restitution& restitution, const theory::Driving& driving,
-                                       const std::vector<FreeParameter>& free);
+                                       const std::vector<FreeParameter>& free, const ChiProvider& chi = {});
 
 }  // namespace granmix::fitting

@@ -42,9 +42,17 @@ BranchRows branch_rows(const fitting::ScanTable& table, const std::string& branc
 // chi_ij with errors from rows; InputError for a chi outside [0, 1e6] (not a contact value).
 std::vector<fitting::ChiPoint> chi_points(const fitting::ScanTable& table, const std::vector<fitting::TableRow>& rows,
                                           const ColumnMap& columns = {});
-// The measured T_i and chi_ij of the rows of `branch` ("" = every row).
+// The measured T_i and chi_ij of the rows of `branch` ("" = every row). Without
+// `with_chi` the chi columns are not read (a table of temperatures alone; chi from a model).
 std::vector<fitting::MeasuredPoint> measured_points(const fitting::ScanTable& table, const std::string& branch,
-                                                    const ColumnMap& columns = {});
+                                                    const ColumnMap& columns = {}, bool with_chi = true);
+
+// chi_ij from the theory for each point instead of measured columns: `model` ("lens",
+// "jenkins-mancini", "henderson" or "s1-cell"; "default" or "") for the rows of the branch it
+// describes, the branch's default model (docs/kinetic-theory.md §4) for the others;
+// re-evaluated at each trial restitution (s1-cell depends on alpha). Throws ParameterError for
+// an unknown model, and (when called) for a phi outside the model's range.
+fitting::ChiProvider theory_chi(const std::string& model, const theory::Mixture& mixture);
 
 struct BranchCurve {
   std::string branch;

@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# `fit temperature --chi-model`: alpha fitted to a table of temperatures alone (no chi
+# columns), chi_ij from the theory. Truth: the sampler run at alpha = 0.9. Second method: the
+# same fit with the table's measured chi. The Maxwellian theory runs a few per cent cold
+# (issue 15), so both fits land slightly above 0.9 and the data reject them (p < 1e-3 is
+# reported, not hidden); the test asks that the two agree and sit within 0.01 of the truth.
+# Usage: fit_chi_model_test.sh GRANMIX
+set -u
+granmix=$(realpath "$1")
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+cd "$tmp" || exit 1
+failures=0
+"$granmix" scan --alpha 0.9 --Tb 25 --N 1000 --time 30 --equilibrate 5 --branch fluid --phi 0.1,0.2,0.3,0.4 \
+  --seed 4 --out full.csv 2>/dev/null || { echo "FAIL: scan"; exit 1; }
+/usr/bin/python3 - <<'PY'
+import csv
+rows = list(csv.DictReader(l for l in open("full.csv") if not l.startswith("#")))
+cols = ["branch", "phi", "T_S", "T_S_err", "T_L", "T_L_err", "T", "T_err"]
+with open("T_only.csv", "w") as out:
+    out.write(",".join(cols) + "\n")
+    for r in rows: out.write(",".join(r[c] for c in cols) + "\n")
+PY
+# Without --chi-model a T-only table is refused, naming the missing column.
+"$granmix" fit temperature --table T_only.csv --free alpha --Tb 25 2> err.txt >/dev/null && { echo "FAIL: T-only table accepted without --chi-model"; failures=$((failures+1)); }
+grep -q "missing column 'chi_SS'" err.txt || { echo "FAIL: no message naming chi_SS: $(cat err.txt)"; failures=$((failures+1)); }
+"$granmix" fit temperature --table T_only.csv --chi-model lens --free alpha --alpha 0.8 --Tb 25 > model.json 2> model.err || { echo "FAIL: --chi-model fit: $(cat model.err)"; failures=$((failures+1)); }
+"$granmix" fit temperature --table full.csv --free alpha --alpha 0.8 --override-table-model > measured.json 2>/dev/null || { echo "FAIL: measured-chi fit"; failures=$((failures+1)); }
+"$granmix" fit temperature --table T_only.csv --chi-model glass --free alpha --Tb 25 2> bad.txt >/dev/null && { echo "FAIL: unknown model accepted"; failures=$((failures+1)); }
+grep -q "chi-model = glass" bad.txt || { echo "FAIL: unknown model not named: $(cat bad.txt)"; failures=$((failures+1)); }
+/usr/bin/python3 - <<'PY' || failures=$((failures+1))
+import json, sys
+m = json.load(open("model.json")); d = json.load(open("measured.json"))
+a, b = m["fit"]["parameters"]["alpha"], d["fit"]["parameters"]["alpha"]
+print(f"alpha: chi model {a['value']:.5f} +- {a['error']:.5f}, measured chi {b['value']:.5f} +- {b['error']:.5f}, truth 0.9")
+ok = True
+if abs(a["value"] - b["value"]) > 2 * max(a["error"], b["error"]):
+    print("FAIL: the --chi-model fit and the measured-chi fit disagree"); ok = False
+if abs(a["value"] - 0.9) > 0.01:
+    print("FAIL: alpha from the T-only table is not within 0.01 of the truth"); ok = False
+if "theory model lens" not in m["provenance"]["parameters"]["chi_source"]:
+    print("FAIL: the provenance does not say where chi came from"); ok = False
+# The fit reports its quality either way (rejected or not), with its p-value.
+if not all(k in m["fit"] for k in ("p_value", "reduced_chi2", "rejected")):
+    print("FAIL: fit quality not reported"); ok = False
+if m["fit"]["rejected"] and "reject" not in open("model.err").read():
+    print("FAIL: a rejected fit without a warning on stderr"); ok = False
+sys.exit(0 if ok else 1)
+PY
+echo "$failures failures"
+[ "$failures" -eq 0 ]
