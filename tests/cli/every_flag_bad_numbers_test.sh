@@ -3,13 +3,8 @@
 # subnormal value of a FLOAT flag, and a signed, fractional or hex value of an integer flag,
 # exits 2 with the flag named in the house form "--flag = value is outside the allowed range".
 # Usage: every_flag_bad_numbers_test.sh GRANMIX
-set -u
-granmix=$(realpath "$1")
-# Runs that a value lets through write their default outputs: keep them out of the caller's directory.
-scratch=$(mktemp -d)
-trap 'rm -rf "$scratch"' EXIT
-cd "$scratch" || exit 1
-failures=0
+# shellcheck source=scratch.sh
+source "$(dirname "$0")/scratch.sh"
 checked=0
 subcommands=("predict" "hcs" "relax" "sample" "scan" "coexist" "coexist-scan" "fit chi" "fit temperature" "fit profile")
 # One error message per bad input: the flag named once, "is outside the allowed range" once.

@@ -5,12 +5,8 @@
 # (issue 15), so both fits land slightly above 0.9 and the data reject them (p < 1e-3 is
 # reported, not hidden); the test asks that the two agree and sit within 0.01 of the truth.
 # Usage: fit_chi_model_test.sh GRANMIX
-set -u
-granmix=$(realpath "$1")
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-cd "$tmp" || exit 1
-failures=0
+# shellcheck source=scratch.sh
+source "$(dirname "$0")/scratch.sh"
 "$granmix" scan --alpha 0.9 --Tb 25 --N 1000 --time 30 --equilibrate 5 --branch fluid --phi 0.1,0.2,0.3,0.4 \
   --seed 4 --out full.csv 2>/dev/null || { echo "FAIL: scan"; exit 1; }
 /usr/bin/python3 - <<'PY'

@@ -3,12 +3,8 @@
 # back: for every subcommand the template parses and is accepted key by key, and for
 # predict the template of the defaults gives the same result as no template at all.
 # Usage: print_config_test.sh GRANMIX
-set -u
-granmix=$(realpath "$1")
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-cd "$tmp" || exit 1
-failures=0
+# shellcheck source=scratch.sh
+source "$(dirname "$0")/scratch.sh"
 for sub in predict hcs relax sample scan coexist coexist-scan "fit chi" "fit temperature" "fit profile"; do
   name=${sub// /-}
   # shellcheck disable=SC2086
