@@ -12,6 +12,7 @@
 #include "common.hpp"
 #include "sampling.hpp"
 #include "granmix/sim/initial_states.hpp"
+#include "granmix/sim/trajectory.hpp"
 #include "granmix/sim/sampler.hpp"
 #include "granmix/core/errors.hpp"
 #include "granmix/core/version.hpp"
@@ -30,6 +31,8 @@ struct SampleFlags {
   std::string resume;
   std::string format = "json";
   bool validate = false;
+  std::string trajectory;         // extended-XYZ trajectory file ("" = none)
+  double trajectory_every = 0;    // time between frames (0: --sample-interval)
   bool N_given = false, phi_given = false;  // set from the command line (for --init FILE)
 };
 
@@ -91,11 +94,36 @@ int run_sample(SampleFlags f) {
     sim::Simulation simulation(m, initial, f.run.seed);
     nlohmann::json parameters = f.run.to_json();
     parameters.update({{"phi_requested", f.phi}, {"init", f.init}, {"checkpoint_every", f.checkpoint_every}});
+    if (!f.trajectory.empty()) {
+      const double interval = o.sample_interval;
+      const double every = f.trajectory_every > 0 ? f.trajectory_every : interval;
+      const double k = std::round(every / interval);
+      if (!(k >= 1 && std::abs(k * interval - every) <= 1e-9 * every))
+        throw ParameterError("trajectory-every", every,
+                             "multiples of --sample-interval = " + format_number(interval) + " (frames are snapshots)");
+      const std::string ext = fs::path(f.trajectory).extension().string();
+      if (ext != ".xyz" && ext != ".extxyz")
+        throw ParameterError("trajectory", f.trajectory, "a FILE.xyz or FILE.extxyz (extended XYZ; GSD output is not there yet)");
+      parameters.update({{"trajectory", fs::absolute(f.trajectory).string()}, {"trajectory_every", k * interval},
+                         {"trajectory_every_snapshots", static_cast<int>(k)}});
+    }
     run_record = {{"provenance", provenance("sample", parameters)}, {"format", f.format}, {"init", f.init}};
     if (!out_dir.empty()) write_text(out_dir / "run.json", checked_dump(run_record, 2) + "\n");
     sampler.emplace(std::move(simulation), o);
   }
 
+  // Trajectory frames (docs/sampler.md §8): production snapshots, appended as they come; a
+  // resumed run first cuts the file back to the checkpoint's time, so no frame is doubled.
+  std::optional<sim::XyzTrajectoryWriter> trajectory;
+  {
+    const auto& p = run_record.at("provenance").at("parameters");
+    if (p.contains("trajectory")) {
+      trajectory.emplace(p["trajectory"].get<std::string>(), sampler->simulation().model(),
+                         f.resume.empty() ? -1.0 : sampler->simulation().time());
+      sampler->set_frame_callback(p["trajectory_every_snapshots"].get<int>(),
+                                  [&trajectory](const sim::Configuration& c) { trajectory->write(c); });
+    }
+  }
   const bool tty = ::isatty(2);
   auto progress = [tty](double done, double rate, double eta) {
     if (!tty) return;
@@ -179,6 +207,10 @@ void register_sample(CLI::App& app, std::function<void(int)> set_exit) {
   sub->add_option("--resume", f->resume, "continue the run checkpointed in this --out directory");
   sub->add_option("--format", f->format, "json | table")->capture_default_str();
   sub->add_flag("--validate", f->validate, "check every pair for overlaps at the end");
+  sub->add_option("--trajectory", f->trajectory,
+                  "write production frames to this extended-XYZ file (ASE, OVITO read it; docs/sampler.md §8)");
+  sub->add_option("--trajectory-every", f->trajectory_every,
+                  "time between frames, a multiple of --sample-interval (default: every snapshot)");
   sub->callback([f, sub, set_exit] {
     set_exit(run_guarded("sample", [&] {
       // A resumed run continues with the parameters of its run.json: other flags would be ignored.

@@ -49,6 +49,8 @@ if(GRANMIX_BUILD_APPS)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/every_flag_bad_numbers_test.sh $<TARGET_FILE:granmix>)
   add_test(NAME cli/fit_temperature_chi_model
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fit_chi_model_test.sh $<TARGET_FILE:granmix>)
+  add_test(NAME cli/trajectory_output
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/trajectory_test.sh $<TARGET_FILE:granmix>)
   add_test(NAME cli/print_config_templates
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/print_config_test.sh $<TARGET_FILE:granmix>)
   add_test(NAME docs/readme_examples_run
@@ -82,7 +84,8 @@ add_executable(granmix_sim_tests
   sim/observables_test.cpp
   sim/sampler_test.cpp
   sim/event_calendar_test.cpp
-  sim/random_test.cpp)
+  sim/random_test.cpp
+  sim/trajectory_test.cpp)
 target_link_libraries(granmix_sim_tests PRIVATE granmix::sim granmix::theory GSL::gsl Catch2::Catch2WithMain)
 target_include_directories(granmix_sim_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim-lite/src)
 granmix_set_warnings(granmix_sim_tests)

@@ -1,5 +1,9 @@
 #include "granmix/sim/initial_states.hpp"
 
+#include <filesystem>
+
+#include "granmix/sim/trajectory.hpp"
+
 #include "binary_io.hpp"
 
 #include <algorithm>
@@ -288,66 +292,16 @@ Configuration make_hex_patches(const ModelParameters& model, const FluidOptions&
 }
 
 void write_xyz(const std::string& path, const Configuration& c, const ModelParameters& model) {
-  {
-    std::ostringstream out;
-    out.precision(17);
-    out << c.size() << '\n';
-    out << "Lattice=\"" << c.Lx << " 0 0 0 " << c.Ly << " 0 0 0 1\" Origin=\"0 0 0\" "
-        << "Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1 Time=" << c.time << " pbc=\"T T F\"\n";
-    for (size_t i = 0; i < c.size(); ++i)
-      out << (c.species[i] == kSmall ? 'S' : 'L') << ' ' << c.x[i] << ' ' << c.y[i] << " 0 " << c.vx[i] << ' '
-          << c.vy[i] << " 0 " << 0.5 * model.diameter(c.species[i]) << '\n';
-    detail::write_file_atomically(path, out.str());
-  }
+  detail::write_file_atomically(path, format_xyz_frame(c, model));
 }
 
 Configuration read_xyz(const std::string& path, const ModelParameters& model) {
-  std::ifstream in(path);
-  if (!in) throw ParameterError("init", path, "(a readable extended-XYZ file)");
-  auto fail = [&](int line, const std::string& why) {
-    throw ParameterError("init", path + ":" + std::to_string(line), "(" + why + ")");
-  };
-  std::string line;
-  if (!std::getline(in, line)) fail(1, "empty file");
-  long long n = -1;
-  try {
-    n = std::stoll(line);
-  } catch (...) {
-    fail(1, "first line must be the particle count");
-  }
-  if (n < 2) fail(1, "needs at least 2 particles");
-  if (!std::getline(in, line)) fail(2, "missing comment line");
-  Configuration c;
-  const auto lat = line.find("Lattice=\"");
-  if (lat == std::string::npos) fail(2, "comment line lacks Lattice=\"Lx 0 0 0 Ly 0 0 0 Lz\"");
-  {
-    std::istringstream box(line.substr(lat + 9));
-    double v[9];
-    for (double& x : v) box >> x;
-    if (!box || v[1] != 0 || v[3] != 0) fail(2, "only rectangular boxes are supported");
-    c.Lx = v[0];
-    c.Ly = v[4];
-  }
-  const auto tpos = line.find("Time=");
-  if (tpos != std::string::npos) c.time = std::strtod(line.c_str() + tpos + 5, nullptr);
-  const bool has_velocity = line.find("velo:R:3") != std::string::npos;
-  for (long long i = 0; i < n; ++i) {
-    if (!std::getline(in, line)) fail(static_cast<int>(i + 3), "fewer particle lines than announced");
-    std::istringstream row(line);
-    std::string sp;
-    double x, y, z, vx = 0, vy = 0, vz = 0;
-    row >> sp >> x >> y >> z;
-    if (has_velocity) row >> vx >> vy >> vz;
-    if (!row) fail(static_cast<int>(i + 3), "cannot parse 'species x y z [vx vy vz]'");
-    if (sp != "S" && sp != "L") fail(static_cast<int>(i + 3), "species must be S or L, found '" + sp + "'");
-    c.species.push_back(sp == "S" ? kSmall : kLarge);
-    c.x.push_back(x - c.Lx * std::floor(x / c.Lx));
-    c.y.push_back(y - c.Ly * std::floor(y / c.Ly));
-    c.vx.push_back(vx);
-    c.vy.push_back(vy);
-  }
   (void)model;
-  return c;
+  if (!std::filesystem::exists(path)) throw ParameterError("init", path, "(a readable extended-XYZ file)");
+  auto frames = read_xyz_frames(path);
+  if (frames.empty()) throw InputError(path + ": no frame in the extended-XYZ file");
+  if (frames.back().size() < 2) throw InputError(path + ": the last frame holds fewer than 2 particles");
+  return std::move(frames.back());
 }
 
 }  // namespace granmix::sim

@@ -73,6 +73,8 @@ bool SampleOptions::IsValid(std::string* error) const { return is_valid(*this, e
 struct Sampler::State {
   Simulation sim;
   SampleOptions options;
+  int frame_every = 0;
+  Sampler::FrameCallback frame;
   double start_time = 0;
   // progress
   bool in_production = false;
@@ -328,6 +330,12 @@ const Simulation& Sampler::simulation() const { return state_->sim; }
 const SampleOptions& Sampler::options() const { return state_->options; }
 void Sampler::stop_after_checkpoints(int count) { state_->stop_after = count; }
 
+void Sampler::set_frame_callback(int every, FrameCallback frame) {
+  if (every < 0) throw ParameterError("trajectory-every", std::to_string(every), "[0, inf) snapshots");
+  state_->frame_every = frame ? every : 0;
+  state_->frame = std::move(frame);
+}
+
 SampleResult Sampler::run(const ProgressCallback& progress) {
   State& s = *state_;
   using clock = std::chrono::steady_clock;
@@ -359,6 +367,10 @@ SampleResult Sampler::run(const ProgressCallback& progress) {
       wall_start = clock::now();
     } else {
       s.measure();
+      if (s.frame_every > 0) {
+        const long index = static_cast<long>(s.block) * s.samples_per_block() + s.sample;
+        if (index % s.frame_every == 0) s.frame(s.sim.configuration());
+      }
       if (++s.sample == s.samples_per_block()) {
         s.blocks.back().end = s.sim.statistics();
         s.sample = 0;

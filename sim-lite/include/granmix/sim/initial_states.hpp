@@ -55,8 +55,8 @@ Configuration make_hex_patches(const ModelParameters& model, const FluidOptions&
 // Maxwellian velocities at `temperature`, zero total momentum, from stream (seed, initial_velocity).
 void assign_velocities(const ModelParameters& model, Configuration& c, double temperature, std::uint64_t seed);
 
-// Extended XYZ (readable by OVITO and ASE): species S/L, positions, velocities,
-// radius; the box in the Lattice= comment and the time as Time=.
+// Extended XYZ (trajectory.hpp: readable by OVITO and ASE). write_xyz writes one frame
+// atomically; read_xyz reads the last frame of a file (a trajectory continues where it ended).
 void write_xyz(const std::string& path, const Configuration& c, const ModelParameters& model);
 Configuration read_xyz(const std::string& path, const ModelParameters& model);
 

@@ -81,6 +81,12 @@ class Sampler {
   const Simulation& simulation() const;
   const SampleOptions& options() const;
 
+  // Calls `frame` with the configuration at every `every`-th production snapshot (snapshot
+  // k = 0, every, 2 every, ... counted from the start of production, so a resumed run calls
+  // it at the same times). Not part of a checkpoint: set it again after resume().
+  using FrameCallback = std::function<void(const Configuration&)>;
+  void set_frame_callback(int every, FrameCallback frame);
+
   // Stops the run after the next checkpoint is written (tests use it to emulate a kill).
   void stop_after_checkpoints(int count);
 

@@ -1,0 +1,44 @@
+#pragma once
+// Extended XYZ (docs/sampler.md §8): one frame = a count line, a comment line of key=value
+// pairs (Lattice, Properties, Time, pbc) and one line per disk. granmix writes the columns
+//   species:S:1 pos:R:3 velo:R:3 momenta:R:3 masses:R:1 radius:R:1 type:S:1
+// with species H (small, S) and He (large, L): element symbols, so ASE reads the file
+// (positions, cell, pbc, masses, and velocities from momenta / masses), OVITO reads velo and
+// radius, and `type` keeps granmix's own S/L. The reader is a parser of the format (columns
+// by their Properties names, any order), not of granmix's output only.
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "granmix/sim/model.hpp"
+
+namespace granmix::sim {
+
+// One frame's text (17 significant digits: a frame read back is the same doubles).
+std::string format_xyz_frame(const Configuration& c, const ModelParameters& model);
+
+// Every frame of an extended-XYZ file. Species from a `type` column (S/L), else from
+// `species`: S/L or granmix's element mapping H/He. Velocities from `velo`/`vel`/
+// `velocities`, else momenta / masses, else zero. A rectangular Lattice is required.
+// Throws InputError naming file, frame, line and field for a malformed file; a frame cut
+// off at the end of the file (a run killed while writing) is an error unless
+// `drop_truncated_tail`, which drops it.
+std::vector<Configuration> read_xyz_frames(const std::string& path, bool drop_truncated_tail = false);
+
+// Appends frames to an extended-XYZ trajectory. With `resume_after` >= 0 an existing file is
+// first cut back to its frames with Time <= resume_after (written atomically), so a resumed
+// run continues it without duplicated or torn frames; otherwise the file is started anew.
+class XyzTrajectoryWriter {
+ public:
+  XyzTrajectoryWriter(std::string path, const ModelParameters& model, double resume_after = -1);
+  void write(const Configuration& c);  // appends one frame and flushes it to the kernel
+  std::size_t frames() const { return frames_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  ModelParameters model_;
+  std::size_t frames_ = 0;
+};
+
+}  // namespace granmix::sim

@@ -1,0 +1,137 @@
+// Tests of sim-lite/src/trajectory.cpp: the extended-XYZ writer and parser.
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "granmix/core/errors.hpp"
+#include "granmix/sim/initial_states.hpp"
+#include "granmix/sim/trajectory.hpp"
+
+using namespace granmix;
+using namespace granmix::sim;
+namespace fs = std::filesystem;
+
+namespace {
+std::string scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("granmix_trajectory_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return (dir / name).string();
+}
+void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+Configuration small_state(double time) {
+  ModelParameters m;
+  FluidOptions o;
+  o.N = 20, o.area_fraction = 0.3;
+  Configuration c = make_fluid(m, o, 1.0, 3);
+  c.time = time;
+  return c;
+}
+}  // namespace
+
+TEST_CASE("frames written and read back are the same doubles", "[trajectory]") {
+  const ModelParameters m;
+  const std::string path = scratch("two.xyz");
+  {
+    XyzTrajectoryWriter w(path, m);
+    w.write(small_state(0.5));
+    w.write(small_state(1.0));
+    CHECK(w.frames() == 2);
+  }
+  const auto frames = read_xyz_frames(path);
+  REQUIRE(frames.size() == 2);
+  const Configuration ref = small_state(1.0);
+  CHECK(frames[1].time == 1.0);
+  CHECK(frames[1].Lx == ref.Lx);
+  CHECK(frames[1].species == ref.species);
+  CHECK(frames[1].x == ref.x);
+  CHECK(frames[1].vy == ref.vy);
+  // --init reads the last frame.
+  CHECK(read_xyz(path, m).time == 1.0);
+}
+
+TEST_CASE("a resumed writer cuts the file back to the checkpoint's time, torn tail included", "[trajectory]") {
+  const ModelParameters m;
+  const std::string path = scratch("resume.xyz");
+  {
+    XyzTrajectoryWriter w(path, m);
+    for (double t : {0.1, 0.2, 0.3}) w.write(small_state(t));
+  }
+  {
+    std::ofstream(path, std::ios::app) << "20\nLattice=\"1 0 0 0 1 0 0 0 1\" Properties=species:S:1:pos:R:3\nH 0.1";  // torn
+  }
+  CHECK_THROWS_AS(read_xyz_frames(path), InputError);
+  CHECK(read_xyz_frames(path, true).size() == 3);
+  XyzTrajectoryWriter resumed(path, m, 0.2);
+  CHECK(resumed.frames() == 2);
+  resumed.write(small_state(0.3));
+  const auto frames = read_xyz_frames(path);
+  REQUIRE(frames.size() == 3);
+  CHECK(frames[2].time == 0.3);
+}
+
+TEST_CASE("the parser reads columns by their Properties names, in any order", "[trajectory]") {
+  const std::string path = scratch("ase.xyz");
+  // As ASE writes it: symbols first, then positions, momenta and masses; no velo column.
+  write(path,
+        "2\n"
+        "Lattice=\"10.0 0.0 0.0 0.0 8.0 0.0 0.0 0.0 1.0\" Properties=species:S:1:pos:R:3:masses:R:1:momenta:R:3 "
+        "pbc=\"T T F\" energy=-1.5\n"
+        "H 1.0 2.0 0.0 0.25 0.5 1.0 0.0\n"
+        "He 11.0 -1.0 0.0 1.0 1.0 -2.0 0.0\n");
+  const auto f = read_xyz_frames(path);
+  REQUIRE(f.size() == 1);
+  CHECK(f[0].Lx == 10.0);
+  CHECK(f[0].Ly == 8.0);
+  CHECK(f[0].species == std::vector<std::uint8_t>{kSmall, kLarge});
+  CHECK(f[0].vx[0] == 2.0);   // momenta / masses
+  CHECK(f[0].vy[1] == -2.0);
+  CHECK(f[0].x[1] == Approx(1.0));  // wrapped into the box
+  CHECK(f[0].y[1] == Approx(7.0));
+}
+
+TEST_CASE("malformed files name the file, frame, line and field", "[trajectory][errors]") {
+  const std::string path = scratch("bad.xyz");
+  write(path, "2\nLattice=\"10 1 0 0 8 0 0 0 1\" Properties=species:S:1:pos:R:3\nH 1 1 0\nH 2 2 0\n");
+  CHECK_THROWS_WITH(read_xyz_frames(path), Catch::Contains("frame 0, line 2: Lattice: a triclinic box"));
+  write(path, "2\nLattice=\"10 0 0 0 8 0 0 0 1\" Properties=species:S:1:pos:R:3\nH 1 1 0\nX 2 2 0\n");
+  CHECK_THROWS_WITH(read_xyz_frames(path), Catch::Contains("line 4: species: 'X' is neither S/L"));
+  write(path, "2\nLattice=\"10 0 0 0 8 0 0 0 1\" Properties=species:S:1:pos:R:3\nH 1 nan 0\nH 2 2 0\n");
+  CHECK_THROWS_WITH(read_xyz_frames(path), Catch::Contains("line 3: pos: 'nan' is not a finite number"));
+  write(path, "two\n");
+  CHECK_THROWS_WITH(read_xyz_frames(path), Catch::Contains("frame 0, line 1: particle count"));
+  write(path, "1\nProperties=species:S:1:pos:R:3\nH 1 1 0\n");
+  CHECK_THROWS_WITH(read_xyz_frames(path), Catch::Contains("Lattice: missing"));
+}
+
+TEST_CASE("mutated files are refused or read, never a crash", "[trajectory][fuzz]") {
+  // A small mutation fuzzer (fixed seed): bit flips, truncations, duplicated lines of a valid file.
+  const ModelParameters m;
+  const std::string valid = format_xyz_frame(small_state(0.5), m) + format_xyz_frame(small_state(1.0), m);
+  const std::string path = scratch("fuzz.xyz");
+  std::uint64_t state = 12345;
+  auto next = [&state] { return state = state * 6364136223846793005ULL + 1442695040888963407ULL, state >> 33; };
+  int refused = 0, read = 0;
+  for (int k = 0; k < 300; ++k) {
+    std::string text = valid;
+    switch (k % 3) {
+      case 0: text[next() % text.size()] ^= static_cast<char>(1 << (next() % 7)); break;
+      case 1: text.resize(next() % text.size()); break;
+      default: {
+        const size_t at = text.find('\n', next() % text.size());
+        if (at != std::string::npos) text.insert(at + 1, text.substr(0, text.find('\n') + 1));
+      }
+    }
+    write(path, text);
+    try {
+      for (const auto& f : read_xyz_frames(path)) CHECK(f.species.size() == f.x.size());
+      ++read;
+    } catch (const InputError&) {
+      ++refused;
+    }
+  }
+  CHECK(refused + read == 300);
+  CHECK(refused > 0);
+}
