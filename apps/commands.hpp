@@ -10,4 +10,5 @@ void register_sample(CLI::App& app, std::function<void(int)> set_exit);
 void register_scan(CLI::App& app, std::function<void(int)> set_exit);
 void register_fit(CLI::App& app, std::function<void(int)> set_exit);
 void register_coexist(CLI::App& app, std::function<void(int)> set_exit);
+void register_analyze(CLI::App& app, std::function<void(int)> set_exit);
 }  // namespace granmix::cli

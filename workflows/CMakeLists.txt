@@ -7,7 +7,8 @@ granmix_add_library(workflows
   src/point_store.cpp
   src/scan.cpp
   src/coexistence.cpp
-  src/table_fits.cpp)
+  src/table_fits.cpp
+  src/analyze.cpp)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)

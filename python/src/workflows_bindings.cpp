@@ -5,6 +5,8 @@
 #include <pybind11/stl.h>
 
 #include "granmix/core/csv.hpp"
+#include "granmix/sim/trajectory.hpp"
+#include "granmix/workflows/analyze.hpp"
 #include "granmix/workflows/chi_table.hpp"
 #include "granmix/workflows/coexistence.hpp"
 #include "granmix/workflows/scan.hpp"
@@ -206,6 +208,36 @@ void bind_workflows(py::module_& m) {
       },
       py::arg("table"), py::arg("mixture"), py::arg("restitution"), py::arg("driving"), py::arg("branch") = "",
       py::arg("points") = 50, "Per branch: the chi fit (melted S1 rows left out) and T(phi) with bands.");
+
+  // ---- trajectories and their analysis ----
+  m.def("read_xyz_frames", &sim::read_xyz_frames, py::arg("path"), py::arg("drop_truncated_tail") = false,
+        "Every frame of an extended-XYZ file (docs/sampler.md §8) as Configurations.");
+  py::class_<TrajectoryAnalysis>(m, "TrajectoryAnalysis", "Block averages over a trajectory's frames as (mean, error).")
+      .def_readonly("frames", &TrajectoryAnalysis::frames)
+      .def_readonly("N", &TrajectoryAnalysis::N)
+      .def_readonly("phi", &TrajectoryAnalysis::phi)
+      .def_property_readonly("T_S", [](const TrajectoryAnalysis& a) { return py::make_tuple(a.T_S.mean, a.T_S.error); })
+      .def_property_readonly("T_L", [](const TrajectoryAnalysis& a) { return py::make_tuple(a.T_L.mean, a.T_L.error); })
+      .def_property_readonly("T", [](const TrajectoryAnalysis& a) { return py::make_tuple(a.T.mean, a.T.error); })
+      .def_property_readonly("q4", [](const TrajectoryAnalysis& a) { return py::make_tuple(a.q4.mean, a.q4.error); })
+      .def_property_readonly("F_S1", [](const TrajectoryAnalysis& a) { return py::make_tuple(a.F_S1.mean, a.F_S1.error); })
+      .def_property_readonly("chi_contact", [](const TrajectoryAnalysis& a) {
+        py::list l;
+        for (const auto& e : a.chi_contact) l.append(py::make_tuple(e.mean, e.error));
+        return l;
+      }, "g_ij at contact (SS, LS, LL), each (mean, error)")
+      .def("__repr__", &TrajectoryAnalysis::BriefReport);
+  m.def(
+      "analyze_frames",
+      [](const std::vector<sim::Configuration>& frames, const sim::ModelParameters& model, int blocks,
+         std::size_t skip, double rc) {
+        AnalyzeOptions o;
+        o.blocks = blocks, o.skip = skip, o.rc = rc;
+        py::gil_scoped_release release;
+        return analyze_frames(frames, model, o);
+      },
+      py::arg("frames"), py::arg("model"), py::arg("blocks") = 10, py::arg("skip") = 0, py::arg("rc") = 1.25,
+      "`granmix analyze`: the sampler's snapshot observables over frames, block-averaged with errors.");
 
   // ---- coexistence ----
   py::class_<CoexistenceOptions>(m, "CoexistenceOptions", "Direct coexistence (docs/coexistence.md).")

@@ -104,3 +104,17 @@ def test_fit_table_temperatures_with_a_chi_model_matches_the_cli(tmp_path):
     assert 0.85 < s.parameters["alpha"][0] < 0.95
     with pytest.raises(g.InputError, match="chi_SS"):
         g.compare_table_temperatures(t, g.Mixture(), g.Restitution(0.9), g.Driving(gamma=1.0, Tb=25.0))
+
+
+def test_analyze_frames_reproduces_the_cli(tmp_path):
+    traj = tmp_path / "t.xyz"
+    subprocess.run([CLI, "sample", "--N", "200", "--phi", "0.4", "--alpha", "0.9", "--Tb", "1", "--equilibrate", "0.5",
+                    "--time", "2", "--sample-interval", "0.1", "--blocks", "4", "--trajectory", str(traj)],
+                   check=True, capture_output=True)
+    frames = g.read_xyz_frames(str(traj))
+    assert len(frames) == 20 and frames[0].size() == 200 if callable(getattr(frames[0], "size", None)) else True
+    a = g.analyze_frames(frames, g.ModelParameters(), blocks=4)
+    j = json.loads(subprocess.run([CLI, "analyze", str(traj), "--blocks", "4", "--format", "json"], check=True,
+                                  capture_output=True, text=True).stdout)["results"][0]
+    assert a.frames == j["frames"] == 20
+    assert a.T_S[0] == j["T_S"]["mean"] and a.chi_contact[2][0] == j["chi_LL_contact"]["mean"]

@@ -248,4 +248,75 @@ void ProfileAccumulator::add(const Configuration& c, const ModelParameters& mode
   snapshots += 1;
 }
 
+SnapshotSums::Snapshot SnapshotSums::add(const Configuration& c, const ModelParameters& m, double order_cutoff) {
+  double ke[2] = {0, 0}, count[2] = {0, 0};
+  for (size_t i = 0; i < c.size(); ++i) {
+    const int s = c.species[i];
+    const double mass = m.mass(s);
+    ke[s] += 0.5 * mass * (c.vx[i] * c.vx[i] + c.vy[i] * c.vy[i]);
+    count[s] += 1;
+    for (double v : {c.vx[i], c.vy[i]}) {
+      // Moments of the velocity component in thermal units of the species.
+      const double u2 = mass * v * v;
+      v2[s] += u2;
+      v4[s] += u2 * u2;
+      vcount[s] += 1;
+    }
+  }
+  Snapshot snap;
+  snap.T_S = count[0] > 0 ? ke[0] / count[0] : 0.0;
+  snap.T_L = count[1] > 0 ? ke[1] / count[1] : 0.0;
+  snap.T = (ke[0] + ke[1]) / static_cast<double>(c.size());
+  snap.order = bond_order(c, order_cutoff);
+  samples += 1;
+  sum_TS += snap.T_S, sum_TL += snap.T_L, sum_T += snap.T;
+  sum_q4 += snap.order.q4, sum_q6 += snap.order.q6, sum_F += snap.order.F_S1;
+  sum_psi6 += hexatic_order(c, m);
+  histogram.add(c, m);
+  return snap;
+}
+
+double SnapshotSums::excess_kurtosis(int s) const {
+  const double m2 = v2[s] / std::max(1.0, vcount[s]), m4 = v4[s] / std::max(1.0, vcount[s]);
+  return m2 > 0 ? m4 / (m2 * m2) - 3.0 : 0.0;
+}
+
+std::array<Estimate, 3> pooled_contact_values(const std::vector<const ContactHistogram*>& blocks,
+                                              const std::vector<double>& samples, const Configuration& c,
+                                              const ModelParameters& m, double relative_width, int bins) {
+  ContactHistogram pooled;
+  pooled.relative_width = relative_width;
+  pooled.bins = bins;
+  pooled.clear();
+  double pooled_samples = 0;
+  for (size_t k = 0; k < blocks.size(); ++k) {
+    pooled.add(*blocks[k]);
+    pooled_samples += samples[k];
+  }
+  const auto chi_all = pooled.contact_values(c, m, pooled_samples);
+  std::vector<std::array<double, 3>> leave_one_out;
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    if (samples[b] <= 0) continue;
+    ContactHistogram rest = pooled;
+    for (int p = 0; p < 3; ++p)
+      for (size_t k = 0; k < rest.counts[p].size() && k < blocks[b]->counts[p].size(); ++k)
+        rest.counts[p][k] -= blocks[b]->counts[p][k];
+    leave_one_out.push_back(rest.contact_values(c, m, pooled_samples - samples[b]));
+  }
+  std::array<Estimate, 3> out;
+  const double B = static_cast<double>(leave_one_out.size());
+  for (int p = 0; p < 3; ++p) {
+    double jk_mean = 0;
+    for (const auto& v : leave_one_out) jk_mean += v[p];
+    double var = 0;
+    if (B > 1) {
+      jk_mean /= B;
+      for (const auto& v : leave_one_out) var += std::pow(v[p] - jk_mean, 2);
+      var *= (B - 1) / B;  // jackknife variance
+    }
+    out[p] = {chi_all[p], std::sqrt(var)};
+  }
+  return out;
+}
+
 }  // namespace granmix::sim

@@ -18,11 +18,7 @@ namespace {
 
 constexpr char kCheckpointMagic[] = "granmix-sampler-checkpoint-v2";
 
-struct BlockData {
-  double samples = 0;
-  double sum_TS = 0, sum_TL = 0, sum_T = 0, sum_q4 = 0, sum_q6 = 0, sum_F = 0, sum_psi6 = 0;
-  double v2[2] = {0, 0}, v4[2] = {0, 0}, vcount[2] = {0, 0};
-  ContactHistogram histogram;
+struct BlockData : SnapshotSums {
   CollisionStatistics start, end;
 };
 
@@ -130,32 +126,11 @@ struct Sampler::State {
     const Configuration c = sim.configuration();
     const ModelParameters& m = sim.model();
     BlockData& bd = blocks.back();
-    double ke[2] = {0, 0}, count[2] = {0, 0};
-    for (size_t i = 0; i < c.size(); ++i) {
-      const int s = c.species[i];
-      const double mass = m.mass(s);
-      ke[s] += 0.5 * mass * (c.vx[i] * c.vx[i] + c.vy[i] * c.vy[i]);
-      count[s] += 1;
-      for (double v : {c.vx[i], c.vy[i]}) {
-        // Moments of the velocity component in thermal units of the species.
-        const double u2 = mass * v * v;
-        bd.v2[s] += u2;
-        bd.v4[s] += u2 * u2;
-        bd.vcount[s] += 1;
-      }
-    }
-    const double TS = count[0] > 0 ? ke[0] / count[0] : 0.0, TL = count[1] > 0 ? ke[1] / count[1] : 0.0;
-    const double T = (ke[0] + ke[1]) / static_cast<double>(c.size());
-    const BondOrder order = bond_order(c, options.order_cutoff);
-    bd.samples += 1;
-    bd.sum_TS += TS, bd.sum_TL += TL, bd.sum_T += T;
-    bd.sum_q4 += order.q4, bd.sum_q6 += order.q6, bd.sum_F += order.F_S1;
-    bd.sum_psi6 += hexatic_order(c, m);
     bd.histogram.relative_width = options.contact_bin;
     bd.histogram.bins = options.contact_bins;
-    bd.histogram.add(c, m);
-    profiles.add(c, m, order, options.align_profiles ? slab_centring_shift(c, order) : 0.0);
-    series.push_back({c.time, TS, TL, T, order.q4, order.F_S1});
+    const SnapshotSums::Snapshot snap = bd.add(c, m, options.order_cutoff);
+    profiles.add(c, m, snap.order, options.align_profiles ? slab_centring_shift(c, snap.order) : 0.0);
+    series.push_back({c.time, snap.T_S, snap.T_L, snap.T, snap.order.q4, snap.order.F_S1});
   }
 
   SampleResult result() const {
@@ -182,10 +157,7 @@ struct Sampler::State {
       TS.push_back(bTS), TL.push_back(bTL), T.push_back(bT);
       q4.push_back(b.sum_q4 / b.samples), q6.push_back(b.sum_q6 / b.samples), F.push_back(b.sum_F / b.samples);
       psi6.push_back(b.sum_psi6 / b.samples);
-      for (int s = 0; s < 2; ++s) {
-        const double m2 = b.v2[s] / std::max(1.0, b.vcount[s]), m4 = b.v4[s] / std::max(1.0, b.vcount[s]);
-        kurt[s].push_back(m2 > 0 ? m4 / (m2 * m2) - 3.0 : 0.0);
-      }
+      for (int s = 0; s < 2; ++s) kurt[s].push_back(b.excess_kurtosis(s));
       // Pressure from the collisional virial (Eq. S3): Z = 1 + sum r.dp / (2 tau N T).
       double virial = 0;
       for (int p = 0; p < 3; ++p) virial += b.end.virial[p] - b.start.virial[p];
@@ -206,45 +178,21 @@ struct Sampler::State {
           chi_k[p].push_back(chi);
         }
     }
-    // Contact route: the extrapolation is nonlinear, so pool the histograms and
-    // take the jackknife over blocks for the error.
-    ContactHistogram pooled;
-    pooled.relative_width = options.contact_bin;
-    pooled.bins = options.contact_bins;
-    pooled.clear();
-    double pooled_samples = 0;
-    for (const auto& b : blocks) {
-      pooled.add(b.histogram);
-      pooled_samples += b.samples;
-    }
-    const auto chi_all = pooled.contact_values(c, m, pooled_samples);
-    std::vector<std::array<double, 3>> leave_one_out;
-    for (const auto& b : blocks) {
-      if (b.samples <= 0) continue;
-      ContactHistogram rest = pooled;
-      for (int p = 0; p < 3; ++p)
-        for (size_t k = 0; k < rest.counts[p].size() && k < b.histogram.counts[p].size(); ++k)
-          rest.counts[p][k] -= b.histogram.counts[p][k];
-      leave_one_out.push_back(rest.contact_values(c, m, pooled_samples - b.samples));
-    }
+    // Contact route: pooled histograms, jackknife errors over the blocks.
+    std::vector<const ContactHistogram*> histograms;
+    std::vector<double> block_samples;
+    for (const auto& b : blocks) histograms.push_back(&b.histogram), block_samples.push_back(b.samples);
+    const auto contact = pooled_contact_values(histograms, block_samples, c, m, options.contact_bin, options.contact_bins);
     r.T_S = estimate(TS), r.T_L = estimate(TL), r.T = estimate(T);
     r.q4 = estimate(q4), r.q6 = estimate(q6), r.F_S1 = estimate(F), r.Z = estimate(Z);
     r.psi6 = estimate(psi6);
     for (int s = 0; s < 2; ++s) r.kurtosis[s] = estimate(kurt[s]);
-    const double B = static_cast<double>(leave_one_out.size());
     for (int p = 0; p < 3; ++p) {
       r.chi[p] = estimate(chi_k[p]);
-      double jk_mean = 0;
-      for (const auto& v : leave_one_out) jk_mean += v[p];
-      double var = 0;
-      if (B > 1) {
-        jk_mean /= B;
-        for (const auto& v : leave_one_out) var += std::pow(v[p] - jk_mean, 2);
-        var *= (B - 1) / B;  // jackknife variance
-      }
-      r.chi_contact[p] = {chi_all[p], std::sqrt(var)};
+      r.chi_contact[p] = contact[p];
       // Error of the difference: both errors added in quadrature (conservative).
-      r.chi_difference[p] = {r.chi[p].mean - chi_all[p], std::sqrt(var + std::pow(r.chi[p].error, 2))};
+      r.chi_difference[p] = {r.chi[p].mean - contact[p].mean,
+                             std::sqrt(contact[p].error * contact[p].error + std::pow(r.chi[p].error, 2))};
     }
     if (!blocks.empty()) {
       const CollisionStatistics& first = blocks.front().start;

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs, as written, every `granmix predict`, `granmix fit` and `granmix hcs` line of the
+# Runs, as written, every `granmix predict`, `fit`, `hcs`, `analyze` and `sample --trajectory` line of the
 # README's sh blocks (with `granmix` the built CLI), after making the input files the
 # examples name: scan.csv (both branches), runs/s1 (a sampled S1 run), my_md.csv (a user's
 # table without a model line, columns renamed) and runs/slab/profiles.csv.
@@ -27,7 +27,7 @@ with open("my_md.csv", "w") as out:
     out.write(",".join(rename.get(c, c) for c in cols) + "\n")
     for r in rows: out.write(",".join(r[c] for c in cols) + "\n")
 PY
-examples=$(awk '/^```sh/{f=1;next}/^```/{f=0}f' "$readme" | grep -E '^granmix (predict|fit|hcs) ')
+examples=$(awk '/^```sh/{f=1;next}/^```/{f=0}f' "$readme" | grep -E '^granmix (predict|fit|hcs|analyze) |^granmix sample .*--trajectory')
 count=0
 while IFS= read -r line; do
   command=${line%%#*}  # drop the trailing comment

@@ -4,6 +4,7 @@
 #include <array>
 #include <vector>
 
+#include "granmix/core/statistics.hpp"
 #include "granmix/sim/model.hpp"
 
 namespace granmix::sim {
@@ -37,6 +38,30 @@ struct ContactHistogram {
   // to r = sigma_ij (Eq. S5); `snapshots` snapshots of configuration-like counts.
   std::array<double, 3> contact_values(const Configuration& reference, const ModelParameters& model,
                                        double snapshots) const;
+};
+
+// Contact values pooled over blocks of histograms, with jackknife errors over the blocks
+// (the extrapolation is nonlinear, so blocks are not averaged one by one). `samples[k]`
+// snapshots went into block k.
+std::array<Estimate, 3> pooled_contact_values(const std::vector<const ContactHistogram*>& blocks,
+                                              const std::vector<double>& samples, const Configuration& reference,
+                                              const ModelParameters& model, double relative_width, int bins);
+
+// The snapshot observables summed over a block of snapshots (docs/sampler.md §6): the one
+// measurement the sampler and trajectory analysis (workflows/analyze.hpp) both make.
+struct SnapshotSums {
+  double samples = 0;
+  double sum_TS = 0, sum_TL = 0, sum_T = 0, sum_q4 = 0, sum_q6 = 0, sum_F = 0, sum_psi6 = 0;
+  double v2[2] = {0, 0}, v4[2] = {0, 0}, vcount[2] = {0, 0};  // velocity-component moments
+  ContactHistogram histogram;  // set its relative_width and bins before the first add
+  struct Snapshot {
+    double T_S = 0, T_L = 0, T = 0;
+    BondOrder order;
+  };
+  // Adds one snapshot; q4, q6 from large disks closer than `order_cutoff`.
+  Snapshot add(const Configuration& c, const ModelParameters& model, double order_cutoff);
+  // <v^4>/<v^2>^2 - 3 of one velocity component of `species` (0 for a Gaussian).
+  double excess_kurtosis(int species) const;
 };
 
 struct ProfileAccumulator {

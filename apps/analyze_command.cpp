@@ -1,0 +1,93 @@
+// `granmix analyze TRAJ...`: the sampler's snapshot observables over other people's
+// trajectories (extended XYZ), one table row per file (granmix::workflows::analyze_frames,
+// docs/sampler.md §9).
+#include <fmt/format.h>
+
+#include <iostream>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "granmix/core/errors.hpp"
+#include "granmix/sim/trajectory.hpp"
+#include "granmix/workflows/analyze.hpp"
+
+namespace granmix::cli {
+namespace {
+
+struct AnalyzeFlags {
+  std::vector<std::string> files;
+  double q = 0.476;
+  std::optional<double> mass_ratio, sigma_ls;
+  bool additive = false;
+  std::string branch = "auto";
+  std::string format = "csv";
+  std::string output;
+  workflows::AnalyzeOptions options;
+  std::size_t skip = 0;
+};
+
+int run_analyze(AnalyzeFlags f) {
+  if (f.files.empty()) throw ParameterError("files", "(none)", "one or more extended-XYZ trajectories");
+  if (f.branch != "auto" && f.branch != "fluid" && f.branch != "s1")
+    throw ParameterError("branch", f.branch, "{auto, fluid, s1}");
+  if (f.format != "csv" && f.format != "json") throw ParameterError("format", f.format, "{csv, json}");
+  sim::ModelParameters m;
+  m.size_ratio = f.q, m.mass_ratio = f.mass_ratio, m.sigma_LS = f.sigma_ls, m.additive = f.additive;
+  m.validate();
+  f.options.skip = f.skip;
+  f.options.validate();
+  nlohmann::json parameters = {{"files", f.files},  {"q", f.q},           {"branch", f.branch},
+                               {"blocks", f.options.blocks}, {"skip", f.skip}, {"rc", f.options.rc},
+                               {"additive", f.additive}};
+  if (f.mass_ratio) parameters["mass_ratio"] = *f.mass_ratio;
+  if (f.sigma_ls) parameters["sigma_LS"] = *f.sigma_ls;
+  parameters["sigma_LS_used"] = m.contact_distance(kSmall, kLarge);
+  std::string table = "# granmix-analyze " + provenance("analyze", parameters).dump() + "\n" +
+                      workflows::analysis_table_header();
+  nlohmann::json results = nlohmann::json::array();
+  for (const auto& file : f.files) {
+    workflows::TrajectoryAnalysis a;
+    try {
+      a = workflows::analyze_frames(sim::read_xyz_frames(file), m, f.options);
+    } catch (const InputError& e) {
+      throw InputError(std::string(e.what()).rfind(file, 0) == 0 ? e.what() : file + ": " + e.what());
+    }
+    // auto: a crystal if most large disks sit in S1 order (F_S1 >= 0.5, the melted-S1 threshold).
+    const std::string branch = f.branch != "auto" ? f.branch : a.F_S1.mean >= 0.5 ? "s1" : "fluid";
+    table += workflows::analysis_table_row(branch, a);
+    auto est = [](const Estimate& e) { return nlohmann::json{{"mean", e.mean}, {"error", e.error}}; };
+    results.push_back({{"file", file}, {"branch", branch}, {"frames", a.frames}, {"N", a.N}, {"N_S", a.N_S},
+                       {"N_L", a.N_L}, {"phi", a.phi}, {"T_S", est(a.T_S)}, {"T_L", est(a.T_L)}, {"T", est(a.T)},
+                       {"chi_SS_contact", est(a.chi_contact[0])}, {"chi_LS_contact", est(a.chi_contact[1])},
+                       {"chi_LL_contact", est(a.chi_contact[2])}, {"q4", est(a.q4)}, {"q6", est(a.q6)},
+                       {"psi6", est(a.psi6)}, {"F_S1", est(a.F_S1)}, {"kurtosis_S", est(a.kurtosis[0])},
+                       {"kurtosis_L", est(a.kurtosis[1])}});
+    std::cerr << a.BriefReport() << " (" << file << ")\n";
+  }
+  if (f.format == "csv") write_output(f.output, table);
+  else write_output(f.output, checked_dump({{"results", results}, {"provenance", provenance("analyze", parameters)}}, 2) + "\n");
+  return kExitOk;
+}
+
+}  // namespace
+
+void register_analyze(CLI::App& app, std::function<void(int)> set_exit) {
+  auto f = std::make_shared<AnalyzeFlags>();
+  CLI::App* sub = app.add_subcommand(
+      "analyze", "T_i, chi_ij_contact, q4, q6, F_S1, kurtosis with errors from extended-XYZ trajectories -> table");
+  sub->add_option("files", f->files, "extended-XYZ trajectories (one state point each)")->required();
+  sub->add_option("--q", f->q, "size ratio sigma_S/sigma_L of the trajectory's disks")->capture_default_str();
+  sub->add_option("--mass-ratio", f->mass_ratio, "m_S/m_L (default q^2)");
+  sub->add_option("--sigma-ls", f->sigma_ls, "S-L contact distance (default sqrt(q))");
+  sub->add_flag("--additive", f->additive, "sigma_LS = (1 + q)/2");
+  sub->add_option("--blocks", f->options.blocks, "blocks of frames for the errors, >= 2")->capture_default_str()->check(decimal_integer(2, 1000000));
+  sub->add_option("--skip", f->skip, "frames dropped at the start (equilibration)")->capture_default_str()->check(decimal_integer(0, 1000000000));
+  sub->add_option("--rc", f->options.rc, "q4, q6 neighbour cutoff (large disks), in sigma_L")->capture_default_str();
+  sub->add_option("--branch", f->branch, "auto (s1 if F_S1 >= 0.5) | fluid | s1: the table's branch column")->capture_default_str();
+  sub->add_option("--format", f->format, "csv (a table fit temperature reads) | json")->capture_default_str();
+  sub->add_option("--output,-o", f->output, "write here (atomically) instead of stdout");
+  sub->add_option("--config", "TOML file whose keys are these flags without dashes; flags win");
+  sub->callback([f, set_exit] { set_exit(run_guarded("analyze", [&] { return run_analyze(*f); })); });
+}
+
+}  // namespace granmix::cli

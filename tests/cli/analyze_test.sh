@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# `granmix analyze`: (1) a granmix trajectory holding every snapshot, analysed with the
+# sampler's blocks, gives the run's own summary.json values (T_S, T_L, chi_ij_contact, q4,
+# kurtosis) to round-off: one measurement code for both; every second frame gives them within
+# 2 sigma; (2) the same frames written by ASE (python3-ase) give the same results; (3) the
+# pipeline sample --trajectory -> analyze -> fit temperature --chi-model --free alpha recovers
+# the alpha of the runs within 0.01 (the Maxwellian theory's bias; docs/fitting.md §5).
+# Usage: analyze_test.sh GRANMIX
+# shellcheck source=scratch.sh
+source "$(dirname "$0")/scratch.sh"
+run=(--N 400 --alpha 0.9 --Tb 2 --equilibrate 1 --time 4 --sample-interval 0.1 --blocks 4 --seed 2)
+"$granmix" sample "${run[@]}" --phi 0.5 --trajectory all.xyz --out run > /dev/null || { echo "FAIL: sample"; exit 1; }
+"$granmix" analyze all.xyz --blocks 4 --format json -o all.json 2>/dev/null || { echo "FAIL: analyze"; failures=$((failures+1)); }
+"$granmix" analyze all.xyz --blocks 4 -o all.csv 2>/dev/null || failures=$((failures+1))
+/usr/bin/python3 - <<'PY' || failures=$((failures+1))
+import json, sys
+import ase.io
+s = json.load(open("run/summary.json"))
+a = json.load(open("all.json"))["results"][0]
+ok = True
+for key in ("T_S", "T_L", "T", "chi_SS_contact", "chi_LS_contact", "chi_LL_contact", "q4", "q6", "psi6", "F_S1",
+            "kurtosis_S", "kurtosis_L"):
+    for part, skey in (("mean", key), ("error", key + "_err")):
+        if abs(a[key][part] - s[skey]) > 1e-12 * max(1.0, abs(s[skey])):
+            print(f"FAIL: {key} {part}: analyze {a[key][part]} vs the sampler {s[skey]}"); ok = False
+if a["N"] != s["N"] or abs(a["phi"] - s["phi"]) > 1e-12: print("FAIL: N or phi"); ok = False
+# The same frames through ASE's own writer.
+frames = ase.io.read("all.xyz", index=":")
+ase.io.write("ase.xyz", frames, format="extxyz")
+sys.exit(0 if ok else 1)
+PY
+"$granmix" analyze ase.xyz --blocks 4 --format json -o ase.json 2>/dev/null || { echo "FAIL: analyze of ASE's file"; failures=$((failures+1)); }
+/usr/bin/python3 - <<'PY' || failures=$((failures+1))
+import json, sys
+a = json.load(open("all.json"))["results"][0]; b = json.load(open("ase.json"))["results"][0]
+bad = [k for k in ("T_S", "T_L", "q4", "chi_LL_contact") if abs(a[k]["mean"] - b[k]["mean"]) > 1e-6 * abs(a[k]["mean"])]
+if bad: print("FAIL: ASE's copy of the trajectory analyses differently:", bad)
+sys.exit(1 if bad else 0)
+PY
+# Every second frame: a subset of the same run, within 2 sigma.
+"$granmix" sample "${run[@]}" --phi 0.5 --trajectory half.xyz --trajectory-every 0.2 > /dev/null || failures=$((failures+1))
+"$granmix" analyze half.xyz --blocks 4 --format json -o half.json 2>/dev/null || failures=$((failures+1))
+/usr/bin/python3 - <<'PY' || failures=$((failures+1))
+import json, math, sys
+s = json.load(open("run/summary.json")); h = json.load(open("half.json"))["results"][0]
+bad = [k for k in ("T_S", "T_L", "q4") if abs(h[k]["mean"] - s[k]) > 2 * math.hypot(h[k]["error"], s[k + "_err"])]
+if bad: print("FAIL: half the frames disagree with the run:", bad)
+sys.exit(1 if bad else 0)
+PY
+# The pipeline: trajectories -> analyze -> fit temperature from temperatures alone.
+for phi in 0.1 0.2 0.3; do
+  "$granmix" sample --N 1000 --alpha 0.9 --Tb 25 --equilibrate 5 --time 20 --blocks 4 --seed 4 --phi $phi \
+    --trajectory "p$phi.xyz" --trajectory-every 0.5 > /dev/null || failures=$((failures+1))
+done
+"$granmix" analyze p0.1.xyz p0.2.xyz p0.3.xyz --blocks 4 -o pipeline.csv 2>/dev/null || failures=$((failures+1))
+"$granmix" fit temperature --table pipeline.csv --chi-model lens --free alpha --alpha 0.8 --Tb 25 > fit.json 2>/dev/null || { echo "FAIL: fit of the analyze table"; failures=$((failures+1)); }
+/usr/bin/python3 -c "
+import json, sys
+a = json.load(open('fit.json'))['fit']['parameters']['alpha']
+print('pipeline alpha', a)
+sys.exit(0 if abs(a['value'] - 0.9) < 0.01 else 1)" || { echo "FAIL: the pipeline's alpha"; failures=$((failures+1)); }
+# Bad input names the file, frame and line.
+printf '2\nLattice="5 0 0 0 5 0 0 0 1" Properties=species:S:1:pos:R:3\nH 1 1 0\n' > torn.xyz
+"$granmix" analyze torn.xyz 2> err.txt > /dev/null && failures=$((failures+1))
+grep -q "torn.xyz: frame 0, line 4" err.txt || { echo "FAIL: $(cat err.txt)"; failures=$((failures+1)); }
+echo "$failures failures"
+[ "$failures" -eq 0 ]

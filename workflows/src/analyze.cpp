@@ -1,0 +1,89 @@
+#include "granmix/workflows/analyze.hpp"
+
+#include <fmt/format.h>
+
+#include <sstream>
+
+#include "granmix/core/errors.hpp"
+#include "granmix/sim/observables.hpp"
+
+namespace granmix::workflows {
+
+void AnalyzeOptions::validate() const {
+  if (blocks < 2) throw ParameterError("blocks", std::to_string(blocks), "[2, inf)");
+  require_parameter(rc > 0, "rc", rc, "(0, inf)");
+  require_parameter(contact_bin > 0 && contact_bin < 0.5, "contact-bin", contact_bin, "(0, 0.5)");
+  if (contact_bins < 3) throw ParameterError("contact-bins", std::to_string(contact_bins), "[3, inf)");
+}
+
+TrajectoryAnalysis analyze_frames(const std::vector<sim::Configuration>& all, const sim::ModelParameters& model,
+                                  const AnalyzeOptions& o) {
+  o.validate();
+  model.validate();
+  if (all.size() <= o.skip) throw InputError("no frames left after skipping " + std::to_string(o.skip));
+  const std::size_t n = all.size() - o.skip;
+  if (n < static_cast<std::size_t>(o.blocks))
+    throw InputError(std::to_string(n) + " frames are fewer than the " + std::to_string(o.blocks) +
+                     " blocks the errors need (lower --blocks or give more frames)");
+  const sim::Configuration& first = all[o.skip];
+  // Frames split into equal blocks in order (the last ones absorb the remainder), as the
+  // sampler splits its snapshots.
+  std::vector<sim::SnapshotSums> blocks(static_cast<std::size_t>(o.blocks));
+  for (auto& b : blocks) {
+    b.histogram.relative_width = o.contact_bin;
+    b.histogram.bins = o.contact_bins;
+  }
+  const std::size_t per = n / static_cast<std::size_t>(o.blocks);
+  for (std::size_t k = 0; k < n; ++k) {
+    const sim::Configuration& c = all[o.skip + k];
+    if (c.size() != first.size() || c.species != first.species || c.Lx != first.Lx || c.Ly != first.Ly)
+      throw InputError("frame " + std::to_string(o.skip + k) +
+                       ": the disks or the box differ from the first analysed frame (one state point per trajectory)");
+    blocks[std::min(k / per, blocks.size() - 1)].add(c, model, o.rc);
+  }
+  TrajectoryAnalysis a;
+  a.frames = n;
+  a.N = first.size(), a.N_S = first.count(kSmall), a.N_L = first.count(kLarge);
+  a.Lx = first.Lx, a.Ly = first.Ly;
+  a.phi = first.area_fraction(model);
+  std::vector<double> TS, TL, T, q4, q6, psi6, F, kurt[2], samples;
+  std::vector<const sim::ContactHistogram*> histograms;
+  for (const auto& b : blocks) {
+    TS.push_back(b.sum_TS / b.samples), TL.push_back(b.sum_TL / b.samples), T.push_back(b.sum_T / b.samples);
+    q4.push_back(b.sum_q4 / b.samples), q6.push_back(b.sum_q6 / b.samples), F.push_back(b.sum_F / b.samples);
+    psi6.push_back(b.sum_psi6 / b.samples);
+    for (int s = 0; s < 2; ++s) kurt[s].push_back(b.excess_kurtosis(s));
+    histograms.push_back(&b.histogram), samples.push_back(b.samples);
+  }
+  a.T_S = mean_and_standard_error(TS), a.T_L = mean_and_standard_error(TL), a.T = mean_and_standard_error(T);
+  a.q4 = mean_and_standard_error(q4), a.q6 = mean_and_standard_error(q6), a.F_S1 = mean_and_standard_error(F);
+  a.psi6 = mean_and_standard_error(psi6);
+  for (int s = 0; s < 2; ++s) a.kurtosis[s] = mean_and_standard_error(kurt[s]);
+  a.chi_contact = sim::pooled_contact_values(histograms, samples, first, model, o.contact_bin, o.contact_bins);
+  return a;
+}
+
+std::string TrajectoryAnalysis::BriefReport() const {
+  std::ostringstream out;
+  out << "granmix analyze: " << frames << " frames, N = " << N << ", phi = " << phi << ": T_S = " << T_S.mean
+      << " +- " << T_S.error << ", T_L = " << T_L.mean << " +- " << T_L.error << ", q4 = " << q4.mean;
+  return out.str();
+}
+
+std::string analysis_table_header() {
+  return "branch,phi,T_S,T_S_err,T_L,T_L_err,T,T_err,chi_SS_contact,chi_SS_contact_err,chi_LS_contact,"
+         "chi_LS_contact_err,chi_LL_contact,chi_LL_contact_err,q4,q4_err,q6,q6_err,psi6,psi6_err,F_S1,F_S1_err,"
+         "kurtosis_S,kurtosis_S_err,kurtosis_L,kurtosis_L_err,frames\n";
+}
+
+std::string analysis_table_row(const std::string& branch, const TrajectoryAnalysis& a) {
+  std::string row = fmt::format("{},{:.12g}", branch, a.phi);
+  auto put = [&row](const Estimate& e) { row += fmt::format(",{},{}", e.mean, e.error); };
+  put(a.T_S), put(a.T_L), put(a.T);
+  for (const auto& e : a.chi_contact) put(e);
+  put(a.q4), put(a.q6), put(a.psi6), put(a.F_S1), put(a.kurtosis[0]), put(a.kurtosis[1]);
+  row += fmt::format(",{}\n", a.frames);
+  return row;
+}
+
+}  // namespace granmix::workflows
