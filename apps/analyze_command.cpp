@@ -1,8 +1,9 @@
 // `granmix analyze TRAJ...`: the sampler's snapshot observables over other people's
-// trajectories (extended XYZ), one table row per file (granmix::workflows::analyze_frames,
+// trajectories (extended XYZ, LAMMPS text dumps), one table row per file (granmix::workflows::analyze_frames,
 // docs/sampler.md §9).
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <iostream>
 
 #include "commands.hpp"
@@ -24,7 +25,25 @@ struct AnalyzeFlags {
   std::string output;
   workflows::AnalyzeOptions options;
   std::size_t skip = 0;
+  std::string input_format = "auto";  // auto (by extension) | xyz | lammps
+  std::string species = "1=S,2=L";    // LAMMPS atom types -> species
+  double timestep = 1.0;              // LAMMPS: time of one step (frames without ITEM: TIME)
 };
+
+// The frames of `file` by its format: extended XYZ (.xyz, .extxyz) or LAMMPS text dump
+// (.dump, .lammpstrj, or --input-format lammps).
+std::vector<sim::Configuration> read_frames(const AnalyzeFlags& f, const std::string& file) {
+  std::string format = f.input_format;
+  if (format == "auto") {
+    const std::string ext = std::filesystem::path(file).extension().string();
+    if (ext == ".xyz" || ext == ".extxyz") format = "xyz";
+    else if (ext == ".dump" || ext == ".lammpstrj" || ext == ".lammps") format = "lammps";
+    else throw ParameterError("input-format", "auto for " + file, "{xyz, lammps}: name the format of a file with another extension");
+  }
+  if (format == "xyz") return sim::read_xyz_frames(file);
+  if (format == "lammps") return sim::read_lammps_dump(file, f.species, f.timestep);
+  throw ParameterError("input-format", format, "{auto, xyz, lammps}");
+}
 
 int run_analyze(AnalyzeFlags f) {
   if (f.files.empty()) throw ParameterError("files", "(none)", "one or more extended-XYZ trajectories");
@@ -36,7 +55,8 @@ int run_analyze(AnalyzeFlags f) {
   m.validate();
   f.options.skip = f.skip;
   f.options.validate();
-  nlohmann::json parameters = {{"files", f.files},  {"q", f.q},           {"branch", f.branch},
+  nlohmann::json parameters = {{"files", f.files}, {"input_format", f.input_format}, {"species", f.species},
+                               {"timestep", f.timestep}, {"q", f.q}, {"branch", f.branch},
                                {"blocks", f.options.blocks}, {"skip", f.skip}, {"rc", f.options.rc},
                                {"additive", f.additive}};
   if (f.mass_ratio) parameters["mass_ratio"] = *f.mass_ratio;
@@ -48,7 +68,7 @@ int run_analyze(AnalyzeFlags f) {
   for (const auto& file : f.files) {
     workflows::TrajectoryAnalysis a;
     try {
-      a = workflows::analyze_frames(sim::read_xyz_frames(file), m, f.options);
+      a = workflows::analyze_frames(read_frames(f, file), m, f.options);
     } catch (const InputError& e) {
       throw InputError(std::string(e.what()).rfind(file, 0) == 0 ? e.what() : file + ": " + e.what());
     }
@@ -85,6 +105,9 @@ void register_analyze(CLI::App& app, std::function<void(int)> set_exit) {
   sub->add_option("--rc", f->options.rc, "q4, q6 neighbour cutoff (large disks), in sigma_L")->capture_default_str();
   sub->add_option("--branch", f->branch, "auto (s1 if F_S1 >= 0.5) | fluid | s1: the table's branch column")->capture_default_str();
   sub->add_option("--format", f->format, "csv (a table fit temperature reads) | json")->capture_default_str();
+  sub->add_option("--input-format", f->input_format, "auto (.xyz/.extxyz: extended XYZ; .dump/.lammpstrj: LAMMPS) | xyz | lammps")->capture_default_str();
+  sub->add_option("--species", f->species, "LAMMPS atom types to species, TYPE=S|L pairs")->capture_default_str();
+  sub->add_option("--timestep", f->timestep, "LAMMPS: time per step, for frames without ITEM: TIME")->capture_default_str();
   sub->add_option("--output,-o", f->output, "write here (atomically) instead of stdout");
   sub->add_option("--config", "TOML file whose keys are these flags without dashes; flags win");
   sub->callback([f, set_exit] { set_exit(run_guarded("analyze", [&] { return run_analyze(*f); })); });

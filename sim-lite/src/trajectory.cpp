@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <algorithm>
 #include <map>
 #include <sstream>
 
@@ -183,7 +184,8 @@ std::vector<Configuration> read_xyz_frames(const std::string& path, bool drop_tr
     if (name_col->type != 'S' && name_col->type != 'I') fail(number, name_col->name, "must be a string column");
     int width = 0;
     for (const auto& col : columns) width = std::max(width, col.first + col.count);
-    c.species.reserve(static_cast<size_t>(n));
+    // A count larger than the file could hold is caught line by line; reserve only what fits.
+    c.species.reserve(std::min(static_cast<size_t>(n), text.size() / 4));
     for (long long i = 0; i < n; ++i) {
       if (!std::getline(in, line)) {
         if (drop_truncated_tail) return frames;
@@ -232,6 +234,134 @@ std::vector<Configuration> read_xyz_frames(const std::string& path, bool drop_tr
                                                      in.peek() == std::char_traits<char>::eof());
       if (drop_truncated_tail && tail) return frames;
       throw;
+    }
+  }
+  return frames;
+}
+
+std::vector<Configuration> read_lammps_dump(const std::string& path, const std::string& types, double timestep) {
+  std::map<std::string, int> species_of;
+  {
+    std::istringstream in(types);
+    for (std::string item; std::getline(in, item, ',');) {
+      const auto eq = item.find('=');
+      const std::string name = eq == std::string::npos ? "" : item.substr(eq + 1);
+      if (eq == std::string::npos || eq == 0 || (name != "S" && name != "L"))
+        throw ParameterError("species", types, "TYPE=S|L pairs, e.g. 1=S,2=L");
+      species_of[item.substr(0, eq)] = name == "S" ? kSmall : kLarge;
+    }
+  }
+  require_parameter(timestep > 0, "timestep", timestep, "(0, inf)");
+  const std::string text = read_file(path, "LAMMPS dump");
+  std::istringstream in(text);
+  std::vector<Configuration> frames;
+  std::string line;
+  int number = 0;
+  int frame = -1;
+  auto fail = [&](const std::string& field, const std::string& why) -> void {
+    throw InputError(path + ": frame " + std::to_string(std::max(frame, 0)) + ", line " + std::to_string(number) + ": " +
+                     field + ": " + why);
+  };
+  auto next_line = [&](const std::string& what) {
+    if (!std::getline(in, line)) {
+      ++number;
+      fail(what, "missing (the file ends here)");
+    }
+    ++number;
+    return line;
+  };
+  auto number_on_line = [&](const std::string& what) {
+    const auto w = split_words(next_line(what));
+    const auto v = w.size() == 1 ? parse_number(w[0]) : std::nullopt;
+    if (!v || !std::isfinite(*v)) fail(what, "'" + line + "' is not a number");
+    return *v;
+  };
+  Configuration c;
+  double step_time = 0, time_item = 0;
+  bool have_time = false;
+  long long n = -1;
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    if (line.rfind("ITEM:", 0) != 0) fail("ITEM", "expected an 'ITEM:' line, found '" + line.substr(0, 40) + "'");
+    const std::string item = line.substr(5);
+    if (item.find("TIMESTEP") != std::string::npos) {
+      ++frame;
+      c = Configuration{};
+      n = -1;
+      step_time = number_on_line("TIMESTEP") * timestep;
+    } else if (item.find("TIME") != std::string::npos) {  // `dump_modify time yes`: written before TIMESTEP
+      time_item = number_on_line("TIME");
+      have_time = true;
+    } else if (item.find("UNITS") != std::string::npos) {
+      next_line("UNITS");
+    } else if (item.find("NUMBER OF ATOMS") != std::string::npos) {
+      const double v = number_on_line("NUMBER OF ATOMS");
+      if (!(v >= 0 && v <= 1e9 && v == std::floor(v))) fail("NUMBER OF ATOMS", "not a count in [0, 1e9]");
+      n = static_cast<long long>(v);
+    } else if (item.find("BOX BOUNDS") != std::string::npos) {
+      if (item.find("xy") != std::string::npos) fail("BOX BOUNDS", "a triclinic box (xy xz yz); only orthogonal boxes are supported");
+      for (int d = 0; d < 3; ++d) {
+        const auto w = split_words(next_line("BOX BOUNDS"));
+        const auto a = w.size() >= 2 ? parse_number(w[0]) : std::nullopt, b = w.size() >= 2 ? parse_number(w[1]) : std::nullopt;
+        if (!a || !b || !std::isfinite(*a) || !std::isfinite(*b) || !(*b > *a)) fail("BOX BOUNDS", "'" + line + "' is not lo < hi");
+        lo[d] = *a, hi[d] = *b;
+      }
+      c.Lx = hi[0] - lo[0], c.Ly = hi[1] - lo[1];
+    } else if (item.find("ATOMS") != std::string::npos) {
+      if (frame < 0) fail("ATOMS", "before any ITEM: TIMESTEP");
+      if (n < 0) fail("ATOMS", "before ITEM: NUMBER OF ATOMS");
+      if (!(c.Lx > 0)) fail("ATOMS", "before ITEM: BOX BOUNDS");
+      const auto names = split_words(item.substr(item.find("ATOMS") + 5));
+      auto col = [&](std::initializer_list<const char*> options) -> int {
+        for (const char* o : options)
+          for (size_t k = 0; k < names.size(); ++k)
+            if (names[k] == o) return static_cast<int>(k);
+        return -1;
+      };
+      const int id = col({"id"}), type = col({"type"});
+      const int x = col({"x", "xu"}), y = col({"y", "yu"}), xs = col({"xs", "xsu"}), ys = col({"ys", "ysu"});
+      const int vx = col({"vx"}), vy = col({"vy"});
+      if (type < 0) fail("ATOMS", "no 'type' column");
+      if ((x < 0 && xs < 0) || (y < 0 && ys < 0)) fail("ATOMS", "no x/xs/xu and y/ys/yu columns");
+      std::vector<std::pair<double, size_t>> order;
+      for (long long i = 0; i < n; ++i) {
+        const auto w = split_words(next_line("atom " + std::to_string(i)));
+        if (w.size() != names.size())
+          fail("atom " + std::to_string(i), std::to_string(w.size()) + " fields where ATOMS names " + std::to_string(names.size()));
+        auto real = [&](int k) {
+          const auto v = parse_number(w[k]);
+          if (!v || !std::isfinite(*v)) fail(names[k], "'" + w[k] + "' is not a finite number (atom " + std::to_string(i) + ")");
+          return *v;
+        };
+        const auto t = species_of.find(w[type]);
+        if (t == species_of.end()) fail("type", "'" + w[type] + "' is not mapped (--species " + types + ")");
+        c.species.push_back(static_cast<std::uint8_t>(t->second));
+        const double px = x >= 0 ? real(x) - lo[0] : real(xs) * c.Lx;
+        const double py = y >= 0 ? real(y) - lo[1] : real(ys) * c.Ly;
+        double wx = px - c.Lx * std::floor(px / c.Lx), wy = py - c.Ly * std::floor(py / c.Ly);
+        if (wx >= c.Lx) wx = 0;
+        if (wy >= c.Ly) wy = 0;
+        c.x.push_back(wx), c.y.push_back(wy);
+        c.vx.push_back(vx >= 0 ? real(vx) : 0.0), c.vy.push_back(vy >= 0 ? real(vy) : 0.0);
+        order.push_back({id >= 0 ? real(id) : static_cast<double>(i), static_cast<size_t>(i)});
+      }
+      if (id >= 0) {  // LAMMPS writes atoms in any order: sort by id so frames line up
+        std::sort(order.begin(), order.end());
+        Configuration sorted = c;
+        for (size_t k = 0; k < order.size(); ++k) {
+          const size_t j = order[k].second;
+          sorted.species[k] = c.species[j], sorted.x[k] = c.x[j], sorted.y[k] = c.y[j];
+          sorted.vx[k] = c.vx[j], sorted.vy[k] = c.vy[j];
+        }
+        c = std::move(sorted);
+      }
+      c.time = have_time ? time_item : step_time;
+      have_time = false;
+      frames.push_back(c);
+    } else {
+      fail("ITEM", "unknown item '" + item + "'");
     }
   }
   return frames;

@@ -37,6 +37,40 @@ bad = [k for k in ("T_S", "T_L", "q4", "chi_LL_contact") if abs(a[k]["mean"] - b
 if bad: print("FAIL: ASE's copy of the trajectory analyses differently:", bad)
 sys.exit(1 if bad else 0)
 PY
+# The same frames as a LAMMPS text dump (written from the format's documentation: shuffled atom
+# order, columns in another order, scaled coordinates in one frame, ITEM: TIME) analyse alike.
+/usr/bin/python3 - <<'PY' || failures=$((failures+1))
+import random
+import ase.io
+random.seed(1)
+frames = ase.io.read("all.xyz", index=":")
+with open("all.lammpstrj", "w") as out:
+    for k, a in enumerate(frames):
+        Lx, Ly = a.cell[0][0], a.cell[1][1]
+        out.write(f"ITEM: TIME\n{a.info['Time']!r}\nITEM: TIMESTEP\n{k * 100}\nITEM: NUMBER OF ATOMS\n{len(a)}\n")
+        out.write(f"ITEM: BOX BOUNDS pp pp ff\n-2.0 {Lx - 2.0!r}\n3.0 {Ly + 3.0!r}\n-0.5 0.5\n")
+        scaled = k % 2 == 1
+        out.write("ITEM: ATOMS vy type " + ("xs ys" if scaled else "x y") + " id vx z\n")
+        velo, types = a.arrays["velo"], a.arrays["type"]
+        rows = list(range(len(a)))
+        random.shuffle(rows)
+        for i in rows:
+            x, y = a.positions[i][0], a.positions[i][1]
+            px, py = (x / Lx, y / Ly) if scaled else (x - 2.0, y + 3.0)
+            out.write(f"{velo[i][1]!r} {1 if types[i] == 'S' else 2} {px!r} {py!r} {i + 1} {velo[i][0]!r} 0\n")
+PY
+"$granmix" analyze all.lammpstrj --blocks 4 --format json -o lammps.json 2>/dev/null || { echo "FAIL: analyze of the LAMMPS dump"; failures=$((failures+1)); }
+/usr/bin/python3 - <<'PY' || failures=$((failures+1))
+import json, sys
+a = json.load(open("all.json"))["results"][0]; b = json.load(open("lammps.json"))["results"][0]
+bad = [k for k in ("T_S", "T_L", "kurtosis_S", "q4", "q6", "F_S1", "chi_SS_contact", "chi_LS_contact", "chi_LL_contact")
+       if abs(a[k]["mean"] - b[k]["mean"]) > 1e-9 * max(1.0, abs(a[k]["mean"]))]
+if bad: print("FAIL: the LAMMPS dump analyses differently:", bad, [(a[k]["mean"], b[k]["mean"]) for k in bad])
+sys.exit(1 if bad else 0)
+PY
+printf 'ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS xy xz yz pp pp pp\n0 5 0\n0 5 0\n0 1 0\nITEM: ATOMS id type x y\n1 1 0 0\n' > tri.dump
+"$granmix" analyze tri.dump 2> err.txt > /dev/null && failures=$((failures+1))
+grep -q "tri.dump: frame 0, line 5: BOX BOUNDS: a triclinic box" err.txt || { echo "FAIL: triclinic: $(cat err.txt)"; failures=$((failures+1)); }
 # Every second frame: a subset of the same run, within 2 sigma.
 "$granmix" sample "${run[@]}" --phi 0.5 --trajectory half.xyz --trajectory-every 0.2 > /dev/null || failures=$((failures+1))
 "$granmix" analyze half.xyz --blocks 4 --format json -o half.json 2>/dev/null || failures=$((failures+1))

@@ -135,3 +135,48 @@ TEST_CASE("mutated files are refused or read, never a crash", "[trajectory][fuzz
   CHECK(refused + read == 300);
   CHECK(refused > 0);
 }
+
+TEST_CASE("LAMMPS dumps: columns by name, atoms sorted by id, scaled coordinates, types mapped", "[trajectory][lammps]") {
+  const std::string path = scratch("a.dump");
+  write(path,
+        "ITEM: TIMESTEP\n200\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp pp\n1 11\n0 8\n-1 1\n"
+        "ITEM: ATOMS xs ys type id vx vy\n0.5 0.25 2 7 1.5 -1\n0.1 0.5 1 3 0.25 0\n");
+  const auto f = read_lammps_dump(path, "1=S,2=L", 0.005);
+  REQUIRE(f.size() == 1);
+  CHECK(f[0].time == Approx(1.0));  // 200 steps of 0.005
+  CHECK(f[0].Lx == 10.0);
+  CHECK(f[0].species == std::vector<std::uint8_t>{kSmall, kLarge});  // id 3 before id 7
+  CHECK(f[0].x[1] == 5.0);
+  CHECK(f[0].y[0] == 4.0);
+  CHECK(f[0].vx[1] == 1.5);
+  CHECK_THROWS_WITH(read_lammps_dump(path, "1=S"), Catch::Contains("type: '2' is not mapped"));
+  CHECK_THROWS_WITH(read_lammps_dump(path, "1=X"), Catch::Contains("species = 1=X"));
+  write(path, "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp pp\n0 5\n0 5\n0 1\nITEM: ATOMS id x y\n1 0 0\n");
+  CHECK_THROWS_WITH(read_lammps_dump(path), Catch::Contains("frame 0, line 9: ATOMS: no 'type' column"));
+}
+
+TEST_CASE("mutated LAMMPS dumps are refused or read, never a crash", "[trajectory][lammps][fuzz]") {
+  std::string valid;
+  for (int k = 0; k < 2; ++k)
+    valid += "ITEM: TIMESTEP\n" + std::to_string(k) +
+             "\nITEM: NUMBER OF ATOMS\n3\nITEM: BOX BOUNDS pp pp pp\n0 6\n0 6\n-1 1\nITEM: ATOMS id type x y vx vy\n"
+             "1 1 0.5 0.5 1 0\n2 2 3 3 0 1\n3 1 5 1 -1 -1\n";
+  const std::string path = scratch("fuzz.dump");
+  std::uint64_t state = 777;
+  auto next = [&state] { return state = state * 6364136223846793005ULL + 1442695040888963407ULL, state >> 33; };
+  int refused = 0, read = 0;
+  for (int k = 0; k < 300; ++k) {
+    std::string text = valid;
+    if (k % 2) text[next() % text.size()] = "0123456789 -.eE\nIT:"[next() % 19];
+    else text.resize(next() % text.size());
+    write(path, text);
+    try {
+      for (const auto& f : read_lammps_dump(path)) CHECK(f.species.size() == f.vy.size());
+      ++read;
+    } catch (const InputError&) {
+      ++refused;
+    }
+  }
+  CHECK(refused + read == 300);
+  CHECK(refused > 0);
+}

@@ -25,6 +25,16 @@ std::string format_xyz_frame(const Configuration& c, const ModelParameters& mode
 // `drop_truncated_tail`, which drops it.
 std::vector<Configuration> read_xyz_frames(const std::string& path, bool drop_truncated_tail = false);
 
+// LAMMPS text dump (`dump atom/custom`; docs/sampler.md §8): every frame's ITEM: TIMESTEP
+// (or ITEM: TIME, preferred when present), NUMBER OF ATOMS, BOX BOUNDS (orthogonal; a
+// triclinic box "xy xz yz" is refused), ATOMS with named columns in any order: id, type,
+// x|xs|xu (unscaled, scaled, unwrapped; likewise y), optional vx vy. Types map to species by
+// `types` ("1=S,2=L" by default); atoms are sorted by id when there is an id column. Frame
+// time: ITEM: TIME, else the timestep times `timestep` (1 by default). Throws InputError
+// naming file, frame, line and field.
+std::vector<Configuration> read_lammps_dump(const std::string& path, const std::string& types = "1=S,2=L",
+                                            double timestep = 1.0);
+
 // Appends frames to an extended-XYZ trajectory. With `resume_after` >= 0 an existing file is
 // first cut back to its frames with Time <= resume_after (written atomically), so a resumed
 // run continues it without duplicated or torn frames; otherwise the file is started anew.
