@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -21,6 +22,41 @@ std::string scratch(const std::string& name) {
   return (dir / name).string();
 }
 void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+// A small mutation fuzzer (fixed seed): `cases` mutations of `valid` by bit flips,
+// truncations and duplicated lines, each parsed by `parse`; every one must be read or refused
+// with an InputError (never a crash, a hang or another exception). Returns the refusals.
+// GRANMIX_FUZZ_CASES=N runs N cases instead of the default run's few hundred.
+int fuzz_cases(int fallback) {
+  const char* env = std::getenv("GRANMIX_FUZZ_CASES");
+  return env ? std::max(1, std::atoi(env)) : fallback;
+}
+
+template <class Parse>
+int fuzz(const std::string& valid, const std::string& path, std::uint64_t seed, int cases, Parse parse) {
+  cases = fuzz_cases(cases);
+  std::uint64_t state = seed;
+  auto next = [&state] { return state = state * 6364136223846793005ULL + 1442695040888963407ULL, state >> 33; };
+  int refused = 0;
+  for (int k = 0; k < cases; ++k) {
+    std::string text = valid;
+    switch (k % 3) {
+      case 0: text[next() % text.size()] ^= static_cast<char>(1 << (next() % 7)); break;
+      case 1: text.resize(next() % text.size()); break;
+      default: {
+        const size_t at = text.find('\n', next() % text.size());
+        if (at != std::string::npos) text.insert(at + 1, text.substr(0, text.find('\n') + 1));
+      }
+    }
+    write(path, text);
+    try {
+      for (const auto& f : parse(path)) CHECK(f.species.size() == f.x.size());
+    } catch (const InputError&) {
+      ++refused;
+    }
+  }
+  return refused;
+}
 Configuration small_state(double time) {
   ModelParameters m;
   FluidOptions o;
@@ -110,30 +146,7 @@ TEST_CASE("mutated files are refused or read, never a crash", "[trajectory][fuzz
   // A small mutation fuzzer (fixed seed): bit flips, truncations, duplicated lines of a valid file.
   const ModelParameters m;
   const std::string valid = format_xyz_frame(small_state(0.5), m) + format_xyz_frame(small_state(1.0), m);
-  const std::string path = scratch("fuzz.xyz");
-  std::uint64_t state = 12345;
-  auto next = [&state] { return state = state * 6364136223846793005ULL + 1442695040888963407ULL, state >> 33; };
-  int refused = 0, read = 0;
-  for (int k = 0; k < 300; ++k) {
-    std::string text = valid;
-    switch (k % 3) {
-      case 0: text[next() % text.size()] ^= static_cast<char>(1 << (next() % 7)); break;
-      case 1: text.resize(next() % text.size()); break;
-      default: {
-        const size_t at = text.find('\n', next() % text.size());
-        if (at != std::string::npos) text.insert(at + 1, text.substr(0, text.find('\n') + 1));
-      }
-    }
-    write(path, text);
-    try {
-      for (const auto& f : read_xyz_frames(path)) CHECK(f.species.size() == f.x.size());
-      ++read;
-    } catch (const InputError&) {
-      ++refused;
-    }
-  }
-  CHECK(refused + read == 300);
-  CHECK(refused > 0);
+  CHECK(fuzz(valid, scratch("fuzz.xyz"), 12345, 300, [](const std::string& p) { return read_xyz_frames(p); }) > 0);
 }
 
 TEST_CASE("LAMMPS dumps: columns by name, atoms sorted by id, scaled coordinates, types mapped", "[trajectory][lammps]") {
@@ -161,22 +174,5 @@ TEST_CASE("mutated LAMMPS dumps are refused or read, never a crash", "[trajector
     valid += "ITEM: TIMESTEP\n" + std::to_string(k) +
              "\nITEM: NUMBER OF ATOMS\n3\nITEM: BOX BOUNDS pp pp pp\n0 6\n0 6\n-1 1\nITEM: ATOMS id type x y vx vy\n"
              "1 1 0.5 0.5 1 0\n2 2 3 3 0 1\n3 1 5 1 -1 -1\n";
-  const std::string path = scratch("fuzz.dump");
-  std::uint64_t state = 777;
-  auto next = [&state] { return state = state * 6364136223846793005ULL + 1442695040888963407ULL, state >> 33; };
-  int refused = 0, read = 0;
-  for (int k = 0; k < 300; ++k) {
-    std::string text = valid;
-    if (k % 2) text[next() % text.size()] = "0123456789 -.eE\nIT:"[next() % 19];
-    else text.resize(next() % text.size());
-    write(path, text);
-    try {
-      for (const auto& f : read_lammps_dump(path)) CHECK(f.species.size() == f.vy.size());
-      ++read;
-    } catch (const InputError&) {
-      ++refused;
-    }
-  }
-  CHECK(refused + read == 300);
-  CHECK(refused > 0);
+  CHECK(fuzz(valid, scratch("fuzz.dump"), 777, 300, [](const std::string& p) { return read_lammps_dump(p); }) > 0);
 }
