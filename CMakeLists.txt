@@ -15,6 +15,15 @@ option(GRANMIX_WERROR "Treat compiler warnings as errors" OFF)
 option(GRANMIX_BUILD_TESTS "Build the Catch2 tests" ON)
 option(GRANMIX_BUILD_BENCH "Build the benchmarks" ON)
 option(GRANMIX_BUILD_APPS "Build the granmix command-line tool" ON)
+# AddressSanitizer + UndefinedBehaviorSanitizer + float-cast-overflow (which GCC's
+# `undefined` leaves out) on everything, stopping at the first report (scripts/test.sh runs
+# the fast tests and the fuzzers with it).
+option(GRANMIX_SANITIZE "Build with ASan, UBSan and -fsanitize=float-cast-overflow" OFF)
+if(GRANMIX_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+endif()
 
 # Every binary (CLI, tests, benchmarks) lands in build/bin.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -262,7 +262,32 @@ Sampler Sampler::resume(const std::string& path) {
     *v = r.get_vector<double>();
   const double wall = r.get<double>();
   const std::string sim_state = r.get_string();
+  // Checked like the state (a valid checksum is not valid contents): options, counters and
+  // every restored array's size, before anything indexes with them.
+  auto bad = [&path](const std::string& why) {
+    throw SimulationError(path + ": checkpoint " + why + " (not a checkpoint this sampler wrote)");
+  };
+  {
+    SampleOptions check = o;
+    check.checkpoint_path = path;
+    std::string why;
+    if (!check.IsValid(&why)) bad("options: " + why);
+  }
+  if (!std::isfinite(start_time) || !std::isfinite(wall) || wall < 0) bad("times are not finite");
+  if (block < 0 || block > o.blocks || sample < 0) bad("block counters are out of range");
+  const std::uint64_t expected_blocks =
+      in_production ? static_cast<std::uint64_t>(std::min(block + 1, o.blocks)) : 0;
+  if (blocks.size() != expected_blocks) bad("holds " + std::to_string(blocks.size()) + " blocks, not " + std::to_string(expected_blocks));
+  for (const auto& b : blocks)
+    for (const auto& v : b.histogram.counts)
+      if (!v.empty() && v.size() != static_cast<size_t>(o.contact_bins)) bad("holds a contact histogram of another size");
+  if (profiles.bins < 0 || profiles.bins > 10000000) bad("holds an implausible profile");
+  for (const auto* v : {&profiles.covered, &profiles.count_S, &profiles.count_L, &profiles.q4_sum, &profiles.kinetic_S,
+                        &profiles.kinetic_L})
+    if (v->size() != static_cast<size_t>(profiles.bins)) bad("holds profiles of inconsistent sizes");
+  if (profiles.bins > 0 && !(std::isfinite(profiles.width) && profiles.width > 0)) bad("holds a profile bin width <= 0");
   auto state = std::make_unique<State>(Simulation::from_state(sim_state), o);
+  if (block == o.blocks ? false : sample >= state->samples_per_block()) bad("sample counter is out of range");
   state->options.checkpoint_path = path;  // keep writing where we resumed from
   state->start_time = start_time;
   state->in_production = in_production;

@@ -1033,6 +1033,20 @@ Simulation Simulation::from_state(std::string_view state) {
   e->events_since_renumber = r.get<std::uint64_t>();
   const auto n = r.get<std::uint64_t>();
   if (n > body.size()) throw SimulationError("state: implausible particle count");
+  // A checksum detects corruption, not a state that was valid when written by another build
+  // or crafted: every restored number is checked before the engine trusts it.
+  auto bad = [](const std::string& field, const std::string& why) {
+    throw SimulationError("state: " + field + " " + why + " (not a state this engine wrote)");
+  };
+  if (n < 2 || n >= static_cast<std::uint64_t>(kMaxParticles)) bad("N = " + std::to_string(n), "outside [2, 2^28)");
+  if (!(std::isfinite(e->Lx) && std::isfinite(e->Ly) && e->Lx > 0 && e->Ly > 0))
+    bad("box " + format_number(e->Lx) + " x " + format_number(e->Ly), "is not finite and positive");
+  // More than ~1e8 area per disk would ask the cell grid for absurd memory.
+  if (e->Lx * e->Ly > 1e8 * static_cast<double>(n)) bad("box", "is implausibly large for N disks");
+  for (auto [name, v] : {std::pair<const char*, double>{"time", e->now}, {"t_ref", e->t_ref}, {"rate", e->rate},
+                         {"rate_limit", e->rate_limit}})
+    if (!std::isfinite(v)) bad(name, "is not finite");
+  if (!(e->scale_ref > 0 && e->scale_ref <= 1)) bad("diameter scale " + format_number(e->scale_ref), "outside (0, 1]");
   e->set_constants();
   e->H.resize(n);
   e->C.resize(n);
@@ -1051,11 +1065,26 @@ Simulation Simulation::from_state(std::string_view state) {
     p.counter = r.get<std::uint32_t>();
     p.species = r.get<std::uint8_t>();
     p.t = e->now;
+    const std::string who = "particle " + std::to_string(i);
+    if (p.species > 1) bad(who, "has species " + std::to_string(p.species));
+    if (!(std::isfinite(p.vx) && std::isfinite(p.vy) && std::abs(p.vx) < 1e150 && std::abs(p.vy) < 1e150))
+      bad(who, "has a non-finite velocity");
+    if (!(p.x >= 0 && p.x < e->Lx && p.y >= 0 && p.y < e->Ly)) bad(who, "is outside the box");
+    if (c.id >= n) bad(who, "has id " + std::to_string(c.id) + " >= N");
   }
   if (r.position() != body.size()) throw SimulationError("state: trailing data");
+  {
+    std::vector<bool> seen(n, false);
+    for (const Cold& c : e->C) {
+      if (seen[c.id]) bad("id " + std::to_string(c.id), "appears twice");
+      seen[c.id] = true;
+    }
+  }
   e->set_cells();
   e->rebuild();
-  return Simulation(std::move(e));
+  Simulation restored(std::move(e));
+  restored.check_no_overlaps();  // throws SimulationError naming the pair
+  return restored;
 }
 
 }  // namespace granmix::sim

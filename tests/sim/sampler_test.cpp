@@ -4,8 +4,14 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iterator>
 #include <numbers>
 
+#include "granmix/core/errors.hpp"
+#include "granmix/core/files.hpp"
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/sampler.hpp"
 #include "granmix/theory/steady_state.hpp"
@@ -244,4 +250,65 @@ TEST_CASE("checkpoint and resume reproduce the uninterrupted run bit for bit", "
   const Configuration ca = uninterrupted.simulation().configuration(), cb = resumed.simulation().configuration();
   CHECK(ca.x == cb.x);
   CHECK(ca.vx == cb.vx);
+}
+
+TEST_CASE("checkpoints with a valid checksum over mutated contents are refused, never trusted", "[sim][sampler][checkpoint][fuzz]") {
+  // Structure-aware mutation fuzzer (fixed seed): flip bytes of the sampler's fields or of the
+  // embedded simulation state, then recompute both checksums, so only the contents' checks
+  // stand between a crafted file and the engine. Each case must resume (and hold no overlap)
+  // or throw SimulationError / ParameterError.
+  ModelParameters m;
+  FluidOptions f;
+  f.N = 60;
+  f.area_fraction = 0.5;
+  SampleOptions o;
+  o.equilibrate = 0.2, o.time = 1, o.sample_interval = 0.1, o.blocks = 2, o.checkpoint_every = 0.5;
+  o.checkpoint_path = "granmix_sampler_fuzz.ckpt";
+  Sampler first(Simulation(m, make_fluid(m, f, 25.0, 3), 2), o);
+  first.stop_after_checkpoints(2);
+  CHECK_THROWS_AS(first.run(), SamplerInterrupted);
+  std::string valid;
+  {
+    std::ifstream in(o.checkpoint_path, std::ios::binary);
+    valid.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const std::size_t inner_size = Sampler::resume(o.checkpoint_path).simulation().state().size();
+  REQUIRE(valid.size() > inner_size + 8);
+  const std::size_t inner_begin = valid.size() - 8 - inner_size;  // the state is the body's last string
+  auto reseal = [&](std::string& file) {
+    std::string inner = file.substr(inner_begin, inner_size);
+    const std::uint64_t h_inner = granmix::fnv1a(std::string_view(inner).substr(0, inner.size() - 8));
+    std::memcpy(&inner[inner.size() - 8], &h_inner, 8);
+    file.replace(inner_begin, inner_size, inner);
+    const std::uint64_t h = granmix::fnv1a(std::string_view(file).substr(0, file.size() - 8));
+    std::memcpy(&file[file.size() - 8], &h, 8);
+  };
+  std::uint64_t state = 99;
+  auto next = [&state] { return state = state * 6364136223846793005ULL + 1442695040888963407ULL, state >> 33; };
+  const char* env = std::getenv("GRANMIX_FUZZ_CASES");
+  const int cases = env ? std::max(1, std::atoi(env)) : 400;
+  int refused = 0, resumed = 0;
+  for (int k = 0; k < cases; ++k) {
+    std::string file = valid;
+    const std::size_t span = valid.size() - 8 - 8;  // never the stored checksums themselves
+    for (int flips = 1 + static_cast<int>(next() % 3); flips > 0; --flips) {
+      std::size_t at = next() % span;
+      if (at >= inner_begin + inner_size - 8 && at < inner_begin + inner_size) at = inner_begin;  // the inner checksum
+      file[at] = static_cast<char>(next() & 0xff);
+    }
+    reseal(file);
+    { std::ofstream(o.checkpoint_path, std::ios::binary) << file; }
+    try {
+      Sampler s = Sampler::resume(o.checkpoint_path);
+      s.simulation().check_no_overlaps();
+      ++resumed;
+    } catch (const SimulationError&) {
+      ++refused;
+    } catch (const granmix::ParameterError&) {
+      ++refused;
+    }
+  }
+  std::remove(o.checkpoint_path.c_str());
+  CHECK(refused + resumed == cases);
+  CHECK(refused > cases / 10);
 }
