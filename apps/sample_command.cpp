@@ -1,8 +1,10 @@
 // `granmix sample`: run the embedded EDMD sampler at one state point and report
 // T_i, chi_ij (two routes), Z, order parameters with block-averaging errors.
 #include <fmt/format.h>
+#include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -37,6 +39,15 @@ struct SampleFlags {
 };
 
 void write_text(const fs::path& path, const std::string& text) { write_output(path.string(), text); }
+
+// SIGTERM / SIGINT: the sampler stops at its next snapshot, writes a checkpoint (with --out)
+// and the run exits 128 + signal, resumable with --resume (docs/sampler.md §7).
+std::atomic<bool> g_stop{false};
+std::atomic<int> g_signal{0};
+extern "C" void request_stop(int signal) {
+  g_signal.store(signal);
+  g_stop.store(true);
+}
 
 int run_sample(SampleFlags f) {
   if (f.format != "json" && f.format != "table") throw ParameterError("format", f.format, "{json, table}");
@@ -129,7 +140,21 @@ int run_sample(SampleFlags f) {
     if (!tty) return;
     std::cerr << fmt::format("\r{:5.1f}%  {:.3g} collisions/s  ETA {:.0f} s   ", 100 * done, rate, eta) << std::flush;
   };
-  const sim::SampleResult r = sampler->run(progress);
+  struct sigaction action {};
+  action.sa_handler = request_stop;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGTERM, &action, nullptr);
+  sigaction(SIGINT, &action, nullptr);
+  sampler->set_stop_flag(&g_stop);
+  sim::SampleResult r;
+  try {
+    r = sampler->run(progress);
+  } catch (const sim::SamplerInterrupted& e) {
+    if (tty) std::cerr << '\n';
+    std::cerr << "granmix sample: " << e.what()
+              << (out_dir.empty() ? "" : "; continue with: granmix sample --resume " + out_dir.string()) << '\n';
+    return 128 + g_signal.load();
+  }
   if (tty) std::cerr << '\n';
   nlohmann::json validation;
   if (f.validate) {

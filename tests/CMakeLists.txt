@@ -53,6 +53,8 @@ if(GRANMIX_BUILD_APPS)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/trajectory_test.sh $<TARGET_FILE:granmix>)
   add_test(NAME cli/analyze_trajectories
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/analyze_test.sh $<TARGET_FILE:granmix>)
+  add_test(NAME cli/signals_end_runs_cleanly
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/signal_test.sh $<TARGET_FILE:granmix>)
   add_test(NAME cli/print_config_templates
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/print_config_test.sh $<TARGET_FILE:granmix>)
   add_test(NAME docs/readme_examples_run

@@ -81,6 +81,7 @@ struct Sampler::State {
   ProfileAccumulator profiles;
   double production_wall = 0;
   int stop_after = -1;
+  const std::atomic<bool>* stop_flag = nullptr;
 
   State(Simulation s, const SampleOptions& o) : sim(std::move(s)), options(o) {}
 
@@ -302,6 +303,7 @@ Sampler Sampler::resume(const std::string& path) {
 const Simulation& Sampler::simulation() const { return state_->sim; }
 const SampleOptions& Sampler::options() const { return state_->options; }
 void Sampler::stop_after_checkpoints(int count) { state_->stop_after = count; }
+void Sampler::set_stop_flag(const std::atomic<bool>* flag) { state_->stop_flag = flag; }
 
 void Sampler::set_frame_callback(int every, FrameCallback frame) {
   if (every < 0) throw ParameterError("trajectory-every", std::to_string(every), "[0, inf) snapshots");
@@ -318,6 +320,16 @@ SampleResult Sampler::run(const ProgressCallback& progress) {
   const std::uint64_t collisions_at_start = s.sim.statistics().total_collisions();
   int checkpoints_this_run = 0;
   while (!(s.in_production && s.block >= s.options.blocks)) {
+    if (s.stop_flag && s.stop_flag->load()) {
+      std::string where = "no checkpoint path: nothing saved";
+      if (!s.options.checkpoint_path.empty()) {
+        s.sim.resynchronize();
+        if (s.in_production) s.production_wall += std::chrono::duration<double>(clock::now() - wall_start).count();
+        detail::write_file_atomically(s.options.checkpoint_path, s.serialize());
+        where = "checkpoint written at t = " + format_number(s.sim.time());
+      }
+      throw SamplerInterrupted("stopped by a signal (" + where + ")");
+    }
     const double milestone = s.in_production ? s.sample_time(s.block, s.sample) : s.t_eq();
     const double t_ckpt = ce > 0 ? s.checkpoint_time(s.checkpoints_done + 1) : INFINITY;
     if (t_ckpt < milestone) {

@@ -5,6 +5,7 @@
 // error. Checkpoints are atomic and resuming reproduces the uninterrupted run bit
 // for bit.
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -86,6 +87,12 @@ class Sampler {
   // it at the same times). Not part of a checkpoint: set it again after resume().
   using FrameCallback = std::function<void(const Configuration&)>;
   void set_frame_callback(int every, FrameCallback frame);
+
+  // When *flag becomes true (a signal handler sets it), run() writes a checkpoint at the
+  // current time (if the sampler has a checkpoint path) and throws SamplerInterrupted. That
+  // checkpoint resumes a valid continuation; bit-identical resumes come from the periodic
+  // checkpoints (writing one resynchronizes the engine, which is part of the trajectory).
+  void set_stop_flag(const std::atomic<bool>* flag);
 
   // Stops the run after the next checkpoint is written (tests use it to emulate a kill).
   void stop_after_checkpoints(int count);
