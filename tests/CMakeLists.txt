@@ -24,39 +24,31 @@ granmix_set_warnings(granmix_theory_tests)
 catch_discover_tests(granmix_theory_tests TEST_PREFIX "theory/")
 
 if(GRANMIX_BUILD_APPS)
+  # granmix_cli_test(NAME SCRIPT [TIMEOUT s]): tests/cli/SCRIPT.sh run on the built CLI as cli/NAME.
+  function(granmix_cli_test name script)
+    cmake_parse_arguments(ARG "" "TIMEOUT" "" ${ARGN})
+    add_test(NAME cli/${name}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${script}.sh $<TARGET_FILE:granmix>)
+    if(ARG_TIMEOUT)
+      set_tests_properties(cli/${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT})
+    endif()
+  endfunction()
   add_test(NAME cli/predict_errors
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/predict_cli_test.sh $<TARGET_FILE:granmix>
                    ${CMAKE_CURRENT_SOURCE_DIR}/data)
-  add_test(NAME cli/scan_resume_failures_mpi
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/scan_cli_test.sh $<TARGET_FILE:granmix>)
-  set_tests_properties(cli/scan_resume_failures_mpi PROPERTIES TIMEOUT 600)
-  add_test(NAME cli/fit_end_to_end_and_bad_tables
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fit_cli_test.sh $<TARGET_FILE:granmix>)
-  set_tests_properties(cli/fit_end_to_end_and_bad_tables PROPERTIES TIMEOUT 600)
-  add_test(NAME cli/coexist_equilibrium_and_single_phases
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/coexist_cli_test.sh $<TARGET_FILE:granmix>)
-  set_tests_properties(cli/coexist_equilibrium_and_single_phases PROPERTIES TIMEOUT 900)
-  add_test(NAME cli/coexist_hot_crystal_lever_rule
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/coexist_physics_test.sh $<TARGET_FILE:granmix>)
-  set_tests_properties(cli/coexist_hot_crystal_lever_rule PROPERTIES TIMEOUT 1800)
-  add_test(NAME cli/sample_errors_and_outputs
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sample_cli_test.sh $<TARGET_FILE:granmix>)
-  add_test(NAME cli/chi_tables_carry_their_model
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/table_model_cli_test.sh $<TARGET_FILE:granmix>)
-  add_test(NAME cli/output_and_input_safety
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/output_and_input_safety_test.sh $<TARGET_FILE:granmix>)
-  add_test(NAME cli/every_flag_bad_numbers
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/every_flag_bad_numbers_test.sh $<TARGET_FILE:granmix>)
-  add_test(NAME cli/fit_temperature_chi_model
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fit_chi_model_test.sh $<TARGET_FILE:granmix>)
-  add_test(NAME cli/trajectory_output
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/trajectory_test.sh $<TARGET_FILE:granmix>)
-  add_test(NAME cli/analyze_trajectories
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/analyze_test.sh $<TARGET_FILE:granmix>)
-  add_test(NAME cli/signals_end_runs_cleanly
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/signal_test.sh $<TARGET_FILE:granmix>)
-  add_test(NAME cli/print_config_templates
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/print_config_test.sh $<TARGET_FILE:granmix>)
+  granmix_cli_test(scan_resume_failures_mpi scan_cli_test TIMEOUT 600)
+  granmix_cli_test(fit_end_to_end_and_bad_tables fit_cli_test TIMEOUT 600)
+  granmix_cli_test(coexist_equilibrium_and_single_phases coexist_cli_test TIMEOUT 900)
+  granmix_cli_test(coexist_hot_crystal_lever_rule coexist_physics_test TIMEOUT 1800)
+  granmix_cli_test(sample_errors_and_outputs sample_cli_test)
+  granmix_cli_test(chi_tables_carry_their_model table_model_cli_test)
+  granmix_cli_test(output_and_input_safety output_and_input_safety_test)
+  granmix_cli_test(every_flag_bad_numbers every_flag_bad_numbers_test)
+  granmix_cli_test(fit_temperature_chi_model fit_chi_model_test)
+  granmix_cli_test(trajectory_output trajectory_test)
+  granmix_cli_test(analyze_trajectories analyze_test)
+  granmix_cli_test(signals_end_runs_cleanly signal_test)
+  granmix_cli_test(print_config_templates print_config_test)
   add_test(NAME docs/readme_examples_run
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_examples_test.sh $<TARGET_FILE:granmix>
                    ${PROJECT_SOURCE_DIR}/README.md)
