@@ -4,12 +4,8 @@
 # written through); integer flags are decimal and bounded (no wrap, no octal); non-finite,
 # denormal or bias-breaking values of aspect, dt, sample-interval exit 2 naming the flag.
 # Usage: output_and_input_safety_test.sh GRANMIX
-set -u
-granmix=$1
-failures=0
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+# shellcheck source=scratch.sh
+source "$(dirname "$0")/scratch.sh"
 
 # A FIFO: written through (a reader gets the JSON), still a FIFO afterwards.
 mkfifo "$tmp/fifo"

@@ -2,13 +2,8 @@
 # `granmix sample`: bad input exits non-zero naming the flag; a small run writes
 # its outputs, its chi table feeds `granmix predict`, and --resume continues a
 # checkpointed run to the same result. Usage: sample_cli_test.sh GRANMIX
-set -u
-granmix=$1
-failures=0
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-
-source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+# shellcheck source=scratch.sh
+source "$(dirname "$0")/scratch.sh"
 
 s=(sample --time 0.2 --equilibrate 0 --sample-interval 0.05 --blocks 2)
 expect_error "--phi = 0.9 is outside the allowed range (0, 0.82] for --init fluid" "${s[@]}" --N 200 --phi 0.9
