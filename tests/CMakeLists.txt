@@ -17,7 +17,8 @@ add_executable(granmix_theory_tests
   theory/chi_reference_test.cpp
   theory/coexistence_test.cpp
   theory/steady_state_test.cpp
-  theory/transient_test.cpp)
+  theory/transient_test.cpp
+  theory/sonine_test.cpp)
 target_link_libraries(granmix_theory_tests PRIVATE granmix::theory Catch2::Catch2WithMain GSL::gsl)
 target_compile_definitions(granmix_theory_tests PRIVATE GRANMIX_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 granmix_set_warnings(granmix_theory_tests)

@@ -1,0 +1,401 @@
+// First Sonine correction: docs/kinetic-theory.md §8 (Eqs. 31-37).
+#include "granmix/theory/sonine.hpp"
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_integration.h>
+#include <gsl/gsl_roots.h>
+
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <numbers>
+#include <sstream>
+#include <vector>
+
+#include "granmix/core/errors.hpp"
+#include "granmix/theory/transient.hpp"
+
+namespace granmix::theory {
+namespace {
+
+constexpr int kNodes = 6;  // Gauss rules exact to degree 11; the integrands have degree <= 8 (Eq. 33)
+constexpr int kLambdaNodes = 9;  // Chebyshev interpolation exact to degree 8; the moments have degree <= 6
+
+struct Rule {
+  std::vector<double> x, w;
+};
+
+// GSL's fixed-order rules: Hermite with weight exp(-x^2/2) (normalised to a standard
+// normal) and generalised Laguerre with weight u^alpha exp(-u).
+Rule fixed_rule(const gsl_integration_fixed_type* type, double b, double alpha, double normalisation) {
+  gsl_integration_fixed_workspace* w = gsl_integration_fixed_alloc(type, kNodes, 0.0, b, alpha, 0.0);
+  Rule r;
+  const double* x = gsl_integration_fixed_nodes(w);
+  const double* wt = gsl_integration_fixed_weights(w);
+  for (int k = 0; k < kNodes; ++k) {
+    r.x.push_back(x[k]);
+    r.w.push_back(wt[k] / normalisation);
+  }
+  gsl_integration_fixed_free(w);
+  return r;
+}
+
+struct Rules {
+  Rule normal, laguerre0, laguerre_half;
+  Rules()
+      : normal(fixed_rule(gsl_integration_fixed_hermite, 0.5, 0.0, std::sqrt(2.0 * std::numbers::pi))),
+        laguerre0(fixed_rule(gsl_integration_fixed_laguerre, 1.0, 0.0, 1.0)),
+        laguerre_half(fixed_rule(gsl_integration_fixed_laguerre, 1.0, 0.5, 1.0)) {}
+};
+const Rules& rules() {
+  static const Rules r;
+  return r;
+}
+
+inline double sonine2(double x) { return 0.5 * x * x - 2.0 * x + 1.0; }  // S_2 in 2D, Eq. (31)
+
+// The integrand of Eq. (32) in scaled variables at one point: x = g / s, w = W / (s sqrt(lambda (1 - lambda))),
+// impact normal e_x, approaching (x1 < 0). Accumulates weight * {1, S_i, S_j} x {1, d2, d4}.
+void accumulate(double A, double lambda, double x1, double x2, double w1, double w2, double weight, double out[9]) {
+  const double mu = 1.0 - lambda, r = std::sqrt(lambda * mu);
+  const double vx = lambda * x1 + r * w1, vy = lambda * x2 + r * w2;  // v_i / s
+  const double x2n = x1 * x1 + x2 * x2, w2n = w1 * w1 + w2 * w2, xw = x1 * w1 + x2 * w2;
+  const double ci2 = 0.5 * (lambda * x2n + 2.0 * r * xw + mu * w2n);  // m_i v_i^2 / (2 T_i)
+  const double cj2 = 0.5 * (mu * x2n - 2.0 * r * xw + lambda * w2n);
+  const double v2 = vx * vx + vy * vy;
+  const double px = vx - A * x1;  // v_i' / s, Eq. (3) with g.n = s x1, n = e_x
+  const double p2 = px * px + vy * vy;
+  const double d2 = p2 - v2, d4 = p2 * p2 - v2 * v2;
+  const double si = sonine2(ci2), sj = sonine2(cj2);
+  const double f[3] = {1.0, d2, d4};
+  for (int k = 0; k < 3; ++k) {
+    out[3 * k + 0] += weight * f[k];
+    out[3 * k + 1] += weight * f[k] * si;
+    out[3 * k + 2] += weight * f[k] * sj;
+  }
+}
+
+}  // namespace
+
+PairMoments pair_moments_by_quadrature(double A, double lambda) {
+  if (!(lambda > 0.0 && lambda < 1.0)) throw ParameterError("lambda", lambda, "(0, 1)");
+  const Rules& R = rules();
+  double sum[9] = {};
+  // E[|x1| Theta(-x1) h(x1)] over a standard normal x1 = -t: (1/sqrt(2 pi)) int_0^inf t e^{-t^2/2} H(t) dt,
+  // H(t) = h(-t). With u = t^2/2 the even part of H is a polynomial in u (Laguerre, alpha = 0) and
+  // the odd part t times one (Laguerre, alpha = 1/2, factor sqrt 2): exact for polynomial h.
+  const double c = 1.0 / std::sqrt(2.0 * std::numbers::pi);
+  for (int part = 0; part < 2; ++part) {
+    const Rule& L = part == 0 ? R.laguerre0 : R.laguerre_half;
+    for (std::size_t k = 0; k < L.x.size(); ++k) {
+      const double t = std::sqrt(2.0 * L.x[k]);
+      // even: (H(t) + H(-t)) / 2; odd: sqrt 2 (H(t) - H(-t)) / (2 t)
+      const double wt_plus = part == 0 ? 0.5 * L.w[k] : std::numbers::sqrt2 * L.w[k] / (2.0 * t);
+      const double wt_minus = part == 0 ? 0.5 * L.w[k] : -wt_plus;
+      for (std::size_t a = 0; a < R.normal.x.size(); ++a)
+        for (std::size_t b = 0; b < R.normal.x.size(); ++b)
+          for (std::size_t d = 0; d < R.normal.x.size(); ++d) {
+            const double w3 = c * R.normal.w[a] * R.normal.w[b] * R.normal.w[d];
+            accumulate(A, lambda, -t, R.normal.x[a], R.normal.x[b], R.normal.x[d], w3 * wt_plus, sum);
+            accumulate(A, lambda, t, R.normal.x[a], R.normal.x[b], R.normal.x[d], w3 * wt_minus, sum);
+          }
+    }
+  }
+  // The impact direction: the integrand is invariant under a common rotation, so the
+  // integral over the normal's angle is 2 pi times the value at n = e_x (Eq. 32).
+  const double two_pi = 2.0 * std::numbers::pi;
+  PairMoments m;
+  PairMomentCoefficients* parts[3] = {&m.frequency, &m.second, &m.fourth};
+  for (int k = 0; k < 3; ++k) *parts[k] = {two_pi * sum[3 * k + 1], two_pi * sum[3 * k + 2], two_pi * sum[3 * k]};
+  return m;
+}
+
+namespace {
+
+using PairPolynomials = std::array<std::array<double, 9>, 6>;
+
+// Chebyshev coefficients in t = 2 lambda - 1 of the six linear parts for one A
+// (the moments are polynomials of degree <= 6 in lambda, Eq. 33), cached by A:
+// every state point of a phi scan shares them.
+PairPolynomials pair_polynomials(double A) {
+  static std::mutex mutex;
+  static std::map<double, PairPolynomials> cache;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (auto it = cache.find(A); it != cache.end()) return it->second;
+  }
+  std::array<std::array<double, kLambdaNodes>, 6> values{};
+  for (int k = 0; k < kLambdaNodes; ++k) {
+    const double t = std::cos(std::numbers::pi * (k + 0.5) / kLambdaNodes);
+    const PairMoments m = pair_moments_by_quadrature(A, 0.5 * (t + 1.0));
+    const PairMomentCoefficients* parts[2] = {&m.second, &m.fourth};
+    for (int p = 0; p < 2; ++p) {
+      values[3 * p + 0][k] = parts[p]->maxwellian;
+      values[3 * p + 1][k] = parts[p]->own;
+      values[3 * p + 2][k] = parts[p]->partner;
+    }
+  }
+  PairPolynomials poly{};
+  for (int q = 0; q < 6; ++q)
+    for (int m = 0; m < kLambdaNodes; ++m) {
+      double c = 0.0;
+      for (int k = 0; k < kLambdaNodes; ++k)
+        c += values[q][k] * std::cos(std::numbers::pi * m * (k + 0.5) / kLambdaNodes);
+      poly[q][m] = (m == 0 ? 1.0 : 2.0) * c / kLambdaNodes;
+    }
+  std::lock_guard<std::mutex> lock(mutex);
+  cache.emplace(A, poly);
+  return poly;
+}
+
+// Clenshaw sum of a Chebyshev series at t in [-1, 1].
+inline double chebyshev(const std::array<double, 9>& c, double t) {
+  double b1 = 0.0, b2 = 0.0;
+  for (int m = kLambdaNodes - 1; m >= 1; --m) {
+    const double b0 = 2.0 * t * b1 - b2 + c[m];
+    b2 = b1;
+    b1 = b0;
+  }
+  return t * b1 - b2 + c[0];
+}
+
+}  // namespace
+
+SonineBalance::SonineBalance(const EnergyBalance& maxwellian) : maxwellian_(maxwellian) {
+  const Mixture& m = maxwellian_.mixture();
+  for (int i = 0; i < kSpecies; ++i)
+    for (int j = 0; j < kSpecies; ++j) {
+      const double mu_ji = m.mass(j) / (m.mass(i) + m.mass(j));
+      const double A = mu_ji * (1.0 + maxwellian_.restitution()(i, j));
+      pair_[i][j].poly = pair_polynomials(A);
+      pair_[i][j].prefactor = maxwellian_.number_density(j) * m.contact_distance(i, j) *
+                              maxwellian_.contact_values()(i, j);
+    }
+}
+
+SonineBalance::Evaluated SonineBalance::evaluate(int i, int j, const Temperatures& T) const {
+  const Mixture& m = maxwellian_.mixture();
+  const double ti = T[i] / m.mass(i), tj = T[j] / m.mass(j);
+  const double s2 = ti + tj;
+  const double t = 2.0 * ti / s2 - 1.0;  // 2 lambda - 1
+  Evaluated e;
+  e.s = std::sqrt(s2);
+  const Pair& p = pair_[i][j];
+  for (int k = 0; k < 3; ++k) {
+    e.second[k] = chebyshev(p.poly[k], t);
+    e.fourth[k] = chebyshev(p.poly[3 + k], t);
+  }
+  return e;
+}
+
+namespace {
+// Coefficients of a_i and a_j: for a self pair both distributions carry the same a_i.
+inline double linear(const double c[3], int i, int j, const SonineCoefficients& a) {
+  return c[0] + a[i] * c[1] + a[j] * c[2];
+}
+}  // namespace
+
+double SonineBalance::collision_frequency(int i, int j, const Temperatures& T, const SonineCoefficients& a) const {
+  const Mixture& m = maxwellian_.mixture();
+  const double ti = T[i] / m.mass(i), tj = T[j] / m.mass(j);
+  const double lambda = ti / (ti + tj);
+  // The frequency is not on the hot path: evaluated by quadrature (lambda = 1/2 for a self pair).
+  const double mu_ji = m.mass(j) / (m.mass(i) + m.mass(j));
+  const PairMoments pm = pair_moments_by_quadrature(mu_ji * (1.0 + maxwellian_.restitution()(i, j)), lambda);
+  const double c[3] = {pm.frequency.maxwellian, pm.frequency.own, pm.frequency.partner};
+  return pair_[i][j].prefactor * std::sqrt(ti + tj) * linear(c, i, j, a);
+}
+
+double SonineBalance::collisional_loss_rate(int i, int j, const Temperatures& T, const SonineCoefficients& a) const {
+  const Evaluated e = evaluate(i, j, T);
+  const double rate_v2 = pair_[i][j].prefactor * e.s * e.s * e.s * linear(e.second, i, j, a);
+  return -0.5 * maxwellian_.mixture().mass(i) * rate_v2;
+}
+
+double SonineBalance::fourth_moment_rate(int i, int j, const Temperatures& T, const SonineCoefficients& a) const {
+  const Evaluated e = evaluate(i, j, T);
+  const double s2 = e.s * e.s;
+  return pair_[i][j].prefactor * e.s * s2 * s2 * linear(e.fourth, i, j, a);
+}
+
+Temperatures SonineBalance::time_derivative(const Temperatures& T, const SonineCoefficients& a) const {
+  Temperatures F{};
+  for (int i = 0; i < kSpecies; ++i) {
+    F[i] = maxwellian_.bath_input_rate(i, T);
+    for (int j = 0; j < kSpecies; ++j) F[i] -= collisional_loss_rate(i, j, T, a);
+  }
+  return F;
+}
+
+SonineCoefficients SonineBalance::stationary_cumulants(const Temperatures& T, bool cooling_state) const {
+  const Mixture& m = maxwellian_.mixture();
+  const Driving& d = maxwellian_.driving();
+  // Row i: M[i][0] a_S + M[i][1] a_L + b_i = 0.
+  double M[2][2] = {{0, 0}, {0, 0}}, b[2] = {0, 0};
+  for (int i = 0; i < kSpecies; ++i) {
+    const double theta = T[i] / m.mass(i);
+    for (int j = 0; j < kSpecies; ++j) {
+      const Evaluated e = evaluate(i, j, T);
+      const double s2 = e.s * e.s;
+      const double c4 = pair_[i][j].prefactor * e.s * s2 * s2, c2 = pair_[i][j].prefactor * e.s * s2;
+      // Eq. (34)/(36): sum_j R4_ij - 8 theta_i sum_j R2_ij (the bath's and the cooling's shared part)
+      double own = c4 * e.fourth[1] - 8.0 * theta * c2 * e.second[1];
+      double partner = c4 * e.fourth[2] - 8.0 * theta * c2 * e.second[2];
+      b[i] += c4 * e.fourth[0] - 8.0 * theta * c2 * e.second[0];
+      if (cooling_state) own -= 8.0 * theta * c2 * e.second[0];  // the a_i of <v^4> = 8 theta^2 (1 + a_i), Eq. (36)
+      M[i][i] += own;
+      M[i][j] += partner;
+    }
+    // Langevin friction: -32 gamma theta_i^2 a_i (Eq. 34); white noise adds nothing.
+    if (!cooling_state && d.model == DrivingModel::langevin) M[i][i] -= 32.0 * d.gamma * theta * theta;
+  }
+  const double det = M[0][0] * M[1][1] - M[0][1] * M[1][0];
+  const double scale = std::abs(M[0][0] * M[1][1]) + std::abs(M[0][1] * M[1][0]);
+  if (!(std::abs(det) > 1e-14 * scale) || !std::isfinite(det))
+    throw NoSolution("Sonine: the fourth-moment balances are singular (a species without collisions or bath)");
+  return {(-b[0] * M[1][1] + b[1] * M[0][1]) / det, (-b[1] * M[0][0] + b[0] * M[1][0]) / det};
+}
+
+std::string SonineSummary::BriefReport() const {
+  std::ostringstream out;
+  out.precision(10);
+  out << "granmix Sonine steady state: " << (converged ? "CONVERGED" : "FAILED") << ", T_S = " << T_S()
+      << ", T_L = " << T_L() << ", a2_S = " << cumulants[kSmall] << ", a2_L = " << cumulants[kLarge]
+      << ", iterations = " << iterations << ", residual = " << residual_norm;
+  if (!message.empty()) out << " (" << message << ")";
+  return out.str();
+}
+
+SonineSummary sonine_steady_state(const EnergyBalance& balance, const SolverOptions& options) {
+  options.validate();
+  std::string reason;
+  if (!balance.has_steady_state(&reason)) throw NoSolution(reason);
+  SonineSummary out;
+  const SteadyStateSummary zeroth = steady_state_temperatures(balance, options);
+  if (!zeroth.converged) throw NoSolution("Sonine: the Maxwellian starting point did not converge: " + zeroth.BriefReport());
+  out.maxwellian = zeroth.temperatures;
+  const SonineBalance sonine(balance);
+  const double scale = balance.input_scale();
+  // Residual in u = ln T with the a_i eliminated (Eq. 35).
+  auto residual = [&](const Temperatures& T, SonineCoefficients* a_out) {
+    const SonineCoefficients a = sonine.stationary_cumulants(T);
+    if (a_out) *a_out = a;
+    Temperatures F = sonine.time_derivative(T, a);
+    for (double& f : F) f /= scale;
+    return F;
+  };
+  Temperatures u = {std::log(zeroth.temperatures[0]), std::log(zeroth.temperatures[1])};
+  auto temps = [](const Temperatures& v) { return Temperatures{std::exp(v[0]), std::exp(v[1])}; };
+  SonineCoefficients a{};
+  Temperatures F = residual(temps(u), &a);
+  for (int it = 0; it < options.max_iterations; ++it) {
+    out.iterations = it;
+    const double norm = std::max(std::abs(F[0]), std::abs(F[1]));
+    if (norm <= options.residual_tolerance) {
+      out.converged = true;
+      break;
+    }
+    // Forward-difference Jacobian in u (the residual is cheap: two polynomial sums per pair).
+    double J[2][2];
+    for (int k = 0; k < 2; ++k) {
+      Temperatures v = u;
+      const double h = 1e-7;
+      v[k] += h;
+      const Temperatures Fk = residual(temps(v), nullptr);
+      for (int i = 0; i < 2; ++i) J[i][k] = (Fk[i] - F[i]) / h;
+    }
+    const double det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
+    if (!(std::abs(det) > 0.0) || !std::isfinite(det)) {
+      out.message = "singular Jacobian";
+      break;
+    }
+    Temperatures step = {(-F[0] * J[1][1] + F[1] * J[0][1]) / det, (-F[1] * J[0][0] + F[0] * J[1][0]) / det};
+    // Damped: halve until the residual decreases (at most 30 times).
+    double lambda = 1.0;
+    Temperatures u_new{}, F_new{};
+    SonineCoefficients a_new{};
+    bool improved = false;
+    for (int k = 0; k < 30; ++k) {
+      u_new = {u[0] + lambda * step[0], u[1] + lambda * step[1]};
+      F_new = residual(temps(u_new), &a_new);
+      if (std::max(std::abs(F_new[0]), std::abs(F_new[1])) < norm) {
+        improved = true;
+        break;
+      }
+      lambda *= 0.5;
+    }
+    const double step_size = std::max(std::abs(lambda * step[0]), std::abs(lambda * step[1]));
+    if (!improved) {
+      // Round-off floor (docs Eq. 17): accept within 1e3 x the tolerance.
+      out.converged = norm <= 1e3 * options.residual_tolerance;
+      out.message = out.converged ? "stalled at round-off" : "line search failed";
+      break;
+    }
+    u = u_new;
+    F = F_new;
+    a = a_new;
+    if (step_size <= options.step_tolerance) {
+      out.converged = true;
+      out.iterations = it + 1;
+      break;
+    }
+  }
+  out.temperatures = temps(u);
+  out.cumulants = a;
+  out.residual_norm = std::max(std::abs(F[0]), std::abs(F[1]));
+  if (!out.converged && out.message.empty()) out.message = "maximum iterations reached";
+  const Mixture& mix = balance.mixture();
+  out.mean_temperature = mix.number_fraction(kSmall) * out.temperatures[0] + mix.number_fraction(kLarge) * out.temperatures[1];
+  return out;
+}
+
+namespace {
+struct CoolingData {
+  const SonineBalance* balance;
+};
+// zeta_S - zeta_L at T = (r, 1) with the a_i of Eq. (36): the root is the cooling state (Eq. 37).
+double sonine_cooling_mismatch(double log_ratio, void* raw) {
+  const SonineBalance& b = *static_cast<CoolingData*>(raw)->balance;
+  const Temperatures T = {std::exp(log_ratio), 1.0};
+  const SonineCoefficients a = b.stationary_cumulants(T, true);
+  double zeta[2];
+  for (int i = 0; i < kSpecies; ++i)
+    zeta[i] = (b.collisional_loss_rate(i, kSmall, T, a) + b.collisional_loss_rate(i, kLarge, T, a)) / T[i];
+  return zeta[kSmall] - zeta[kLarge];
+}
+}  // namespace
+
+SonineCoolingState sonine_homogeneous_cooling_state(const EnergyBalance& balance) {
+  // The Maxwellian ratio brackets the search (the correction moves it by a few per cent).
+  const CoolingState zeroth = homogeneous_cooling_state(balance);
+  const SonineBalance sonine(balance);
+  CoolingData data{&sonine};
+  gsl_function F{&sonine_cooling_mismatch, &data};
+  const double centre = std::log(zeroth.temperature_ratio);
+  double lo = centre - 0.05, hi = centre + 0.05;
+  for (int k = 0; k < 60 && sonine_cooling_mismatch(lo, &data) > 0.0; ++k) lo -= 0.1 * (k + 1);
+  for (int k = 0; k < 60 && sonine_cooling_mismatch(hi, &data) < 0.0; ++k) hi += 0.1 * (k + 1);
+  if (!(sonine_cooling_mismatch(lo, &data) <= 0.0 && sonine_cooling_mismatch(hi, &data) >= 0.0))
+    throw NoSolution("Sonine homogeneous cooling state: cannot bracket the temperature ratio");
+  gsl_set_error_handler_off();
+  gsl_root_fsolver* solver = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+  gsl_root_fsolver_set(solver, &F, lo, hi);
+  double root = 0.5 * (lo + hi);
+  for (int it = 0; it < 200; ++it) {
+    gsl_root_fsolver_iterate(solver);
+    root = gsl_root_fsolver_root(solver);
+    if (gsl_root_test_interval(gsl_root_fsolver_x_lower(solver), gsl_root_fsolver_x_upper(solver), 1e-15, 1e-15) ==
+        GSL_SUCCESS)
+      break;
+  }
+  gsl_root_fsolver_free(solver);
+  SonineCoolingState s;
+  s.temperature_ratio = std::exp(root);
+  const Temperatures T = {s.temperature_ratio, 1.0};
+  s.cumulants = sonine.stationary_cumulants(T, true);
+  s.cooling_coefficient = sonine.collisional_loss_rate(kLarge, kSmall, T, s.cumulants) +
+                          sonine.collisional_loss_rate(kLarge, kLarge, T, s.cumulants);
+  return s;
+}
+
+}  // namespace granmix::theory
