@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "granmix/core/errors.hpp"
+#include "granmix/theory/sonine.hpp"
 #include "granmix/theory/steady_state.hpp"
 #include "granmix/theory/transient.hpp"
 
@@ -22,6 +23,7 @@ struct CoolingFlags {
   std::optional<double> from_gamma;
   std::string times = "0:10:11";
   std::string output;
+  bool sonine = false;  // hcs only
 };
 
 int run_hcs(const CoolingFlags& f) {
@@ -50,6 +52,17 @@ int run_hcs(const CoolingFlags& f) {
                       {"chi_LS", chi.LS},
                       {"chi_LL", chi.LL},
                       {"provenance", provenance("hcs", parameters)}};
+  j["theory"] = f.sonine ? "sonine" : "maxwellian";
+  j["provenance"]["parameters"]["theory"] = j["theory"];
+  if (f.sonine) {
+    // First Sonine correction, docs/kinetic-theory.md Eqs. (36-37); the Maxwellian values beside it.
+    const theory::SonineCoolingState s = theory::sonine_homogeneous_cooling_state(balance);
+    j["maxwellian"] = {{"T_ratio", j["T_ratio"]}, {"cooling_coefficient", j["cooling_coefficient"]}};
+    j["T_ratio"] = s.temperature_ratio;
+    j["cooling_coefficient"] = s.cooling_coefficient;
+    j["a2_S"] = s.cumulants[0];
+    j["a2_L"] = s.cumulants[1];
+  }
   write_output(f.output, checked_dump(j, 2) + "\n");
   return kExitOk;
 }
@@ -97,6 +110,7 @@ void register_cooling(CLI::App& app, std::function<void(int)> set_exit) {
   hcs->model.add_to(*sub);
   hcs->chi.add_to(*sub);
   sub->add_option("--phi", hcs->phi, "area fraction")->capture_default_str();
+  sub->add_flag("--sonine", hcs->sonine, "first Sonine correction (docs/kinetic-theory.md §8): T_S/T_L and a2_S, a2_L");
   sub->add_option("--output,-o", hcs->output, "write to this file (atomically) instead of stdout");
   sub->callback([hcs, set_exit] { set_exit(run_guarded("hcs", [&] { return run_hcs(*hcs); })); });
 

@@ -11,6 +11,7 @@
 #include "granmix/theory/coexistence.hpp"
 #include "granmix/theory/contact_values.hpp"
 #include "granmix/core/errors.hpp"
+#include "granmix/theory/sonine.hpp"
 #include "granmix/theory/steady_state.hpp"
 #include "granmix/core/version.hpp"
 
@@ -26,16 +27,38 @@ struct PredictFlags {
   std::string solver = "newton";
   std::string format = "json";
   std::string output;
+  bool sonine = false;
 };
 
 struct PredictRow {
   double phi;
   theory::ContactValues chi;
   theory::SteadyStateSummary summary;
+  std::optional<theory::SonineSummary> sonine;  // --sonine: the first Sonine correction (docs §8)
 };
 
 nlohmann::json row_json(const PredictRow& r) {
   const auto& s = r.summary;
+  if (r.sonine) {
+    // T_S, T_L are the Sonine values; the zeroth order (Maxwellian, Eq. 14) is listed beside them.
+    const auto& z = *r.sonine;
+    return {{"phi", r.phi},
+            {"T_S", z.T_S()},
+            {"T_L", z.T_L()},
+            {"T", z.mean_temperature},
+            {"T_ratio", z.T_S() / z.T_L()},
+            {"a2_S", z.cumulants[0]},
+            {"a2_L", z.cumulants[1]},
+            {"maxwellian", {{"T_S", s.T_S()}, {"T_L", s.T_L()}, {"T", s.mean_temperature}}},
+            {"theory", "sonine"},
+            {"chi_SS", r.chi.SS},
+            {"chi_LS", r.chi.LS},
+            {"chi_LL", r.chi.LL},
+            {"converged", z.converged},
+            {"solver", "sonine-newton"},
+            {"iterations", z.iterations},
+            {"residual", z.residual_norm}};
+  }
   return {{"phi", r.phi},
           {"T_S", s.T_S()},
           {"T_L", s.T_L()},
@@ -115,7 +138,10 @@ int run_predict(PredictFlags f) {
     throw ParameterError("format", f.format, "{json, csv, table}");
   if (!f.chi.branch.empty()) theory::parse_phase(f.chi.branch);
 
-  if (!f.coexistence.empty()) return run_coexistence(f, mixture, restitution, driving, options);
+  if (!f.coexistence.empty()) {
+    if (f.sonine) throw ParameterError("sonine", "given", "(not with --coexistence)");
+    return run_coexistence(f, mixture, restitution, driving, options);
+  }
   std::string chi_description;
   const auto chi_model = f.chi.make_model(&chi_description, mixture, restitution);
 
@@ -140,7 +166,18 @@ int run_predict(PredictFlags f) {
                 << summary.BriefReport() << '\n';
       return kExitNoSolution;
     }
-    rows.push_back({phi, chi, summary});
+    std::optional<theory::SonineSummary> sonine;
+    if (f.sonine) {
+      theory::SolverOptions sonine_options = options;
+      sonine_options.initial_guess = summary.temperatures;
+      sonine = theory::sonine_steady_state(balance, sonine_options);
+      if (!sonine->converged) {
+        std::cerr << "granmix predict: error: no Sonine steady state found at phi = " << format_number(phi) << ": "
+                  << sonine->BriefReport() << '\n';
+        return kExitNoSolution;
+      }
+    }
+    rows.push_back({phi, chi, summary, sonine});
   }
 
   nlohmann::json parameters = f.model.to_json();
@@ -149,6 +186,7 @@ int run_predict(PredictFlags f) {
   if (f.phi) parameters["phi"] = *f.phi;
   else parameters["phi_range"] = f.phi_range;
   parameters["solver"] = f.solver;
+  parameters["theory"] = f.sonine ? "sonine" : "maxwellian";
   if (model_from_table) parameters["model_from_table"] = f.chi.chi_table;
   parameters["chi_model"] = chi_model->name();
   if (!chi_model->validity().empty()) parameters["chi_validity"] = chi_model->validity();
@@ -176,21 +214,34 @@ int run_predict(PredictFlags f) {
     }
   } else if (f.format == "csv") {
     out << "# " << prov.dump() << '\n';
-    out << "phi,T_S,T_L,T,T_ratio,chi_SS,chi_LS,chi_LL,converged,iterations,residual\n";
-    for (const auto& r : rows)
-      out << fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", r.phi, r.summary.T_S(), r.summary.T_L(),
-                         r.summary.mean_temperature, r.summary.T_S() / r.summary.T_L(), r.chi.SS, r.chi.LS, r.chi.LL,
-                         r.summary.converged ? "true" : "false", r.summary.iterations, r.summary.residual_norm);
+    out << "phi,T_S,T_L,T,T_ratio,chi_SS,chi_LS,chi_LL,converged,iterations,residual"
+        << (f.sonine ? ",a2_S,a2_L,T_S_maxwellian,T_L_maxwellian\n" : "\n");
+    for (const auto& r : rows) {
+      const theory::Temperatures T = r.sonine ? r.sonine->temperatures : r.summary.temperatures;
+      const double mean = r.sonine ? r.sonine->mean_temperature : r.summary.mean_temperature;
+      out << fmt::format("{},{},{},{},{},{},{},{},{},{},{}", r.phi, T[0], T[1], mean, T[0] / T[1], r.chi.SS, r.chi.LS,
+                         r.chi.LL, r.summary.converged ? "true" : "false",
+                         r.sonine ? r.sonine->iterations : r.summary.iterations,
+                         r.sonine ? r.sonine->residual_norm : r.summary.residual_norm);
+      if (r.sonine)
+        out << fmt::format(",{},{},{},{}", r.sonine->cumulants[0], r.sonine->cumulants[1], r.summary.T_S(), r.summary.T_L());
+      out << '\n';
+    }
   } else {
-    out << fmt::format("# granmix {} ({}) predict: q={} xs={} alpha={} Tb={} gamma={} chi={} solver={}\n",
+    out << fmt::format("# granmix {} ({}) predict: q={} xs={} alpha={} Tb={} gamma={} chi={} solver={} theory={}\n",
                        granmix::version(), granmix::git_revision(), f.model.q, f.model.xs, f.model.alpha,
-                       f.model.Tb, f.model.gamma, chi_description, f.solver);
-    out << fmt::format("{:>8} {:>12} {:>12} {:>12} {:>9} {:>9} {:>9} {:>9}\n", "phi", "T_S", "T_L", "T", "T_S/T_L",
+                       f.model.Tb, f.model.gamma, chi_description, f.solver, f.sonine ? "sonine" : "maxwellian");
+    out << fmt::format("{:>8} {:>12} {:>12} {:>12} {:>9} {:>9} {:>9} {:>9}", "phi", "T_S", "T_L", "T", "T_S/T_L",
                        "chi_SS", "chi_LS", "chi_LL");
-    for (const auto& r : rows)
-      out << fmt::format("{:>8.4f} {:>12.6g} {:>12.6g} {:>12.6g} {:>9.5f} {:>9.4f} {:>9.4f} {:>9.4f}\n", r.phi,
-                         r.summary.T_S(), r.summary.T_L(), r.summary.mean_temperature,
-                         r.summary.T_S() / r.summary.T_L(), r.chi.SS, r.chi.LS, r.chi.LL);
+    out << (f.sonine ? fmt::format(" {:>9} {:>9}\n", "a2_S", "a2_L") : std::string("\n"));
+    for (const auto& r : rows) {
+      const theory::Temperatures T = r.sonine ? r.sonine->temperatures : r.summary.temperatures;
+      const double mean = r.sonine ? r.sonine->mean_temperature : r.summary.mean_temperature;
+      out << fmt::format("{:>8.4f} {:>12.6g} {:>12.6g} {:>12.6g} {:>9.5f} {:>9.4f} {:>9.4f} {:>9.4f}", r.phi, T[0], T[1],
+                         mean, T[0] / T[1], r.chi.SS, r.chi.LS, r.chi.LL);
+      out << (r.sonine ? fmt::format(" {:>9.5f} {:>9.5f}\n", r.sonine->cumulants[0], r.sonine->cumulants[1])
+                       : std::string("\n"));
+    }
   }
   write_output(f.output, out.str());
   return kExitOk;
@@ -208,6 +259,8 @@ void register_predict(CLI::App& app, std::function<void(int)> set_exit) {
                   "PHI_LIQ,PHI_SOL: T of the fluid at PHI_LIQ and of the S1 crystal at PHI_SOL, and which is hotter");
   flags->chi.add_to(*sub);
   sub->add_option("--solver", flags->solver, "newton | gsl | kinsol")->capture_default_str();
+  sub->add_flag("--sonine", flags->sonine,
+                "first Sonine correction (docs/kinetic-theory.md §8): T_S, T_L and a2_S, a2_L; the Maxwellian values beside them");
   sub->add_option("--format", flags->format, "json | csv | table")->capture_default_str();
   sub->add_option("--output,-o", flags->output, "write to this file (atomically) instead of stdout");
   sub->callback([flags, set_exit] { set_exit(run_guarded("predict", [&] { return run_predict(*flags); })); });

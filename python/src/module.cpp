@@ -18,6 +18,7 @@
 #include "granmix/theory/coexistence.hpp"
 #include "granmix/theory/contact_values.hpp"
 #include "granmix/core/errors.hpp"
+#include "granmix/theory/sonine.hpp"
 #include "granmix/theory/steady_state.hpp"
 #include "granmix/theory/transient.hpp"
 #include "granmix/core/version.hpp"
@@ -299,6 +300,40 @@ PYBIND11_MODULE(_granmix, m) {
         return py::dict(py::arg("T_ratio") = s.temperature_ratio, py::arg("cooling_coefficient") = s.cooling_coefficient);
       },
       py::arg("balance"), "HCS (gamma = 0): T_S/T_L of Eq. (23) and zeta_L = c sqrt(T_L), Eq. (24)");
+  py::class_<SonineSummary>(m, "SonineSummary",
+                            "First Sonine correction (docs/kinetic-theory.md §8): T_S, T_L and a2_S, a2_L.")
+      .def_readonly("converged", &SonineSummary::converged)
+      .def_readonly("temperatures", &SonineSummary::temperatures)
+      .def_readonly("cumulants", &SonineSummary::cumulants, "(a2_S, a2_L)")
+      .def_readonly("maxwellian", &SonineSummary::maxwellian, "the zeroth order (Eq. 14): (T_S, T_L)")
+      .def_readonly("mean_temperature", &SonineSummary::mean_temperature)
+      .def_readonly("iterations", &SonineSummary::iterations)
+      .def_readonly("residual_norm", &SonineSummary::residual_norm)
+      .def_readonly("message", &SonineSummary::message)
+      .def_property_readonly("T_S", &SonineSummary::T_S)
+      .def_property_readonly("T_L", &SonineSummary::T_L)
+      .def_property_readonly("a2_S", [](const SonineSummary& s) { return s.cumulants[0]; })
+      .def_property_readonly("a2_L", [](const SonineSummary& s) { return s.cumulants[1]; })
+      .def("brief_report", &SonineSummary::BriefReport)
+      .def("__repr__", [](const SonineSummary& s) { return "<granmix.SonineSummary " + s.BriefReport() + ">"; });
+  m.def(
+      "sonine_steady_state",
+      [](const EnergyBalance& b) {
+        const SonineSummary s = sonine_steady_state(b);
+        if (!s.converged) throw NoSolution("no Sonine steady state: " + s.BriefReport());
+        return s;
+      },
+      py::arg("balance"), "Steady state with the first Sonine correction, Eqs. (14), (34)-(35). Raises NoSteadyState.");
+  py::class_<SonineCoolingState>(m, "SonineCoolingState")
+      .def_readonly("T_ratio", &SonineCoolingState::temperature_ratio)
+      .def_readonly("cumulants", &SonineCoolingState::cumulants, "(a2_S, a2_L)")
+      .def_readonly("cooling_coefficient", &SonineCoolingState::cooling_coefficient)
+      .def("__repr__", [](const SonineCoolingState& s) {
+        return "<granmix.SonineCoolingState T_ratio=" + format_number(s.temperature_ratio) +
+               " a2_S=" + format_number(s.cumulants[0]) + " a2_L=" + format_number(s.cumulants[1]) + ">";
+      });
+  m.def("sonine_homogeneous_cooling_state", &sonine_homogeneous_cooling_state, py::arg("balance"),
+        "HCS with the first Sonine correction, Eqs. (36)-(37): T_S/T_L and a2_S, a2_L");
   m.def("haff_temperature", &haff_temperature, py::arg("T0"), py::arg("zeta0"), py::arg("t"), "Haff's law, Eq. (25)");
 
   // ---- sampler ----

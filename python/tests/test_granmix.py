@@ -283,3 +283,29 @@ def test_error_classes_form_one_hierarchy():
     assert issubclass(g.FileError, OSError)
     with pytest.raises(g.NoSolution, match="gamma = 0"):
         g.steady_state(g.EnergyBalance(g.Mixture(), 0.3, g.Restitution(0.9), g.Driving(gamma=0.0), g.ContactValues()))
+
+
+def test_sonine_matches_the_cli_and_van_noije_ernst():
+    # Steady state: library against `predict --sonine` (docs/kinetic-theory.md §8).
+    mix = g.Mixture(q=0.476, xs=0.5)
+    chi = g.lens_fluid().evaluate(mix, 0.3)
+    b = g.EnergyBalance(mix, 0.3, g.Restitution(0.85), g.Driving(gamma=1.0, Tb=25.0), chi)
+    s = g.sonine_steady_state(b)
+    j = cli("predict", "--phi", "0.3", "--alpha", "0.85", "--Tb", "25", "--chi-model", "lens", "--sonine")
+    assert s.converged and j["theory"] == "sonine"
+    assert close(s.T_S, j["T_S"], 1e-12) and close(s.a2_L, j["a2_L"], 1e-12)
+    assert close(s.maxwellian[0], j["maxwellian"]["T_S"], 1e-12)
+    # HCS of one component (q = 1, equal masses): van Noije & Ernst (1998), d = 2.
+    one = g.Mixture(q=1.0, xs=0.5, mass_ratio=1.0)
+    alpha = 0.7
+    c = g.sonine_homogeneous_cooling_state(
+        g.EnergyBalance(one, 0.2, g.Restitution(alpha), g.Driving(gamma=0.0), g.ContactValues(1.3, 1.3, 1.3)))
+    vne = 16 * (1 - alpha) * (1 - 2 * alpha**2) / (57 - 25 * alpha + 30 * alpha**2 * (1 - alpha))
+    assert c.T_ratio == pytest.approx(1.0, rel=1e-10)
+    assert c.cumulants[0] == pytest.approx(vne, rel=1e-9)
+    assert "a2_S" in repr(c)
+    jh = cli("hcs", "--phi", "0.2", "--alpha", "0.8", "--chi-model", "lens", "--sonine")
+    mix_h = g.Mixture()
+    ch = g.sonine_homogeneous_cooling_state(
+        g.EnergyBalance(mix_h, 0.2, g.Restitution(0.8), g.Driving(gamma=0.0), g.lens_fluid().evaluate(mix_h, 0.2)))
+    assert close(ch.T_ratio, jh["T_ratio"], 1e-12) and close(ch.cumulants[1], jh["a2_L"], 1e-12)
