@@ -8,7 +8,8 @@ add_executable(granmix
   scan_command.cpp
   fit_command.cpp
   coexist_command.cpp
-  analyze_command.cpp)
+  analyze_command.cpp
+  dsmc_command.cpp)
 target_link_libraries(granmix PRIVATE granmix::theory granmix::sim granmix::fitting granmix::workflows CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt tomlplusplus::tomlplusplus)
 granmix_set_warnings(granmix)
 install(TARGETS granmix RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -11,4 +11,5 @@ void register_scan(CLI::App& app, std::function<void(int)> set_exit);
 void register_fit(CLI::App& app, std::function<void(int)> set_exit);
 void register_coexist(CLI::App& app, std::function<void(int)> set_exit);
 void register_analyze(CLI::App& app, std::function<void(int)> set_exit);
+void register_dsmc(CLI::App& app, std::function<void(int)> set_exit);
 }  // namespace granmix::cli

@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   granmix::cli::register_fit(app, set_exit);
   granmix::cli::register_coexist(app, set_exit);
   granmix::cli::register_analyze(app, set_exit);
+  granmix::cli::register_dsmc(app, set_exit);
   granmix::cli::check_every_float_option(app);
   granmix::cli::add_print_config(app);
   std::vector<std::string> args(argv + 1, argv + argc);

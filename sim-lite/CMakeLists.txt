@@ -4,6 +4,7 @@ granmix_add_library(sim
   src/initial_states.cpp
   src/observables.cpp
   src/sampler.cpp
-  src/trajectory.cpp)
+  src/trajectory.cpp
+  src/dsmc.cpp)
 # GSL: the ziggurat normals of the bath kicks (src/random.hpp).
 target_link_libraries(granmix_sim PUBLIC granmix_core PRIVATE GSL::gsl)

@@ -82,7 +82,8 @@ add_executable(granmix_sim_tests
   sim/sampler_test.cpp
   sim/event_calendar_test.cpp
   sim/random_test.cpp
-  sim/trajectory_test.cpp)
+  sim/trajectory_test.cpp
+  sim/dsmc_test.cpp)
 target_link_libraries(granmix_sim_tests PRIVATE granmix::sim granmix::theory GSL::gsl Catch2::Catch2WithMain)
 target_include_directories(granmix_sim_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim-lite/src)
 granmix_set_warnings(granmix_sim_tests)

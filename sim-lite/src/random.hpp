@@ -11,7 +11,15 @@
 
 namespace granmix::sim::detail {
 
-enum class Stream : std::uint64_t { bath_phase = 1, bath_kick = 2, initial_velocity = 3, placement = 4 };
+enum class Stream : std::uint64_t {
+  bath_phase = 1,
+  bath_kick = 2,
+  initial_velocity = 3,
+  placement = 4,
+  dsmc_initial = 5,
+  dsmc_bath = 6,
+  dsmc_collision = 7,
+};
 
 struct RandomQuad {
   std::uint64_t v[4];
