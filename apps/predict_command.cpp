@@ -35,9 +35,42 @@ struct PredictRow {
   theory::ContactValues chi;
   theory::SteadyStateSummary summary;
   std::optional<theory::SonineSummary> sonine;  // --sonine: the first Sonine correction (docs §8)
+  nlohmann::json outputs;  // Z, collision frequencies, energy loss per collision, cooling rates (docs Eqs. 38-39)
 };
 
+// The numbers users compare with a simulation, at the predicted temperatures (docs Eqs. 9, 38, 39);
+// with --sonine the collision moments of the Sonine distributions (Eq. 32).
+nlohmann::json theory_outputs(const theory::EnergyBalance& b, const theory::SteadyStateSummary& s,
+                              const std::optional<theory::SonineSummary>& sonine) {
+  const theory::Temperatures T = sonine ? sonine->temperatures : s.temperatures;
+  std::optional<theory::SonineBalance> sb;
+  if (sonine) sb.emplace(b);
+  const char* pairs[2][2] = {{"SS", "SL"}, {"LS", "LL"}};
+  nlohmann::json freq, loss, cooling;
+  for (int i = 0; i < 2; ++i) {
+    double total_loss = 0.0;
+    for (int j = 0; j < 2; ++j) {
+      const double omega = sb ? sb->collision_frequency(i, j, T, sonine->cumulants) : b.collision_frequency(i, j, T);
+      const double gamma = sb ? sb->collisional_loss_rate(i, j, T, sonine->cumulants) : b.collisional_loss_rate(i, j, T);
+      freq[pairs[i][j]] = omega;
+      loss[pairs[i][j]] = omega > 0.0 ? gamma / omega : 0.0;
+      total_loss += gamma;
+    }
+    cooling[i == 0 ? "S" : "L"] = total_loss / T[i];
+  }
+  return {{"Z", b.compressibility_factor(T)},
+          {"collision_frequency", freq},
+          {"energy_loss_per_collision", loss},
+          {"cooling_rate", cooling}};
+}
+
+nlohmann::json row_json_core(const PredictRow& r);
 nlohmann::json row_json(const PredictRow& r) {
+  nlohmann::json j = row_json_core(r);
+  for (auto it = r.outputs.begin(); it != r.outputs.end(); ++it) j[it.key()] = it.value();
+  return j;
+}
+nlohmann::json row_json_core(const PredictRow& r) {
   const auto& s = r.summary;
   if (r.sonine) {
     // T_S, T_L are the Sonine values; the zeroth order (Maxwellian, Eq. 14) is listed beside them.
@@ -177,7 +210,7 @@ int run_predict(PredictFlags f) {
         return kExitNoSolution;
       }
     }
-    rows.push_back({phi, chi, summary, sonine});
+    rows.push_back({phi, chi, summary, sonine, theory_outputs(balance, summary, sonine)});
   }
 
   nlohmann::json parameters = f.model.to_json();

@@ -127,6 +127,15 @@ nlohmann::json summary_json(const sim::SampleResult& r) {
   put("F_S1", r.F_S1);
   put("kurtosis_S", r.kurtosis[0]);
   put("kurtosis_L", r.kurtosis[1]);
+  put("a2_S", r.a2[0]);
+  put("a2_L", r.a2[1]);
+  // Same shape as `granmix dsmc`: per ordered pair, {mean, error}.
+  const char* ordered[4] = {"SS", "SL", "LS", "LL"};
+  for (int o = 0; o < 4; ++o) {
+    j["collision_frequency"][ordered[o]] = {{"mean", r.collision_frequency[o].mean}, {"error", r.collision_frequency[o].error}};
+    j["energy_loss_per_collision"][ordered[o]] = {{"mean", r.energy_loss_per_collision[o].mean},
+                                                  {"error", r.energy_loss_per_collision[o].error}};
+  }
   j["phi"] = r.phi;
   j["N"] = r.N;
   j["N_S"] = r.N_S;

@@ -180,7 +180,22 @@ PYBIND11_MODULE(_granmix, m) {
       .def("collisional_loss_rate",
            py::overload_cast<int, int, const Temperatures&>(&EnergyBalance::collisional_loss_rate, py::const_),
            py::arg("i"), py::arg("j"), py::arg("T"), "Gamma_ij, Eq. (12)")
-      .def("collision_frequency", &EnergyBalance::collision_frequency, py::arg("i"), py::arg("j"), py::arg("T"), "Eq. (9)");
+      .def("collision_frequency", &EnergyBalance::collision_frequency, py::arg("i"), py::arg("j"), py::arg("T"), "Eq. (9)")
+      .def("energy_loss_per_collision", &EnergyBalance::energy_loss_per_collision, py::arg("i"), py::arg("j"), py::arg("T"),
+           "Gamma_ij / omega_ij: energy one i particle loses per collision with a j particle, Eq. (38)")
+      .def("cooling_rate", &EnergyBalance::cooling_rate, py::arg("i"), py::arg("T"), "zeta_i = sum_j Gamma_ij / T_i, Eq. (38)")
+      .def("pressure", &EnergyBalance::pressure, py::arg("T"), "Enskog pressure, Eq. (39)")
+      .def("compressibility_factor", &EnergyBalance::compressibility_factor, py::arg("T"),
+           "Z = P / (n T), T = x_S T_S + x_L T_L, Eq. (39)");
+  py::class_<SonineBalance>(m, "SonineBalance", "Collision moments with the first Sonine correction (docs §8, Eq. 32).")
+      .def(py::init<const EnergyBalance&>(), py::arg("balance"))
+      .def("collision_frequency", &SonineBalance::collision_frequency, py::arg("i"), py::arg("j"), py::arg("T"), py::arg("a"))
+      .def("collisional_loss_rate", &SonineBalance::collisional_loss_rate, py::arg("i"), py::arg("j"), py::arg("T"),
+           py::arg("a"), "Gamma_ij = -(m_i/2) d<v^2>_i/dt|_j at cumulants a = (a2_S, a2_L)")
+      .def("fourth_moment_rate", &SonineBalance::fourth_moment_rate, py::arg("i"), py::arg("j"), py::arg("T"), py::arg("a"))
+      .def("stationary_cumulants", &SonineBalance::stationary_cumulants, py::arg("T"), py::arg("cooling_state") = false,
+           "a_i making the fourth-moment balances stationary at T, Eqs. (34), (36)")
+      .def("time_derivative", &SonineBalance::time_derivative, py::arg("T"), py::arg("a"));
 
   py::class_<SteadyStateSummary>(m, "SteadyStateSummary")
       .def_readonly("converged", &SteadyStateSummary::converged)

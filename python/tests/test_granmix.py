@@ -309,3 +309,22 @@ def test_sonine_matches_the_cli_and_van_noije_ernst():
     ch = g.sonine_homogeneous_cooling_state(
         g.EnergyBalance(mix_h, 0.2, g.Restitution(0.8), g.Driving(gamma=0.0), g.lens_fluid().evaluate(mix_h, 0.2)))
     assert close(ch.T_ratio, jh["T_ratio"], 1e-12) and close(ch.cumulants[1], jh["a2_L"], 1e-12)
+
+
+def test_theory_outputs_match_the_cli():
+    # predict's JSON carries Z, collision frequencies, loss per collision and cooling rates (Eqs. 38-39).
+    mix = g.Mixture()
+    chi = g.lens_fluid().evaluate(mix, 0.4)
+    b = g.EnergyBalance(mix, 0.4, g.Restitution(0.9), g.Driving(gamma=1.0, Tb=25.0), chi)
+    s = g.steady_state(b)
+    j = cli("predict", "--phi", "0.4", "--alpha", "0.9", "--Tb", "25", "--chi-model", "lens")
+    T = s.temperatures
+    assert close(b.compressibility_factor(T), j["Z"], 1e-12)
+    assert close(b.collision_frequency(0, 1, T), j["collision_frequency"]["SL"], 1e-12)
+    assert close(b.energy_loss_per_collision(1, 1, T), j["energy_loss_per_collision"]["LL"], 1e-12)
+    assert close(b.cooling_rate(0, T), j["cooling_rate"]["S"], 1e-12)
+    # The Sonine moments reduce to the Maxwellian ones at a = 0.
+    sb = g.SonineBalance(b)
+    assert close(sb.collisional_loss_rate(0, 1, T, (0.0, 0.0)), b.collisional_loss_rate(0, 1, T), 1e-11)
+    a = sb.stationary_cumulants(T)
+    assert len(a) == 2 and abs(a[0]) < 0.1

@@ -16,7 +16,7 @@
 namespace granmix::sim {
 namespace {
 
-constexpr char kCheckpointMagic[] = "granmix-sampler-checkpoint-v2";
+constexpr char kCheckpointMagic[] = "granmix-sampler-checkpoint-v3";
 
 struct BlockData : SnapshotSums {
   CollisionStatistics start, end;
@@ -151,7 +151,7 @@ struct Sampler::State {
     const double area = c.Lx * c.Ly;
     const double N[2] = {static_cast<double>(r.N_S), static_cast<double>(r.N_L)};
     const double tau = block_length();
-    std::vector<double> TS, TL, T, q4, q6, F, psi6, Z, kurt[2], chi_k[3];
+    std::vector<double> TS, TL, T, q4, q6, F, psi6, Z, kurt[2], chi_k[3], freq[4], loss[4];
     for (const auto& b : blocks) {
       if (b.samples <= 0) continue;
       const double bTS = b.sum_TS / b.samples, bTL = b.sum_TL / b.samples, bT = b.sum_T / b.samples;
@@ -178,6 +178,15 @@ struct Sampler::State {
           }
           chi_k[p].push_back(chi);
         }
+      for (int a = 0; a < 2; ++a)
+        for (int bb = 0; bb < 2; ++bb) {
+          if (N[a] <= 0) continue;
+          const int p = pair_index(a, bb), o = 2 * a + bb;
+          // Each a-a collision involves two a particles, an a-b collision one of each.
+          const double involved = static_cast<double>(b.end.collisions[p] - b.start.collisions[p]) * (a == bb ? 2.0 : 1.0);
+          freq[o].push_back(involved / (N[a] * tau));
+          if (involved > 0) loss[o].push_back((b.end.energy_loss[o] - b.start.energy_loss[o]) / involved);
+        }
     }
     // Contact route: pooled histograms, jackknife errors over the blocks.
     std::vector<const ContactHistogram*> histograms;
@@ -187,7 +196,14 @@ struct Sampler::State {
     r.T_S = estimate(TS), r.T_L = estimate(TL), r.T = estimate(T);
     r.q4 = estimate(q4), r.q6 = estimate(q6), r.F_S1 = estimate(F), r.Z = estimate(Z);
     r.psi6 = estimate(psi6);
-    for (int s = 0; s < 2; ++s) r.kurtosis[s] = estimate(kurt[s]);
+    for (int s = 0; s < 2; ++s) {
+      r.kurtosis[s] = estimate(kurt[s]);
+      r.a2[s] = {r.kurtosis[s].mean / 3.0, r.kurtosis[s].error / 3.0};
+    }
+    for (int o = 0; o < 4; ++o) {
+      r.collision_frequency[o] = estimate(freq[o]);
+      r.energy_loss_per_collision[o] = estimate(loss[o]);
+    }
     for (int p = 0; p < 3; ++p) {
       r.chi[p] = estimate(chi_k[p]);
       r.chi_contact[p] = contact[p];

@@ -23,7 +23,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 enum EventType : std::uint8_t { kNoEvent = 0, kCollision = 1, kListUpdate = 2, kKick = 3 };
 // v3: the bath kicks draw ziggurat normals; a v2 state resumed here would continue
 // with another noise stream than the run that wrote it, so it is refused.
-constexpr char kStateMagic[] = "granmix-sim-state-v3";
+constexpr char kStateMagic[] = "granmix-sim-state-v4";
 
 double wrap(double x, double L) {
   while (x >= L) x -= L;
@@ -593,6 +593,10 @@ struct Simulation::Engine {
       impulse = 2.0 * mred * (grow - un);
     }
     const double ia = impulse * inv_mass[a], ib = impulse * inv_mass[b];
+    // m_a (v^2 - v'^2)/2 = J (v_p.n) - J^2 / (2 m_a), and for q with the opposite impulse.
+    const double vpn = p.vx * nx + p.vy * ny, vqn = q.vx * nx + q.vy * ny;
+    stats.energy_loss[2 * a + b] += impulse * (vpn - 0.5 * ia);
+    stats.energy_loss[2 * b + a] -= impulse * (vqn + 0.5 * ib);
     p.vx -= ia * nx;
     p.vy -= ia * ny;
     q.vx += ib * nx;

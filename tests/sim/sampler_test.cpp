@@ -12,6 +12,7 @@
 
 #include "granmix/core/errors.hpp"
 #include "granmix/core/files.hpp"
+#include "granmix/sim/dsmc.hpp"
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/sampler.hpp"
 #include "granmix/theory/steady_state.hpp"
@@ -56,6 +57,22 @@ TEST_CASE("alpha = 1 with the bath: T_S = T_L = T_b at low and high density", "[
     CHECK(within(r.T_L, 25.0, 4.0));
     CHECK(r.T_S.error < 0.02 * 25.0);  // precise enough to see a per-cent bias
     CHECK(std::abs(r.kurtosis[1].mean) < 0.1);  // Maxwellian
+    // Second method for the pressure: the Enskog Z of docs/kinetic-theory.md Eq. (39), fed the
+    // measured collision-route chi and T, is exact for elastic disks in equilibrium (velocities
+    // uncorrelated with positions); the sampler measures Z from the collisional virial (Eq. S3).
+    const theory::EnergyBalance b(theory::Mixture{}, r.phi, theory::Restitution::uniform(1.0), theory::Driving{},
+                                  {r.chi[0].mean, r.chi[1].mean, r.chi[2].mean});
+    const double Z = b.compressibility_factor({r.T_S.mean, r.T_L.mean});
+    INFO("Z sampler " << r.Z.mean << " +- " << r.Z.error << ", Enskog with the measured chi " << Z);
+    CHECK(within(r.Z, Z, 4.0, 0.003));
+    // Elastic: a like pair loses nothing (the two partners' changes cancel in each collision),
+    // and what S gains from L in S-L collisions L loses: N_S omega_SL loss_SL + N_L omega_LS loss_LS = 0.
+    CHECK(std::abs(r.energy_loss_per_collision[0].mean) < 1e-9 * 25.0);
+    CHECK(std::abs(r.energy_loss_per_collision[3].mean) < 1e-9 * 25.0);
+    const double exchange = r.N_S * r.collision_frequency[1].mean * r.energy_loss_per_collision[1].mean +
+                            r.N_L * r.collision_frequency[2].mean * r.energy_loss_per_collision[2].mean;
+    CHECK(std::abs(exchange) < 1e-9 * r.N_S * r.collision_frequency[1].mean * 25.0);
+    CHECK(r.N_S * r.collision_frequency[1].mean == Approx(r.N_L * r.collision_frequency[2].mean).epsilon(1e-12));
   }
 }
 
@@ -159,6 +176,62 @@ TEST_CASE("dilute inelastic mixture: T_S and T_L agree with the kinetic theory",
   CHECK(std::abs(r.T_L.mean - misprint.T_L()) > 10 * r.T_L.error);
   // Non-equipartition is resolved: the lighter species is measurably colder.
   CHECK(r.T_L.mean - r.T_S.mean > 5 * std::hypot(r.T_S.error, r.T_L.error));
+  // The error budget's per-collision numbers (docs/kinetic-theory.md Eq. 38) at the measured T
+  // and chi: frequencies (exact by construction of the collision-route chi) and the energy
+  // lost per collision, which the Maxwellian theory gets within a few per cent when dilute.
+  const theory::EnergyBalance at(mix, phi, theory::Restitution::uniform(0.8), d, chi);
+  const theory::Temperatures T{r.T_S.mean, r.T_L.mean};
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) {
+      const Estimate& loss = r.energy_loss_per_collision[2 * i + j];
+      INFO("pair " << i << j << ": loss per collision " << loss.mean << " +- " << loss.error << ", theory "
+                   << at.energy_loss_per_collision(i, j, T));
+      CHECK(r.collision_frequency[2 * i + j].mean == Approx(at.collision_frequency(i, j, T)).epsilon(0.02));
+      if (i == j) CHECK(within(loss, at.energy_loss_per_collision(i, j, T), 3.0, 0.05));
+    }
+  // Per S-L collision the pair loses (1 - alpha^2) m_SL <(g.n)^2>_coll / 2 > 0 in total.
+  const double pair_loss = r.energy_loss_per_collision[1].mean + r.energy_loss_per_collision[2].mean;
+  const double theory_pair = at.energy_loss_per_collision(0, 1, T) + at.energy_loss_per_collision(1, 0, T);
+  CHECK(pair_loss == Approx(theory_pair).epsilon(0.05));
+}
+
+TEST_CASE("DSMC reference: the dilute sampler agrees with DSMC fed its own chi", "[sim][sampler][physics][dsmc]") {
+  // At phi = 0.01 molecular chaos holds: the EDMD sampler and the DSMC solution of the
+  // Enskog equation with the sampler's collision-route chi must give the same T_i (issue 15:
+  // within the errors plus 0.3 %). A weak bath (gamma = 0.05) lets the collisions set T_i.
+  ModelParameters m;
+  m.alpha = {0.7, 0.7, 0.7};
+  m.gamma = 0.05;
+  m.bath_temperature = 25;
+  m.bath_interval = 0.05;
+  SampleOptions o;
+  o.equilibrate = 60;
+  o.time = 300;
+  o.sample_interval = 0.5;
+  o.blocks = 15;
+  const double phi = 0.01;
+  const SampleResult r = sample_fluid(m, 3000, phi, 0.5, o, 29);
+  DsmcOptions d;
+  d.restitution = granmix::Restitution::uniform(0.7);
+  d.gamma = 0.05;
+  d.bath_temperature = 25;
+  d.area_fraction = phi;
+  d.chi = {r.chi[0].mean, r.chi[1].mean, r.chi[2].mean};
+  d.particles = 20000;
+  d.equilibrate = 60;
+  d.time = 300;
+  d.blocks = 15;
+  const DsmcResult s = Dsmc(d).run();
+  INFO("EDMD T_S " << r.T_S.mean << " +- " << r.T_S.error << ", T_L " << r.T_L.mean << " +- " << r.T_L.error
+                   << "; DSMC " << s.T_S.mean << " +- " << s.T_S.error << ", " << s.T_L.mean << " +- " << s.T_L.error
+                   << "; chi " << d.chi[0] << " " << d.chi[1] << " " << d.chi[2]);
+  const Estimate dS{r.T_S.mean - s.T_S.mean, std::hypot(r.T_S.error, s.T_S.error)};
+  const Estimate dL{r.T_L.mean - s.T_L.mean, std::hypot(r.T_L.error, s.T_L.error)};
+  CHECK(std::abs(dS.mean) <= 3.0 * dS.error + 0.003 * s.T_S.mean);
+  CHECK(std::abs(dL.mean) <= 3.0 * dL.error + 0.003 * s.T_L.mean);
+  CHECK(r.T_S.error < 0.01 * r.T_S.mean);  // the comparison resolves per-cent effects
+  // Inelastic and dilute: the species are far below the bath and apart from each other.
+  CHECK(s.T_L.mean - s.T_S.mean > 10.0 * s.T_S.error);
 }
 
 TEST_CASE("bath interval: results converge as dt -> 0", "[sim][sampler][dt]") {

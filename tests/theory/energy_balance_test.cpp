@@ -176,3 +176,37 @@ TEST_CASE("bath input rates", "[energy_balance]") {
   const EnergyBalance wn(m, 0.2, Restitution::uniform(0.9), Driving{DrivingModel::white_noise, 2.0, 5.0}, {});
   CHECK(wn.bath_input_rate(kLarge, {3.0, 4.0}) == Approx(2 * 2.0 * 5.0));
 }
+
+TEST_CASE("Enskog pressure: the contact theorem for elastic disks, Eq. (39)", "[energy_balance][physics]") {
+  // One component: Z = 1 + 2 phi chi (the 2D contact theorem, as in Eq. 19).
+  Mixture one;
+  one.size_ratio = 1.0;
+  one.mass_ratio = 1.0;
+  const EnergyBalance b1(one, 0.4, Restitution::uniform(1.0), Driving{}, {2.1, 2.1, 2.1});
+  CHECK(b1.compressibility_factor({3.0, 3.0}) == Approx(1.0 + 2.0 * 0.4 * 2.1).epsilon(1e-14));
+  // Binary, equal temperatures: Z = 1 + (pi n / 2) sum_ij x_i x_j sigma_ij^2 chi_ij (the mixture virial theorem).
+  Mixture m;
+  const ContactValues chi{1.7, 2.0, 2.4};
+  const double phi = 0.5;
+  const EnergyBalance b(m, phi, Restitution::uniform(1.0), Driving{}, chi);
+  const double n = m.number_density(phi);
+  double sum = 0.0;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j)
+      sum += m.number_fraction(i) * m.number_fraction(j) * std::pow(m.contact_distance(i, j), 2) * chi(i, j);
+  CHECK(b.compressibility_factor({5.0, 5.0}) == Approx(1.0 + 0.5 * std::numbers::pi * n * sum).epsilon(1e-14));
+  // Inelastic collisions transfer less momentum: (1 + alpha)/2 on the collisional part.
+  const EnergyBalance bi(m, phi, Restitution::uniform(0.6), Driving{}, chi);
+  CHECK(bi.compressibility_factor({5.0, 5.0}) - 1.0 == Approx(0.8 * (b.compressibility_factor({5.0, 5.0}) - 1.0)).epsilon(1e-14));
+  // Per-collision loss times the frequency is the loss rate; the cooling rate sums the pairs.
+  const Temperatures T{4.0, 7.0};
+  for (int i = 0; i < 2; ++i) {
+    double total = 0.0;
+    for (int j = 0; j < 2; ++j) {
+      CHECK(bi.energy_loss_per_collision(i, j, T) * bi.collision_frequency(i, j, T) ==
+            Approx(bi.collisional_loss_rate(i, j, T)).epsilon(1e-13));
+      total += bi.collisional_loss_rate(i, j, T);
+    }
+    CHECK(bi.cooling_rate(i, T) == Approx(total / T[i]).epsilon(1e-14));
+  }
+}

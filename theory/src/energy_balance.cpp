@@ -92,6 +92,34 @@ double EnergyBalance::collision_frequency(int i, int j, const Temperatures& T) c
          std::sqrt(0.5 * std::numbers::pi * s2);
 }
 
+double EnergyBalance::energy_loss_per_collision(int i, int j, const Temperatures& T) const {
+  const double omega = collision_frequency(i, j, T);
+  return omega > 0.0 ? collisional_loss_rate(i, j, T) / omega : 0.0;
+}
+
+double EnergyBalance::cooling_rate(int i, const Temperatures& T) const { return collisional_loss_rate(i, T) / T[i]; }
+
+double EnergyBalance::pressure(const Temperatures& T) const {
+  // Eq. (39): P = sum_i n_i T_i + (pi/4) sum_ij n_i n_j sigma_ij^2 chi_ij (1 + alpha_ij) (mu_ji T_i + mu_ij T_j).
+  double P = 0.0;
+  for (int i = 0; i < kSpecies; ++i) {
+    P += density_[i] * T[i];
+    for (int j = 0; j < kSpecies; ++j) {
+      const double mi = mixture_.mass(i), mj = mixture_.mass(j);
+      const double sigma = mixture_.contact_distance(i, j);
+      P += 0.25 * std::numbers::pi * density_[i] * density_[j] * sigma * sigma * chi_(i, j) *
+           (1.0 + restitution_(i, j)) * (mj * T[i] + mi * T[j]) / (mi + mj);
+    }
+  }
+  return P;
+}
+
+double EnergyBalance::compressibility_factor(const Temperatures& T) const {
+  const double n = density_[kSmall] + density_[kLarge];
+  const double mean_T = mixture_.number_fraction(kSmall) * T[kSmall] + mixture_.number_fraction(kLarge) * T[kLarge];
+  return pressure(T) / (n * mean_T);
+}
+
 bool EnergyBalance::has_steady_state(std::string* reason) const {
   if (driving_.gamma == 0.0) {
     if (reason) *reason = "gamma = 0: no energy input, the mixture cools forever (homogeneous cooling state, see `granmix hcs`)";

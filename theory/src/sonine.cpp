@@ -6,8 +6,6 @@
 #include <gsl/gsl_roots.h>
 
 #include <cmath>
-#include <map>
-#include <mutex>
 #include <numbers>
 #include <sstream>
 #include <vector>
@@ -19,7 +17,7 @@ namespace granmix::theory {
 namespace {
 
 constexpr int kNodes = 6;  // Gauss rules exact to degree 11; the integrands have degree <= 8 (Eq. 33)
-constexpr int kLambdaNodes = 9;  // Chebyshev interpolation exact to degree 8; the moments have degree <= 6
+constexpr int kLambdaNodes = 7;  // Chebyshev interpolation exact to degree 6, the moments' degree in lambda
 
 struct Rule {
   std::vector<double> x, w;
@@ -112,44 +110,67 @@ PairMoments pair_moments_by_quadrature(double A, double lambda) {
 
 namespace {
 
-using PairPolynomials = std::array<std::array<double, 9>, 6>;
+constexpr int kANodes = 5;  // Chebyshev interpolation in A exact to degree 4, the moments' degree in A
 
-// Chebyshev coefficients in t = 2 lambda - 1 of the six linear parts for one A
-// (the moments are polynomials of degree <= 6 in lambda, Eq. 33), cached by A:
-// every state point of a phi scan shares them.
+using PairPolynomials = std::array<std::array<double, kLambdaNodes>, 6>;
+
+// The moments are polynomials of degree <= 6 in lambda and <= 4 in A = mu_ji (1 + alpha_ij), in (0, 2]
+// (Eq. 33), with universal coefficients: one table of Chebyshev coefficients in (t = 2 lambda - 1,
+// u = A - 1) for all mixtures, built once per process by quadrature at the nodes.
+struct UniversalTable {
+  // c[q][m][l]: part q (second c0, ci, cj; fourth c0, ci, cj), T_m(t), T_l(u).
+  std::array<std::array<std::array<double, kANodes>, kLambdaNodes>, 6> c{};
+  UniversalTable() {
+    std::array<std::array<std::array<double, kANodes>, kLambdaNodes>, 6> values{};
+    auto node = [](int k, int n) { return std::cos(std::numbers::pi * (k + 0.5) / n); };
+    for (int k = 0; k < kLambdaNodes; ++k)
+      for (int l = 0; l < kANodes; ++l) {
+        const PairMoments m = pair_moments_by_quadrature(node(l, kANodes) + 1.0, 0.5 * (node(k, kLambdaNodes) + 1.0));
+        const PairMomentCoefficients* parts[2] = {&m.second, &m.fourth};
+        for (int p = 0; p < 2; ++p) {
+          values[3 * p + 0][k][l] = parts[p]->maxwellian;
+          values[3 * p + 1][k][l] = parts[p]->own;
+          values[3 * p + 2][k][l] = parts[p]->partner;
+        }
+      }
+    // Two-dimensional discrete Chebyshev transform.
+    for (int q = 0; q < 6; ++q)
+      for (int m = 0; m < kLambdaNodes; ++m)
+        for (int n = 0; n < kANodes; ++n) {
+          double sum = 0.0;
+          for (int k = 0; k < kLambdaNodes; ++k)
+            for (int l = 0; l < kANodes; ++l)
+              sum += values[q][k][l] * std::cos(std::numbers::pi * m * (k + 0.5) / kLambdaNodes) *
+                     std::cos(std::numbers::pi * n * (l + 0.5) / kANodes);
+          c[q][m][n] = (m == 0 ? 1.0 : 2.0) * (n == 0 ? 1.0 : 2.0) * sum / (kLambdaNodes * kANodes);
+        }
+  }
+};
+
+const UniversalTable& universal_table() {
+  static const UniversalTable table;
+  return table;
+}
+
+// Chebyshev coefficients in t = 2 lambda - 1 of the six linear parts for one A.
 PairPolynomials pair_polynomials(double A) {
-  static std::mutex mutex;
-  static std::map<double, PairPolynomials> cache;
-  {
-    std::lock_guard<std::mutex> lock(mutex);
-    if (auto it = cache.find(A); it != cache.end()) return it->second;
-  }
-  std::array<std::array<double, kLambdaNodes>, 6> values{};
-  for (int k = 0; k < kLambdaNodes; ++k) {
-    const double t = std::cos(std::numbers::pi * (k + 0.5) / kLambdaNodes);
-    const PairMoments m = pair_moments_by_quadrature(A, 0.5 * (t + 1.0));
-    const PairMomentCoefficients* parts[2] = {&m.second, &m.fourth};
-    for (int p = 0; p < 2; ++p) {
-      values[3 * p + 0][k] = parts[p]->maxwellian;
-      values[3 * p + 1][k] = parts[p]->own;
-      values[3 * p + 2][k] = parts[p]->partner;
-    }
-  }
+  const UniversalTable& U = universal_table();
+  const double u = A - 1.0;
+  double Tl[kANodes];
+  Tl[0] = 1.0, Tl[1] = u;
+  for (int l = 2; l < kANodes; ++l) Tl[l] = 2.0 * u * Tl[l - 1] - Tl[l - 2];
   PairPolynomials poly{};
   for (int q = 0; q < 6; ++q)
     for (int m = 0; m < kLambdaNodes; ++m) {
-      double c = 0.0;
-      for (int k = 0; k < kLambdaNodes; ++k)
-        c += values[q][k] * std::cos(std::numbers::pi * m * (k + 0.5) / kLambdaNodes);
-      poly[q][m] = (m == 0 ? 1.0 : 2.0) * c / kLambdaNodes;
+      double sum = 0.0;
+      for (int l = 0; l < kANodes; ++l) sum += U.c[q][m][l] * Tl[l];
+      poly[q][m] = sum;
     }
-  std::lock_guard<std::mutex> lock(mutex);
-  cache.emplace(A, poly);
   return poly;
 }
 
 // Clenshaw sum of a Chebyshev series at t in [-1, 1].
-inline double chebyshev(const std::array<double, 9>& c, double t) {
+inline double chebyshev(const std::array<double, kLambdaNodes>& c, double t) {
   double b1 = 0.0, b2 = 0.0;
   for (int m = kLambdaNodes - 1; m >= 1; --m) {
     const double b0 = 2.0 * t * b1 - b2 + c[m];
@@ -227,7 +248,8 @@ Temperatures SonineBalance::time_derivative(const Temperatures& T, const SonineC
   return F;
 }
 
-SonineCoefficients SonineBalance::stationary_cumulants(const Temperatures& T, bool cooling_state) const {
+SonineCoefficients SonineBalance::solve_cumulants(const Evaluated (&e)[kSpecies][kSpecies], const Temperatures& T,
+                                                  bool cooling_state) const {
   const Mixture& m = maxwellian_.mixture();
   const Driving& d = maxwellian_.driving();
   // Row i: M[i][0] a_S + M[i][1] a_L + b_i = 0.
@@ -235,14 +257,14 @@ SonineCoefficients SonineBalance::stationary_cumulants(const Temperatures& T, bo
   for (int i = 0; i < kSpecies; ++i) {
     const double theta = T[i] / m.mass(i);
     for (int j = 0; j < kSpecies; ++j) {
-      const Evaluated e = evaluate(i, j, T);
-      const double s2 = e.s * e.s;
-      const double c4 = pair_[i][j].prefactor * e.s * s2 * s2, c2 = pair_[i][j].prefactor * e.s * s2;
+      const Evaluated& p = e[i][j];
+      const double s2 = p.s * p.s;
+      const double c2 = pair_[i][j].prefactor * p.s * s2, c4 = c2 * s2;
       // Eq. (34)/(36): sum_j R4_ij - 8 theta_i sum_j R2_ij (the bath's and the cooling's shared part)
-      double own = c4 * e.fourth[1] - 8.0 * theta * c2 * e.second[1];
-      double partner = c4 * e.fourth[2] - 8.0 * theta * c2 * e.second[2];
-      b[i] += c4 * e.fourth[0] - 8.0 * theta * c2 * e.second[0];
-      if (cooling_state) own -= 8.0 * theta * c2 * e.second[0];  // the a_i of <v^4> = 8 theta^2 (1 + a_i), Eq. (36)
+      double own = c4 * p.fourth[1] - 8.0 * theta * c2 * p.second[1];
+      const double partner = c4 * p.fourth[2] - 8.0 * theta * c2 * p.second[2];
+      b[i] += c4 * p.fourth[0] - 8.0 * theta * c2 * p.second[0];
+      if (cooling_state) own -= 8.0 * theta * c2 * p.second[0];  // the a_i of <v^4> = 8 theta^2 (1 + a_i), Eq. (36)
       M[i][i] += own;
       M[i][j] += partner;
     }
@@ -254,6 +276,31 @@ SonineCoefficients SonineBalance::stationary_cumulants(const Temperatures& T, bo
   if (!(std::abs(det) > 1e-14 * scale) || !std::isfinite(det))
     throw NoSolution("Sonine: the fourth-moment balances are singular (a species without collisions or bath)");
   return {(-b[0] * M[1][1] + b[1] * M[0][1]) / det, (-b[1] * M[0][0] + b[0] * M[1][0]) / det};
+}
+
+SonineCoefficients SonineBalance::stationary_cumulants(const Temperatures& T, bool cooling_state) const {
+  Evaluated e[kSpecies][kSpecies];
+  for (int i = 0; i < kSpecies; ++i)
+    for (int j = 0; j < kSpecies; ++j) e[i][j] = evaluate(i, j, T);
+  return solve_cumulants(e, T, cooling_state);
+}
+
+Temperatures SonineBalance::eliminated_time_derivative(const Temperatures& T, SonineCoefficients* a_out) const {
+  Evaluated e[kSpecies][kSpecies];
+  for (int i = 0; i < kSpecies; ++i)
+    for (int j = 0; j < kSpecies; ++j) e[i][j] = evaluate(i, j, T);
+  const SonineCoefficients a = solve_cumulants(e, T, false);
+  if (a_out) *a_out = a;
+  const Mixture& m = maxwellian_.mixture();
+  Temperatures F{};
+  for (int i = 0; i < kSpecies; ++i) {
+    F[i] = maxwellian_.bath_input_rate(i, T);
+    for (int j = 0; j < kSpecies; ++j) {
+      const Evaluated& p = e[i][j];
+      F[i] += 0.5 * m.mass(i) * pair_[i][j].prefactor * p.s * p.s * p.s * linear(p.second, i, j, a);  // -Gamma_ij
+    }
+  }
+  return F;
 }
 
 std::string SonineSummary::BriefReport() const {
@@ -276,33 +323,22 @@ SonineSummary sonine_steady_state(const EnergyBalance& balance, const SolverOpti
   out.maxwellian = zeroth.temperatures;
   const SonineBalance sonine(balance);
   const double scale = balance.input_scale();
-  // Residual in u = ln T with the a_i eliminated (Eq. 35).
-  auto residual = [&](const Temperatures& T, SonineCoefficients* a_out) {
-    const SonineCoefficients a = sonine.stationary_cumulants(T);
-    if (a_out) *a_out = a;
-    Temperatures F = sonine.time_derivative(T, a);
-    for (double& f : F) f /= scale;
-    return F;
-  };
-  Temperatures u = {std::log(zeroth.temperatures[0]), std::log(zeroth.temperatures[1])};
-  auto temps = [](const Temperatures& v) { return Temperatures{std::exp(v[0]), std::exp(v[1])}; };
+  // Broyden's method on T from the Maxwellian solution, with the Maxwellian Jacobian (Eq. 15) as
+  // the first one: the correction is O(a), so the two differ by O(a) and a few secant updates
+  // converge (Eq. 35). The a_i are eliminated exactly at every T.
+  Temperatures T = zeroth.temperatures, F{};
   SonineCoefficients a{};
-  Temperatures F = residual(temps(u), &a);
+  F = sonine.eliminated_time_derivative(T, &a);
+  Temperatures F_max{};
+  Jacobian2 J{};
+  balance.evaluate(T, F_max, &J);
+  auto norm_of = [&](const Temperatures& f) { return std::max(std::abs(f[0]), std::abs(f[1])) / scale; };
+  double norm = norm_of(F);
   for (int it = 0; it < options.max_iterations; ++it) {
     out.iterations = it;
-    const double norm = std::max(std::abs(F[0]), std::abs(F[1]));
     if (norm <= options.residual_tolerance) {
       out.converged = true;
       break;
-    }
-    // Forward-difference Jacobian in u (the residual is cheap: two polynomial sums per pair).
-    double J[2][2];
-    for (int k = 0; k < 2; ++k) {
-      Temperatures v = u;
-      const double h = 1e-7;
-      v[k] += h;
-      const Temperatures Fk = residual(temps(v), nullptr);
-      for (int i = 0; i < 2; ++i) J[i][k] = (Fk[i] - F[i]) / h;
     }
     const double det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
     if (!(std::abs(det) > 0.0) || !std::isfinite(det)) {
@@ -310,42 +346,52 @@ SonineSummary sonine_steady_state(const EnergyBalance& balance, const SolverOpti
       break;
     }
     Temperatures step = {(-F[0] * J[1][1] + F[1] * J[0][1]) / det, (-F[1] * J[0][0] + F[0] * J[1][0]) / det};
-    // Damped: halve until the residual decreases (at most 30 times).
+    // Keep the temperatures positive: no T_i shrinks by more than 5x in one step.
     double lambda = 1.0;
-    Temperatures u_new{}, F_new{};
+    for (int i = 0; i < 2; ++i)
+      if (T[i] + step[i] < 0.2 * T[i]) lambda = std::min(lambda, 0.8 * T[i] / -step[i]);
+    Temperatures T_new{}, F_new{};
     SonineCoefficients a_new{};
     bool improved = false;
+    double norm_new = norm;
     for (int k = 0; k < 30; ++k) {
-      u_new = {u[0] + lambda * step[0], u[1] + lambda * step[1]};
-      F_new = residual(temps(u_new), &a_new);
-      if (std::max(std::abs(F_new[0]), std::abs(F_new[1])) < norm) {
+      T_new = {T[0] + lambda * step[0], T[1] + lambda * step[1]};
+      F_new = sonine.eliminated_time_derivative(T_new, &a_new);
+      norm_new = norm_of(F_new);
+      if (norm_new < norm) {
         improved = true;
         break;
       }
       lambda *= 0.5;
     }
-    const double step_size = std::max(std::abs(lambda * step[0]), std::abs(lambda * step[1]));
     if (!improved) {
       // Round-off floor (docs Eq. 17): accept within 1e3 x the tolerance.
       out.converged = norm <= 1e3 * options.residual_tolerance;
       out.message = out.converged ? "stalled at round-off" : "line search failed";
       break;
     }
-    u = u_new;
-    F = F_new;
-    a = a_new;
-    if (step_size <= options.step_tolerance) {
+    // Good Broyden update: J += (dF - J dT) dT^T / (dT . dT).
+    const double dT[2] = {T_new[0] - T[0], T_new[1] - T[1]};
+    const double dTdT = dT[0] * dT[0] + dT[1] * dT[1];
+    if (dTdT > 0.0)
+      for (int i = 0; i < 2; ++i) {
+        const double r = (F_new[i] - F[i]) - (J[i][0] * dT[0] + J[i][1] * dT[1]);
+        for (int k = 0; k < 2; ++k) J[i][k] += r * dT[k] / dTdT;
+      }
+    const double step_size = std::max(std::abs(dT[0]) / T[0], std::abs(dT[1]) / T[1]);
+    T = T_new, F = F_new, a = a_new, norm = norm_new;
+    if (step_size <= options.step_tolerance || norm <= options.residual_tolerance) {
       out.converged = true;
       out.iterations = it + 1;
       break;
     }
   }
-  out.temperatures = temps(u);
+  out.temperatures = T;
   out.cumulants = a;
-  out.residual_norm = std::max(std::abs(F[0]), std::abs(F[1]));
+  out.residual_norm = norm;
   if (!out.converged && out.message.empty()) out.message = "maximum iterations reached";
   const Mixture& mix = balance.mixture();
-  out.mean_temperature = mix.number_fraction(kSmall) * out.temperatures[0] + mix.number_fraction(kLarge) * out.temperatures[1];
+  out.mean_temperature = mix.number_fraction(kSmall) * T[0] + mix.number_fraction(kLarge) * T[1];
   return out;
 }
 

@@ -54,6 +54,12 @@ struct SampleResult {
   Estimate q4, q6, F_S1;
   Estimate psi6;  // global hexatic order, all particles (hexatic_order)
   std::array<Estimate, 2> kurtosis;  // excess kurtosis of a velocity component, S and L
+  // a2_i = <v^4>_i / (2 <v^2>_i^2) - 1 = kurtosis / 3 for an isotropic 2D distribution
+  // (the Sonine cumulant of docs/kinetic-theory.md Eq. 31).
+  std::array<Estimate, 2> a2;
+  // Per ordered pair ij (SS, SL, LS, LL): collisions per unit time of one i particle with j
+  // particles, and the mean energy one i particle loses per such collision (the error budget).
+  std::array<Estimate, 4> collision_frequency, energy_loss_per_collision;
   double phi = 0;
   std::size_t N = 0, N_S = 0, N_L = 0;
   double Lx = 0, Ly = 0;

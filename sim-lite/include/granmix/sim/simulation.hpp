@@ -19,6 +19,9 @@ struct CollisionStatistics {
   // sum over collisions of sigma_ij * mu_ij m_j (1 + alpha_eff) |g.n| = r_ij . Delta p_i:
   // the collisional virial (docs/sampler.md Eq. S3)
   std::array<double, 3> virial{};
+  // Energy lost by species a in a-b collisions, by ordered pair 2a + b (SS, SL, LS, LL):
+  // sum of m_a (v^2 - v'^2) / 2 (the error budget's per-collision loss, docs/sampler.md §5).
+  std::array<double, 4> energy_loss{};
   std::uint64_t guarded_elastic = 0;  // collisions made elastic by the collapse guard
   std::uint64_t kicks = 0;
   std::uint64_t list_updates = 0;  // neighbour-list rebuilds (docs/sampler.md §2)

@@ -40,6 +40,13 @@ class EnergyBalance {
   void evaluate(const Temperatures& T, Temperatures& F, Jacobian2* J) const;
   // Collision frequency of one i particle with j particles, Eq. (9).
   double collision_frequency(int i, int j, const Temperatures& T) const;
+  // Mean energy one i particle loses per collision with a j particle: Gamma_ij / omega_ij (Eq. 38).
+  double energy_loss_per_collision(int i, int j, const Temperatures& T) const;
+  // Collisional cooling rate of species i: zeta_i = sum_j Gamma_ij / T_i (Eq. 38).
+  double cooling_rate(int i, const Temperatures& T) const;
+  // Enskog pressure, kinetic plus collisional transfer (Eq. 39), and Z = P / (n T), T = x_S T_S + x_L T_L.
+  double pressure(const Temperatures& T) const;
+  double compressibility_factor(const Temperatures& T) const;
 
   // Whether a positive steady state exists: Langevin needs gamma > 0; the
   // white-noise thermostat also needs some inelasticity to remove the energy.

@@ -46,19 +46,23 @@ class SonineBalance {
 
   // dT_i/dt (Eq. 14 with Gamma_ij at a).
   Temperatures time_derivative(const Temperatures& T, const SonineCoefficients& a) const;
+  // dT_i/dt at the a_i of stationary_cumulants(T) (Eq. 35): the residual the steady state
+  // zeroes; each pair's moments evaluated once (the solver's hot path). *a receives the a_i.
+  Temperatures eliminated_time_derivative(const Temperatures& T, SonineCoefficients* a = nullptr) const;
 
   const EnergyBalance& maxwellian() const { return maxwellian_; }
 
  private:
   struct Pair {
     // Monomial coefficients in lambda of the six linear parts (second, fourth) x (c0, ci, cj).
-    std::array<std::array<double, 9>, 6> poly{};
+    std::array<std::array<double, 7>, 6> poly{};
     double prefactor = 0.0;  // 2 pi n_j sigma_ij chi_ij
   };
   struct Evaluated {
     double s = 0, second[3]{}, fourth[3]{};  // c0, ci, cj at the pair's lambda
   };
   Evaluated evaluate(int i, int j, const Temperatures& T) const;
+  SonineCoefficients solve_cumulants(const Evaluated (&e)[kSpecies][kSpecies], const Temperatures& T, bool cooling) const;
 
   EnergyBalance maxwellian_;
   std::array<std::array<Pair, kSpecies>, kSpecies> pair_{};

@@ -1,0 +1,83 @@
+// Cost of the first Sonine correction relative to the Maxwellian solve (issue 15 goal: < 3x),
+// and DSMC collisions per second. Ratios are measured in one run (absolute times on shared
+// machines are noise). See bench/README.md.
+#include <chrono>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "granmix/sim/dsmc.hpp"
+#include "granmix/theory/contact_values.hpp"
+#include "granmix/theory/sonine.hpp"
+#include "granmix/theory/steady_state.hpp"
+
+using namespace granmix;
+using namespace granmix::theory;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+template <class F>
+double time_per_call(const std::vector<EnergyBalance>& points, int repeats, F solve) {
+  double sink = 0.0;
+  const auto t0 = Clock::now();
+  for (int r = 0; r < repeats; ++r)
+    for (const auto& b : points) sink += solve(b);
+  const double t = seconds_since(t0) / (static_cast<double>(repeats) * static_cast<double>(points.size()));
+  if (sink == 12345.678) std::printf("?");
+  return t;
+}
+
+}  // namespace
+
+int main() {
+  // (a) A T(phi) curve: one mixture, 1000 area fractions (the collision-moment polynomials
+  // depend on the masses and alpha only, so they are built once: the warm cost).
+  std::vector<EnergyBalance> curve;
+  const auto lens = make_lens_fluid_chi();
+  Mixture seed;
+  for (int k = 0; k < 1000; ++k) {
+    const double phi = 0.01 + 0.8 * k / 999.0;
+    curve.emplace_back(seed, phi, Restitution::uniform(0.85), Driving{DrivingModel::langevin, 1.0, 25.0},
+                       lens->evaluate(seed, phi));
+  }
+  (void)sonine_steady_state(curve.front());  // build the polynomials once
+  const double t_max = time_per_call(curve, 5, [](const EnergyBalance& b) { return steady_state_temperatures(b).temperatures[0]; });
+  const double t_son = time_per_call(curve, 5, [](const EnergyBalance& b) { return sonine_steady_state(b).temperatures[0]; });
+  // (b) A new mixture at every solve (random q, alpha): the polynomials are built each time.
+  std::vector<EnergyBalance> random_points;
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < 200; ++k) {
+    Mixture m;
+    m.size_ratio = 0.3 + 0.7 * u(rng);
+    const double phi = 0.01 + 0.5 * u(rng);
+    random_points.emplace_back(m, phi, Restitution::uniform(0.6 + 0.4 * u(rng)),
+                               Driving{DrivingModel::langevin, 1.0, 25.0}, lens->evaluate(m, phi));
+  }
+  const double t_max_cold = time_per_call(random_points, 1, [](const EnergyBalance& b) { return steady_state_temperatures(b).temperatures[0]; });
+  const double t_son_cold = time_per_call(random_points, 1, [](const EnergyBalance& b) { return sonine_steady_state(b).temperatures[0]; });
+  std::printf("Sonine vs Maxwellian steady state, per solve:\n");
+  std::printf("  T(phi) curve (polynomials cached):  Maxwellian %.3g s, Sonine %.3g s, ratio %.2f\n", t_max, t_son, t_son / t_max);
+  std::printf("  new mixture every solve (cold):     Maxwellian %.3g s, Sonine %.3g s, ratio %.1f\n", t_max_cold, t_son_cold,
+              t_son_cold / t_max_cold);
+
+  // DSMC collisions per second, seed geometry, N = 20000.
+  for (auto driving : {sim::DsmcDriving::langevin, sim::DsmcDriving::cooling}) {
+    sim::DsmcOptions o;
+    o.restitution = Restitution::uniform(0.85);
+    o.driving = driving;
+    o.area_fraction = 0.1;
+    o.chi = {1.0, 1.0, 1.0};
+    o.particles = 20000;
+    o.equilibrate = 2.0;
+    o.time = driving == sim::DsmcDriving::cooling ? 200.0 : 40.0;
+    const sim::DsmcResult r = sim::Dsmc(o).run();
+    std::printf("DSMC %-9s N = 20000, dt-factor 0.1: %.3g collisions/s (%llu collisions, %.2f per particle per step)\n",
+                sim::to_string(driving).c_str(), r.collisions_per_second, static_cast<unsigned long long>(r.collisions),
+                2.0 * static_cast<double>(r.collisions) / (20000.0 * static_cast<double>(r.steps)));
+  }
+  return 0;
+}
