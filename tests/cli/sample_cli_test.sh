@@ -32,7 +32,7 @@ for key in T_S T_S_err T_L T_L_err T T_err chi_SS chi_SS_err chi_LS chi_LL chi_S
   grep -q "\"$key\"" <<<"$out" || { echo "FAIL: summary lacks $key"; failures=$((failures+1)); }
 done
 # The old key of the collision route is gone (format 2: chi_ij is the collision route).
-if grep -q '_collision"' <<<"$out"; then echo "FAIL: summary still has *_collision keys"; failures=$((failures+1)); fi
+if grep -q 'chi_[SL][SL]_collision"' <<<"$out"; then echo "FAIL: summary still has chi_*_collision keys"; failures=$((failures+1)); fi
 if grep -Eqiw 'nan|inf' <<<"$out"; then echo "FAIL: NaN in the summary"; failures=$((failures+1)); fi
 for f in summary.json run.json timeseries.csv profiles.csv chi_table.csv final.xyz; do
   [ -s "$tmp/run/$f" ] || { echo "FAIL: missing $tmp/run/$f"; failures=$((failures+1)); }

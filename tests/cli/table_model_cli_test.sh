@@ -57,7 +57,7 @@ for p in ("SS", "LS", "LL"):
     ok(float(rows[0][f"chi_{p}"]) == s[f"chi_{p}"], f"chi_{p}: the table's value is the summary's (collision route)")
     ok(float(rows[0][f"chi_{p}_contact"]) == s[f"chi_{p}_contact"], f"chi_{p}_contact: the same in both")
     ok(abs(s[f"chi_{p}"] - s[f"chi_{p}_contact"] - s[f"chi_{p}_route_difference"]) < 1e-9, f"chi_{p}_route_difference = collision - contact")
-ok(s["format_version"] == 2 and not any(k.endswith("_collision") for k in s), "summary format 2, no *_collision keys")
+ok(s["format_version"] == 2 and not any(k.startswith("chi_") and k.endswith("_collision") for k in s), "summary format 2, no chi_*_collision keys")
 ok(a["chi_SS"] == s["chi_SS"], "predict uses the collision route")
 print(bad, "failed"); sys.exit(1 if bad else 0)
 PY
