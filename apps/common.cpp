@@ -35,7 +35,11 @@ void ModelFlags::add_to(CLI::App& app) {
   options_["alpha-ll"] = app.add_option("--alpha-ll", alpha_ll, "restitution of L-L collisions (default --alpha)");
   options_["Tb"] = app.add_option("--Tb", Tb, "bath temperature T_b in units of epsilon, (0, inf)")->capture_default_str();
   options_["gamma"] = app.add_option("--gamma", gamma, "bath friction rate gamma, [0, inf)")->capture_default_str();
-  options_["driving"] = app.add_option("--driving", driving, "bath model: langevin | white-noise")->capture_default_str();
+  options_["driving"] = app.add_option("--driving", driving,
+                                       "bath model: langevin | white-noise | delta (Delta model: every collision adds 2 Delta "
+                                       "to the normal relative velocity, with the Langevin bath on top, gamma >= 0)")
+                            ->capture_default_str();
+  options_["delta"] = app.add_option("--delta", delta, "Delta of --driving delta, (0, 1e6]")->capture_default_str();
   options_["mass-ratio"] = app.add_option("--mass-ratio", mass_ratio, "m_S/m_L (default q^2: equal areal mass density)");
   auto* sls = app.add_option("--sigma-ls", sigma_ls,
                              "S-L contact distance in units of sigma_L (default sqrt(q)), [q, 1]");
@@ -71,6 +75,7 @@ void ModelFlags::adopt_table_model(const nlohmann::json& p, const std::string& t
   scalar("xs", "xs", xs);
   if (!is_free("Tb")) scalar("Tb", "Tb", Tb);
   if (!is_free("gamma")) scalar("gamma", "gamma", gamma);
+  if (p.contains("delta") && p["delta"].is_number()) scalar("delta", "delta", delta);
   if (p.contains("driving") && p["driving"].is_string()) {
     const std::string theirs = p["driving"].get<std::string>();
     if (!given("driving")) driving = theirs;
@@ -134,9 +139,15 @@ theory::Restitution ModelFlags::restitution() const {
 
 theory::Driving ModelFlags::driving_model() const {
   theory::Driving d;
-  if (driving == "langevin") d.model = theory::DrivingModel::langevin;
+  if (driving == "langevin" || driving == "delta") d.model = theory::DrivingModel::langevin;
   else if (driving == "white-noise") d.model = theory::DrivingModel::white_noise;
-  else throw ParameterError("driving", driving, "{langevin, white-noise}");
+  else throw ParameterError("driving", driving, "{langevin, white-noise, delta}");
+  if (driving == "delta") {
+    if (!std::isfinite(delta) || !(delta > 0.0 && delta <= 1e6)) throw ParameterError("delta", delta, "(0, 1e6] with --driving delta");
+    d.delta = delta;
+  } else if (delta != 0.0) {
+    throw ParameterError("delta", delta, "(only with --driving delta)");
+  }
   d.gamma = gamma;
   d.bath_temperature = Tb;
   d.validate();
@@ -154,6 +165,7 @@ nlohmann::json ModelFlags::to_json() const {
           {"Tb", Tb},
           {"gamma", gamma},
           {"driving", driving},
+          {"delta", delta},
           {"mass_ratio", m.mass(theory::kSmall) / m.mass(theory::kLarge)},
           {"sigma_LS", m.contact_distance(theory::kSmall, theory::kLarge)},
           {"contact_rule", theory::to_string(m.contact_rule)}};

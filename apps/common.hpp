@@ -30,7 +30,8 @@ struct ModelFlags {
   std::optional<double> alpha_ss, alpha_ls, alpha_ll;
   double Tb = 25.0;
   double gamma = 1.0;
-  std::string driving = "langevin";
+  std::string driving = "langevin";  // langevin | white-noise | delta (Delta model + Langevin bath, gamma >= 0)
+  double delta = 0.0;                // Delta of the Delta model (docs/kinetic-theory.md Eq. 40)
   std::optional<double> mass_ratio;
   std::optional<double> sigma_ls;
   bool additive = false;

@@ -71,7 +71,8 @@ nlohmann::json options_json(const sim::DsmcOptions& o) {
                       {"alpha_SS", o.restitution.SS},
                       {"alpha_LS", o.restitution.LS},
                       {"alpha_LL", o.restitution.LL},
-                      {"driving", sim::to_string(o.driving)},
+                      {"driving", o.delta > 0.0 ? std::string("delta") : sim::to_string(o.driving)},
+                      {"delta", o.delta},
                       {"gamma", o.gamma},
                       {"Tb", o.bath_temperature},
                       {"phi", o.area_fraction},
@@ -115,6 +116,7 @@ int run_dsmc(const DsmcFlags& f) {
     }
     o.gamma = d.gamma;
     o.bath_temperature = d.bath_temperature;
+    o.delta = d.delta;
     o.area_fraction = f.phi;
     // Enskog factors: the same sources as predict (default: the phase's default model at phi).
     const auto chi_model = f.chi.make_model(&chi_description, o.mixture, o.restitution);

@@ -169,8 +169,8 @@ int run_sample(SampleFlags f) {
     // Free cooling has no steady state: say so instead of presenting drifting means as averages.
     const auto& m = sampler->simulation().model();
     const bool dissipative = m.alpha[0] < 1 || m.alpha[1] < 1 || m.alpha[2] < 1;
-    j["stationary"] = !(m.gamma == 0 && dissipative);
-    if (m.gamma == 0 && dissipative) {
+    j["stationary"] = !(m.gamma == 0 && dissipative && m.delta == 0);
+    if (m.gamma == 0 && dissipative && m.delta == 0) {
       j["warning"] = "free cooling (gamma = 0 with alpha < 1): T decays during the run, so the means and block "
                      "errors describe a drifting run, not a steady state; see timeseries.csv (and granmix hcs "
                      "for the homogeneous cooling state)";

@@ -43,7 +43,13 @@ sim::ModelParameters RunFlags::sim_model() const {
   m.bath_temperature = model.Tb;
   m.bath_interval = dt;
   m.elastic_threshold = elastic_threshold;
-  if (model.driving != "langevin") throw ParameterError("driving", model.driving, "{langevin} for the sampler");
+  if (model.driving != "langevin" && model.driving != "delta")
+    throw ParameterError("driving", model.driving, "{langevin, delta} for the sampler");
+  m.delta = model.driving_model().delta;
+  if (m.delta > 0 && m.gamma == 0 && r.SS == 1 && r.LS == 1 && r.LL == 1)
+    throw ParameterError("delta", m.delta,
+                         "(0 with alpha = 1 and gamma = 0: every collision injects energy and nothing removes it, the "
+                         "temperatures grow without bound; give some alpha < 1 or a bath)");
   m.validate();
   if (N < 2) throw ParameterError("N", static_cast<double>(N), "[2, inf)");
   if (!(time > 0)) throw ParameterError("time", time, "(0, inf)");

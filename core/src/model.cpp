@@ -75,6 +75,8 @@ void Driving::validate() const {
   if (!(gamma >= 0.0)) throw ParameterError("gamma", gamma, "[0, inf)");
   require_finite("Tb", bath_temperature);
   if (!(bath_temperature > 0.0)) throw ParameterError("Tb", bath_temperature, "(0, inf)");
+  require_finite("delta", delta);
+  if (!(delta >= 0.0 && delta <= 1e6)) throw ParameterError("delta", delta, "[0, 1e6]");
 }
 
 std::string to_string(ContactRule rule) {

@@ -34,9 +34,18 @@ DsmcDriving parse_dsmc_driving(const std::string& name) {
 void DsmcOptions::validate() const {
   mixture.validate();
   restitution.validate();
-  if (driving != DsmcDriving::cooling) {
+  require_parameter(std::isfinite(delta) && delta >= 0.0 && delta <= 1e6, "delta", delta, "[0, 1e6]");
+  if (driving == DsmcDriving::cooling) {
+    require_parameter(delta == 0.0, "delta", delta, "0 with --cooling (the Delta model drives the system)");
+  } else if (delta > 0.0 && driving == DsmcDriving::langevin) {
+    require_parameter(std::isfinite(gamma) && gamma >= 0.0 && gamma <= 1e6, "gamma", gamma, "[0, 1e6]");
+    if (gamma == 0.0 && restitution.elastic())
+      throw ParameterError("delta", delta,
+                           "(0 with alpha = 1 and gamma = 0: every collision injects energy and nothing removes it, the "
+                           "temperatures grow without bound)");
+  } else {
     require_parameter(std::isfinite(gamma) && gamma > 0.0 && gamma <= 1e6, "gamma", gamma,
-                      "(0, 1e6] (use --driving cooling for no bath)");
+                      "(0, 1e6] (use --cooling for no bath)");
   }
   require_parameter(std::isfinite(bath_temperature) && bath_temperature > 0.0 && bath_temperature <= 1e12, "Tb",
                     bath_temperature, "(0, 1e12]");
@@ -59,7 +68,7 @@ bool DsmcOptions::IsValid(std::string* error) const { return granmix::is_valid(*
 
 namespace {
 
-constexpr const char* kCheckpointMagic = "granmix-dsmc-checkpoint-1";
+constexpr const char* kCheckpointMagic = "granmix-dsmc-checkpoint-2";
 constexpr int kPairs = 3;  // unordered types SS, SL, LL
 
 // 64-bit words of one counter (seed, stream, a, b), several Philox blocks in a row.
@@ -132,12 +141,21 @@ struct Dsmc::State {
     const double n = m.number_density(options.area_fraction);
     area = static_cast<double>(total) / n;
     // Mean free time at T_b (docs/dsmc.md Eq. D2): omega_i = sum_j 2 n_j sigma_ij chi_ij sqrt(pi/2) s_ij.
+    // With the Delta model, at the larger of T_b and the one-component Maxwellian Delta-model
+    // temperature m_L Delta^2 y^2, (1 - a^2) y^2 = sqrt(pi) a y + 1 at the largest alpha a < 1 (Eq. D2).
+    double T_ref = options.bath_temperature;
+    if (options.delta > 0.0) {
+      const double a = std::min(0.999, std::max({options.restitution.SS, options.restitution.LS, options.restitution.LL}));
+      const double c = std::sqrt(std::numbers::pi) * a;
+      const double y = (c + std::sqrt(c * c + 4.0 * (1.0 - a * a))) / (2.0 * (1.0 - a * a));
+      T_ref = std::max(T_ref, std::max(mass[0], mass[1]) * options.delta * options.delta * y * y);
+    }
     double omega_max = 0.0;
     for (int i = 0; i < 2; ++i) {
       double omega = 0.0;
       for (int j = 0; j < 2; ++j) {
         const double nj = static_cast<double>(N[j]) / area;
-        const double s2 = options.bath_temperature / mass[i] + options.bath_temperature / mass[j];
+        const double s2 = T_ref / mass[i] + T_ref / mass[j];
         omega += 2.0 * nj * m.contact_distance(i, j) * options.chi[i + j] * std::sqrt(0.5 * std::numbers::pi * s2);
       }
       if (N[i] > 0) omega_max = std::max(omega_max, omega);
@@ -145,8 +163,9 @@ struct Dsmc::State {
     if (!(omega_max > 0.0))
       throw ParameterError("chi", "all zero", "(some chi_ij > 0 between present species: nothing collides)");
     const double mean_free_time = 1.0 / omega_max;
-    dt = options.time_step_factor *
-         (options.driving == DsmcDriving::cooling ? mean_free_time : std::min(mean_free_time, 1.0 / options.gamma));
+    dt = options.time_step_factor * (options.driving == DsmcDriving::cooling || options.gamma == 0.0
+                                         ? mean_free_time
+                                         : std::min(mean_free_time, 1.0 / options.gamma));
     // Cooling: times are in mean free times at the (constant) kinetic energy.
     const double unit = options.driving == DsmcDriving::cooling ? mean_free_time : 1.0;
     equilibrate_steps = static_cast<std::uint64_t>(std::ceil(options.equilibrate * unit / dt));
@@ -195,7 +214,7 @@ struct Dsmc::State {
 
   // Half a step of the bath, exact for the OU process and for white noise (docs/dsmc.md Eq. D4).
   void bath(double h, std::uint64_t half) {
-    if (options.driving == DsmcDriving::cooling) return;
+    if (options.driving == DsmcDriving::cooling || options.gamma == 0.0) return;
     detail::CounterNormals normal(options.seed, detail::Stream::dsmc_bath, step, half);
     const double g = options.gamma, Tb = options.bath_temperature;
     for (int s = 0; s < 2; ++s) {
@@ -260,7 +279,9 @@ struct Dsmc::State {
       const double gn = gx * nx + gy * ny;
       const double alpha = options.restitution(i, j);
       const double mi = mass[i], mj = mass[j];
-      const double Ai = mj / (mi + mj) * (1.0 + alpha) * gn, Aj = mi / (mi + mj) * (1.0 + alpha) * gn;
+      // Eq. (3), with the Delta model's 2 Delta added to the separating normal velocity.
+      const double kick = (1.0 + alpha) * gn - 2.0 * options.delta;
+      const double Ai = mj / (mi + mj) * kick, Aj = mi / (mi + mj) * kick;
       const double ai2 = vx[i][a] * vx[i][a] + vy[i][a] * vy[i][a], bj2 = vx[j][b] * vx[j][b] + vy[j][b] * vy[j][b];
       vx[i][a] -= Ai * nx, vy[i][a] -= Ai * ny;  // Eq. (3)
       vx[j][b] += Aj * nx, vy[j][b] += Aj * ny;
@@ -340,6 +361,7 @@ struct Dsmc::State {
     w.put<std::int32_t>(static_cast<std::int32_t>(options.driving));
     w.put(options.gamma), w.put(options.bath_temperature), w.put(options.area_fraction);
     w.put(options.chi);
+    w.put(options.delta);
     w.put(options.particles), w.put(options.time_step_factor), w.put(options.equilibrate), w.put(options.time);
     w.put(options.blocks), w.put(options.sample_every), w.put(options.seed);
     w.put(step), w.put(carry), w.put(kinetic_target), w.put(collisions);
@@ -393,6 +415,7 @@ Dsmc Dsmc::resume(const std::string& path) {
   o.driving = static_cast<DsmcDriving>(driving);
   o.gamma = r.get<double>(), o.bath_temperature = r.get<double>(), o.area_fraction = r.get<double>();
   o.chi = r.get<std::array<double, 3>>();
+  o.delta = r.get<double>();
   o.particles = r.get<std::uint64_t>(), o.time_step_factor = r.get<double>();
   o.equilibrate = r.get<double>(), o.time = r.get<double>();
   o.blocks = r.get<int>(), o.sample_every = r.get<int>(), o.seed = r.get<std::uint64_t>();

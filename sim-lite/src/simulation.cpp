@@ -138,6 +138,7 @@ struct Simulation::Engine {
   // pair constants, indexed [a][b]
   double sigma[2][2]{}, alpha[2][2]{}, reduced_mass[2][2]{}, inv_mass[2]{};
   double decay = 1.0, kick_sd[2]{}, guard_velocity = 0.0;
+  double delta_impulse[2][2]{};  // 2 m_ab Delta: the Delta model's extra normal impulse (docs/kinetic-theory.md Eq. 40)
   CollisionStatistics stats;
   double rate_limit = 1e6;
   std::uint64_t events_since_check = 0, collisions_at_check = 0;
@@ -160,6 +161,7 @@ struct Simulation::Engine {
         const double ma = model.mass(a), mb = model.mass(b);
         reduced_mass[a][b] = ma * mb / (ma + mb);
         alpha[a][b] = model.restitution(a, b);
+        delta_impulse[a][b] = 2.0 * reduced_mass[a][b] * model.delta;
       }
     }
     if (model.gamma > 0.0) {
@@ -581,7 +583,8 @@ struct Simulation::Engine {
         alpha_eff = 1.0;  // inelastic-collapse guard (docs/sampler.md §4)
         ++stats.guarded_elastic;
       }
-      impulse = -(1.0 + alpha_eff) * mred * un;
+      // g'.n = -alpha g.n + 2 Delta (Delta model; Delta = 0 otherwise).
+      impulse = -(1.0 + alpha_eff) * mred * un + delta_impulse[a][b];
     } else {
       // Growing disks: reflect the normal velocity in the frame of the growing contact.
       const double grow = sigma[a][b] * rate;
@@ -978,6 +981,7 @@ std::string Simulation::state() const {
   w.put(e.model.bath_temperature);
   w.put(e.model.bath_interval);
   w.put(e.model.elastic_threshold);
+  w.put(e.model.delta);
   w.put(e.seed);
   w.put(e.Lx);
   w.put(e.Ly);
@@ -1024,6 +1028,7 @@ Simulation Simulation::from_state(std::string_view state) {
   e->model.bath_temperature = r.get<double>();
   e->model.bath_interval = r.get<double>();
   e->model.elastic_threshold = r.get<double>();
+  e->model.delta = r.get<double>();
   e->model.validate();
   e->seed = r.get<std::uint64_t>();
   e->Lx = r.get<double>();

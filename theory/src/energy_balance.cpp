@@ -29,8 +29,13 @@ EnergyBalance::EnergyBalance(const Mixture& mixture, double area_fraction,
       const double mi = mixture_.mass(i), mj = mixture_.mass(j);
       const double mu_ij = mi / (mi + mj), mu_ji = mj / (mi + mj);
       const double alpha = restitution_(i, j);
-      pair_[i][j] = {sqrt_2pi * density_[j] * mixture_.contact_distance(i, j) * chi_(i, j) * mu_ij * mu_ji,
-                     1.0 - alpha * alpha, 2.0 * (1.0 + alpha), 1.0 / mi, 1.0 / mj, mj};
+      const double contact = density_[j] * mixture_.contact_distance(i, j) * chi_(i, j);
+      const double delta = driving_.delta;
+      pair_[i][j] = {sqrt_2pi * contact * mu_ij * mu_ji, 1.0 - alpha * alpha, 2.0 * (1.0 + alpha), 1.0 / mi, 1.0 / mj, mj,
+                     // Eq. (40): the Delta model's injection
+                     2.0 * std::numbers::pi * contact * mi * mu_ji * delta,
+                     4.0 * std::sqrt(0.5 * std::numbers::pi) * contact * mi * mu_ji * mu_ji * delta * delta,
+                     mu_ji * (1.0 + alpha)};
     }
   }
   // With T_S = T_L = T every Gamma_ij = c_ij T^{3/2} (the B term vanishes):
@@ -42,12 +47,51 @@ EnergyBalance::EnergyBalance(const Mixture& mixture, double area_fraction,
       const double s2_per_T = c.inv_mi + c.inv_mj;
       equal_temperature_loss_ += mixture_.number_fraction(i) * c.K * c.A * c.mj * s2_per_T * std::sqrt(s2_per_T);
     }
+  has_delta_ = driving_.delta > 0.0;
+  input_scale_ = 2.0 * driving_.gamma * driving_.bath_temperature;
+  if (has_delta_) {
+    const double T = delta_equal_temperature_guess();
+    for (int i = 0; i < kSpecies; ++i)
+      for (int j = 0; j < kSpecies; ++j) {
+        const PairCoefficients& c = pair_[i][j];
+        input_scale_ += mixture_.number_fraction(i) * c.D2 * std::sqrt(T * (c.inv_mi + c.inv_mj));
+      }
+  }
+}
+
+double EnergyBalance::delta_equal_temperature_guess() const {
+  // Eq. (41): with T_S = T_L = T = y^2 the x-weighted balance is
+  // 2 gamma (T_b - y^2) - C y^3 + E1 y^2 + E2 y = 0 (C of Eq. 16, E1, E2 from Eq. 40);
+  // the left side falls from 2 gamma T_b >= 0 at y = 0 to -inf: bisection on its root.
+  double E1 = 0.0, E2 = 0.0;
+  for (int i = 0; i < kSpecies; ++i)
+    for (int j = 0; j < kSpecies; ++j) {
+      const PairCoefficients& c = pair_[i][j];
+      const double x = mixture_.number_fraction(i), s2_per_T = c.inv_mi + c.inv_mj;
+      E1 += x * c.D1 * (c.muA * s2_per_T - c.inv_mi);
+      E2 += x * c.D2 * std::sqrt(s2_per_T);
+    }
+  const double C = equal_temperature_loss_, g2 = 2.0 * driving_.gamma, Tb = driving_.bath_temperature;
+  auto f = [&](double y) { return g2 * (Tb - y * y) - C * y * y * y + E1 * y * y + E2 * y; };
+  if (!(C > 0.0)) return Tb;
+  double lo = 0.0, hi = std::max(1.0, std::sqrt(Tb));
+  for (int k = 0; k < 200 && f(hi) > 0.0; ++k) hi *= 2.0;
+  if (!(f(hi) <= 0.0)) return Tb;
+  for (int k = 0; k < 200; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (f(mid) > 0.0 ? lo : hi) = mid;
+  }
+  const double y = 0.5 * (lo + hi);
+  return y > 0.0 ? y * y : Tb;
 }
 
 double EnergyBalance::collisional_loss_rate(int i, int j, const Temperatures& T) const {
   const PairCoefficients& c = pair_[i][j];
   const double s2 = T[i] * c.inv_mi + T[j] * c.inv_mj;  // s_ij^2, Eq. (7)
-  return c.K * std::sqrt(s2) * (c.A * c.mj * s2 + c.B * (T[i] - T[j]));
+  const double s = std::sqrt(s2);
+  const double gamma = c.K * s * (c.A * c.mj * s2 + c.B * (T[i] - T[j]));
+  if (!has_delta_) return gamma;
+  return gamma - c.D1 * (c.muA * s2 - T[i] * c.inv_mi) - c.D2 * s;  // Eq. (40)
 }
 
 double EnergyBalance::collisional_loss_rate(int i, const Temperatures& T) const {
@@ -80,6 +124,11 @@ Jacobian2 EnergyBalance::jacobian(const Temperatures& T) const {
       const double d_second = c.K * (0.5 * bracket * c.inv_mj / s + s * (c.A - c.B));
       J[i][i] -= d_first;
       J[i][j] -= d_second;  // for j == i both arguments are T_i: the sum is the total derivative
+      if (has_delta_) {
+        // Eq. (40): d/dT of the injection D1 (muA s^2 - T_i/m_i) + D2 s.
+        J[i][i] += c.D1 * (c.muA - 1.0) * c.inv_mi + 0.5 * c.D2 * c.inv_mi / s;
+        J[i][j] += c.D1 * c.muA * c.inv_mj + 0.5 * c.D2 * c.inv_mj / s;
+      }
     }
   }
   return J;
@@ -121,15 +170,23 @@ double EnergyBalance::compressibility_factor(const Temperatures& T) const {
 }
 
 bool EnergyBalance::has_steady_state(std::string* reason) const {
+  bool dissipates = false;
+  for (int i = 0; i < kSpecies; ++i)
+    for (int j = 0; j < kSpecies; ++j)
+      if (pair_[i][j].K > 0.0 && pair_[i][j].A > 0.0) dissipates = true;
+  if (has_delta_ && driving_.gamma == 0.0) {
+    // Delta model without a bath: only inelasticity removes the injected energy.
+    if (!dissipates) {
+      if (reason) *reason = "Delta model with alpha = 1 (or chi = 0) and no bath (gamma = 0): every collision injects energy and nothing removes it, the temperatures grow without bound";
+      return false;
+    }
+    return true;
+  }
   if (driving_.gamma == 0.0) {
     if (reason) *reason = "gamma = 0: no energy input, the mixture cools forever (homogeneous cooling state, see `granmix hcs`)";
     return false;
   }
   if (driving_.model == DrivingModel::white_noise) {
-    bool dissipates = false;
-    for (int i = 0; i < kSpecies; ++i)
-      for (int j = 0; j < kSpecies; ++j)
-        if (pair_[i][j].K > 0.0 && pair_[i][j].A > 0.0) dissipates = true;
     if (!dissipates) {
       if (reason) *reason = "white-noise thermostat without dissipative collisions (alpha = 1 or chi = 0): the temperature grows without bound";
       return false;

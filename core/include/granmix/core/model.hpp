@@ -64,6 +64,10 @@ struct Driving {
   DrivingModel model = DrivingModel::langevin;
   double gamma = 1.0;              // friction rate (or noise-strength scale), >= 0
   double bath_temperature = 25.0;  // T_b, > 0
+  // Delta model (Brito, Risso & Soto, PRE 87, 022209 (2013)): every collision adds 2 Delta to the
+  // normal relative velocity, g'.n = -alpha g.n + 2 Delta (the energy a vibrated monolayer feeds
+  // into the horizontal motion). >= 0; with Delta > 0 the bath may be switched off (gamma = 0).
+  double delta = 0.0;
   void validate() const;
 };
 

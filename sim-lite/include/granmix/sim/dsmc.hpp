@@ -33,6 +33,9 @@ struct DsmcOptions {
   double bath_temperature = 25.0;  // T_b; the initial temperature when cooling
   double area_fraction = 0.1;      // phi: sets the number densities n_i (Eq. 2)
   std::array<double, 3> chi{1.0, 1.0, 1.0};  // Enskog factors SS, LS, LL (1: Boltzmann)
+  // Delta model (docs/kinetic-theory.md Eq. 40): g'.n = -alpha g.n + 2 Delta. With Delta > 0 the
+  // Langevin bath may be off (gamma = 0); T_b is then only the initial temperature.
+  double delta = 0.0;
   std::uint64_t particles = 20000;  // N (N_S = round(x_S N))
   // Time step: this fraction of min(mean free time of the fastest-colliding species at T_b,
   // 1/gamma). Strang splitting of bath and collisions: errors O(dt^2) (docs/dsmc.md §3).

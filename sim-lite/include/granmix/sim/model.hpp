@@ -34,6 +34,9 @@ struct ModelParameters {
   double gamma = 1.0;                 // bath friction rate; 0 = no bath (NVE / free cooling)
   double bath_temperature = 25.0;     // T_b > 0
   double bath_interval = 0.01;        // dt of the OU kicks, > 0
+  // Delta model (docs/kinetic-theory.md Eq. 40): every collision adds 2 Delta to the normal
+  // relative velocity. >= 0; with Delta > 0, gamma = 0 is a driven (not cooling) system.
+  double delta = 0.0;
   // Collisions with |normal relative velocity| below this (in units of
   // sqrt(T_b / m_L)) are elastic: the inelastic-collapse guard (docs/sampler.md §4).
   double elastic_threshold = 1e-7;
@@ -43,7 +46,7 @@ struct ModelParameters {
   void validate() const;
   granmix::Mixture mixture() const;  // x_S is the configuration's, not the model's: 0.5 here
   granmix::Restitution restitution() const { return {alpha[0], alpha[1], alpha[2]}; }
-  granmix::Driving driving() const { return {granmix::DrivingModel::langevin, gamma, bath_temperature}; }
+  granmix::Driving driving() const { return {granmix::DrivingModel::langevin, gamma, bath_temperature, delta}; }
   double diameter(int species) const { return species == kSmall ? size_ratio : 1.0; }
   double mass(int species) const { return species == kSmall ? mass_ratio.value_or(size_ratio * size_ratio) : 1.0; }
   double contact_distance(int a, int b) const { return mixture().contact_distance(a, b); }

@@ -56,8 +56,9 @@ class EnergyBalance {
   // (a cubic in sqrt(T), Eq. 16); an upper bound that Newton refines quickly.
   double equal_temperature_guess() const;
 
-  // Energy scale of the residual: 2 gamma T_b (bath input at T = 0).
-  double input_scale() const { return 2.0 * driving_.gamma * driving_.bath_temperature; }
+  // Energy scale of the residual: 2 gamma T_b (bath input at T = 0), plus with the Delta model
+  // the collisional injection D2 s at the equal-temperature guess (Eq. 40).
+  double input_scale() const { return input_scale_; }
 
   const Mixture& mixture() const { return mixture_; }
   const Driving& driving() const { return driving_; }
@@ -72,7 +73,13 @@ class EnergyBalance {
     double A;      // 1 - alpha_ij^2
     double B;      // 2 (1 + alpha_ij)
     double inv_mi, inv_mj, mj;
+    // Delta model (Eq. 40): Gamma_ij -= D1 (mu_ji (1 + alpha_ij) s^2 - T_i/m_i) + D2 s.
+    double D1 = 0;  // 2 pi n_j sigma_ij chi_ij m_i mu_ji Delta
+    double D2 = 0;  // 4 sqrt(pi/2) n_j sigma_ij chi_ij m_i mu_ji^2 Delta^2
+    double muA = 0; // mu_ji (1 + alpha_ij)
   };
+  bool has_delta_ = false;
+  double input_scale_ = 0.0;
   Mixture mixture_;
   double area_fraction_;
   Restitution restitution_;
@@ -81,6 +88,7 @@ class EnergyBalance {
   std::array<double, kSpecies> density_{};
   std::array<std::array<PairCoefficients, kSpecies>, kSpecies> pair_{};
   double equal_temperature_loss_ = 0.0;  // C of Eq. (16)
+  double delta_equal_temperature_guess() const;  // Eq. (41)
 };
 
 namespace detail {
@@ -102,6 +110,7 @@ inline double EnergyBalance::equal_temperature_guess() const {
   const double C = equal_temperature_loss_;
   const double Tb = driving_.bath_temperature, g2 = 2.0 * driving_.gamma;
   if (C <= 0.0) return Tb;
+  if (has_delta_) return delta_equal_temperature_guess();
   if (driving_.model == DrivingModel::white_noise) {
     const double y = std::cbrt(g2 * Tb / C);
     return y * y;
@@ -142,6 +151,13 @@ inline void EnergyBalance::evaluate(const Temperatures& T, Temperatures& F, Jaco
   const double friction = langevin ? 2.0 * driving_.gamma : 0.0;
   F[0] = input - friction * T[0] - SS.K * s_SS * br_SS - SL.K * s_SL * br_SL;
   F[1] = input - friction * T[1] - LL.K * s_LL * br_LL - LS.K * s_SL * br_LS;
+  if (has_delta_) {
+    // Eq. (40): the injection D1 (mu (1 + alpha) s^2 - T_i/m_i) + D2 s of each pair.
+    F[0] += SS.D1 * (SS.muA * s2_SS - T[0] * SS.inv_mi) + SS.D2 * s_SS + SL.D1 * (SL.muA * s2_SL - T[0] * SL.inv_mi) +
+            SL.D2 * s_SL;
+    F[1] += LL.D1 * (LL.muA * s2_LL - T[1] * LL.inv_mi) + LL.D2 * s_LL + LS.D1 * (LS.muA * s2_SL - T[1] * LS.inv_mi) +
+            LS.D2 * s_SL;
+  }
   if (!J) return;
   // Eq. (15). For a self pair both arguments are T_i: dGamma_ii/dT_i = 3 K A m_i s^3 / (2 T_i) = 3 K A s.
   const double inv_s2_SL = 1.0 / s2_SL;
@@ -153,6 +169,15 @@ inline void EnergyBalance::evaluate(const Temperatures& T, Temperatures& F, Jaco
   (*J)[1][1] = -friction - 3.0 * LL.K * LL.A * s_LL -
                LS.K * (h_LS * LS.inv_mi + s_SL * (LS.A * LS.mj * LS.inv_mi + LS.B));
   (*J)[1][0] = -LS.K * (h_LS * LS.inv_mj + s_SL * (LS.A - LS.B));
+  if (has_delta_) {
+    // d/dT of D1 (muA s^2 - T_i/m_i) + D2 s; a self pair has s^2 = 2 T_i/m_i.
+    (*J)[0][0] += SS.D1 * (2.0 * SS.muA - 1.0) * SS.inv_mi + SS.D2 * SS.inv_mi / s_SS +
+                  SL.D1 * (SL.muA - 1.0) * SL.inv_mi + 0.5 * SL.D2 * SL.inv_mi * inv_s_SL;
+    (*J)[0][1] += SL.D1 * SL.muA * SL.inv_mj + 0.5 * SL.D2 * SL.inv_mj * inv_s_SL;
+    (*J)[1][1] += LL.D1 * (2.0 * LL.muA - 1.0) * LL.inv_mi + LL.D2 * LL.inv_mi / s_LL +
+                  LS.D1 * (LS.muA - 1.0) * LS.inv_mi + 0.5 * LS.D2 * LS.inv_mi * inv_s_SL;
+    (*J)[1][0] += LS.D1 * LS.muA * LS.inv_mj + 0.5 * LS.D2 * LS.inv_mj * inv_s_SL;
+  }
 }
 
 }  // namespace granmix::theory
