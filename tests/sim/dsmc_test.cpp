@@ -33,7 +33,7 @@ DsmcOptions seed_geometry(double alpha) {
 
 theory::EnergyBalance balance_of(const DsmcOptions& o) {
   Driving d{o.driving == DsmcDriving::white_noise ? DrivingModel::white_noise : DrivingModel::langevin,
-            o.driving == DsmcDriving::cooling ? 0.0 : o.gamma, o.bath_temperature};
+            o.driving == DsmcDriving::cooling ? 0.0 : o.gamma, o.bath_temperature, o.delta};
   return theory::EnergyBalance(o.mixture, o.area_fraction, o.restitution, d, {o.chi[0], o.chi[1], o.chi[2]});
 }
 
@@ -205,4 +205,64 @@ TEST_CASE("DSMC reference: cooling-state temperature ratio, Sonine within 1 % fo
     CHECK(r.T_ratio.error < 0.003 * r.T_ratio.mean);
     CHECK(std::abs(s.temperature_ratio / r.T_ratio.mean - 1.0) <= 0.01);
   }
+}
+
+TEST_CASE("DSMC reference: Delta model without a bath, Sonine within 1 %", "[dsmc][physics][delta]") {
+  // docs/kinetic-theory.md Eq. (40) (Maxwellian) and Eq. (42) (Sonine) against the Boltzmann
+  // solution of the Delta model (alpha = 0.9, Delta = 1, gamma = 0, chi = 1, phi = 0.02).
+  DsmcOptions o = seed_geometry(0.9);
+  o.gamma = 0.0;
+  o.delta = 1.0;
+  o.bath_temperature = 37.0;  // the initial temperature
+  o.area_fraction = 0.02;
+  o.particles = 20000;
+  o.equilibrate = 100.0;
+  o.time = 200.0;
+  const sim::DsmcResult r = Dsmc(o).run();
+  const theory::SonineSummary s = theory::sonine_steady_state(balance_of(o));
+  REQUIRE(s.converged);
+  std::printf("Delta model: DSMC T %.4f(%.4f) %.4f(%.4f) a2 %.4f %.4f | Sonine %.4f %.4f a2 %.4f %.4f | Maxwell %.4f %.4f\n",
+              r.T_S.mean, r.T_S.error, r.T_L.mean, r.T_L.error, r.a2_S.mean, r.a2_L.mean, s.T_S(), s.T_L(),
+              s.cumulants[0], s.cumulants[1], s.maxwellian[0], s.maxwellian[1]);
+  CHECK(std::abs(r.T_S.mean / s.T_S() - 1.0) <= 0.01);
+  CHECK(std::abs(r.T_L.mean / s.T_L() - 1.0) <= 0.01);
+  CHECK(r.a2_S.mean < 0.0);
+  CHECK(s.cumulants[0] < 0.0);
+  // At alpha = 1 without a bath nothing removes the injected energy: refused.
+  o.restitution = Restitution::uniform(1.0);
+  CHECK_THROWS_WITH(Dsmc(o), Catch::Contains("grow without bound"));
+}
+
+TEST_CASE("DSMC reference: one component under white noise, and the Maxwellian limit alpha -> 1", "[dsmc][physics]") {
+  // One component (q = 1, equal masses): a2 is van Noije & Ernst's driven first-Sonine value to
+  // within the known accuracy of the first Sonine approximation (0.005), T_S = T_L.
+  DsmcOptions o = seed_geometry(0.7);
+  o.mixture.size_ratio = 1.0;
+  o.mixture.mass_ratio = 1.0;
+  o.driving = DsmcDriving::white_noise;
+  o.gamma = 0.5;
+  o.bath_temperature = 3.0;
+  o.particles = 20000;
+  o.time = 80.0;
+  const sim::DsmcResult r = Dsmc(o).run();
+  const double a = 0.7;
+  const double vne = 16 * (1 - a) * (1 - 2 * a * a) / (185 - 153 * a + 30 * a * a * (1 - a));
+  const theory::SonineSummary s = theory::sonine_steady_state(balance_of(o));
+  INFO("a2 DSMC " << r.a2_S.mean << " +- " << r.a2_S.error << ", van Noije-Ernst " << vne << "; T DSMC " << r.T.mean
+                  << " +- " << r.T.error << ", Sonine " << s.T_S());
+  CHECK(std::abs(r.a2_S.mean - vne) < 0.005);
+  CHECK(std::abs(r.a2_L.mean - vne) < 0.005);
+  CHECK(within(r.T_ratio, 1.0, 4.0));
+  CHECK(std::abs(r.T.mean / s.T_S() - 1.0) < 0.003);
+  // Nearly elastic: the Maxwellian theory is exact to first order in 1 - alpha, so DSMC and
+  // Maxwellian agree to well below the 0.3 % Sonine-level effects of alpha = 0.85.
+  DsmcOptions e = seed_geometry(0.99);
+  e.particles = 20000;
+  e.time = 60.0;
+  const sim::DsmcResult re = Dsmc(e).run();
+  const theory::SteadyStateSummary m = theory::steady_state_temperatures(balance_of(e));
+  INFO("alpha 0.99: DSMC " << re.T_S.mean << " +- " << re.T_S.error << ", Maxwellian " << m.T_S());
+  CHECK(std::abs(re.T_S.mean - m.T_S()) <= 4.0 * re.T_S.error + 2e-4 * m.T_S());
+  CHECK(std::abs(re.T_L.mean - m.T_L()) <= 4.0 * re.T_L.error + 2e-4 * m.T_L());
+  CHECK(std::abs(re.a2_S.mean) < 0.003);
 }

@@ -15,6 +15,7 @@
 #include "granmix/sim/dsmc.hpp"
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/sampler.hpp"
+#include "granmix/theory/sonine.hpp"
 #include "granmix/theory/steady_state.hpp"
 
 using namespace granmix;
@@ -232,6 +233,36 @@ TEST_CASE("DSMC reference: the dilute sampler agrees with DSMC fed its own chi",
   CHECK(r.T_S.error < 0.01 * r.T_S.mean);  // the comparison resolves per-cent effects
   // Inelastic and dilute: the species are far below the bath and apart from each other.
   CHECK(s.T_L.mean - s.T_S.mean > 10.0 * s.T_S.error);
+}
+
+TEST_CASE("Delta model, dilute: the sampler agrees with the Sonine theory within 1 %", "[sim][sampler][physics][delta]") {
+  // Issue 15: sampler and theory within 1 % in the dilute limit. No bath: the Delta model alone
+  // drives (alpha = 0.9, Delta = 1; T ~ 37, far above what a bath would set). The Maxwellian theory
+  // is listed: it runs 1-2 % cold for the light species here (a2_S ~ -0.05).
+  ModelParameters m;
+  m.alpha = {0.9, 0.9, 0.9};
+  m.gamma = 0;
+  m.delta = 1.0;
+  m.bath_temperature = 37;  // the initial temperature
+  SampleOptions o;
+  o.equilibrate = 50;
+  o.time = 250;
+  o.sample_interval = 0.5;
+  o.blocks = 10;
+  const double phi = 0.02;
+  const SampleResult r = sample_fluid(m, 3000, phi, 0.5, o, 5);
+  const theory::Driving d{theory::DrivingModel::langevin, 0.0, 37.0, 1.0};
+  const theory::EnergyBalance b(theory::Mixture{}, r.phi, theory::Restitution::uniform(0.9), d,
+                                {r.chi[0].mean, r.chi[1].mean, r.chi[2].mean});
+  const theory::SonineSummary s = theory::sonine_steady_state(b);
+  REQUIRE(s.converged);
+  INFO("sampler T_S " << r.T_S.mean << " +- " << r.T_S.error << ", T_L " << r.T_L.mean << " +- " << r.T_L.error
+                      << "; Sonine " << s.T_S() << ", " << s.T_L() << "; Maxwellian " << s.maxwellian[0] << ", "
+                      << s.maxwellian[1] << "; a2 sampler " << r.a2[0].mean << ", Sonine " << s.cumulants[0]);
+  CHECK(within(r.T_S, s.T_S(), 3.0, 0.01));
+  CHECK(within(r.T_L, s.T_L(), 3.0, 0.01));
+  CHECK(r.T_S.error < 0.005 * r.T_S.mean);
+  CHECK(r.a2[0].mean < 0.0);  // the Delta model's injection flattens the light species' distribution
 }
 
 TEST_CASE("bath interval: results converge as dt -> 0", "[sim][sampler][dt]") {

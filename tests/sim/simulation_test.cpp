@@ -163,3 +163,55 @@ TEST_CASE("bad configurations and parameters are refused", "[sim][errors]") {
   ok.bath_interval = 0;
   CHECK_THROWS_WITH(ok.validate(), Catch::Contains("dt = 0"));
 }
+
+TEST_CASE("Delta model: one collision follows g'.n = -alpha g.n + 2 Delta and its energy formula", "[sim][delta]") {
+  // Two disks head-on along x (docs/kinetic-theory.md Eq. 40): the normal relative velocity
+  // after the collision is -alpha (g.n) + 2 Delta, momentum is conserved, and the energy changes by
+  // (m_SL / 2) [(g'.n)^2 - (g.n)^2], m_SL the reduced mass.
+  ModelParameters m;
+  m.alpha = {0.8, 0.8, 0.8};
+  m.gamma = 0;
+  m.delta = 0.6;
+  Configuration c;
+  c.Lx = c.Ly = 20;
+  c.species = {0, 1};
+  c.x = {5.0, 8.0};
+  c.y = {10.0, 10.0};
+  c.vx = {1.0, -0.5};
+  c.vy = {0.0, 0.0};
+  Simulation sim(m, c, 1);
+  const Totals t0 = totals(sim.configuration(), m);
+  sim.run_until(3.0);
+  REQUIRE(sim.statistics().total_collisions() == 1);
+  const Configuration after = sim.configuration();
+  const double gn_before = c.vx[0] - c.vx[1];        // approaching: 1.5 along +x (S behind L)
+  const double gn_after = after.vx[0] - after.vx[1];  // separating
+  CHECK(gn_after == Approx(-(0.8 * gn_before + 2.0 * 0.6)).epsilon(1e-13));
+  const Totals t1 = totals(after, m);
+  CHECK(std::abs(t1.px - t0.px) < 1e-14);
+  const double mS = m.mass(0), mL = m.mass(1), mred = mS * mL / (mS + mL);
+  CHECK(t1.energy - t0.energy == Approx(0.5 * mred * (gn_after * gn_after - gn_before * gn_before)).epsilon(1e-12));
+  // The statistics book the same energy, split between the two partners.
+  const auto& loss = sim.statistics().energy_loss;
+  CHECK(-(loss[1] + loss[2]) == Approx(t1.energy - t0.energy).epsilon(1e-12));
+}
+
+TEST_CASE("Delta model without a bath: the booked collision losses are the kinetic energy change", "[sim][delta][conservation]") {
+  ModelParameters m;
+  m.alpha = {0.85, 0.85, 0.85};
+  m.gamma = 0;
+  m.delta = 1.0;
+  const Configuration c = dense_fluid(m, 400, 0.4, 12);
+  Simulation sim(m, c, 3);
+  const Totals t0 = totals(sim.configuration(), m);
+  sim.run_until(2.0);
+  const Totals t1 = totals(sim.configuration(), m);
+  double booked = 0.0;
+  for (double l : sim.statistics().energy_loss) booked += l;
+  CHECK(sim.statistics().total_collisions() > 10000);
+  CHECK(t0.energy - t1.energy == Approx(booked).epsilon(1e-9));
+  CHECK(std::abs(t1.px - t0.px) < 1e-11 * t0.momentum_scale);
+  // No inelastic collapse: every collision separates the pair at >= 2 Delta, the guard never acts.
+  CHECK(sim.statistics().guarded_elastic == 0);
+  REQUIRE_NOTHROW(sim.check_no_overlaps());
+}

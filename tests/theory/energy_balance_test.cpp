@@ -7,6 +7,8 @@
 #include <random>
 
 #include "granmix/theory/energy_balance.hpp"
+#include "granmix/theory/steady_state.hpp"
+#include "granmix/core/errors.hpp"
 
 using namespace granmix::theory;
 
@@ -44,7 +46,8 @@ McEstimate monte_carlo_rate(const EnergyBalance& b, int i, int j, const Temperat
     const double gn = (vix - vjx) * nx + (viy - vjy) * ny;
     double value = 0.0;
     if (gn < 0.0) {
-      const double A = mj / (mi + mj) * (1.0 + alpha) * gn;
+      // Eq. (3) with the Delta model's extra 2 Delta of separating normal velocity (Eq. 40).
+      const double A = mj / (mi + mj) * ((1.0 + alpha) * gn - 2.0 * b.driving().delta);
       const double wx = vix - A * nx, wy = viy - A * ny;  // v_i'
       const double dE = 0.5 * mi * (wx * wx + wy * wy - vix * vix - viy * viy);
       value = prefactor * (-gn) * dE;
@@ -209,4 +212,73 @@ TEST_CASE("Enskog pressure: the contact theorem for elastic disks, Eq. (39)", "[
     }
     CHECK(bi.cooling_rate(i, T) == Approx(total / T[i]).epsilon(1e-14));
   }
+}
+
+TEST_CASE("Delta model: loss rates against the Monte Carlo collision integral, Jacobian, limits (Eq. 40)", "[energy_balance][delta]") {
+  const Case cases[] = {
+      {0.476, 0.5, 0.476 * 0.476, 0.9, 0.8, 0.7, 0.3, 7.0, 11.0, {1.3, 1.7, 2.1}},
+      {0.6, 0.3, 2.0, 1.0, 1.0, 1.0, 0.2, 0.5, 2.0, {1.0, 1.0, 1.0}},
+  };
+  std::uint64_t seed = 777;
+  for (const Case& c : cases) {
+    Mixture m;
+    m.size_ratio = c.q;
+    m.small_fraction = c.xs;
+    m.mass_ratio = c.mass_ratio;
+    Driving d;
+    d.gamma = 0.0;
+    d.delta = 1.3;
+    const EnergyBalance b(m, c.phi, Restitution{c.alpha_SS, c.alpha_LS, c.alpha_LL}, d, c.chi);
+    const Temperatures T{c.T_S, c.T_L};
+    for (int i = 0; i < kSpecies; ++i)
+      for (int j = 0; j < kSpecies; ++j) {
+        const McEstimate mc = monte_carlo_rate(b, i, j, T, 2'000'000, seed++);
+        const double analytic = -b.collisional_loss_rate(i, j, T);
+        INFO("pair " << i << j << " analytic " << analytic << " MC " << mc.mean << " +- " << mc.error);
+        CHECK(std::abs(analytic - mc.mean) < 4.5 * mc.error);
+        CHECK(mc.error < 0.05 * std::abs(analytic));
+      }
+    // Analytic Jacobian (Eq. 15 plus the Delta terms) against central differences; the Newton fast path agrees.
+    const Jacobian2 J = b.jacobian(T);
+    Temperatures F{};
+    Jacobian2 Jfast{};
+    b.evaluate(T, F, &Jfast);
+    const Temperatures F_ref = b.time_derivative(T);
+    for (int i = 0; i < 2; ++i) {
+      CHECK(F[i] == Approx(F_ref[i]).epsilon(1e-12));
+      for (int k = 0; k < 2; ++k) {
+        Temperatures up = T, down = T;
+        const double h = 1e-6 * T[k];
+        up[k] += h, down[k] -= h;
+        const double fd = (b.time_derivative(up)[i] - b.time_derivative(down)[i]) / (2 * h);
+        CHECK(J[i][k] == Approx(fd).epsilon(1e-6).margin(1e-9));
+        CHECK(Jfast[i][k] == Approx(J[i][k]).epsilon(1e-12).margin(1e-12));
+      }
+    }
+  }
+  // One component without a bath: T = m Delta^2 y^2 with (1 - a^2) y^2 = sqrt(pi) a y + 1 (Eq. 41).
+  Mixture one;
+  one.size_ratio = 1.0;
+  one.mass_ratio = 1.0;
+  for (double a : {0.5, 0.8, 0.95}) {
+    Driving d;
+    d.gamma = 0.0;
+    d.delta = 0.7;
+    const EnergyBalance b(one, 0.1, Restitution::uniform(a), d, {1.2, 1.2, 1.2});
+    const SteadyStateSummary s = steady_state_temperatures(b);
+    REQUIRE(s.converged);
+    const double c = std::sqrt(std::numbers::pi) * a;
+    const double y = (c + std::sqrt(c * c + 4 * (1 - a * a))) / (2 * (1 - a * a));
+    CHECK(s.T_S() == Approx(0.49 * y * y).epsilon(1e-10));
+    CHECK(s.T_L() == Approx(0.49 * y * y).epsilon(1e-10));
+  }
+  // Elastic with no bath: no steady state, said so.
+  Driving d;
+  d.gamma = 0.0;
+  d.delta = 1.0;
+  const EnergyBalance elastic(one, 0.1, Restitution::uniform(1.0), d, {1.2, 1.2, 1.2});
+  std::string why;
+  CHECK_FALSE(elastic.has_steady_state(&why));
+  CHECK(why.find("grow without bound") != std::string::npos);
+  CHECK_THROWS_AS(steady_state_temperatures(elastic), granmix::NoSolution);
 }

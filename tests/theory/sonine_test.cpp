@@ -115,7 +115,7 @@ McEstimate monte_carlo_correction(const EnergyBalance& b, int i, int j, const Te
       const double ex = gx / g, ey = gy / g, cb = std::sqrt(1.0 - bb * bb);
       const double nx = -cb * ex - bb * ey, ny = -cb * ey + bb * ex;  // g.n = -g cos(beta) < 0
       const double gn = gx * nx + gy * ny;
-      const double A = mj / (mi + mj) * (1.0 + alpha) * gn;
+      const double A = mj / (mi + mj) * ((1.0 + alpha) * gn - 2.0 * b.driving().delta);  // Eq. (3), Delta model (Eq. 40)
       const double px = vix - A * nx, py = viy - A * ny;
       const double v2 = vix * vix + viy * viy, p2 = px * px + py * py;
       const double d = power == 2 ? p2 - v2 : p2 * p2 - v2 * v2;
@@ -217,4 +217,39 @@ TEST_CASE("binary Sonine steady state: the correction is small and changes sign 
     CHECK(std::abs(F[0]) < 1e-10 * 50.0);
     CHECK(std::abs(F[1]) < 1e-10 * 50.0);
   }
+}
+
+TEST_CASE("Delta model: Sonine moments reduce to Eq. (40), match the quadrature and a Monte Carlo", "[sonine][delta]") {
+  const EnergyBalance b = balance_for(0.476, 0.5, 0.3, {0.6, 0.8, 0.9}, 0.3, {1.3, 1.7, 2.1},
+                                      Driving{granmix::DrivingModel::langevin, 0.0, 1.0, 1.7});
+  const SonineBalance s(b);
+  const Mixture& m = b.mixture();
+  for (const Temperatures T : {Temperatures{7.0, 11.0}, Temperatures{0.3, 4.0}})
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j) {
+        CHECK(s.collisional_loss_rate(i, j, T, {0.0, 0.0}) == Approx(b.collisional_loss_rate(i, j, T)).epsilon(1e-11).margin(1e-11));
+        const double ti = T[i] / m.mass(i), tj = T[j] / m.mass(j), s2 = ti + tj;
+        const double mu_ji = m.mass(j) / (m.mass(i) + m.mass(j));
+        const double B = 2.0 * mu_ji * 1.7 / std::sqrt(s2);
+        const PairMoments pm = pair_moments_by_quadrature(mu_ji * (1.0 + b.restitution()(i, j)), i == j ? 0.5 : ti / s2, B);
+        const double pref = b.number_density(j) * m.contact_distance(i, j) * b.contact_values()(i, j);
+        const SonineCoefficients a = {0.05, -0.03};
+        const double own = a[i], partner = i == j ? a[i] : a[j];
+        const double direct = pref * std::pow(s2, 2.5) * (pm.fourth.maxwellian + own * pm.fourth.own + partner * pm.fourth.partner);
+        CHECK(s.fourth_moment_rate(i, j, T, a) == Approx(direct).epsilon(1e-10));
+      }
+  std::uint64_t seed = 99;
+  const Temperatures T = {7.0, 11.0};
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) {
+      SonineCoefficients a_mc{};
+      a_mc[i] = 0.08;
+      a_mc[j] = i == j ? 0.08 : -0.05;
+      const SonineCoefficients a = {i == 0 ? 0.08 : -0.05, i == 0 ? -0.05 : 0.08};
+      const McEstimate mc = monte_carlo_correction(b, i, j, T, a_mc, 4, 16, 1L << 16, seed++);
+      const double full = s.fourth_moment_rate(i, j, T, i == j ? SonineCoefficients{0.08, 0.08} : a);
+      const double zeroth = s.fourth_moment_rate(i, j, T, {0, 0});
+      INFO("pair " << i << j << ": correction " << full - zeroth << " vs MC " << mc.mean << " +- " << mc.error);
+      CHECK(std::abs(full - zeroth - mc.mean) <= 4.0 * mc.error);
+    }
 }

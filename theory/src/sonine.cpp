@@ -54,14 +54,15 @@ inline double sonine2(double x) { return 0.5 * x * x - 2.0 * x + 1.0; }  // S_2 
 
 // The integrand of Eq. (32) in scaled variables at one point: x = g / s, w = W / (s sqrt(lambda (1 - lambda))),
 // impact normal e_x, approaching (x1 < 0). Accumulates weight * {1, S_i, S_j} x {1, d2, d4}.
-void accumulate(double A, double lambda, double x1, double x2, double w1, double w2, double weight, double out[9]) {
+void accumulate(double A, double B, double lambda, double x1, double x2, double w1, double w2, double weight,
+                double out[9]) {
   const double mu = 1.0 - lambda, r = std::sqrt(lambda * mu);
   const double vx = lambda * x1 + r * w1, vy = lambda * x2 + r * w2;  // v_i / s
   const double x2n = x1 * x1 + x2 * x2, w2n = w1 * w1 + w2 * w2, xw = x1 * w1 + x2 * w2;
   const double ci2 = 0.5 * (lambda * x2n + 2.0 * r * xw + mu * w2n);  // m_i v_i^2 / (2 T_i)
   const double cj2 = 0.5 * (mu * x2n - 2.0 * r * xw + lambda * w2n);
   const double v2 = vx * vx + vy * vy;
-  const double px = vx - A * x1;  // v_i' / s, Eq. (3) with g.n = s x1, n = e_x
+  const double px = vx - (A * x1 - B);  // v_i' / s, Eq. (3) with g.n = s x1, n = e_x; B: the Delta model (Eq. 42)
   const double p2 = px * px + vy * vy;
   const double d2 = p2 - v2, d4 = p2 * p2 - v2 * v2;
   const double si = sonine2(ci2), sj = sonine2(cj2);
@@ -75,7 +76,7 @@ void accumulate(double A, double lambda, double x1, double x2, double w1, double
 
 }  // namespace
 
-PairMoments pair_moments_by_quadrature(double A, double lambda) {
+PairMoments pair_moments_by_quadrature(double A, double lambda, double B) {
   if (!(lambda > 0.0 && lambda < 1.0)) throw ParameterError("lambda", lambda, "(0, 1)");
   const Rules& R = rules();
   double sum[9] = {};
@@ -94,8 +95,8 @@ PairMoments pair_moments_by_quadrature(double A, double lambda) {
         for (std::size_t b = 0; b < R.normal.x.size(); ++b)
           for (std::size_t d = 0; d < R.normal.x.size(); ++d) {
             const double w3 = c * R.normal.w[a] * R.normal.w[b] * R.normal.w[d];
-            accumulate(A, lambda, -t, R.normal.x[a], R.normal.x[b], R.normal.x[d], w3 * wt_plus, sum);
-            accumulate(A, lambda, t, R.normal.x[a], R.normal.x[b], R.normal.x[d], w3 * wt_minus, sum);
+            accumulate(A, B, lambda, -t, R.normal.x[a], R.normal.x[b], R.normal.x[d], w3 * wt_plus, sum);
+            accumulate(A, B, lambda, t, R.normal.x[a], R.normal.x[b], R.normal.x[d], w3 * wt_minus, sum);
           }
     }
   }
@@ -114,58 +115,97 @@ constexpr int kANodes = 5;  // Chebyshev interpolation in A exact to degree 4, t
 
 using PairPolynomials = std::array<std::array<double, kLambdaNodes>, 6>;
 
-// The moments are polynomials of degree <= 6 in lambda and <= 4 in A = mu_ji (1 + alpha_ij), in (0, 2]
-// (Eq. 33), with universal coefficients: one table of Chebyshev coefficients in (t = 2 lambda - 1,
-// u = A - 1) for all mixtures, built once per process by quadrature at the nodes.
+// The moments are polynomials of degree <= 6 in lambda, <= 4 in A = mu_ji (1 + alpha_ij), in (0, 2],
+// and <= 4 in the Delta model's B = 2 mu_ji Delta / s (Eqs. 33, 42), with universal coefficients:
+// one table of Chebyshev coefficients in (t = 2 lambda - 1, u = A - 1) for each power of B, for all
+// mixtures, built once per process by quadrature at the nodes (the B powers only when first needed).
+constexpr int kBPowers = 5;
 struct UniversalTable {
-  // c[q][m][l]: part q (second c0, ci, cj; fourth c0, ci, cj), T_m(t), T_l(u).
-  std::array<std::array<std::array<double, kANodes>, kLambdaNodes>, 6> c{};
-  UniversalTable() {
-    std::array<std::array<std::array<double, kANodes>, kLambdaNodes>, 6> values{};
+  // c[q][m][l]: part q (second c0, ci, cj; fourth c0, ci, cj), T_m(t), T_l(u), at one power of B.
+  using Slice = std::array<std::array<std::array<double, kANodes>, kLambdaNodes>, 6>;
+  std::array<Slice, kBPowers> c{};
+  explicit UniversalTable(int powers) {
+    // Values at B = 0, 1/4, ..., 1; monomial coefficients in B by the exact Vandermonde inverse.
+    std::array<Slice, kBPowers> values{};
     auto node = [](int k, int n) { return std::cos(std::numbers::pi * (k + 0.5) / n); };
-    for (int k = 0; k < kLambdaNodes; ++k)
-      for (int l = 0; l < kANodes; ++l) {
-        const PairMoments m = pair_moments_by_quadrature(node(l, kANodes) + 1.0, 0.5 * (node(k, kLambdaNodes) + 1.0));
-        const PairMomentCoefficients* parts[2] = {&m.second, &m.fourth};
-        for (int p = 0; p < 2; ++p) {
-          values[3 * p + 0][k][l] = parts[p]->maxwellian;
-          values[3 * p + 1][k][l] = parts[p]->own;
-          values[3 * p + 2][k][l] = parts[p]->partner;
+    for (int b = 0; b < powers; ++b)
+      for (int k = 0; k < kLambdaNodes; ++k)
+        for (int l = 0; l < kANodes; ++l) {
+          const double B = powers == 1 ? 0.0 : 0.25 * b;
+          const PairMoments m = pair_moments_by_quadrature(node(l, kANodes) + 1.0, 0.5 * (node(k, kLambdaNodes) + 1.0), B);
+          const PairMomentCoefficients* parts[2] = {&m.second, &m.fourth};
+          for (int p = 0; p < 2; ++p) {
+            values[b][3 * p + 0][k][l] = parts[p]->maxwellian;
+            values[b][3 * p + 1][k][l] = parts[p]->own;
+            values[b][3 * p + 2][k][l] = parts[p]->partner;
+          }
         }
+    std::array<Slice, kBPowers> monomial{};
+    if (powers == 1) {
+      monomial[0] = values[0];
+    } else {
+      // Lagrange basis on the nodes B_b = b/4 expanded into powers of B.
+      double basis[kBPowers][kBPowers] = {};  // basis[b][p]: coefficient of B^p in L_b(B)
+      for (int b = 0; b < kBPowers; ++b) {
+        double poly[kBPowers] = {1.0, 0, 0, 0, 0};
+        double denom = 1.0;
+        int degree = 0;
+        for (int o = 0; o < kBPowers; ++o) {
+          if (o == b) continue;
+          const double root = 0.25 * o;
+          for (int p = degree + 1; p >= 1; --p) poly[p] = poly[p - 1] - root * poly[p];
+          poly[0] *= -root;
+          ++degree;
+          denom *= 0.25 * (b - o);
+        }
+        for (int p = 0; p < kBPowers; ++p) basis[b][p] = poly[p] / denom;
       }
-    // Two-dimensional discrete Chebyshev transform.
-    for (int q = 0; q < 6; ++q)
-      for (int m = 0; m < kLambdaNodes; ++m)
-        for (int n = 0; n < kANodes; ++n) {
-          double sum = 0.0;
+      for (int p = 0; p < kBPowers; ++p)
+        for (int q = 0; q < 6; ++q)
           for (int k = 0; k < kLambdaNodes; ++k)
-            for (int l = 0; l < kANodes; ++l)
-              sum += values[q][k][l] * std::cos(std::numbers::pi * m * (k + 0.5) / kLambdaNodes) *
-                     std::cos(std::numbers::pi * n * (l + 0.5) / kANodes);
-          c[q][m][n] = (m == 0 ? 1.0 : 2.0) * (n == 0 ? 1.0 : 2.0) * sum / (kLambdaNodes * kANodes);
-        }
+            for (int l = 0; l < kANodes; ++l) {
+              double sum = 0.0;
+              for (int b = 0; b < kBPowers; ++b) sum += basis[b][p] * values[b][q][k][l];
+              monomial[p][q][k][l] = sum;
+            }
+    }
+    // Two-dimensional discrete Chebyshev transform of each power's slice.
+    for (int p = 0; p < powers; ++p)
+      for (int q = 0; q < 6; ++q)
+        for (int m = 0; m < kLambdaNodes; ++m)
+          for (int n = 0; n < kANodes; ++n) {
+            double sum = 0.0;
+            for (int k = 0; k < kLambdaNodes; ++k)
+              for (int l = 0; l < kANodes; ++l)
+                sum += monomial[p][q][k][l] * std::cos(std::numbers::pi * m * (k + 0.5) / kLambdaNodes) *
+                       std::cos(std::numbers::pi * n * (l + 0.5) / kANodes);
+            c[p][q][m][n] = (m == 0 ? 1.0 : 2.0) * (n == 0 ? 1.0 : 2.0) * sum / (kLambdaNodes * kANodes);
+          }
   }
 };
 
-const UniversalTable& universal_table() {
-  static const UniversalTable table;
-  return table;
+const UniversalTable& universal_table(bool with_delta) {
+  static const UniversalTable plain(1);
+  if (!with_delta) return plain;
+  static const UniversalTable delta(kBPowers);
+  return delta;
 }
 
-// Chebyshev coefficients in t = 2 lambda - 1 of the six linear parts for one A.
-PairPolynomials pair_polynomials(double A) {
-  const UniversalTable& U = universal_table();
+// Chebyshev coefficients in t = 2 lambda - 1 of the six linear parts for one A, per power of B.
+std::array<PairPolynomials, kBPowers> pair_polynomials(double A, bool with_delta) {
+  const UniversalTable& U = universal_table(with_delta);
   const double u = A - 1.0;
   double Tl[kANodes];
   Tl[0] = 1.0, Tl[1] = u;
   for (int l = 2; l < kANodes; ++l) Tl[l] = 2.0 * u * Tl[l - 1] - Tl[l - 2];
-  PairPolynomials poly{};
-  for (int q = 0; q < 6; ++q)
-    for (int m = 0; m < kLambdaNodes; ++m) {
-      double sum = 0.0;
-      for (int l = 0; l < kANodes; ++l) sum += U.c[q][m][l] * Tl[l];
-      poly[q][m] = sum;
-    }
+  std::array<PairPolynomials, kBPowers> poly{};
+  for (int p = 0; p < (with_delta ? kBPowers : 1); ++p)
+    for (int q = 0; q < 6; ++q)
+      for (int m = 0; m < kLambdaNodes; ++m) {
+        double sum = 0.0;
+        for (int l = 0; l < kANodes; ++l) sum += U.c[p][q][m][l] * Tl[l];
+        poly[p][q][m] = sum;
+      }
   return poly;
 }
 
@@ -188,9 +228,11 @@ SonineBalance::SonineBalance(const EnergyBalance& maxwellian) : maxwellian_(maxw
     for (int j = 0; j < kSpecies; ++j) {
       const double mu_ji = m.mass(j) / (m.mass(i) + m.mass(j));
       const double A = mu_ji * (1.0 + maxwellian_.restitution()(i, j));
-      pair_[i][j].poly = pair_polynomials(A);
+      const double delta = maxwellian_.driving().delta;
+      pair_[i][j].poly = pair_polynomials(A, delta > 0.0);
       pair_[i][j].prefactor = maxwellian_.number_density(j) * m.contact_distance(i, j) *
                               maxwellian_.contact_values()(i, j);
+      pair_[i][j].delta_scale = 2.0 * mu_ji * delta;
     }
 }
 
@@ -203,8 +245,20 @@ SonineBalance::Evaluated SonineBalance::evaluate(int i, int j, const Temperature
   e.s = std::sqrt(s2);
   const Pair& p = pair_[i][j];
   for (int k = 0; k < 3; ++k) {
-    e.second[k] = chebyshev(p.poly[k], t);
-    e.fourth[k] = chebyshev(p.poly[3 + k], t);
+    e.second[k] = chebyshev(p.poly[0][k], t);
+    e.fourth[k] = chebyshev(p.poly[0][3 + k], t);
+  }
+  if (p.delta_scale > 0.0) {
+    // Delta model (Eq. 42): the moments are polynomials of degree 4 in B = 2 mu_ji Delta / s.
+    const double B = p.delta_scale / e.s;
+    double Bp = 1.0;
+    for (int power = 1; power < kBPowers; ++power) {
+      Bp *= B;
+      for (int k = 0; k < 3; ++k) {
+        e.second[k] += Bp * chebyshev(p.poly[power][k], t);
+        e.fourth[k] += Bp * chebyshev(p.poly[power][3 + k], t);
+      }
+    }
   }
   return e;
 }

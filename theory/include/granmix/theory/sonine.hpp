@@ -24,8 +24,9 @@ struct PairMoments {
   PairMomentCoefficients frequency, second, fourth;
 };
 // Evaluated by exact Gauss quadrature of Eq. (32) at one lambda for the pair's
-// A = mu_ji (1 + alpha_ij); the reference path the fast polynomial is checked against.
-PairMoments pair_moments_by_quadrature(double A, double lambda);
+// A = mu_ji (1 + alpha_ij) and, in the Delta model, B = 2 mu_ji Delta / s_ij (Eq. 42);
+// the reference path the fast polynomial is checked against.
+PairMoments pair_moments_by_quadrature(double A, double lambda, double B = 0.0);
 
 class SonineBalance {
  public:
@@ -54,9 +55,11 @@ class SonineBalance {
 
  private:
   struct Pair {
-    // Monomial coefficients in lambda of the six linear parts (second, fourth) x (c0, ci, cj).
-    std::array<std::array<double, 7>, 6> poly{};
-    double prefactor = 0.0;  // 2 pi n_j sigma_ij chi_ij
+    // Chebyshev coefficients in 2 lambda - 1 of the six linear parts (second, fourth) x (c0, ci, cj),
+    // one set per power of B = 2 mu_ji Delta / s (only the zeroth without the Delta model).
+    std::array<std::array<std::array<double, 7>, 6>, 5> poly{};
+    double prefactor = 0.0;  // n_j sigma_ij chi_ij
+    double delta_scale = 0.0;  // 2 mu_ji Delta: B = delta_scale / s
   };
   struct Evaluated {
     double s = 0, second[3]{}, fourth[3]{};  // c0, ci, cj at the pair's lambda
