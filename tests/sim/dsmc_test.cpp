@@ -236,7 +236,7 @@ TEST_CASE("DSMC reference: Delta model without a bath, Sonine within 1 %", "[dsm
 TEST_CASE("DSMC reference: one component under white noise, and the Maxwellian limit alpha -> 1", "[dsmc][physics]") {
   // One component (q = 1, equal masses): a2 is van Noije & Ernst's driven first-Sonine value to
   // within the known accuracy of the first Sonine approximation (0.005), T_S = T_L.
-  DsmcOptions o = seed_geometry(0.7);
+  DsmcOptions o = seed_geometry(0.5);  // a2 = 0.036 (at alpha ~ 0.7 it changes sign)
   o.mixture.size_ratio = 1.0;
   o.mixture.mass_ratio = 1.0;
   o.driving = DsmcDriving::white_noise;
@@ -245,7 +245,7 @@ TEST_CASE("DSMC reference: one component under white noise, and the Maxwellian l
   o.particles = 20000;
   o.time = 80.0;
   const sim::DsmcResult r = Dsmc(o).run();
-  const double a = 0.7;
+  const double a = 0.5;
   const double vne = 16 * (1 - a) * (1 - 2 * a * a) / (185 - 153 * a + 30 * a * a * (1 - a));
   const theory::SonineSummary s = theory::sonine_steady_state(balance_of(o));
   INFO("a2 DSMC " << r.a2_S.mean << " +- " << r.a2_S.error << ", van Noije-Ernst " << vne << "; T DSMC " << r.T.mean
