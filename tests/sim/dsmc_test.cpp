@@ -41,7 +41,7 @@ bool within(const Estimate& e, double truth, double sigmas) { return std::abs(e.
 
 }  // namespace
 
-TEST_CASE("DSMC: elastic collisions under the bath give equipartition, Gaussian velocities and Eq. (9) rates", "[dsmc]") {
+TEST_CASE("DSMC reference: elastic collisions under the bath give equipartition, Gaussian velocities and Eq. (9) rates", "[dsmc]") {
   DsmcOptions o = seed_geometry(1.0);
   o.particles = 10000;
   o.time = 40.0;
