@@ -2,6 +2,7 @@
 // and DSMC collisions per second. Ratios are measured in one run (absolute times on shared
 // machines are noise). See bench/README.md.
 #include <chrono>
+#include <memory>
 #include <cstdio>
 #include <random>
 #include <vector>
@@ -59,6 +60,28 @@ int main() {
   }
   const double t_max_cold = time_per_call(random_points, 1, [](const EnergyBalance& b) { return steady_state_temperatures(b).temperatures[0]; });
   const double t_son_cold = time_per_call(random_points, 1, [](const EnergyBalance& b) { return sonine_steady_state(b).temperatures[0]; });
+  // Where a Sonine solve's time goes: building the balance, one residual (a_i eliminated), iterations.
+  const double t_build = time_per_call(curve, 5, [](const EnergyBalance& b) { return SonineBalance(b).maxwellian().area_fraction(); });
+  double t_residual = 0.0, t_max_residual = 0.0;
+  {
+    const SonineBalance one(curve[300]);
+    double sink = 0.0;
+    auto t0 = Clock::now();
+    for (int k = 0; k < 1000000; ++k) sink += one.eliminated_time_derivative({10.0 + 1e-6 * k, 11.0})[0];
+    t_residual = seconds_since(t0) / 1e6;
+    t0 = Clock::now();
+    for (int k = 0; k < 1000000; ++k) {
+      Temperatures F{};
+      curve[300].evaluate({10.0 + 1e-6 * k, 11.0}, F, nullptr);
+      sink += F[0];
+    }
+    t_max_residual = seconds_since(t0) / 1e6;
+    if (sink == 12345.678) std::printf("?");
+  }
+  double iterations = 0;
+  for (const auto& b : curve) iterations += sonine_steady_state(b).iterations;
+  std::printf("Sonine solve parts: balance %.3g s, one residual %.3g s (Maxwellian residual %.3g s), %.2f Broyden iterations per solve\n",
+              t_build, t_residual, t_max_residual, iterations / static_cast<double>(curve.size()));
   std::printf("Sonine vs Maxwellian steady state, per solve:\n");
   std::printf("  T(phi) curve (polynomials cached):  Maxwellian %.3g s, Sonine %.3g s, ratio %.2f\n", t_max, t_son, t_son / t_max);
   std::printf("  new mixture every solve (cold):     Maxwellian %.3g s, Sonine %.3g s, ratio %.1f\n", t_max_cold, t_son_cold,

@@ -209,54 +209,100 @@ std::array<PairPolynomials, kBPowers> pair_polynomials(double A, bool with_delta
   return poly;
 }
 
-// Clenshaw sum of a Chebyshev series at t in [-1, 1].
-inline double chebyshev(const std::array<double, kLambdaNodes>& c, double t) {
-  double b1 = 0.0, b2 = 0.0;
-  for (int m = kLambdaNodes - 1; m >= 1; --m) {
-    const double b0 = 2.0 * t * b1 - b2 + c[m];
-    b2 = b1;
-    b1 = b0;
-  }
-  return t * b1 - b2 + c[0];
+
+}  // namespace
+
+namespace {
+using PairTable = std::array<PairPolynomials, kBPowers>;
+
+// Chebyshev series -> coefficients of t^k (t in [-1, 1], degree 6: well conditioned), so that a
+// residual evaluates every polynomial as a dot product with one set of powers of t.
+PairTable to_monomials(const PairTable& chebyshev_table, int powers) {
+  double T[kLambdaNodes][kLambdaNodes] = {};  // T[m][k]: coefficient of t^k in T_m(t)
+  T[0][0] = 1.0;
+  T[1][1] = 1.0;
+  for (int m = 2; m < kLambdaNodes; ++m)
+    for (int k = 0; k < kLambdaNodes; ++k) T[m][k] = (k > 0 ? 2.0 * T[m - 1][k - 1] : 0.0) - T[m - 2][k];
+  PairTable out{};
+  for (int p = 0; p < powers; ++p)
+    for (int q = 0; q < 6; ++q)
+      for (int k = 0; k < kLambdaNodes; ++k) {
+        double c = 0.0;
+        for (int m = 0; m < kLambdaNodes; ++m) c += chebyshev_table[p][q][m] * T[m][k];
+        out[p][q][k] = c;
+      }
+  return out;
 }
 
+// The last few pair tables by (A, Delta model or not), per thread: a T(phi) curve, a fit or a scan
+// reuses the same A at every point, so a balance costs a lookup and a copy.
+std::shared_ptr<const PairTable> cached_pair_table(double A, bool with_delta) {
+  struct Entry {
+    double A = -1.0;
+    bool with_delta = false;
+    std::shared_ptr<const PairTable> table;
+  };
+  thread_local std::array<Entry, 8> cache{};
+  thread_local unsigned next = 0;
+  for (const Entry& e : cache)
+    if (e.table && e.A == A && e.with_delta == with_delta) return e.table;
+  Entry& e = cache[next++ % cache.size()];
+  e = {A, with_delta, std::make_shared<const PairTable>(to_monomials(pair_polynomials(A, with_delta), with_delta ? kBPowers : 1))};
+  return e.table;
+}
+
+inline double dot_powers(const std::array<double, kLambdaNodes>& c, const double (&tp)[kLambdaNodes]) {
+  double sum = 0.0;
+  for (int k = 0; k < kLambdaNodes; ++k) sum += c[k] * tp[k];
+  return sum;
+}
 }  // namespace
 
 SonineBalance::SonineBalance(const EnergyBalance& maxwellian) : maxwellian_(maxwellian) {
   const Mixture& m = maxwellian_.mixture();
+  const double delta = maxwellian_.driving().delta;
+  for (int i = 0; i < kSpecies; ++i) inverse_mass_[i] = 1.0 / m.mass(i);
   for (int i = 0; i < kSpecies; ++i)
     for (int j = 0; j < kSpecies; ++j) {
       const double mu_ji = m.mass(j) / (m.mass(i) + m.mass(j));
       const double A = mu_ji * (1.0 + maxwellian_.restitution()(i, j));
-      const double delta = maxwellian_.driving().delta;
-      pair_[i][j].poly = pair_polynomials(A, delta > 0.0);
-      pair_[i][j].prefactor = maxwellian_.number_density(j) * m.contact_distance(i, j) *
-                              maxwellian_.contact_values()(i, j);
-      pair_[i][j].delta_scale = 2.0 * mu_ji * delta;
+      Pair& p = pair_[i][j];
+      p.prefactor = maxwellian_.number_density(j) * m.contact_distance(i, j) * maxwellian_.contact_values()(i, j);
+      p.delta_scale = 2.0 * mu_ji * delta;
+      p.self = i == j;
+      const std::shared_ptr<const PairTable> table = cached_pair_table(A, delta > 0.0);
+      if (delta > 0.0) p.delta_poly = table;  // keeps every power of B
+      if (p.self)
+        for (int k = 0; k < 6; ++k) p.at_half[k] = (*table)[0][k][0];  // t = 0
+      else
+        p.poly = (*table)[0];
     }
 }
 
 SonineBalance::Evaluated SonineBalance::evaluate(int i, int j, const Temperatures& T) const {
-  const Mixture& m = maxwellian_.mixture();
-  const double ti = T[i] / m.mass(i), tj = T[j] / m.mass(j);
+  const double ti = T[i] * inverse_mass_[i], tj = T[j] * inverse_mass_[j];
   const double s2 = ti + tj;
-  const double t = 2.0 * ti / s2 - 1.0;  // 2 lambda - 1
   Evaluated e;
   e.s = std::sqrt(s2);
   const Pair& p = pair_[i][j];
-  for (int k = 0; k < 3; ++k) {
-    e.second[k] = chebyshev(p.poly[0][k], t);
-    e.fourth[k] = chebyshev(p.poly[0][3 + k], t);
+  double tp[kLambdaNodes] = {1.0, 0, 0, 0, 0, 0, 0};
+  if (p.self) {
+    for (int k = 0; k < 3; ++k) e.second[k] = p.at_half[k], e.fourth[k] = p.at_half[3 + k];
+  } else {
+    const double t = (ti - tj) / s2;  // 2 lambda - 1
+    for (int k = 1; k < kLambdaNodes; ++k) tp[k] = tp[k - 1] * t;
+    for (int k = 0; k < 3; ++k) e.second[k] = dot_powers(p.poly[k], tp), e.fourth[k] = dot_powers(p.poly[3 + k], tp);
   }
-  if (p.delta_scale > 0.0) {
-    // Delta model (Eq. 42): the moments are polynomials of degree 4 in B = 2 mu_ji Delta / s.
+  if (p.delta_poly) {
+    // Delta model (Eq. 42): polynomials of degree 4 in B = 2 mu_ji Delta / s.
     const double B = p.delta_scale / e.s;
     double Bp = 1.0;
     for (int power = 1; power < kBPowers; ++power) {
       Bp *= B;
+      const auto& c = (*p.delta_poly)[power];
       for (int k = 0; k < 3; ++k) {
-        e.second[k] += Bp * chebyshev(p.poly[power][k], t);
-        e.fourth[k] += Bp * chebyshev(p.poly[power][3 + k], t);
+        e.second[k] += Bp * (p.self ? c[k][0] : dot_powers(c[k], tp));
+        e.fourth[k] += Bp * (p.self ? c[3 + k][0] : dot_powers(c[3 + k], tp));
       }
     }
   }
@@ -304,12 +350,11 @@ Temperatures SonineBalance::time_derivative(const Temperatures& T, const SonineC
 
 SonineCoefficients SonineBalance::solve_cumulants(const Evaluated (&e)[kSpecies][kSpecies], const Temperatures& T,
                                                   bool cooling_state) const {
-  const Mixture& m = maxwellian_.mixture();
   const Driving& d = maxwellian_.driving();
   // Row i: M[i][0] a_S + M[i][1] a_L + b_i = 0.
   double M[2][2] = {{0, 0}, {0, 0}}, b[2] = {0, 0};
   for (int i = 0; i < kSpecies; ++i) {
-    const double theta = T[i] / m.mass(i);
+    const double theta = T[i] * inverse_mass_[i];
     for (int j = 0; j < kSpecies; ++j) {
       const Evaluated& p = e[i][j];
       const double s2 = p.s * p.s;

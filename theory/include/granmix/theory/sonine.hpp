@@ -5,6 +5,7 @@
 // The temperature balance (Eq. 14) gains the fourth-moment balance of each species
 // (Eqs. 34-35); every collisional moment is kept to first order in a_S, a_L (Eq. 33).
 #include <array>
+#include <memory>
 #include <string>
 
 #include "granmix/theory/energy_balance.hpp"
@@ -54,13 +55,19 @@ class SonineBalance {
   const EnergyBalance& maxwellian() const { return maxwellian_; }
 
  private:
+  using Coefficients = std::array<std::array<double, 7>, 6>;  // six linear parts x powers of t = 2 lambda - 1
   struct Pair {
-    // Chebyshev coefficients in 2 lambda - 1 of the six linear parts (second, fourth) x (c0, ci, cj),
-    // one set per power of B = 2 mu_ji Delta / s (only the zeroth without the Delta model).
-    std::array<std::array<std::array<double, 7>, 6>, 5> poly{};
-    double prefactor = 0.0;  // n_j sigma_ij chi_ij
+    // Coefficients of the six linear parts (second, fourth) x (c0, ci, cj) in powers of
+    // t = 2 lambda - 1 (Eq. 33); with the Delta model one set per power of B = 2 mu_ji Delta / s
+    // (Eq. 42), shared with the per-thread cache.
+    Coefficients poly{};
+    std::shared_ptr<const std::array<Coefficients, 5>> delta_poly;
+    bool self = false;         // lambda = 1/2 always: at_half replaces the sums
+    std::array<double, 6> at_half{};
+    double prefactor = 0.0;    // n_j sigma_ij chi_ij
     double delta_scale = 0.0;  // 2 mu_ji Delta: B = delta_scale / s
   };
+  double inverse_mass_[kSpecies]{};
   struct Evaluated {
     double s = 0, second[3]{}, fourth[3]{};  // c0, ci, cj at the pair's lambda
   };
