@@ -25,7 +25,7 @@ struct AnalyzeFlags {
   std::string output;
   workflows::AnalyzeOptions options;
   std::size_t skip = 0;
-  std::string input_format = "auto";  // auto (by extension) | xyz | lammps
+  std::string input_format = "auto";  // auto (by extension) | xyz | lammps | gsd
   std::string species = "1=S,2=L";    // LAMMPS atom types -> species
   double timestep = 1.0;              // LAMMPS: time of one step (frames without ITEM: TIME)
 };
@@ -38,11 +38,13 @@ std::vector<sim::Configuration> read_frames(const AnalyzeFlags& f, const std::st
     const std::string ext = std::filesystem::path(file).extension().string();
     if (ext == ".xyz" || ext == ".extxyz") format = "xyz";
     else if (ext == ".dump" || ext == ".lammpstrj" || ext == ".lammps") format = "lammps";
-    else throw ParameterError("input-format", "auto for " + file, "{xyz, lammps}: name the format of a file with another extension");
+    else if (ext == ".gsd") format = "gsd";
+    else throw ParameterError("input-format", "auto for " + file, "{xyz, lammps, gsd}: name the format of a file with another extension");
   }
   if (format == "xyz") return sim::read_xyz_frames(file);
   if (format == "lammps") return sim::read_lammps_dump(file, f.species, f.timestep);
-  throw ParameterError("input-format", format, "{auto, xyz, lammps}");
+  if (format == "gsd") return sim::read_gsd_frames(file, f.species, f.timestep);
+  throw ParameterError("input-format", format, "{auto, xyz, lammps, gsd}");
 }
 
 int run_analyze(AnalyzeFlags f) {
@@ -105,9 +107,9 @@ void register_analyze(CLI::App& app, std::function<void(int)> set_exit) {
   sub->add_option("--rc", f->options.rc, "q4, q6 neighbour cutoff (large disks), in sigma_L")->capture_default_str();
   sub->add_option("--branch", f->branch, "auto (s1 if F_S1 >= 0.5) | fluid | s1: the table's branch column")->capture_default_str();
   sub->add_option("--format", f->format, "csv (a table fit temperature reads) | json")->capture_default_str();
-  sub->add_option("--input-format", f->input_format, "auto (.xyz/.extxyz: extended XYZ; .dump/.lammpstrj: LAMMPS) | xyz | lammps")->capture_default_str();
-  sub->add_option("--species", f->species, "LAMMPS atom types to species, TYPE=S|L pairs")->capture_default_str();
-  sub->add_option("--timestep", f->timestep, "LAMMPS: time per step, for frames without ITEM: TIME")->capture_default_str();
+  sub->add_option("--input-format", f->input_format, "auto (.xyz/.extxyz: extended XYZ; .dump/.lammpstrj: LAMMPS; .gsd: GSD) | xyz | lammps | gsd")->capture_default_str();
+  sub->add_option("--species", f->species, "LAMMPS atom types (or GSD type names; default S, L) to species, TYPE=S|L pairs")->capture_default_str();
+  sub->add_option("--timestep", f->timestep, "LAMMPS/GSD: time per step, for frames without ITEM: TIME (LAMMPS) or log/time (GSD)")->capture_default_str();
   sub->add_option("--output,-o", f->output, "write here (atomically) instead of stdout");
   sub->add_option("--config", "TOML file whose keys are these flags without dashes; flags win");
   sub->callback([f, set_exit] { set_exit(run_guarded("analyze", [&] { return run_analyze(*f); })); });

@@ -113,8 +113,8 @@ int run_sample(SampleFlags f) {
         throw ParameterError("trajectory-every", every,
                              "multiples of --sample-interval = " + format_number(interval) + " (frames are snapshots)");
       const std::string ext = fs::path(f.trajectory).extension().string();
-      if (ext != ".xyz" && ext != ".extxyz")
-        throw ParameterError("trajectory", f.trajectory, "a FILE.xyz or FILE.extxyz (extended XYZ; GSD output is not there yet)");
+      if (ext != ".xyz" && ext != ".extxyz" && ext != ".gsd")
+        throw ParameterError("trajectory", f.trajectory, "a FILE.xyz or FILE.extxyz (extended XYZ) or FILE.gsd (HOOMD's GSD)");
       parameters.update({{"trajectory", fs::absolute(f.trajectory).string()}, {"trajectory_every", k * interval},
                          {"trajectory_every_snapshots", static_cast<int>(k)}});
     }
@@ -126,13 +126,21 @@ int run_sample(SampleFlags f) {
   // Trajectory frames (docs/sampler.md §8): production snapshots, appended as they come; a
   // resumed run first cuts the file back to the checkpoint's time, so no frame is doubled.
   std::optional<sim::XyzTrajectoryWriter> trajectory;
+  std::optional<sim::GsdTrajectoryWriter> gsd_trajectory;
   {
     const auto& p = run_record.at("provenance").at("parameters");
     if (p.contains("trajectory")) {
-      trajectory.emplace(p["trajectory"].get<std::string>(), sampler->simulation().model(),
-                         f.resume.empty() ? -1.0 : sampler->simulation().time());
-      sampler->set_frame_callback(p["trajectory_every_snapshots"].get<int>(),
-                                  [&trajectory](const sim::Configuration& c) { trajectory->write(c); });
+      const std::string path = p["trajectory"].get<std::string>();
+      const double resume_after = f.resume.empty() ? -1.0 : sampler->simulation().time();
+      if (fs::path(path).extension() == ".gsd") {
+        gsd_trajectory.emplace(path, sampler->simulation().model(), resume_after);
+        sampler->set_frame_callback(p["trajectory_every_snapshots"].get<int>(),
+                                    [&gsd_trajectory](const sim::Configuration& c) { gsd_trajectory->write(c); });
+      } else {
+        trajectory.emplace(path, sampler->simulation().model(), resume_after);
+        sampler->set_frame_callback(p["trajectory_every_snapshots"].get<int>(),
+                                    [&trajectory](const sim::Configuration& c) { trajectory->write(c); });
+      }
     }
   }
   const bool tty = ::isatty(2);
@@ -233,7 +241,7 @@ void register_sample(CLI::App& app, std::function<void(int)> set_exit) {
   sub->add_option("--format", f->format, "json | table")->capture_default_str();
   sub->add_flag("--validate", f->validate, "check every pair for overlaps at the end");
   sub->add_option("--trajectory", f->trajectory,
-                  "write production frames to this extended-XYZ file (ASE, OVITO read it; docs/sampler.md §8)");
+                  "write production frames to this extended-XYZ (.xyz: ASE, OVITO) or GSD (.gsd: HOOMD, OVITO, freud) file; docs/sampler.md §8");
   sub->add_option("--trajectory-every", f->trajectory_every,
                   "time between frames, a multiple of --sample-interval (default: every snapshot)");
   sub->callback([f, sub, set_exit] {

@@ -18,6 +18,6 @@ if [ "${GRANMIX_SKIP_SANITIZE:-0}" != 1 ]; then
     granmix_sim_tests granmix_workflows_tests
   (cd build-sanitize && ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 \
     ctest --output-on-failure -j"$(nproc)" --timeout 900 \
-    -R "^(core|theory|sim|workflows)/|^cli/(output_and_input_safety|trajectory_output|analyze_trajectories|sample_errors_and_outputs|chi_tables_carry_their_model|fit_temperature_chi_model|dsmc_and_sonine)$" \
+    -R "^(core|theory|sim|workflows)/|^cli/(output_and_input_safety|trajectory_output|analyze_trajectories|sample_errors_and_outputs|chi_tables_carry_their_model|fit_temperature_chi_model|dsmc_and_sonine|gsd_trajectories)$" \
     -E "^sim/(DSMC reference|Delta model, dilute)")
 fi

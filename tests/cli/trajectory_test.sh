@@ -62,7 +62,7 @@ cmp -s ref.xyz cut.xyz || { echo "FAIL: the resumed run's trajectory differs fro
 # Bad values are named.
 "$granmix" sample "${run[@]}" --trajectory t.xyz --trajectory-every 0.15 2> err.txt > /dev/null && failures=$((failures+1))
 grep -q "trajectory-every = 0.15 is outside the allowed range multiples of --sample-interval" err.txt || { echo "FAIL: $(cat err.txt)"; failures=$((failures+1)); }
-"$granmix" sample "${run[@]}" --trajectory t.gsd 2> err.txt > /dev/null && failures=$((failures+1))
-grep -q "trajectory = t.gsd" err.txt || { echo "FAIL: $(cat err.txt)"; failures=$((failures+1)); }
+"$granmix" sample "${run[@]}" --trajectory t.dcd 2> err.txt > /dev/null && failures=$((failures+1))
+grep -q "trajectory = t.dcd" err.txt || { echo "FAIL: $(cat err.txt)"; failures=$((failures+1)); }
 echo "$failures failures"
 [ "$failures" -eq 0 ]

@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "granmix/core/errors.hpp"
+#include "granmix/core/files.hpp"
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/trajectory.hpp"
 
@@ -175,4 +176,54 @@ TEST_CASE("mutated LAMMPS dumps are refused or read, never a crash", "[trajector
              "\nITEM: NUMBER OF ATOMS\n3\nITEM: BOX BOUNDS pp pp pp\n0 6\n0 6\n-1 1\nITEM: ATOMS id type x y vx vy\n"
              "1 1 0.5 0.5 1 0\n2 2 3 3 0 1\n3 1 5 1 -1 -1\n";
   CHECK(fuzz(valid, scratch("fuzz.dump"), 777, 300, [](const std::string& p) { return read_lammps_dump(p); }) > 0);
+}
+
+TEST_CASE("GSD: frames written and read back, float32 positions in a centred box, resume", "[trajectory][gsd]") {
+  const ModelParameters m;
+  const std::string path = scratch("two.gsd");
+  const Configuration a = small_state(0.5), b = small_state(1.5);
+  {
+    GsdTrajectoryWriter w(path, m);
+    w.write(a);
+    w.write(b);
+  }
+  const auto frames = read_gsd_frames(path);
+  REQUIRE(frames.size() == 2);
+  CHECK(frames[1].time == 1.5);
+  CHECK(frames[0].species == a.species);
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    CHECK(frames[0].x[k] == Approx(a.x[k]).margin(2e-6 * a.Lx));  // float32 storage
+    CHECK(frames[0].vy[k] == Approx(a.vy[k]).epsilon(1e-6).margin(1e-7));
+  }
+  CHECK(frames[0].Lx == Approx(a.Lx).epsilon(1e-7));
+  // Resume after t = 1: the second frame is dropped, the next appended.
+  {
+    GsdTrajectoryWriter w(path, m, 1.0);
+    w.write(small_state(2.5));
+  }
+  const auto resumed = read_gsd_frames(path);
+  REQUIRE(resumed.size() == 2);
+  CHECK(resumed[0].time == 0.5);
+  CHECK(resumed[1].time == 2.5);
+  // More frames than the first index block holds (256 entries, 3 per later frame).
+  {
+    GsdTrajectoryWriter w(path, m);
+    for (int k = 0; k < 120; ++k) w.write(small_state(k));
+  }
+  const auto many = read_gsd_frames(path);
+  REQUIRE(many.size() == 120);
+  CHECK(many.back().time == 119.0);
+}
+
+TEST_CASE("mutated GSD files are refused or read, never a crash", "[trajectory][gsd][fuzz]") {
+  const ModelParameters m;
+  const std::string path = scratch("valid.gsd");
+  {
+    GsdTrajectoryWriter w(path, m);
+    w.write(small_state(0.5));
+    w.write(small_state(1.0));
+  }
+  const std::string valid = granmix::read_file(path);
+  // Binary: bit flips and truncations (the duplicated-line mutation of the text fuzzer is harmless here).
+  CHECK(fuzz(valid, scratch("fuzz.gsd"), 4242, 400, [](const std::string& p) { return read_gsd_frames(p); }) > 0);
 }

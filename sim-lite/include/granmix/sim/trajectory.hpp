@@ -7,6 +7,7 @@
 // radius, and `type` keeps granmix's own S/L. The reader is a parser of the format (columns
 // by their Properties names, any order), not of granmix's output only.
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,38 @@ std::vector<Configuration> read_xyz_frames(const std::string& path, bool drop_tr
 // naming file, frame, line and field.
 std::vector<Configuration> read_lammps_dump(const std::string& path, const std::string& types = "1=S,2=L",
                                             double timestep = 1.0);
+
+// GSD, HOOMD-blue's format (file layer 2.x, HOOMD schema; docs/sampler.md §8), implemented from the
+// published specification. Per frame: configuration/box (rectangular; tilts refused),
+// configuration/dimensions (must be 2), particles/N, types, typeid, position (box centred on the
+// origin, shifted to [0, L)), velocity (default 0); a chunk missing from a frame takes its frame-0
+// value (the schema's rule). Types map to species by name: S and L, or `types` ("A=S,B=L").
+// Frame time: log/time when present (granmix's files), else configuration/step times `timestep`.
+// Throws InputError naming the file and what is wrong (truncated chunks, bad ids, shapes).
+std::vector<Configuration> read_gsd_frames(const std::string& path, const std::string& types = "",
+                                           double timestep = 1.0);
+
+// Writes a GSD trajectory that HOOMD, OVITO, freud and python3-gsd read: frame 0 carries the box,
+// N, types S/L, typeid, mass, diameter; every frame position and velocity (float32, as the schema
+// stores them), step = frame number, log/time = the simulation time. The header is rewritten
+// after each frame, so a run killed while writing leaves the earlier frames readable. With
+// `resume_after` >= 0 an existing file keeps its frames with time <= resume_after (rewritten
+// atomically), as XyzTrajectoryWriter does.
+class GsdTrajectoryWriter {
+ public:
+  GsdTrajectoryWriter(std::string path, const ModelParameters& model, double resume_after = -1);
+  ~GsdTrajectoryWriter();
+  void write(const Configuration& c);
+  std::size_t frames() const { return frames_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  struct Impl;
+  std::string path_;
+  ModelParameters model_;
+  std::unique_ptr<Impl> impl_;
+  std::size_t frames_ = 0;
+};
 
 // Appends frames to an extended-XYZ trajectory. With `resume_after` >= 0 an existing file is
 // first cut back to its frames with Time <= resume_after (written atomically), so a resumed
