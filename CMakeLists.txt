@@ -36,6 +36,8 @@ include(cmake/GitRevision.cmake)
 find_package(GSL REQUIRED)
 find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS kinsol cvode nvecserial)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# HDF5 (C API): the H5MD trajectory reader (sim-lite/src/h5md.cpp).
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 add_subdirectory(core)
 add_subdirectory(theory)

@@ -25,7 +25,8 @@ struct AnalyzeFlags {
   std::string output;
   workflows::AnalyzeOptions options;
   std::size_t skip = 0;
-  std::string input_format = "auto";  // auto (by extension) | xyz | lammps | gsd
+  std::string input_format = "auto";  // auto (by extension) | xyz | lammps | gsd | h5md
+  std::string h5md_group;             // H5MD: the particles group (default: the only one)
   std::string species = "1=S,2=L";    // LAMMPS atom types -> species
   double timestep = 1.0;              // LAMMPS: time of one step (frames without ITEM: TIME)
 };
@@ -39,12 +40,14 @@ std::vector<sim::Configuration> read_frames(const AnalyzeFlags& f, const std::st
     if (ext == ".xyz" || ext == ".extxyz") format = "xyz";
     else if (ext == ".dump" || ext == ".lammpstrj" || ext == ".lammps") format = "lammps";
     else if (ext == ".gsd") format = "gsd";
-    else throw ParameterError("input-format", "auto for " + file, "{xyz, lammps, gsd}: name the format of a file with another extension");
+    else if (ext == ".h5md" || ext == ".h5") format = "h5md";
+    else throw ParameterError("input-format", "auto for " + file, "{xyz, lammps, gsd, h5md}: name the format of a file with another extension");
   }
   if (format == "xyz") return sim::read_xyz_frames(file);
   if (format == "lammps") return sim::read_lammps_dump(file, f.species, f.timestep);
   if (format == "gsd") return sim::read_gsd_frames(file, f.species, f.timestep);
-  throw ParameterError("input-format", format, "{auto, xyz, lammps, gsd}");
+  if (format == "h5md") return sim::read_h5md_frames(file, f.species, f.h5md_group);
+  throw ParameterError("input-format", format, "{auto, xyz, lammps, gsd, h5md}");
 }
 
 int run_analyze(AnalyzeFlags f) {
@@ -57,7 +60,7 @@ int run_analyze(AnalyzeFlags f) {
   m.validate();
   f.options.skip = f.skip;
   f.options.validate();
-  nlohmann::json parameters = {{"files", f.files}, {"input_format", f.input_format}, {"species", f.species},
+  nlohmann::json parameters = {{"files", f.files}, {"input_format", f.input_format}, {"species", f.species}, {"h5md_group", f.h5md_group},
                                {"timestep", f.timestep}, {"q", f.q}, {"branch", f.branch},
                                {"blocks", f.options.blocks}, {"skip", f.skip}, {"rc", f.options.rc},
                                {"additive", f.additive}};
@@ -107,8 +110,9 @@ void register_analyze(CLI::App& app, std::function<void(int)> set_exit) {
   sub->add_option("--rc", f->options.rc, "q4, q6 neighbour cutoff (large disks), in sigma_L")->capture_default_str();
   sub->add_option("--branch", f->branch, "auto (s1 if F_S1 >= 0.5) | fluid | s1: the table's branch column")->capture_default_str();
   sub->add_option("--format", f->format, "csv (a table fit temperature reads) | json")->capture_default_str();
-  sub->add_option("--input-format", f->input_format, "auto (.xyz/.extxyz: extended XYZ; .dump/.lammpstrj: LAMMPS; .gsd: GSD) | xyz | lammps | gsd")->capture_default_str();
-  sub->add_option("--species", f->species, "LAMMPS atom types (or GSD type names; default S, L) to species, TYPE=S|L pairs")->capture_default_str();
+  sub->add_option("--input-format", f->input_format, "auto (.xyz/.extxyz: extended XYZ; .dump/.lammpstrj: LAMMPS; .gsd: GSD; .h5md/.h5: H5MD) | xyz | lammps | gsd | h5md")->capture_default_str();
+  sub->add_option("--h5md-group", f->h5md_group, "H5MD: the group under /particles to read (default: the only one)");
+  sub->add_option("--species", f->species, "LAMMPS atom types, H5MD integer species (default 1=S,2=L) or GSD type names (default S, L) to species, TYPE=S|L pairs")->capture_default_str();
   sub->add_option("--timestep", f->timestep, "LAMMPS/GSD: time per step, for frames without ITEM: TIME (LAMMPS) or log/time (GSD)")->capture_default_str();
   sub->add_option("--output,-o", f->output, "write here (atomically) instead of stdout");
   sub->add_option("--config", "TOML file whose keys are these flags without dashes; flags win");

@@ -6,6 +6,7 @@ granmix_add_library(sim
   src/sampler.cpp
   src/trajectory.cpp
   src/dsmc.cpp
-  src/gsd.cpp)
-# GSL: the ziggurat normals of the bath kicks (src/random.hpp).
-target_link_libraries(granmix_sim PUBLIC granmix_core PRIVATE GSL::gsl)
+  src/gsd.cpp
+  src/h5md.cpp)
+# GSL: the ziggurat normals of the bath kicks (src/random.hpp); HDF5: the H5MD reader (src/h5md.cpp).
+target_link_libraries(granmix_sim PUBLIC granmix_core PRIVATE GSL::gsl HDF5::HDF5)

@@ -52,6 +52,7 @@ if(GRANMIX_BUILD_APPS)
   granmix_cli_test(print_config_templates print_config_test)
   granmix_cli_test(dsmc_and_sonine dsmc_test)
   granmix_cli_test(gsd_trajectories gsd_test)
+  granmix_cli_test(four_formats_one_analysis formats_test TIMEOUT 900)
   add_test(NAME cli/error_budget_one_row
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/error_budget_test.sh $<TARGET_FILE:granmix>
                    ${PROJECT_SOURCE_DIR}/scripts/error_budget.py)

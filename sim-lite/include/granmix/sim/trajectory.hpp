@@ -46,6 +46,15 @@ std::vector<Configuration> read_lammps_dump(const std::string& path, const std::
 std::vector<Configuration> read_gsd_frames(const std::string& path, const std::string& types = "",
                                            double timestep = 1.0);
 
+// H5MD (HDF5; specification 1.1, docs/sampler.md §8) through the HDF5 C library: the particles
+// group `group` (default: the only one under /particles) with box (attribute dimension = 2,
+// rectangular edges, fixed or time-dependent), position (time-dependent: value [F, N, 2], time),
+// optional velocity, and species (fixed [N] or time-dependent [F, N] integers, mapped by `types`,
+// "1=S,2=L" by default). Positions are wrapped into [0, L). Throws InputError naming the file and
+// the element; ParameterError when the group must be named.
+std::vector<Configuration> read_h5md_frames(const std::string& path, const std::string& types = "1=S,2=L",
+                                            const std::string& group = "");
+
 // Writes a GSD trajectory that HOOMD, OVITO, freud and python3-gsd read: frame 0 carries the box,
 // N, types S/L, typeid, mass, diameter; every frame position and velocity (float32, as the schema
 // stores them), step = frame number, log/time = the simulation time. The header is rewritten
