@@ -34,7 +34,16 @@ struct FitFlags {
   double box_length = 0.0;
   std::string output;
   bool override_table_model = false;
+  bool strict = false;  // a quality warning (data reject the model, ill-conditioned, no convergence) exits 3
 };
+
+// With --strict a fit's quality warning is an error: the output is still written (to see why),
+// and the command exits 3 (docs/fitting.md §2).
+int exit_for(const FitFlags& f, bool warned, const std::string& command) {
+  if (!(f.strict && warned)) return kExitOk;
+  std::cerr << "granmix " << command << ": --strict: the warning above makes this exit 3\n";
+  return kExitNoSolution;
+}
 
 using Columns = workflows::ColumnMap;
 
@@ -98,9 +107,10 @@ int run_fit_chi(FitFlags f) {
   nlohmann::json parameters = f.model.to_json();
   parameters.update({{"table", f.table}, {"branch", f.branch}, {"divergence", f.divergence}, {"map", f.map}});
   j["provenance"] = provenance("fit chi", parameters);
-  if (s.ill_conditioned || s.rejected) std::cerr << "granmix fit chi: warning: " << s.warning << '\n';
+  const bool warned = s.ill_conditioned || s.rejected;
+  if (warned) std::cerr << "granmix fit chi: warning: " << s.warning << '\n';
   write_output(f.output, checked_dump(j, 2) + "\n");
-  return kExitOk;
+  return exit_for(f, warned, "fit chi");
 }
 
 nlohmann::json curve_json(const std::vector<fitting::CurvePoint>& c) {
@@ -112,6 +122,7 @@ nlohmann::json curve_json(const std::vector<fitting::CurvePoint>& c) {
 }
 
 int run_fit_temperature(FitFlags f) {
+  bool warned = false;
   if (f.curve_points < 2) throw ParameterError("curve-points", std::to_string(f.curve_points), "[2, inf)");
   if (f.table.empty()) throw ParameterError("table", "missing", "(a CSV with phi, chi_ij, T_S, T_S_err, T_L, T_L_err, T, T_err)");
   {
@@ -151,8 +162,10 @@ int run_fit_temperature(FitFlags f) {
     j["fit"] = {{"parameters", fitted}, {"chi2", s.chi2}, {"dof", s.dof}, {"reduced_chi2", s.reduced_chi2},
                 {"p_value", s.p_value}, {"error_scale", s.error_scale}, {"rejected", s.rejected},
                 {"converged", s.converged}, {"ill_conditioned", s.ill_conditioned}, {"warning", s.warning}};
-    if (s.ill_conditioned || s.rejected || !s.converged)
+    if (s.ill_conditioned || s.rejected || !s.converged) {
       std::cerr << "granmix fit temperature: warning: " << s.warning << '\n';
+      warned = true;
+    }
     compared = s.points;
     r_used = s.restitution;
     d_used = s.driving;
@@ -174,8 +187,10 @@ int run_fit_temperature(FitFlags f) {
     nlohmann::json jc = nlohmann::json::object();
     for (const auto& c : curves) {
       note_melted(c.melted_phi, "fit temperature");
-      if (c.fit.rejected || c.fit.ill_conditioned)
+      if (c.fit.rejected || c.fit.ill_conditioned) {
         std::cerr << "granmix fit temperature: warning: " << c.branch << " branch chi model: " << c.fit.warning << '\n';
+        warned = true;
+      }
       jc[c.branch] = {{"chi_model", model_json(c.fit.model)}, {"rejected", c.fit.rejected}, {"warning", c.fit.warning},
                       {"curve", curve_json(c.curve)}};
     }
@@ -221,7 +236,7 @@ int run_fit_temperature(FitFlags f) {
                      {"coexistence_profile", f.coexistence_profile}, {"map", f.map}});
   j["provenance"] = provenance("fit temperature", parameters);
   write_output(f.output, checked_dump(j, 2) + "\n");
-  return kExitOk;
+  return exit_for(f, warned, "fit temperature");
 }
 
 int run_fit_profile(const FitFlags& f) {
@@ -246,7 +261,8 @@ int run_fit_profile(const FitFlags& f) {
   if (!p.warning.empty()) std::cerr << "granmix fit profile: warning: " << p.warning << '\n';
   j["provenance"] = provenance("fit profile", {{"profile", f.profile}, {"box_length", f.box_length}, {"map", f.map}});
   write_output(f.output, checked_dump(j, 2) + "\n");
-  return p.converged ? kExitOk : kExitNoSolution;
+  if (!p.converged) return kExitNoSolution;
+  return exit_for(f, !p.warning.empty(), "fit profile");
 }
 
 }  // namespace
@@ -257,6 +273,8 @@ void register_fit(CLI::App& app, std::function<void(int)> set_exit) {
   auto common = [](CLI::App* sub, FitFlags& f) {
     sub->add_option("--map", f.map, "NAME=COLUMN: read quantity NAME from COLUMN (your own tables)");
     sub->add_option("--output,-o", f.output, "write the JSON here (atomically) instead of stdout");
+    sub->add_flag("--strict", f.strict,
+                  "a quality warning (the data reject the model: p < 1e-3; ill-conditioned; no convergence) exits 3");
   };
   auto chi = std::make_shared<FitFlags>();
   CLI::App* c = fit->add_subcommand("chi", "fit the branch model of chi_ij(phi) to a table (weighted by the errors)");

@@ -43,5 +43,28 @@ if m["fit"]["rejected"] and "reject" not in open("model.err").read():
     print("FAIL: a rejected fit without a warning on stderr"); ok = False
 sys.exit(0 if ok else 1)
 PY
+# --strict: a quality warning exits 3 (the JSON still written); without a warning it changes nothing.
+"$granmix" fit temperature --table T_only.csv --chi-model lens --free alpha --alpha 0.8 --Tb 25 --strict > strict.json 2> strict.err
+rc=$?
+if /usr/bin/python3 -c "import json,sys; sys.exit(0 if json.load(open('model.json'))['fit']['rejected'] else 1)"; then
+  [ "$rc" -eq 3 ] || { echo "FAIL: --strict on a rejected fit exited $rc, not 3"; failures=$((failures+1)); }
+  grep -q -- "--strict" strict.err || { echo "FAIL: --strict gave no message"; failures=$((failures+1)); }
+else
+  [ "$rc" -eq 0 ] || { echo "FAIL: --strict on an accepted fit exited $rc"; failures=$((failures+1)); }
+fi
+cmp -s strict.json model.json || { echo "FAIL: --strict changed the output"; failures=$((failures+1)); }
+# A deliberately wrong chi model on chi data: the (F1) fit of an exp(3 phi) table is rejected; --strict exits 3.
+/usr/bin/python3 - <<'PY'
+import math
+with open("wrong.csv", "w") as f:
+    f.write("phi,chi_SS,chi_SS_err,chi_LS,chi_LS_err,chi_LL,chi_LL_err\n")
+    for phi in (0.05, 0.15, 0.25, 0.35, 0.45, 0.55, 0.62, 0.7, 0.75, 0.8):
+        c = math.exp(3 * phi)
+        f.write(f"{phi},{c},{0.002*c},{c},{0.002*c},{c},{0.002*c}\n")
+PY
+"$granmix" fit chi --table wrong.csv --branch fluid > wrong.json 2> wrong.err; rc=$?
+[ "$rc" -eq 0 ] && grep -q "warning" wrong.err || { echo "FAIL: wrong model: rc=$rc, $(cat wrong.err)"; failures=$((failures+1)); }
+"$granmix" fit chi --table wrong.csv --branch fluid --strict > /dev/null 2> wrong.err; rc=$?
+[ "$rc" -eq 3 ] || { echo "FAIL: fit chi --strict on a rejected model exited $rc"; failures=$((failures+1)); }
 echo "$failures failures"
 [ "$failures" -eq 0 ]

@@ -132,3 +132,38 @@ TEST_CASE("a fit the data reject says so, and its errors are scaled by sqrt(chi2
                     .rejected;
   CHECK(rejected <= 1);
 }
+
+TEST_CASE("100 seeded synthetic sets: the right form is accepted, a wrong one rejected", "[fitting][quality]") {
+  // Issue 14's acceptance rule: with known Gaussian noise, data from the (F1) form give p > 0.01 in
+  // at least 95 % of the fits (expected: 99 %), and data from another form (exp(3 phi), 1 % noise,
+  // which (F1) cannot follow within the noise) give p < 1e-3 in at least 95 %.
+  ChiBranchModel truth;
+  truth.divergence = 0.84;
+  const double c[3][2] = {{-0.30, 0.05}, {-0.35, 0.08}, {-0.42, 0.12}};
+  for (int k = 0; k < 3; ++k) truth.pairs[k] = {true, {c[k][0], c[k][1]}, {}, 0, 0};
+  const std::vector<double> phis = {0.05, 0.15, 0.25, 0.35, 0.45, 0.55, 0.62, 0.7, 0.75, 0.8};
+  int accepted = 0, fits = 0, rejected_wrong = 0, wrong_fits = 0;
+  std::mt19937_64 rng(2026);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (std::uint64_t seed = 1; seed <= 100; ++seed) {
+    const ChiFitSummary right = fit_chi_branch(synthetic(truth, phis, 0.02, 1000 + seed), theory::Mixture{}, {Branch::fluid, 0.84});
+    for (const PairFit& f : right.model.pairs) accepted += f.p_value > 0.01, ++fits;
+    std::vector<ChiPoint> data;
+    for (double phi : phis) {
+      ChiPoint p{phi, {}, {}};
+      for (int k = 0; k < 3; ++k) {
+        const double chi = std::exp(3 * phi);
+        p.error[k] = 0.01 * chi;
+        p.chi[k] = chi + p.error[k] * g(rng);
+      }
+      data.push_back(p);
+    }
+    const ChiFitSummary wrong = fit_chi_branch(data, theory::Mixture{}, {Branch::fluid, 0.84});
+    for (const PairFit& f : wrong.model.pairs) rejected_wrong += f.p_value < 1e-3, ++wrong_fits;
+    if (wrong.rejected) CHECK_THAT(wrong.warning, Catch::Contains("reject"));
+  }
+  INFO("right form accepted in " << accepted << " of " << fits << ", wrong form rejected in " << rejected_wrong << " of "
+                                 << wrong_fits);
+  CHECK(accepted >= 0.95 * fits);
+  CHECK(rejected_wrong >= 0.95 * wrong_fits);
+}

@@ -27,7 +27,7 @@ void write(const std::string& path, const std::string& text) { std::ofstream(pat
 // A small mutation fuzzer (fixed seed): `cases` mutations of `valid` by bit flips,
 // truncations and duplicated lines, each parsed by `parse`; every one must be read or refused
 // with an InputError (never a crash, a hang or another exception). Returns the refusals.
-// GRANMIX_FUZZ_CASES=N runs N cases instead of the default run's few hundred.
+// GRANMIX_FUZZ_CASES=N runs N cases instead of the default 1000 per format (the sanitizer stage runs 300).
 int fuzz_cases(int fallback) {
   const char* env = std::getenv("GRANMIX_FUZZ_CASES");
   return env ? std::max(1, std::atoi(env)) : fallback;
@@ -147,7 +147,7 @@ TEST_CASE("mutated files are refused or read, never a crash", "[trajectory][fuzz
   // A small mutation fuzzer (fixed seed): bit flips, truncations, duplicated lines of a valid file.
   const ModelParameters m;
   const std::string valid = format_xyz_frame(small_state(0.5), m) + format_xyz_frame(small_state(1.0), m);
-  CHECK(fuzz(valid, scratch("fuzz.xyz"), 12345, 300, [](const std::string& p) { return read_xyz_frames(p); }) > 0);
+  CHECK(fuzz(valid, scratch("fuzz.xyz"), 12345, 1000, [](const std::string& p) { return read_xyz_frames(p); }) > 0);
 }
 
 TEST_CASE("LAMMPS dumps: columns by name, atoms sorted by id, scaled coordinates, types mapped", "[trajectory][lammps]") {
@@ -175,7 +175,7 @@ TEST_CASE("mutated LAMMPS dumps are refused or read, never a crash", "[trajector
     valid += "ITEM: TIMESTEP\n" + std::to_string(k) +
              "\nITEM: NUMBER OF ATOMS\n3\nITEM: BOX BOUNDS pp pp pp\n0 6\n0 6\n-1 1\nITEM: ATOMS id type x y vx vy\n"
              "1 1 0.5 0.5 1 0\n2 2 3 3 0 1\n3 1 5 1 -1 -1\n";
-  CHECK(fuzz(valid, scratch("fuzz.dump"), 777, 300, [](const std::string& p) { return read_lammps_dump(p); }) > 0);
+  CHECK(fuzz(valid, scratch("fuzz.dump"), 777, 1000, [](const std::string& p) { return read_lammps_dump(p); }) > 0);
 }
 
 TEST_CASE("GSD: frames written and read back, float32 positions in a centred box, resume", "[trajectory][gsd]") {
@@ -225,5 +225,5 @@ TEST_CASE("mutated GSD files are refused or read, never a crash", "[trajectory][
   }
   const std::string valid = granmix::read_file(path);
   // Binary: bit flips and truncations (the duplicated-line mutation of the text fuzzer is harmless here).
-  CHECK(fuzz(valid, scratch("fuzz.gsd"), 4242, 400, [](const std::string& p) { return read_gsd_frames(p); }) > 0);
+  CHECK(fuzz(valid, scratch("fuzz.gsd"), 4242, 1000, [](const std::string& p) { return read_gsd_frames(p); }) > 0);
 }
