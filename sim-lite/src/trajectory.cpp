@@ -59,10 +59,18 @@ struct Column {
   int first;         // index of its first field on a particle line
 };
 
+// Whitespace-separated words (what `>>` would give), without a stream per line: parsing a
+// 1e5-particle frame was dominated by the streams (bench/analyze_throughput.sh).
 std::vector<std::string> split_words(const std::string& line) {
   std::vector<std::string> w;
-  std::istringstream in(line);
-  for (std::string s; in >> s;) w.push_back(s);
+  const char* p = line.data();
+  const char* end = p + line.size();
+  while (p < end) {
+    while (p < end && std::isspace(static_cast<unsigned char>(*p))) ++p;
+    const char* start = p;
+    while (p < end && !std::isspace(static_cast<unsigned char>(*p))) ++p;
+    if (p > start) w.emplace_back(start, p);
+  }
   return w;
 }
 
