@@ -36,6 +36,9 @@ PY
 N, F, full, read2 = $N, $frames, $t1 - $t0, $t2 - $t1
 # read2 = reading F frames + analysing 2; full = reading F + analysing F
 analyse = max(full - read2, 0) / (F - 2); read = max(read2 - 2 * analyse, 0)
-print(f'$fmt N = {N:>6}: {F / full:7.2f} frames/s, {N * F / full:9.3g} particles/s; reading {100 * read / full:4.1f} % of the time')"
+print(f'$fmt N = {N:>6}: {F / full:7.2f} frames/s, {N * F / full:9.3g} particles/s; reading ~{100 * read / full:4.1f} % of the time')"
   done
+  # In one process: granmix's readers against a plain buffered read of the same bytes.
+  reader=$(dirname "$granmix")/granmix_bench_trajectory_read
+  if [ -x "$reader" ]; then "$reader" "t$N.xyz" "t$N.gsd"; fi
 done

@@ -118,8 +118,23 @@ class GsdFile {
            std::to_string(e.M) + ", expected " + std::to_string(N) + "x" + std::to_string(M));
     std::vector<double> v(N * M);
     const char* p = data_.data() + e.location;
-    for (std::uint64_t k = 0; k < N * M; ++k) v[k] = element(p, e.type, k);
+    if (e.type == kFloat) {  // the schema's positions and velocities: one copy, one converting loop
+      std::vector<float> f(N * M);
+      if (!f.empty()) std::memcpy(f.data(), p, f.size() * sizeof(float));
+      for (std::uint64_t k = 0; k < N * M; ++k) v[k] = f[k];
+    } else if (e.type == kDouble) {
+      if (!v.empty()) std::memcpy(v.data(), p, v.size() * sizeof(double));
+    } else {
+      for (std::uint64_t k = 0; k < N * M; ++k) v[k] = element(p, e.type, k);
+    }
     return v;
+  }
+  // The chunk's bytes after the same shape check (for a direct, copy-free float read).
+  const char* raw(const IndexEntry& e, std::uint64_t N, std::uint32_t M, const std::string& name) const {
+    if (e.N != N || e.M != M)
+      fail("chunk '" + name + "' of frame " + std::to_string(e.frame) + " is " + std::to_string(e.N) + "x" +
+           std::to_string(e.M) + ", expected " + std::to_string(N) + "x" + std::to_string(M));
+    return data_.data() + e.location;
   }
   std::vector<std::string> strings(const IndexEntry& e) const {  // an N x M int8/char array of 0-padded names
     std::vector<std::string> out;
@@ -203,26 +218,52 @@ std::vector<Configuration> read_gsd_frames(const std::string& path, const std::s
     if ((e = f.find_or_first(frame, "particles/types"))) type_names = f.strings(*e);
     std::vector<double> typeid_(N, 0.0);
     if ((e = f.find_or_first(frame, "particles/typeid"))) typeid_ = f.numbers(*e, N, 1, "particles/typeid");
-    e = f.find_or_first(frame, "particles/position");
-    if (!e) f.fail(where + "no particles/position");
-    const std::vector<double> pos = f.numbers(*e, N, 3, "particles/position");
-    std::vector<double> vel(3 * N, 0.0);
-    if ((e = f.find_or_first(frame, "particles/velocity"))) vel = f.numbers(*e, N, 3, "particles/velocity");
+    const IndexEntry* pos_entry = f.find_or_first(frame, "particles/position");
+    if (!pos_entry) f.fail(where + "no particles/position");
+    const IndexEntry* vel_entry = f.find_or_first(frame, "particles/velocity");
+    // float32 (the schema's type) is read in place; any other type through the converting path.
+    const bool fast = pos_entry->type == kFloat && (!vel_entry || vel_entry->type == kFloat);
+    std::vector<double> pos, vel;
+    const char* pos_raw = nullptr;
+    const char* vel_raw = nullptr;
+    if (fast) {
+      pos_raw = f.raw(*pos_entry, N, 3, "particles/position");
+      if (vel_entry) vel_raw = f.raw(*vel_entry, N, 3, "particles/velocity");
+    } else {
+      pos = f.numbers(*pos_entry, N, 3, "particles/position");
+      vel.assign(3 * N, 0.0);
+      if (vel_entry) vel = f.numbers(*vel_entry, N, 3, "particles/velocity");
+    }
+    auto component = [](const char* raw, const std::vector<double>& v, std::uint64_t k) {
+      if (!raw) return v.empty() ? 0.0 : v[k];
+      float x;
+      std::memcpy(&x, raw + 4 * k, 4);
+      return static_cast<double>(x);
+    };
+    // Species of each type id, looked up once per frame (-1: not mapped).
+    std::vector<int> species_of_type(type_names.size(), -1);
+    for (std::size_t t = 0; t < type_names.size(); ++t)
+      if (const auto s = species_of.find(type_names[t]); s != species_of.end()) species_of_type[t] = s->second;
     c.species.resize(N), c.x.resize(N), c.y.resize(N), c.vx.resize(N), c.vy.resize(N);
+    auto wrap = [](double v, double L) {  // into [0, L); one box length off is the common case
+      if (v < 0.0) v += L;
+      else if (v >= L) v -= L;
+      if (!(v >= 0.0 && v < L)) v -= L * std::floor(v / L);
+      return v >= L ? 0.0 : v;
+    };
     for (std::uint64_t k = 0; k < N; ++k) {
       const double t = typeid_[k];
       if (!(t >= 0 && t < static_cast<double>(type_names.size())))
         f.fail(where + "particle " + std::to_string(k) + " has typeid " + format_number(t) + " beyond particles/types");
-      const auto s = species_of.find(type_names[static_cast<std::size_t>(t)]);
-      if (s == species_of.end())
+      const int species = species_of_type[static_cast<std::size_t>(t)];
+      if (species < 0)
         f.fail(where + "type '" + type_names[static_cast<std::size_t>(t)] + "' is not mapped to S or L (--species NAME=S|L,...)");
-      c.species[k] = static_cast<std::uint8_t>(s->second);
+      c.species[k] = static_cast<std::uint8_t>(species);
       // HOOMD boxes are centred on the origin; granmix's run from 0 to L.
-      double x = pos[3 * k] + 0.5 * c.Lx, y = pos[3 * k + 1] + 0.5 * c.Ly;
+      const double x = component(pos_raw, pos, 3 * k) + 0.5 * c.Lx, y = component(pos_raw, pos, 3 * k + 1) + 0.5 * c.Ly;
       if (!std::isfinite(x) || !std::isfinite(y)) f.fail(where + "particle " + std::to_string(k) + ": non-finite position");
-      x -= c.Lx * std::floor(x / c.Lx), y -= c.Ly * std::floor(y / c.Ly);
-      c.x[k] = x >= c.Lx ? 0.0 : x, c.y[k] = y >= c.Ly ? 0.0 : y;
-      c.vx[k] = vel[3 * k], c.vy[k] = vel[3 * k + 1];
+      c.x[k] = wrap(x, c.Lx), c.y[k] = wrap(y, c.Ly);
+      c.vx[k] = component(vel_raw, vel, 3 * k), c.vy[k] = component(vel_raw, vel, 3 * k + 1);
     }
     out.push_back(std::move(c));
   }
