@@ -185,6 +185,17 @@ int run_sample(SampleFlags f) {
       std::cerr << "granmix sample: warning: " << j["warning"].get<std::string>() << '\n';
     }
   }
+  {
+    // The production should be stationary from its start: say so when the time series is not.
+    const auto& e = r.temperature_series[2];
+    const double t_eq = static_cast<double>(e.equilibration_index) * r.snapshot_interval;
+    if (r.series.size() >= 20 && e.equilibration_index > r.series.size() / 10) {
+      j["equilibration_warning"] = fmt::format(
+          "T was still relaxing for the first {:.3g} time units of production (detected, Chodera 2016): the block "
+          "averages include that transient; timeseries.T gives the mean after it; lengthen --equilibrate", t_eq);
+      std::cerr << "granmix sample: warning: " << j["equilibration_warning"].get<std::string>() << '\n';
+    }
+  }
   j["provenance"] = run_record["provenance"];
 
   const std::string branch = branch_of(run_record.value("init", std::string("fluid")));

@@ -142,6 +142,19 @@ nlohmann::json summary_json(const sim::SampleResult& r) {
     j["energy_loss_per_collision"][ordered[o]] = {{"mean", r.energy_loss_per_collision[o].mean},
                                                   {"error", r.energy_loss_per_collision[o].error}};
   }
+  // Time-series statistics of the production snapshots (Chodera 2016; docs/sampler.md §5):
+  // where the series becomes stationary, its correlation time and effective sample size.
+  const char* names[3] = {"T_S", "T_L", "T"};
+  for (int k = 0; k < 3; ++k) {
+    const auto& e = r.temperature_series[k];
+    j["timeseries"][names[k]] = {
+        {"equilibration_time", static_cast<double>(e.equilibration_index) * r.snapshot_interval},
+        {"correlation_time", 0.5 * (e.statistical_inefficiency - 1.0) * r.snapshot_interval},
+        {"statistical_inefficiency", e.statistical_inefficiency},
+        {"effective_samples", e.effective_samples},
+        {"mean", e.mean.mean},
+        {"error", e.mean.error}};
+  }
   j["phi"] = r.phi;
   j["N"] = r.N;
   j["N_S"] = r.N_S;

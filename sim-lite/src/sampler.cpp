@@ -204,6 +204,12 @@ struct Sampler::State {
       r.collision_frequency[o] = estimate(freq[o]);
       r.energy_loss_per_collision[o] = estimate(loss[o]);
     }
+    {
+      std::vector<double> s_T[3];
+      for (const auto& row : series) s_T[0].push_back(row.T_S), s_T[1].push_back(row.T_L), s_T[2].push_back(row.T);
+      for (int k = 0; k < 3; ++k) r.temperature_series[k] = detect_equilibration(s_T[k]);
+      r.snapshot_interval = series.size() >= 2 ? (series.back().t - series.front().t) / static_cast<double>(series.size() - 1) : 0.0;
+    }
     for (int p = 0; p < 3; ++p) {
       r.chi[p] = estimate(chi_k[p]);
       r.chi_contact[p] = contact[p];

@@ -265,6 +265,43 @@ TEST_CASE("Delta model, dilute: the sampler agrees with the Sonine theory within
   CHECK(r.a2[0].mean < 0.0);  // the Delta model's injection flattens the light species' distribution
 }
 
+TEST_CASE("equilibration detection on a run started at 10 T_b: the detected mean matches a 10x longer run", "[sim][sampler][timeseries]") {
+  // Issue 17: started far from the steady state with no equilibration, the production's time series
+  // is cut where it becomes stationary (core/statistics.hpp: the marginal-standard-error rule with the
+  // statistical inefficiency); its mean lies within the errors of a 10x longer, equilibrated reference.
+  ModelParameters m;
+  m.alpha = {0.9, 0.9, 0.9};
+  m.bath_temperature = 25;
+  m.bath_interval = 0.005;
+  FluidOptions f;
+  f.N = 400;
+  f.area_fraction = 0.3;
+  SampleOptions hot;
+  hot.equilibrate = 0;
+  hot.time = 20;
+  hot.sample_interval = 0.05;
+  hot.blocks = 10;
+  Simulation start(m, make_fluid(m, f, 10 * m.bath_temperature, 31), 31);  // T = 10 T_b
+  const SampleResult r = Sampler(std::move(start), hot).run();
+  SampleOptions ref = hot;
+  ref.equilibrate = 10;
+  ref.time = 200;
+  const SampleResult reference = sample_fluid(m, 400, 0.3, 0.5, ref, 32);
+  const auto& e = r.temperature_series[2];
+  const double t_eq = static_cast<double>(e.equilibration_index) * r.snapshot_interval;
+  INFO("detected equilibration at t = " << t_eq << ", mean " << e.mean.mean << " +- " << e.mean.error << "; block mean "
+                                         << r.T.mean << " +- " << r.T.error << "; reference " << reference.T.mean
+                                         << " +- " << reference.T.error);
+  CHECK(t_eq > 0.5);  // the relaxation takes a few 1/(2 gamma)
+  CHECK(std::abs(e.mean.mean - reference.T.mean) <= 2.0 * std::hypot(e.mean.error, reference.T.error));
+  // The block average keeps the transient: 10 % high, with a block error inflated by it (honest but
+  // ten times less precise than the series' error after the cut).
+  CHECK(std::abs(r.T.mean - reference.T.mean) > 3.0 * std::hypot(e.mean.error, reference.T.error));
+  CHECK(e.mean.error < 0.25 * r.T.error);
+  // On the equilibrated reference nothing (much) is cut.
+  CHECK(reference.temperature_series[2].equilibration_index < reference.series.size() / 10);
+}
+
 TEST_CASE("bath interval: results converge as dt -> 0", "[sim][sampler][dt]") {
   // docs/sampler.md §3: the splitting error is O(gamma dt); at gamma dt = 0.32 the
   // temperature is visibly off, at gamma dt = 0.01 it agrees with gamma dt = 0.0025.

@@ -35,6 +35,7 @@ struct SampleOptions {
 };
 
 using granmix::Estimate;  // core/statistics.hpp
+using granmix::EquilibratedSeries;
 
 struct TimeSeriesRow {
   double t, T_S, T_L, T, q4, F_S1;
@@ -60,6 +61,10 @@ struct SampleResult {
   // Per ordered pair ij (SS, SL, LS, LL): collisions per unit time of one i particle with j
   // particles, and the mean energy one i particle loses per such collision (the error budget).
   std::array<Estimate, 4> collision_frequency, energy_loss_per_collision;
+  // The production snapshots of T_S, T_L, T as time series: Chodera's equilibration detection and
+  // the error from the statistical inefficiency (core/statistics.hpp), next to the block errors.
+  std::array<EquilibratedSeries, 3> temperature_series;  // T_S, T_L, T
+  double snapshot_interval = 0;  // time between the series' samples
   double phi = 0;
   std::size_t N = 0, N_S = 0, N_L = 0;
   double Lx = 0, Ly = 0;
