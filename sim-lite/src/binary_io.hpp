@@ -77,4 +77,15 @@ class BinaryReader {
 
 using granmix::write_file_atomically;  // core/files.hpp: the one atomic writer
 
+// The body of a checkpoint `data` (read from `path`) whose last 8 bytes are the FNV-1a checksum of
+// the rest: the one check every checkpoint reader (sampler, DSMC) makes before parsing.
+inline std::string_view checked_checkpoint_body(const std::string& data, const std::string& path) {
+  if (data.size() < 8) throw SimulationError(path + ": checkpoint too short");
+  const std::string_view body(data.data(), data.size() - 8);
+  std::uint64_t stored;
+  std::memcpy(&stored, data.data() + body.size(), 8);
+  if (stored != fnv1a(body)) throw SimulationError(path + ": checkpoint checksum mismatch (corrupted)");
+  return body;
+}
+
 }  // namespace granmix::sim::detail

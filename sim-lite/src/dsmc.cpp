@@ -392,11 +392,7 @@ Dsmc::Dsmc(Dsmc&&) noexcept = default;
 
 Dsmc Dsmc::resume(const std::string& path) {
   const std::string data = granmix::read_file(path, "dsmc checkpoint");
-  if (data.size() < 8) throw SimulationError(path + ": checkpoint too short");
-  const std::string_view body(data.data(), data.size() - 8);
-  std::uint64_t stored;
-  std::memcpy(&stored, data.data() + body.size(), 8);
-  if (stored != detail::fnv1a(body)) throw SimulationError(path + ": checkpoint checksum mismatch (corrupted)");
+  const std::string_view body = detail::checked_checkpoint_body(data, path);
   detail::BinaryReader r(body);
   if (r.get_string() != kCheckpointMagic) throw SimulationError(path + ": not a granmix dsmc checkpoint");
   auto st = std::make_unique<State>();

@@ -255,11 +255,7 @@ Sampler Sampler::resume(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ParameterError("resume", path, "(a readable granmix checkpoint)");
   std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (data.size() < 8) throw SimulationError(path + ": checkpoint too short");
-  const std::string_view body(data.data(), data.size() - 8);
-  std::uint64_t stored;
-  std::memcpy(&stored, data.data() + body.size(), 8);
-  if (stored != detail::fnv1a(body)) throw SimulationError(path + ": checkpoint checksum mismatch (corrupted)");
+  const std::string_view body = detail::checked_checkpoint_body(data, path);
   detail::BinaryReader r(body);
   if (r.get_string() != kCheckpointMagic) throw SimulationError(path + ": not a granmix sampler checkpoint");
   SampleOptions o;

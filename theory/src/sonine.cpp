@@ -10,6 +10,7 @@
 #include <sstream>
 #include <vector>
 
+#include "bracketed_root.hpp"
 #include "granmix/core/errors.hpp"
 #include "granmix/theory/transient.hpp"
 
@@ -522,18 +523,7 @@ SonineCoolingState sonine_homogeneous_cooling_state(const EnergyBalance& balance
   for (int k = 0; k < 60 && sonine_cooling_mismatch(hi, &data) < 0.0; ++k) hi += 0.1 * (k + 1);
   if (!(sonine_cooling_mismatch(lo, &data) <= 0.0 && sonine_cooling_mismatch(hi, &data) >= 0.0))
     throw NoSolution("Sonine homogeneous cooling state: cannot bracket the temperature ratio");
-  gsl_set_error_handler_off();
-  gsl_root_fsolver* solver = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
-  gsl_root_fsolver_set(solver, &F, lo, hi);
-  double root = 0.5 * (lo + hi);
-  for (int it = 0; it < 200; ++it) {
-    gsl_root_fsolver_iterate(solver);
-    root = gsl_root_fsolver_root(solver);
-    if (gsl_root_test_interval(gsl_root_fsolver_x_lower(solver), gsl_root_fsolver_x_upper(solver), 1e-15, 1e-15) ==
-        GSL_SUCCESS)
-      break;
-  }
-  gsl_root_fsolver_free(solver);
+  const double root = detail::bracketed_root(F, lo, hi);
   SonineCoolingState s;
   s.temperature_ratio = std::exp(root);
   const Temperatures T = {s.temperature_ratio, 1.0};

@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "bracketed_root.hpp"
 #include "granmix/core/errors.hpp"
 
 namespace granmix::theory {
@@ -147,18 +148,7 @@ CoolingState homogeneous_cooling_state(const EnergyBalance& balance) {
   for (int k = 0; k < 60 && cooling_mismatch(hi, &data) < 0.0; ++k) hi *= 2.0;
   if (!(cooling_mismatch(lo, &data) <= 0.0 && cooling_mismatch(hi, &data) >= 0.0))
     throw NoSolution("homogeneous cooling state: cannot bracket the temperature ratio");
-  gsl_set_error_handler_off();
-  gsl_root_fsolver* solver = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
-  gsl_root_fsolver_set(solver, &F, lo, hi);
-  double root = 0.5 * (lo + hi);
-  for (int it = 0; it < 200; ++it) {
-    gsl_root_fsolver_iterate(solver);
-    root = gsl_root_fsolver_root(solver);
-    if (gsl_root_test_interval(gsl_root_fsolver_x_lower(solver), gsl_root_fsolver_x_upper(solver), 1e-15, 1e-15) ==
-        GSL_SUCCESS)
-      break;
-  }
-  gsl_root_fsolver_free(solver);
+  const double root = detail::bracketed_root(F, lo, hi);
   state.temperature_ratio = std::exp(root);
   state.cooling_coefficient = balance.collisional_loss_rate(kLarge, {state.temperature_ratio, 1.0});
   return state;
