@@ -27,7 +27,7 @@ void write(const std::string& path, const std::string& text) { std::ofstream(pat
 // A small mutation fuzzer (fixed seed): `cases` mutations of `valid` by bit flips,
 // truncations and duplicated lines, each parsed by `parse`; every one must be read or refused
 // with an InputError (never a crash, a hang or another exception). Returns the refusals.
-// GRANMIX_FUZZ_CASES=N runs N cases instead of the default 1000 per format (the sanitizer stage runs 300).
+// GRANMIX_FUZZ_CASES=N runs N cases instead of the default 1000 per format (the sanitizer stage runs 150).
 int fuzz_cases(int fallback) {
   const char* env = std::getenv("GRANMIX_FUZZ_CASES");
   return env ? std::max(1, std::atoi(env)) : fallback;

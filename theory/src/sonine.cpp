@@ -237,7 +237,7 @@ PairTable to_monomials(const PairTable& chebyshev_table, int powers) {
 
 // The last few pair tables by (A, Delta model or not), per thread: a T(phi) curve, a fit or a scan
 // reuses the same A at every point, so a balance costs a lookup and a copy.
-std::shared_ptr<const PairTable> cached_pair_table(double A, bool with_delta) {
+const std::shared_ptr<const PairTable>& cached_pair_table(double A, bool with_delta) {
   struct Entry {
     double A = -1.0;
     bool with_delta = false;
@@ -271,12 +271,13 @@ SonineBalance::SonineBalance(const EnergyBalance& maxwellian) : maxwellian_(maxw
       p.prefactor = maxwellian_.number_density(j) * m.contact_distance(i, j) * maxwellian_.contact_values()(i, j);
       p.delta_scale = 2.0 * mu_ji * delta;
       p.self = i == j;
-      const std::shared_ptr<const PairTable> table = cached_pair_table(A, delta > 0.0);
-      if (delta > 0.0) p.delta_poly = table;  // keeps every power of B
+      // A reference into the per-thread cache, used at once (no reference-count traffic).
+      const std::shared_ptr<const PairTable>& table = cached_pair_table(A, delta > 0.0);
       if (p.self)
         for (int k = 0; k < 6; ++k) p.at_half[k] = (*table)[0][k][0];  // t = 0
       else
         p.poly = (*table)[0];
+      if (delta > 0.0) p.delta_poly = table;  // keeps every power of B
     }
 }
 
@@ -387,8 +388,26 @@ SonineCoefficients SonineBalance::stationary_cumulants(const Temperatures& T, bo
 
 Temperatures SonineBalance::eliminated_time_derivative(const Temperatures& T, SonineCoefficients* a_out) const {
   Evaluated e[kSpecies][kSpecies];
-  for (int i = 0; i < kSpecies; ++i)
-    for (int j = 0; j < kSpecies; ++j) e[i][j] = evaluate(i, j, T);
+  if (pair_[0][1].delta_poly) {
+    for (int i = 0; i < kSpecies; ++i)
+      for (int j = 0; j < kSpecies; ++j) e[i][j] = evaluate(i, j, T);
+  } else {
+    // The hot path of the solver: s_SL = s_LS and t_LS = -t_SL, so one square root and one division
+    // serve both cross pairs; self pairs are constants times s (lambda = 1/2).
+    const double tS = T[0] * inverse_mass_[0], tL = T[1] * inverse_mass_[1];
+    const double s2 = tS + tL, t = (tS - tL) / s2;
+    double tp[kLambdaNodes], tn[kLambdaNodes];
+    tp[0] = tn[0] = 1.0;
+    for (int k = 1; k < kLambdaNodes; ++k) tp[k] = tp[k - 1] * t, tn[k] = -tn[k - 1] * t;
+    e[0][1].s = e[1][0].s = std::sqrt(s2);
+    e[0][0].s = std::sqrt(2.0 * tS);
+    e[1][1].s = std::sqrt(2.0 * tL);
+    for (int k = 0; k < 3; ++k) {
+      e[0][1].second[k] = dot_powers(pair_[0][1].poly[k], tp), e[0][1].fourth[k] = dot_powers(pair_[0][1].poly[3 + k], tp);
+      e[1][0].second[k] = dot_powers(pair_[1][0].poly[k], tn), e[1][0].fourth[k] = dot_powers(pair_[1][0].poly[3 + k], tn);
+      for (int i = 0; i < 2; ++i) e[i][i].second[k] = pair_[i][i].at_half[k], e[i][i].fourth[k] = pair_[i][i].at_half[3 + k];
+    }
+  }
   const SonineCoefficients a = solve_cumulants(e, T, false);
   if (a_out) *a_out = a;
   const Mixture& m = maxwellian_.mixture();
