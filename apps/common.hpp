@@ -3,6 +3,8 @@
 // output formats and the mapping of library errors to exit codes.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+
+#include <array>
 #include <map>
 #include <memory>
 #include <optional>
@@ -10,6 +12,7 @@
 #include <vector>
 
 #include "granmix/core/files.hpp"
+#include "granmix/core/statistics.hpp"
 #include "granmix/theory/contact_values.hpp"
 #include "granmix/theory/mixture.hpp"
 #include "granmix/workflows/chi_table.hpp"
@@ -118,6 +121,9 @@ std::vector<double> parse_list(const std::string& flag, const std::string& text,
 
 // {"program","version","git_revision","command","parameters"}.
 nlohmann::json provenance(const std::string& command, const nlohmann::json& parameters);
+// Per ordered pair ij, {"SS": {mean, error}, "SL": ..., "LS": ..., "LL": ...}: the one shape of
+// collision_frequency and energy_loss_per_collision in sample's and dsmc's JSON.
+nlohmann::json per_ordered_pair(const std::array<Estimate, 4>& values);
 
 // j.dump(indent), refusing a JSON with a non-finite number anywhere (nlohmann writes NaN
 // as null): throws std::runtime_error naming the key, so no such file is ever written.

@@ -36,22 +36,14 @@ struct DsmcFlags {
   std::string format = "json";
 };
 
-nlohmann::json estimate(const Estimate& e) { return {{"mean", e.mean}, {"error", e.error}}; }
-
 nlohmann::json result_json(const sim::DsmcResult& r) {
   nlohmann::json j = {{"T_S", r.T_S.mean},   {"T_S_err", r.T_S.error},   {"T_L", r.T_L.mean},
                       {"T_L_err", r.T_L.error}, {"T", r.T.mean},           {"T_err", r.T.error},
                       {"T_ratio", r.T_ratio.mean}, {"T_ratio_err", r.T_ratio.error},
                       {"a2_S", r.a2_S.mean}, {"a2_S_err", r.a2_S.error}, {"a2_L", r.a2_L.mean},
                       {"a2_L_err", r.a2_L.error}};
-  const char* pairs[4] = {"SS", "SL", "LS", "LL"};
-  nlohmann::json freq, loss;
-  for (int k = 0; k < 4; ++k) {
-    freq[pairs[k]] = estimate(r.collision_frequency[k]);
-    loss[pairs[k]] = estimate(r.energy_loss_per_collision[k]);
-  }
-  j["collision_frequency"] = freq;
-  j["energy_loss_per_collision"] = loss;
+  j["collision_frequency"] = per_ordered_pair(r.collision_frequency);
+  j["energy_loss_per_collision"] = per_ordered_pair(r.energy_loss_per_collision);
   j["N_S"] = r.N_S;
   j["N_L"] = r.N_L;
   j["time_step"] = r.time_step;

@@ -136,13 +136,9 @@ nlohmann::json summary_json(const sim::SampleResult& r) {
   put("a2_S", r.a2[0]);
   put("a2_L", r.a2[1]);
   // Same shape as `granmix dsmc`: per ordered pair, {mean, error}.
-  const char* ordered[4] = {"SS", "SL", "LS", "LL"};
-  for (int o = 0; o < 4; ++o) {
-    j["collision_frequency"][ordered[o]] = {{"mean", r.collision_frequency[o].mean}, {"error", r.collision_frequency[o].error}};
-    j["energy_loss_per_collision"][ordered[o]] = {{"mean", r.energy_loss_per_collision[o].mean},
-                                                  {"error", r.energy_loss_per_collision[o].error}};
-  }
-  // Time-series statistics of the production snapshots (Chodera 2016; docs/sampler.md §5):
+  j["collision_frequency"] = per_ordered_pair(r.collision_frequency);
+  j["energy_loss_per_collision"] = per_ordered_pair(r.energy_loss_per_collision);
+  // Time-series statistics of the production snapshots (core/statistics.hpp; docs/sampler.md §6):
   // where the series becomes stationary, its correlation time and effective sample size.
   const char* names[3] = {"T_S", "T_L", "T"};
   for (int k = 0; k < 3; ++k) {
