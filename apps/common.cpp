@@ -537,6 +537,8 @@ int handle_current_exception(const std::string& command) {
     return report_error(command, e, kExitBadInput);
   } catch (const NoSolution& e) {  // sim::SimulationError too
     return report_error(command, e, kExitNoSolution);
+  } catch (const FileError& e) {  // names the file and the errno text
+    return report_error(command, e, kExitFileError);
   } catch (const std::exception& e) {
     return report_error(command, e, kExitFailure);
   }

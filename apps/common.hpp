@@ -24,6 +24,7 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;     // unexpected error
 inline constexpr int kExitBadInput = 2;    // a parameter or input file is invalid
 inline constexpr int kExitNoSolution = 3;  // a solver or integrator did not converge
+inline constexpr int kExitFileError = 4;   // a file could not be written or read (full disk, permissions)
 
 // The mixture / collision / driving flags that every physics subcommand shares.
 struct ModelFlags {

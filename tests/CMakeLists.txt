@@ -49,10 +49,17 @@ if(GRANMIX_BUILD_APPS)
   granmix_cli_test(trajectory_output trajectory_test)
   granmix_cli_test(analyze_trajectories analyze_test)
   granmix_cli_test(signals_end_runs_cleanly signal_test)
+  granmix_cli_test(kill_9_at_20_moments_resumes_bit_identical kill_resume_test TIMEOUT 600)
+  granmix_cli_test(full_disk_keeps_checkpoint_and_outputs full_disk_test)
+  set_tests_properties(cli/full_disk_keeps_checkpoint_and_outputs PROPERTIES SKIP_RETURN_CODE 77)
   granmix_cli_test(print_config_templates print_config_test)
   granmix_cli_test(dsmc_and_sonine dsmc_test)
   granmix_cli_test(gsd_trajectories gsd_test)
   granmix_cli_test(four_formats_one_analysis formats_test TIMEOUT 900)
+  add_test(NAME cli/fuzz_every_text_input
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fuzz_inputs_test.sh $<TARGET_FILE:granmix>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data)
+  set_tests_properties(cli/fuzz_every_text_input PROPERTIES TIMEOUT 900)
   add_test(NAME cli/error_budget_one_row
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/error_budget_test.sh $<TARGET_FILE:granmix>
                    ${PROJECT_SOURCE_DIR}/scripts/error_budget.py)

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -27,6 +28,23 @@ void write_all(int fd, const std::string& path, std::string_view data) {
     if (n <= 0) throw FileError(path + ": write failed (" + errno_text(n < 0 ? errno : EIO) + ")");
     written += static_cast<size_t>(n);
   }
+}
+}  // namespace
+
+namespace {
+// The test suite's hook (tests/cli/scratch.sh): with GRANMIX_OUTPUT_LOG set, the path of every
+// file written is appended to that file, so a test can scan every output it made for NaN,
+// inf and null. One short O_APPEND write per line: lines of concurrent processes never mix.
+void log_output(const fs::path& target) {
+  const char* log = std::getenv("GRANMIX_OUTPUT_LOG");
+  if (!log || !*log) return;
+  std::error_code ec;
+  const fs::path absolute = fs::absolute(target, ec);
+  const std::string line = (ec ? target : absolute).string() + "\n";
+  const int fd = ::open(log, O_WRONLY | O_CREAT | O_APPEND, 0644);
+  if (fd < 0) return;
+  [[maybe_unused]] const auto written = ::write(fd, line.data(), line.size());
+  ::close(fd);
 }
 }  // namespace
 
@@ -82,6 +100,7 @@ void write_file_atomically(const std::string& path, std::string_view data) {
     ::fsync(dfd);
     ::close(dfd);
   }
+  log_output(target);
 }
 
 std::string read_file(const std::string& path, const std::string& what) {

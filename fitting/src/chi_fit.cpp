@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "granmix/core/errors.hpp"
+#include "error_bars.hpp"
 
 namespace granmix::fitting {
 
@@ -161,7 +162,7 @@ ChiFitSummary fit_chi_branch(const std::vector<ChiPoint>& data, const theory::Mi
     for (const auto& d : data) {
       double error = d.error[p];
       if (error == 0.0 && d.chi[p] == 0.0 && floor_error > 0.0) error = floor_error;
-      if (!(error > 0)) throw InputError(std::string(names[p]) + "_err at phi = " + format_number(d.phi) + " must be > 0");
+      detail::require_usable_error(d.chi[p], error, std::string(names[p]) + "_err at phi = " + format_number(d.phi));
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ChiResidual, 1, 2>(
                                    new ChiResidual{basis(options.branch, s.model.divergence, d.phi), d.chi[p], error}),
                                nullptr, params);
@@ -176,6 +177,9 @@ ChiFitSummary fit_chi_branch(const std::vector<ChiPoint>& data, const theory::Mi
     f.fitted = true;
     f.parameters = {params[0], params[1]};
     f.chi2 = 2.0 * summary.final_cost;
+    if (!std::isfinite(f.chi2) || !summary.IsSolutionUsable())
+      throw NoSolution(std::string(names[p]) + ": the fit did not reach a usable solution (" + summary.message +
+                       "); nothing was fitted");
     f.points = static_cast<int>(data.size());
     const int dof = f.points - 2;
     f.p_value = chi2_p_value(f.chi2, dof);

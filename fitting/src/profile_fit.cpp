@@ -2,6 +2,7 @@
 
 #include "granmix/fitting/chi_fit.hpp"
 #include "granmix/core/errors.hpp"
+#include "error_bars.hpp"
 
 #include <ceres/ceres.h>
 
@@ -49,8 +50,7 @@ ProfileFit fit_tanh_profile(const std::vector<double>& x, const std::vector<doub
   for (size_t k = 0; k < n; ++k) {
     if (!std::isfinite(x[k]) || !std::isfinite(phi[k])) throw InputError("profile: row " + std::to_string(k + 1) + " is not finite");
     if (k > 0 && !(x[k] > x[k - 1])) throw InputError("profile: column 'x' must increase (row " + std::to_string(k + 1) + ")");
-    if (!phi_err.empty() && !(phi_err[k] > 0))
-      throw InputError("profile: column 'phi_err' row " + std::to_string(k + 1) + " must be > 0");
+    if (!phi_err.empty()) detail::require_usable_error(phi[k], phi_err[k], "profile: column 'phi_err' row " + std::to_string(k + 1));
   }
   const double L = box_length > 0 ? box_length : n * dx;
   // Locate the slab: the longest circular run of bins above the mid density, then

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "granmix/core/errors.hpp"
+#include "error_bars.hpp"
 #include "granmix/theory/steady_state.hpp"
 
 namespace granmix::fitting {
@@ -158,9 +159,10 @@ TemperatureFitSummary fit_temperatures(const std::vector<MeasuredPoint>& points,
   if (residuals <= static_cast<int>(free.size()))
     throw InputError(std::to_string(points.size()) + " points are too few to fit " + std::to_string(free.size()) +
                      " parameter(s) (need more residuals than parameters)");
-  for (const auto& p : points)
-    if (!(p.T_S_err > 0 && p.T_L_err > 0))
-      throw InputError("T_S_err and T_L_err must be > 0 (phi = " + format_number(p.phi) + ")");
+  for (const auto& p : points) {
+    detail::require_usable_error(p.T_S, p.T_S_err, "T_S_err at phi = " + format_number(p.phi));
+    detail::require_usable_error(p.T_L, p.T_L_err, "T_L_err at phi = " + format_number(p.phi));
+  }
   Setup setup{&points, &mixture, restitution, driving, free, &chi};
   std::vector<double> x;
   for (auto f : free)

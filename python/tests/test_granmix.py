@@ -200,7 +200,8 @@ def test_errors_are_python_exceptions_with_the_cli_messages():
         g.read_chi_table("/nonexistent/table.csv")
     overlapping = g.Configuration(10, 10, np.array([1, 1], dtype=np.uint8), np.array([1.0, 1.5]),
                                   np.array([1.0, 1.0]), np.zeros(2), np.zeros(2))
-    with pytest.raises(g.SimulationError, match="overlap"):
+    # A configuration handed in with overlaps is bad input, not a failed run.
+    with pytest.raises(g.InputError, match="overlapping disks"):
         g.Simulation(g.ModelParameters(), overlapping, 1)
     with pytest.raises(g.ParameterError, match="different lengths"):
         g.Configuration(10, 10, np.array([1], dtype=np.uint8), np.array([1.0, 2.0]), np.array([1.0]), np.zeros(1), np.zeros(1))

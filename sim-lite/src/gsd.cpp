@@ -207,11 +207,16 @@ std::vector<Configuration> read_gsd_frames(const std::string& path, const std::s
     if (box[3] != 0.0 || box[4] != 0.0 || box[5] != 0.0)
       f.fail(where + "tilted box (xy, xz, yz = " + format_number(box[3]) + ", " + format_number(box[4]) + ", " +
              format_number(box[5]) + "): granmix handles rectangular boxes only");
-    if (!(box[0] > 0 && box[1] > 0) || !std::isfinite(box[0]) || !std::isfinite(box[1]))
-      f.fail(where + "box lengths must be positive and finite");
+    if (!(box[0] > 0 && box[1] > 0) || !std::isnormal(box[0]) || !std::isnormal(box[1]))
+      f.fail(where + "box lengths must be positive, finite and not subnormal");
     c.Lx = box[0], c.Ly = box[1];
     std::uint64_t step = 0;
-    if ((e = f.find_or_first(frame, "configuration/step"))) step = static_cast<std::uint64_t>(f.numbers(*e, 1, 1, "configuration/step")[0]);
+    if ((e = f.find_or_first(frame, "configuration/step"))) {
+      const double value = f.numbers(*e, 1, 1, "configuration/step")[0];
+      // 2^64 itself (a uint64 rounded up to double) does not convert back: refuse, never UB.
+      if (!(value >= 0 && value < 18446744073709551616.0)) f.fail(where + "configuration/step is not a uint64");
+      step = static_cast<std::uint64_t>(value);
+    }
     c.time = static_cast<double>(step) * timestep;
     if ((e = f.find(frame, "log/time"))) c.time = f.numbers(*e, 1, 1, "log/time")[0];  // granmix's own files
     std::vector<std::string> type_names = {"A"};

@@ -195,7 +195,8 @@ std::vector<Configuration> read_h5md_frames(const std::string& path, const std::
   for (hsize_t k = 0; k < frames; ++k) {
     Configuration c;
     const double* L = edges.dims.size() == 2 ? &edges.value[std::min<hsize_t>(k, edges.dims[0] - 1) * 2] : edges.value.data();
-    if (!(L[0] > 0 && L[1] > 0) || !std::isfinite(L[0]) || !std::isfinite(L[1])) f.fail("frame " + std::to_string(k) + ": box edges must be positive");
+    if (!(L[0] > 0 && L[1] > 0) || !std::isnormal(L[0]) || !std::isnormal(L[1]))
+      f.fail("frame " + std::to_string(k) + ": box edges must be positive, finite and not subnormal");
     c.Lx = L[0], c.Ly = L[1];
     c.time = position.time[k];
     c.species.resize(N), c.x.resize(N), c.y.resize(N), c.vx.assign(N, 0.0), c.vy.assign(N, 0.0);

@@ -247,6 +247,18 @@ Sampler::Sampler(Sampler&&) noexcept = default;
 Sampler::Sampler(Simulation simulation, const SampleOptions& options)
     : state_(std::make_unique<State>(std::move(simulation), options)) {
   options.validate();
+  // A derived bound (docs/sampler.md §4): the run must end. Every disk crosses about one
+  // diameter per thermal time, so N (equilibrate + time) sqrt(T/m_L) / sigma_L is a lower
+  // bound on its events; more than 1e13 (weeks at 1e7 events/s) is a mistake in the units.
+  {
+    const Simulation& sim = state_->sim;
+    const double crossings = static_cast<double>(sim.size()) * (options.equilibrate + options.time) * sim.thermal_speed();
+    if (!(crossings <= 1e13))
+      throw ParameterError("time", options.time,
+                           "(0, " + format_number(1e13 / (static_cast<double>(sim.size()) * sim.thermal_speed())) +
+                               " - equilibrate]: at least N (equilibrate + time) sqrt(T/m_L)/sigma_L = " +
+                               format_number(crossings) + " events; at most 1e13 (is T_b in the units you meant?)");
+  }
   state_->start_time = state_->sim.time();
   state_->profiles.bin_width = options.profile_bin;
 }

@@ -140,7 +140,7 @@ struct Simulation::Engine {
   double decay = 1.0, kick_sd[2]{}, guard_velocity = 0.0;
   double delta_impulse[2][2]{};  // 2 m_ab Delta: the Delta model's extra normal impulse (docs/kinetic-theory.md Eq. 40)
   CollisionStatistics stats;
-  double rate_limit = 1e6;
+  double rate_limit = 2e5;  // collisions per particle per sigma_L / thermal_speed()
   std::uint64_t events_since_check = 0, collisions_at_check = 0;
   double time_at_check = 0.0;
   // Renumbering particles in cell order keeps neighbours close in memory. It is a
@@ -625,15 +625,28 @@ struct Simulation::Engine {
     ++stats.kicks;
   }
 
+  // The speed scale of the run, sqrt(T / m_L) with T the larger of T_b and the kinetic
+  // temperature: rates are judged in units of sigma_L / that speed, so the runaway test
+  // means the same at any T_b (velocities are in raw units of sqrt(T_b / m)).
+  double thermal_speed() const {
+    double twice_kinetic = 0.0;
+    for (const Hot& p : H) twice_kinetic += (p.vx * p.vx + p.vy * p.vy) / inv_mass[p.species];
+    const double T = std::max(model.bath_temperature, 0.5 * twice_kinetic / static_cast<double>(size()));
+    return std::sqrt(T * inv_mass[1]);
+  }
+
+  // The largest speed a configuration handed to the engine may hold (docs/sampler.md §7).
+  double speed_bound(int species) const { return 1e6 * std::sqrt(model.bath_temperature / model.mass(species)); }
+
   void check_rate() {
     const double elapsed = now - time_at_check;
     const std::uint64_t collisions = stats.total_collisions() - collisions_at_check;
-    const double limit = rate_limit * static_cast<double>(size()) * elapsed;
+    const double limit = rate_limit * thermal_speed() / sigma[1][1] * static_cast<double>(size()) * elapsed;
     if (static_cast<double>(collisions) > limit && collisions > 100 * size()) {
       std::ostringstream m;
       m << "collision rate runaway at t = " << now << ": " << collisions << " collisions in " << elapsed
         << " time units for " << size() << " particles (limit " << rate_limit
-        << " per particle per time unit). "
+        << " per particle per sigma_L / sqrt(T / m_L)). "
         << (rate != 0.0 ? "The growing disks jammed: the target area fraction is not reachable from this start."
                         : "Inelastic collapse: raise --elastic-threshold or alpha.");
       throw SimulationError(m.str());
@@ -809,8 +822,10 @@ Simulation::Simulation(const ModelParameters& model, const Configuration& initia
     throw ParameterError("N", static_cast<double>(n), "[2, 2^28)");
   if (initial.x.size() != n || initial.y.size() != n || initial.vx.size() != n || initial.vy.size() != n)
     throw ParameterError("configuration", "inconsistent array sizes", "(one x, y, vx, vy per particle)");
-  if (!(initial.Lx > 0 && initial.Ly > 0 && std::isfinite(initial.Lx) && std::isfinite(initial.Ly)))
-    throw ParameterError("box", std::to_string(initial.Lx) + " x " + std::to_string(initial.Ly), "(0, inf)^2");
+  // Normal, not merely positive: a subnormal box length overflows every position / L.
+  if (!(initial.Lx > 0 && initial.Ly > 0 && std::isnormal(initial.Lx) && std::isnormal(initial.Ly)))
+    throw ParameterError("box", format_number(initial.Lx) + " x " + format_number(initial.Ly),
+                         "(0, inf)^2, finite and not subnormal");
   e.Lx = initial.Lx;
   e.Ly = initial.Ly;
   e.now = initial.time;
@@ -827,6 +842,14 @@ Simulation::Simulation(const ModelParameters& model, const Configuration& initia
     if (initial.species[i] > 1) throw ParameterError("species", initial.species[i], "{0 (S), 1 (L)}");
     for (double v : {initial.x[i], initial.y[i], initial.vx[i], initial.vy[i]})
       if (!std::isfinite(v)) throw ParameterError("configuration", "non-finite position or velocity", "(finite)");
+    if (const double bound = e.speed_bound(initial.species[i]);
+        !(std::hypot(initial.vx[i], initial.vy[i]) <= bound))
+      throw ParameterError("configuration",
+                           "speed " + format_number(std::hypot(initial.vx[i], initial.vy[i])) + " of particle " +
+                               std::to_string(i),
+                           "[0, " + format_number(bound) +
+                               "]: |v| <= 1e6 sqrt(T_b / m_i), a kinetic energy at most 1e12 T_b (a faster disk "
+                               "would cross the box ~1e6 times per thermal time)");
     p.x = initial.x[i];
     p.y = initial.y[i];
     p.vx = initial.vx[i];
@@ -838,7 +861,12 @@ Simulation::Simulation(const ModelParameters& model, const Configuration& initia
   }
   e.set_cells();
   e.rebuild();
-  check_no_overlaps();
+  // Overlaps in a configuration handed to us are bad input (exit 2), not a failure of the run.
+  try {
+    check_no_overlaps();
+  } catch (const SimulationError& overlap) {
+    throw InputError(std::string("the initial configuration has overlapping disks: ") + overlap.what());
+  }
 }
 
 void Simulation::run_until(double t) { engine_->run_until(t); }
@@ -853,6 +881,7 @@ void Simulation::reset_statistics() {
 }
 void Simulation::resynchronize() { engine_->rebuild(); }
 double Simulation::diameter_scale() const { return engine_->scale_at(engine_->now); }
+double Simulation::thermal_speed() const { return engine_->thermal_speed(); }
 std::size_t Simulation::memory_bytes() const {
   const Engine& e = *engine_;
   return e.H.capacity() * sizeof(Hot) + e.C.capacity() * sizeof(Cold) + e.calendar.memory_bytes() +
@@ -1076,8 +1105,8 @@ Simulation Simulation::from_state(std::string_view state) {
     p.t = e->now;
     const std::string who = "particle " + std::to_string(i);
     if (p.species > 1) bad(who, "has species " + std::to_string(p.species));
-    if (!(std::isfinite(p.vx) && std::isfinite(p.vy) && std::abs(p.vx) < 1e150 && std::abs(p.vy) < 1e150))
-      bad(who, "has a non-finite velocity");
+    if (!(std::isfinite(p.vx) && std::isfinite(p.vy) && std::hypot(p.vx, p.vy) <= e->speed_bound(p.species)))
+      bad(who, "has a non-finite velocity or one above 1e6 sqrt(T_b / m)");
     if (!(p.x >= 0 && p.x < e->Lx && p.y >= 0 && p.y < e->Ly)) bad(who, "is outside the box");
     if (c.id >= n) bad(who, "has id " + std::to_string(c.id) + " >= N");
   }

@@ -139,7 +139,8 @@ std::vector<Configuration> read_xyz_frames(const std::string& path, bool drop_tr
         if (!ok) fail(number, "Lattice", "'" + lattice->second + "' is not 9 finite numbers");
         if (a[1] != 0 || a[2] != 0 || a[3] != 0 || a[5] != 0 || a[6] != 0 || a[7] != 0)
           fail(number, "Lattice", "a triclinic box; only rectangular boxes are supported");
-        if (!(a[0] > 0 && a[4] > 0)) fail(number, "Lattice", "box lengths must be > 0");
+        if (!(a[0] > 0 && a[4] > 0 && std::isnormal(a[0]) && std::isnormal(a[4])))
+          fail(number, "Lattice", "box lengths must be > 0 and not subnormal");
         c.Lx = a[0], c.Ly = a[4];
       }
       if (const auto t = fields.find("time"); t != fields.end()) {
@@ -312,6 +313,7 @@ std::vector<Configuration> read_lammps_dump(const std::string& path, const std::
         lo[d] = *a, hi[d] = *b;
       }
       c.Lx = hi[0] - lo[0], c.Ly = hi[1] - lo[1];
+      if (!std::isnormal(c.Lx) || !std::isnormal(c.Ly)) fail("BOX BOUNDS", "box lengths hi - lo must be finite and not subnormal");
     } else if (item.find("ATOMS") != std::string::npos) {
       if (frame < 0) fail("ATOMS", "before any ITEM: TIMESTEP");
       if (n < 0) fail("ATOMS", "before ITEM: NUMBER OF ATOMS");

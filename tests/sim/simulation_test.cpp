@@ -2,6 +2,8 @@
 // determinism, exact state round trip, input errors.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdlib>
+#include <string>
 
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/simulation.hpp"
@@ -214,4 +216,55 @@ TEST_CASE("Delta model without a bath: the booked collision losses are the kinet
   // No inelastic collapse: every collision separates the pair at >= 2 Delta, the guard never acts.
   CHECK(sim.statistics().guarded_elastic == 0);
   REQUIRE_NOTHROW(sim.check_no_overlaps());
+}
+
+TEST_CASE("long runs: no overlap, energy and momentum closed to round-off", "[sim][conservation][long]") {
+  // Issue 16's long-run integrity check. GRANMIX_LONG_RUN=1 (CI runs it once, .ci/run) asks
+  // 1e8 collisions per case; the default run asks 2e6. Three cases: the seed's fluid at
+  // phi = 0.8 with its bath (alpha = 0.94), the S1 crystal at 0.86 with the bath, and the same
+  // crystal elastic without a bath, where kinetic energy and momentum are conserved exactly
+  // (every collision conserves both; only round-off accumulates: a random walk of ~1e-16 per
+  // collision, so 1e8 collisions may drift ~1e-12 relative).
+  const char* env = std::getenv("GRANMIX_LONG_RUN");
+  const double target = env && std::string(env) == "1" ? 1e8 : 2e6;
+  struct Case {
+    const char* name;
+    bool crystal;
+    double alpha, gamma;
+  };
+  for (const Case k : {Case{"fluid 0.8, bath", false, 0.94, 1.0}, Case{"S1 0.86, bath", true, 0.94, 1.0},
+                       Case{"S1 0.86, elastic, no bath", true, 1.0, 0.0}}) {
+    INFO(k.name);
+    ModelParameters m;
+    m.alpha = {k.alpha, k.alpha, k.alpha};
+    m.gamma = k.gamma;
+    m.bath_temperature = 34.175;
+    Configuration c;
+    if (k.crystal) {
+      LatticeOptions o;
+      o.N = 2048;
+      o.area_fraction = 0.86;
+      c = make_s1_crystal(m, o, m.bath_temperature, 17);
+    } else {
+      c = dense_fluid(m, 2000, 0.8, 17);
+    }
+    Simulation sim(m, c, 23);
+    const Totals t0 = totals(sim.configuration(), m);
+    double t = 0;
+    while (static_cast<double>(sim.statistics().total_collisions()) < target) {
+      t += 1.0;
+      sim.run_until(t);
+      if (static_cast<std::uint64_t>(t) % 20 == 0) REQUIRE_NOTHROW(sim.check_no_overlaps());
+    }
+    REQUIRE_NOTHROW(sim.check_no_overlaps());
+    CHECK(sim.statistics().guarded_elastic == 0);
+    if (k.gamma == 0.0) {
+      const Totals t1 = totals(sim.configuration(), m);
+      const double n = static_cast<double>(sim.statistics().total_collisions());
+      const double drift = 1e-15 * std::sqrt(n) * 10;  // 10 x the random-walk estimate
+      CHECK(std::abs(t1.px - t0.px) < drift * t0.momentum_scale);
+      CHECK(std::abs(t1.py - t0.py) < drift * t0.momentum_scale);
+      CHECK(std::abs(t1.energy - t0.energy) < drift * t0.energy);
+    }
+  }
 }

@@ -11,6 +11,7 @@
 #include "granmix/core/files.hpp"
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/trajectory.hpp"
+#include "../support/mutation_fuzzer.hpp"
 
 using namespace granmix;
 using namespace granmix::sim;
@@ -24,32 +25,15 @@ std::string scratch(const std::string& name) {
 }
 void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
-// A small mutation fuzzer (fixed seed): `cases` mutations of `valid` by bit flips,
-// truncations and duplicated lines, each parsed by `parse`; every one must be read or refused
-// with an InputError (never a crash, a hang or another exception). Returns the refusals.
-// GRANMIX_FUZZ_CASES=N runs N cases instead of the default 1000 per format (the sanitizer stage runs 150).
-int fuzz_cases(int fallback) {
-  const char* env = std::getenv("GRANMIX_FUZZ_CASES");
-  return env ? std::max(1, std::atoi(env)) : fallback;
-}
-
+// `cases` mutations of `valid` (tests/support/mutation_fuzzer.hpp), each parsed by `parse`:
+// every one must be read or refused with an InputError. Returns the refusals.
 template <class Parse>
 int fuzz(const std::string& valid, const std::string& path, std::uint64_t seed, int cases, Parse parse) {
-  cases = fuzz_cases(cases);
-  std::uint64_t state = seed;
-  auto next = [&state] { return state = state * 6364136223846793005ULL + 1442695040888963407ULL, state >> 33; };
+  cases = granmix::testing::fuzz_cases(cases);
+  granmix::testing::MutationFuzzer fuzzer(seed);
   int refused = 0;
   for (int k = 0; k < cases; ++k) {
-    std::string text = valid;
-    switch (k % 3) {
-      case 0: text[next() % text.size()] ^= static_cast<char>(1 << (next() % 7)); break;
-      case 1: text.resize(next() % text.size()); break;
-      default: {
-        const size_t at = text.find('\n', next() % text.size());
-        if (at != std::string::npos) text.insert(at + 1, text.substr(0, text.find('\n') + 1));
-      }
-    }
-    write(path, text);
+    write(path, fuzzer.mutate(valid, k));
     try {
       for (const auto& f : parse(path)) CHECK(f.species.size() == f.x.size());
     } catch (const InputError&) {

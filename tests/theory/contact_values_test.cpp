@@ -1,10 +1,15 @@
 // Tests of theory/src/contact_values.cpp: the chi models and the chi table.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+
+#include <unistd.h>
 
 #include "granmix/theory/contact_values.hpp"
 #include "granmix/core/errors.hpp"
+#include "granmix/core/files.hpp"
+#include "../support/mutation_fuzzer.hpp"
 
 using namespace granmix::theory;
 using granmix::InputError;
@@ -111,4 +116,35 @@ TEST_CASE("malformed chi tables are rejected with the file, line and column", "[
   CHECK_THROWS_WITH(one->evaluate(Mixture{}, 0.81), Catch::Contains("[0.8, 0.8]"));
   CHECK(table_area_fractions(*one) == std::vector<double>{0.8});
   CHECK_THROWS_WITH(make_table_chi({{0.1, 1, 1, 1}, {0.1, 2, 2, 2}}), Catch::Contains("appears twice"));
+}
+
+TEST_CASE("mutated chi tables are read or refused, never a crash", "[chi][table][fuzz]") {
+  // tests/support/mutation_fuzzer.hpp over a valid two-branch table: every mutation is read
+  // (and the table model built from it evaluates finite chi inside its range) or refused with
+  // an InputError / ParameterError naming what is wrong.
+  const std::string valid = granmix::read_file(data_file("chi_table_two_branches.csv"));
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("granmix_chi_fuzz_" + std::to_string(::getpid()) + ".csv")).string();
+  granmix::testing::MutationFuzzer fuzzer(2024);
+  const int cases = granmix::testing::fuzz_cases(1000);
+  int refused = 0, read = 0;
+  for (int k = 0; k < cases; ++k) {
+    std::ofstream(path) << fuzzer.mutate(valid, k);
+    try {
+      const auto rows = read_chi_table(path, "fluid");
+      const auto model = make_table_chi(rows);
+      for (const auto& r : rows) {
+        const auto chi = model->evaluate(Mixture{}, r.phi);
+        CHECK((std::isfinite(chi.SS) && std::isfinite(chi.LS) && std::isfinite(chi.LL)));
+      }
+      ++read;
+    } catch (const granmix::InputError&) {
+      ++refused;
+    } catch (const granmix::ParameterError&) {
+      ++refused;
+    }
+  }
+  std::remove(path.c_str());
+  CHECK(refused > 0);
+  CHECK(read > 0);
 }

@@ -8,6 +8,7 @@
 
 #include "granmix/core/errors.hpp"
 #include "granmix/workflows/point_store.hpp"
+#include "../support/mutation_fuzzer.hpp"
 
 using granmix::workflows::PointStore;
 namespace fs = std::filesystem;
@@ -50,4 +51,33 @@ TEST_CASE("one process per store: a second lock is refused", "[point_store]") {
   const PointStore first(dir, "the test store", true);
   CHECK_THROWS_WITH(PointStore(dir, "the test store", true), Catch::Contains("the test store is in use"));
   CHECK_NOTHROW(PointStore(dir, "the test store", false));  // other MPI ranks do not lock
+}
+
+TEST_CASE("mutated point files are refused or run again, never a crash or another run's row", "[point_store][fuzz]") {
+  // tests/support/mutation_fuzzer.hpp over a valid point file: a mutation is found again only
+  // if it still carries this scan's key (then its payload is valid JSON); otherwise it is
+  // refused with an InputError or runs again.
+  const PointStore store(scratch("fuzz"), "the test store", false);
+  const std::string key = R"({"phi": 0.5, "seed": 3, "N": 1000})";
+  store.save(0, key, {true, R"({"row": "fluid,0.5,1.25,0.01\n", "T_S": 20.5})", ""});
+  std::string valid;
+  { std::ifstream in(store.file(0)); valid.assign(std::istreambuf_iterator<char>(in), {}); }
+  granmix::testing::MutationFuzzer fuzzer(31);
+  const int cases = granmix::testing::fuzz_cases(1000);
+  int refused = 0, found = 0;
+  for (int k = 0; k < cases; ++k) {
+    { std::ofstream(store.file(0)) << fuzzer.mutate(valid, k); }
+    try {
+      const auto e = store.finished(0, key);
+      if (e) {
+        ++found;
+        CHECK(e->ok);
+        CHECK_FALSE(e->payload.empty());
+      }
+    } catch (const granmix::InputError&) {
+      ++refused;
+    }
+  }
+  CHECK(refused > 0);
+  CHECK(found > 0);
 }

@@ -84,9 +84,10 @@ std::optional<ReplicaAverage> average(const std::vector<double>& v) {
   return ReplicaAverage{mean_and_standard_error(v), v.size()};
 }
 
-nlohmann::json average_json(const std::optional<ReplicaAverage>& a) {
-  if (!a) return nullptr;
-  return {{"mean", a->value.mean}, {"error", a->value.error}, {"replicas", a->replicas}};
+// A quantity that was not measured (its phase absent in every replica) is left out of the
+// JSON, never written as null (docs/coexistence.md §5: no null, NaN or inf in any output).
+void put_average(nlohmann::json& out, const char* key, const std::optional<ReplicaAverage>& a) {
+  if (a) out[key] = {{"mean", a->value.mean}, {"error", a->value.error}, {"replicas", a->replicas}};
 }
 
 }  // namespace
@@ -198,18 +199,18 @@ CoexistenceSummary run_coexistence(const sim::ModelParameters& model, const sim:
 std::string CoexistenceSummary::to_json() const {
   nlohmann::json out;
   out["outcome"] = outcome;
-  out["phi_liq"] = average_json(phi_liq);
-  out["phi_sol"] = average_json(phi_sol);
-  out["phi_liq_tanh"] = average_json(phi_liq_tanh);
-  out["phi_sol_tanh"] = average_json(phi_sol_tanh);
-  out["T_liquid"] = average_json(T_liquid);
-  out["T_crystal"] = average_json(T_crystal);
-  out["T_S_liquid"] = average_json(T_S_liquid), out["T_S_crystal"] = average_json(T_S_crystal);
-  out["T_L_liquid"] = average_json(T_L_liquid), out["T_L_crystal"] = average_json(T_L_crystal);
-  out["T_crystal_minus_liquid"] = average_json(T_crystal_minus_liquid);
-  out["T_S_crystal_minus_liquid"] = average_json(T_S_crystal_minus_liquid);
-  out["T_L_crystal_minus_liquid"] = average_json(T_L_crystal_minus_liquid);
-  out["crystal_fraction"] = average_json(crystal_fraction);
+  put_average(out, "phi_liq", phi_liq);
+  put_average(out, "phi_sol", phi_sol);
+  put_average(out, "phi_liq_tanh", phi_liq_tanh);
+  put_average(out, "phi_sol_tanh", phi_sol_tanh);
+  put_average(out, "T_liquid", T_liquid);
+  put_average(out, "T_crystal", T_crystal);
+  put_average(out, "T_S_liquid", T_S_liquid), put_average(out, "T_S_crystal", T_S_crystal);
+  put_average(out, "T_L_liquid", T_L_liquid), put_average(out, "T_L_crystal", T_L_crystal);
+  put_average(out, "T_crystal_minus_liquid", T_crystal_minus_liquid);
+  put_average(out, "T_S_crystal_minus_liquid", T_S_crystal_minus_liquid);
+  put_average(out, "T_L_crystal_minus_liquid", T_L_crystal_minus_liquid);
+  put_average(out, "crystal_fraction", crystal_fraction);
   if (!hotter.empty()) out["hotter"] = hotter;
   out["lattice"] = {{"a_x", a_x}, {"a_y", a_y}};
   if (!calibration.empty()) {
@@ -219,8 +220,8 @@ std::string CoexistenceSummary::to_json() const {
                                     {"strain", c.strain}, {"phi_sol", c.phi_sol}});
   }
   nlohmann::json reps = nlohmann::json::array();
-  auto phase_json = [](const PhaseAverage& p) {
-    return p.present ? nlohmann::json{{"phi", p.phi}, {"T", p.T}, {"T_S", p.T_S}, {"T_L", p.T_L}} : nlohmann::json(nullptr);
+  auto put_phase = [](nlohmann::json& j, const char* key, const PhaseAverage& p) {
+    if (p.present) j[key] = {{"phi", p.phi}, {"T", p.T}, {"T_S", p.T_S}, {"T_L", p.T_L}};  // absent: left out
   };
   for (const auto& r : replicas) {
     nlohmann::json j = {{"seed", r.seed}};
@@ -231,8 +232,8 @@ std::string CoexistenceSummary::to_json() const {
     }
     j["outcome"] = r.outcome;
     j["crystal_fraction"] = r.crystal_fraction;
-    j["liquid"] = phase_json(r.liquid);
-    j["crystal"] = phase_json(r.crystal);
+    put_phase(j, "liquid", r.liquid);
+    put_phase(j, "crystal", r.crystal);
     if (r.tanh_ok) j["tanh"] = {{"phi_liq", r.tanh_phi_liq}, {"phi_sol", r.tanh_phi_sol}};
     j["profile"] = {{"x", r.profile.x}, {"phi", r.profile.phi}, {"x_S", r.profile.x_S}, {"q4", r.profile.q4},
                     {"T_S", r.profile.T_S}, {"T_L", r.profile.T_L}};

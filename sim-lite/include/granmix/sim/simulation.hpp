@@ -67,6 +67,9 @@ class Simulation {
   // s(t) = scale + rate (t - time()). rate = 0 freezes it. scale in (0, 1].
   void set_diameter_scale(double scale, double rate);
   double diameter_scale() const;
+  // sqrt(T / m_L), T the larger of T_b and the kinetic temperature: the speed scale the
+  // runaway test and the run-length check measure rates in.
+  double thermal_speed() const;
   // Multiplies every velocity by factor (> 0) and re-predicts.
   void scale_velocities(double factor);
 
@@ -94,9 +97,10 @@ class Simulation {
   enum class PairScan { automatic, branching, compacting };
   void set_pair_scan(PairScan scan);
 
-  // Collisions per particle per unit time above which a run is stopped as an
+  // Collisions per particle per thermal time sigma_L / sqrt(T / m_L) (T the larger of T_b
+  // and the kinetic temperature; default 2e5) above which a run is stopped as an
   // inelastic collapse (or jamming during growth).
-  void set_collision_rate_limit(double per_particle_per_time);
+  void set_collision_rate_limit(double per_particle_per_thermal_time);
 
  private:
   struct Engine;
