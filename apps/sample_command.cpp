@@ -189,12 +189,24 @@ int run_sample(SampleFlags f) {
     // The production should be stationary from its start: say so when the time series is not.
     const auto& e = r.temperature_series[2];
     const double t_eq = static_cast<double>(e.equilibration_index) * r.snapshot_interval;
-    if (r.series.size() >= 20 && e.equilibration_index > r.series.size() / 10) {
+    // (A targeted run discards the transient it detects: nothing to warn about.)
+    if (!r.target.active && r.series.size() >= 20 && e.equilibration_index > r.series.size() / 10) {
       j["equilibration_warning"] = fmt::format(
           "T was still relaxing for the first {:.3g} time units of production (detected, Chodera 2016): the block "
           "averages include that transient; timeseries.T gives the mean after it; lengthen --equilibrate", t_eq);
       std::cerr << "granmix sample: warning: " << j["equilibration_warning"].get<std::string>() << '\n';
     }
+  }
+  if (r.target.active && !r.target.reached) {
+    std::string missed;
+    for (int k = 0; k < 5; ++k)
+      if (r.target.target[k] > 0 && r.target.relative_error[k] > r.target.target[k])
+        missed += fmt::format("{}{} {:.3g} > {:.3g}", missed.empty() ? "" : ", ", sim::kTargetNames[k],
+                              r.target.relative_error[k], r.target.target[k]);
+    j["target_warning"] = fmt::format("--max-time {:.6g} reached before the target errors ({}); the errors reported "
+                                      "are the achieved ones: raise --max-time",
+                                      r.production_end - r.production_start, missed.empty() ? "fewer than 4 blocks after equilibration" : missed);
+    std::cerr << "granmix sample: warning: " << j["target_warning"].get<std::string>() << '\n';
   }
   j["provenance"] = run_record["provenance"];
 

@@ -2,10 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <filesystem>
 #include <limits>
 
+#include "granmix/core/csv.hpp"
 #include "granmix/core/errors.hpp"
 
 namespace granmix::cli {
@@ -28,6 +31,27 @@ void RunFlags::add_to(CLI::App& app) {
   app.add_option("--a-x", a_x, "slab lattice constant along x (0: from the crystal density 0.86)");
   app.add_option("--a-y", a_y, "slab lattice constant along y (0: from the crystal density 0.86)");
   app.add_flag("--allow-large-dt", allow_large_dt, "allow gamma dt > 0.01 (a biased bath, docs/sampler.md §3)");
+  app.add_option("--target-error", target_error,
+                 "run until the relative standard error of T_S, T_L, chi_SS, chi_LS, chi_LL is <= this, [0, 1) "
+                 "(0: the fixed --time); --time is then the minimum production, --blocks / --time the block length");
+  app.add_option("--target", targets, "KEY=E: a target for one key (T_S, T_L, chi_SS, chi_LS, chi_LL; repeatable)");
+  app.add_option("--max-time", max_time, "production limit of a targeted run (default 10 x --time)");
+}
+
+std::array<double, 5> RunFlags::target_errors() const {
+  std::array<double, 5> t{};
+  t.fill(target_error);
+  for (const auto& spec : targets) {
+    const auto eq = spec.find('=');
+    const std::string key = spec.substr(0, eq == std::string::npos ? spec.size() : eq);
+    int k = 0;
+    while (k < 5 && key != sim::kTargetNames[k]) ++k;
+    const auto value = eq == std::string::npos ? std::nullopt : parse_number(spec.substr(eq + 1));
+    if (k == 5 || !value)
+      throw ParameterError("target", spec, "KEY=E with KEY one of T_S, T_L, chi_SS, chi_LS, chi_LL and E in [0, 1)");
+    t[k] = *value;
+  }
+  return t;
 }
 
 sim::ModelParameters RunFlags::sim_model() const {
@@ -82,6 +106,10 @@ sim::SampleOptions RunFlags::sample_options() const {
   o.blocks = blocks;
   o.order_cutoff = rc;
   o.profile_bin = profile_bin;
+  o.target_error = target_errors();
+  if (o.targeted()) o.max_time = max_time > 0 ? max_time : 10.0 * time;
+  else if (max_time > 0)
+    throw ParameterError("max-time", max_time, "(only with --target-error or --target: a fixed run lasts --time)");
   o.validate();
   return o;
 }
@@ -92,6 +120,11 @@ nlohmann::json RunFlags::to_json() const {
             {"sample_interval", std::min(sample_interval, time)}, {"blocks", blocks}, {"seed", seed}, {"rc", rc},
             {"profile_bin", profile_bin}, {"elastic_threshold", elastic_threshold}, {"a_x", a_x}, {"a_y", a_y},
             {"neighbour_rule", "large particles only, r < rc"}});
+  const auto t = target_errors();
+  if (std::any_of(t.begin(), t.end(), [](double e) { return e > 0; })) {
+    for (int k = 0; k < 5; ++k) p["target_error"][sim::kTargetNames[k]] = t[k];
+    p["max_time"] = max_time > 0 ? max_time : 10.0 * time;
+  }
   return p;
 }
 
@@ -150,6 +183,19 @@ nlohmann::json summary_json(const sim::SampleResult& r) {
         {"effective_samples", e.effective_samples},
         {"mean", e.mean.mean},
         {"error", e.mean.error}};
+  }
+  if (r.target.active) {
+    // The stopping rule's verdict (docs/sampler.md §6a), per targeted key.
+    nlohmann::json t = {{"reached", r.target.reached},
+                        {"equilibration_time", r.target.equilibration_time},
+                        {"blocks_used", r.target.blocks_used},
+                        {"production_time", r.production_end - r.production_start}};
+    for (int k = 0; k < 5; ++k)
+      t["keys"][sim::kTargetNames[k]] = {{"target", r.target.target[k]},
+                                         {"relative_error", r.target.relative_error[k]},
+                                         {"correlation_time", r.target.correlation_time[k]},
+                                         {"effective_samples", r.target.effective_samples[k]}};
+    j["target"] = t;
   }
   j["phi"] = r.phi;
   j["N"] = r.N;

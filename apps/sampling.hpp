@@ -3,7 +3,9 @@
 // sampler's model and initial state from them, and the result formats.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <array>
 #include <string>
+#include <vector>
 
 #include "common.hpp"
 #include "granmix/sim/sampler.hpp"
@@ -27,10 +29,16 @@ struct RunFlags {
   double elastic_threshold = 1e-7;
   double a_x = 0.0, a_y = 0.0;
   bool allow_large_dt = false;
+  // Run length chosen by the data (docs/sampler.md §6a): --target-error E for every key of
+  // sim::kTargetNames, --target KEY=E per key (wins), --max-time (default 10 x --time).
+  double target_error = 0.0;
+  std::vector<std::string> targets;
+  double max_time = 0.0;
 
   void add_to(CLI::App& app);
   sim::ModelParameters sim_model() const;  // throws ParameterError
   sim::SampleOptions sample_options() const;
+  std::array<double, 5> target_errors() const;  // per sim::kTargetNames; throws ParameterError
   // The initial state `kind` (fluid | s1 | hex-patches | slab | FILE) as these flags give it.
   workflows::StartSpec start(const std::string& kind) const;
   nlohmann::json to_json() const;

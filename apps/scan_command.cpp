@@ -119,15 +119,20 @@ int run_scan(ScanFlags f) {
   // The table's model line leaves out the rank count: the table does not depend on it.
   std::string table = chi_table_preamble(provenance("scan", parameters)) + chi_table_header();
   parameters["ranks"] = ranks;
+  std::size_t missed = 0;
   for (const auto& r : results) {
-    if (r.ok) table += r.row, ++ok;
+    if (r.ok) table += r.row, ++ok, missed += workflows::chi_table_row_missed_target(r.row);
     else ++bad;
   }
   write_output(f.out, table);
   write_output(f.out + ".provenance.json", checked_dump(provenance("scan", parameters), 2) + "\n");
   std::cerr << fmt::format("scan: wrote {} ({} of {} points{})\n", f.out, ok, points.size(),
                            bad ? fmt::format(", {} failed: see above or {}", bad, options.work_dir) : "");
-  return bad ? kExitNoSolution : kExitOk;
+  if (missed)
+    std::cerr << fmt::format("scan: warning: {} of {} points reached --max-time before their --target-error "
+                             "(column target_missed = 1; their errors are the achieved ones): raise --max-time\n",
+                             missed, ok);
+  return bad || missed ? kExitNoSolution : kExitOk;
 }
 
 }  // namespace

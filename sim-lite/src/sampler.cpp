@@ -16,7 +16,7 @@
 namespace granmix::sim {
 namespace {
 
-constexpr char kCheckpointMagic[] = "granmix-sampler-checkpoint-v3";
+constexpr char kCheckpointMagic[] = "granmix-sampler-checkpoint-v4";
 
 struct BlockData : SnapshotSums {
   CollisionStatistics start, end;
@@ -62,6 +62,18 @@ void SampleOptions::validate() const {
   require_parameter(contact_bin > 0 && contact_bin < 0.5, "contact-bin", contact_bin, "(0, 0.5)");
   if (contact_bins < 3) throw ParameterError("contact-bins", std::to_string(contact_bins), "[3, inf)");
   require_parameter(profile_bin > 0, "profile-bin", profile_bin, "(0, inf)");
+  for (int k = 0; k < 5; ++k)
+    require_parameter(target_error[k] >= 0 && target_error[k] < 1, std::string("target-error (") + kTargetNames[k] + ")",
+                      target_error[k], "[0, 1): a relative standard error, 0 = not targeted");
+  if (targeted())
+    require_parameter(max_time >= time && std::isfinite(max_time), "max-time", max_time,
+                      "[time, inf) = [" + format_number(time) + ", inf): the production limit of a --target-error run");
+}
+
+bool SampleOptions::targeted() const {
+  for (double e : target_error)
+    if (e > 0) return true;
+  return false;
 }
 
 bool SampleOptions::IsValid(std::string* error) const { return is_valid(*this, error); }
@@ -82,11 +94,14 @@ struct Sampler::State {
   double production_wall = 0;
   int stop_after = -1;
   const std::atomic<bool>* stop_flag = nullptr;
+  // Blocks this run will make: options.blocks, grown one at a time by a targeted run.
+  int target_blocks = 0;
+  bool target_reached = false;
 
-  State(Simulation s, const SampleOptions& o) : sim(std::move(s)), options(o) {}
+  State(Simulation s, const SampleOptions& o) : sim(std::move(s)), options(o), target_blocks(o.blocks) {}
 
   double t_eq() const { return start_time + options.equilibrate; }
-  double t_end() const { return t_eq() + options.time; }
+  double t_end() const { return t_eq() + target_blocks * block_length(); }
   double block_length() const { return options.time / options.blocks; }
   int samples_per_block() const {
     return std::max(1, static_cast<int>(std::lround(block_length() / options.sample_interval)));
@@ -118,6 +133,8 @@ struct Sampler::State {
                     &profiles.kinetic_L})
       w.put_vector(*v);
     w.put(production_wall);
+    for (double e : options.target_error) w.put(e);
+    w.put(options.max_time), w.put(target_blocks), w.put<std::uint8_t>(target_reached);
     w.put_string(sim.state());
     w.put(detail::fnv1a(w.buffer()));
     return std::move(w.buffer());
@@ -134,6 +151,95 @@ struct Sampler::State {
     series.push_back({c.time, snap.T_S, snap.T_L, snap.T, snap.order.q4, snap.order.F_S1});
   }
 
+  // Collision-route chi of pair (a, b) in one block (Eq. S4): omega_ab = 2 n_b' sigma_ab chi_ab
+  // sqrt(pi/2) s_ab, with the block's mean temperatures.
+  double block_chi(const BlockData& b, int a, int bb, const double N[2], double area) const {
+    const ModelParameters& m = sim.model();
+    const int p = pair_index(a, bb);
+    const double tau = block_length();
+    const double Tsp[2] = {b.sum_TS / b.samples, b.sum_TL / b.samples};
+    const double nb = (N[bb] - (a == bb ? 1.0 : 0.0)) / area;
+    const double collisions = static_cast<double>(b.end.collisions[p] - b.start.collisions[p]);
+    if (!(N[a] > 0 && nb > 0 && Tsp[a] > 0 && Tsp[bb] > 0)) return 0.0;
+    const double omega = collisions * (a == bb ? 2.0 : 1.0) / (N[a] * tau);
+    const double s = std::sqrt(Tsp[a] / m.mass(a) + Tsp[bb] / m.mass(bb));
+    return omega / (2.0 * nb * m.contact_distance(a, bb) * std::sqrt(0.5 * std::numbers::pi) * s);
+  }
+
+  // What a targeted run's stopping rule sees (docs/sampler.md §6a): the end of equilibration
+  // detected on the T_S and T_L snapshot series (the later of the two), rounded up to a block
+  // boundary; from there, T_S and T_L with the error of their statistical inefficiency, and
+  // chi_ij from the complete blocks with the statistical inefficiency of the block series.
+  struct TargetAnalysis {
+    std::size_t first_block = 0, first_snapshot = 0;
+    std::array<Estimate, 5> value{};
+    std::array<double, 5> correlation_time{}, effective_samples{};
+    int blocks_used = 0;
+  };
+  static Estimate correlated_estimate(const std::vector<double>& x, std::size_t start, double* g_out) {
+    Estimate e;
+    const std::size_t n = x.size() > start ? x.size() - start : 0;
+    *g_out = 1.0;
+    if (n == 0) return e;
+    for (std::size_t k = start; k < x.size(); ++k) e.mean += x[k];
+    e.mean /= static_cast<double>(n);
+    if (n < 2) return e;
+    double ss = 0;
+    for (std::size_t k = start; k < x.size(); ++k) ss += (x[k] - e.mean) * (x[k] - e.mean);
+    *g_out = statistical_inefficiency(x, start);
+    e.error = std::sqrt(ss / static_cast<double>(n - 1) * *g_out / static_cast<double>(n));
+    return e;
+  }
+  TargetAnalysis analyse_targets() const {
+    TargetAnalysis a;
+    const std::size_t spb = static_cast<std::size_t>(samples_per_block());
+    std::size_t complete = 0;
+    while (complete < blocks.size() && blocks[complete].samples == static_cast<int>(spb) &&
+           (complete + 1 < blocks.size() || static_cast<int>(complete) < block)) ++complete;
+    if (complete * spb > series.size()) complete = series.size() / spb;
+    std::vector<double> T[2];
+    for (std::size_t k = 0; k < complete * spb; ++k) T[0].push_back(series[k].T_S), T[1].push_back(series[k].T_L);
+    const std::size_t i0 = std::max(detect_equilibration(T[0]).equilibration_index,
+                                    detect_equilibration(T[1]).equilibration_index);
+    a.first_block = (i0 + spb - 1) / spb;
+    a.first_snapshot = a.first_block * spb;
+    a.blocks_used = static_cast<int>(complete > a.first_block ? complete - a.first_block : 0);
+    const double dt = block_length() / static_cast<double>(spb);
+    for (int s = 0; s < 2; ++s) {
+      double g = 1;
+      a.value[s] = correlated_estimate(T[s], a.first_snapshot, &g);
+      a.correlation_time[s] = 0.5 * (g - 1.0) * dt;
+      a.effective_samples[s] = T[s].size() > a.first_snapshot ? static_cast<double>(T[s].size() - a.first_snapshot) / g : 0.0;
+    }
+    const Configuration c = sim.configuration();
+    const double N[2] = {static_cast<double>(c.count(kSmall)), static_cast<double>(c.count(kLarge))};
+    for (int pa = 0; pa < 2; ++pa)
+      for (int pb = pa; pb < 2; ++pb) {
+        const int p = pair_index(pa, pb);
+        std::vector<double> chi;
+        for (std::size_t b = a.first_block; b < complete; ++b) chi.push_back(block_chi(blocks[b], pa, pb, N, c.Lx * c.Ly));
+        double g = 1;
+        a.value[2 + p] = correlated_estimate(chi, 0, &g);
+        a.correlation_time[2 + p] = 0.5 * (g - 1.0) * block_length();
+        a.effective_samples[2 + p] = static_cast<double>(chi.size()) / g;
+      }
+    return a;
+  }
+  // Every target met, on at least 4 blocks after equilibration (fewer cannot estimate the
+  // block series' correlations). A pair with no collisions at all (chi = 0 +- 0) has nothing to
+  // measure and counts as met.
+  bool targets_met(const TargetAnalysis& a) const {
+    if (a.blocks_used < 4) return false;
+    for (int k = 0; k < 5; ++k) {
+      const double target = options.target_error[k];
+      if (!(target > 0)) continue;
+      const Estimate& e = a.value[k];
+      if (e.mean == 0.0 && e.error == 0.0) continue;
+      if (!(e.mean > 0 && e.error / e.mean <= target)) return false;
+    }
+    return true;
+  }
+
   SampleResult result() const {
     SampleResult r;
     const Configuration c = sim.configuration();
@@ -144,7 +250,9 @@ struct Sampler::State {
     r.Lx = c.Lx;
     r.Ly = c.Ly;
     r.phi = c.area_fraction(m);
-    r.blocks = options.blocks;
+    r.blocks = target_blocks;
+    const bool targeted = options.targeted();
+    const TargetAnalysis analysis = targeted ? analyse_targets() : TargetAnalysis{};
     r.samples_per_block = samples_per_block();
     r.production_start = t_eq();
     r.production_end = t_end();
@@ -152,7 +260,8 @@ struct Sampler::State {
     const double N[2] = {static_cast<double>(r.N_S), static_cast<double>(r.N_L)};
     const double tau = block_length();
     std::vector<double> TS, TL, T, q4, q6, F, psi6, Z, kurt[2], chi_k[3], freq[4], loss[4];
-    for (const auto& b : blocks) {
+    for (std::size_t bi = analysis.first_block; bi < blocks.size(); ++bi) {
+      const BlockData& b = blocks[bi];
       if (b.samples <= 0) continue;
       const double bTS = b.sum_TS / b.samples, bTL = b.sum_TL / b.samples, bT = b.sum_T / b.samples;
       TS.push_back(bTS), TL.push_back(bTL), T.push_back(bT);
@@ -163,21 +272,8 @@ struct Sampler::State {
       double virial = 0;
       for (int p = 0; p < 3; ++p) virial += b.end.virial[p] - b.start.virial[p];
       Z.push_back(bT > 0 ? 1.0 + virial / (2.0 * tau * static_cast<double>(r.N) * bT) : 0.0);
-      const double Tsp[2] = {bTS, bTL};
       for (int a = 0; a < 2; ++a)
-        for (int bb = a; bb < 2; ++bb) {
-          const int p = pair_index(a, bb);
-          // Collision route (Eq. S4): omega_ab = 2 n_b' sigma_ab chi_ab sqrt(pi/2) s_ab.
-          const double nb = (N[bb] - (a == bb ? 1.0 : 0.0)) / area;
-          const double collisions = static_cast<double>(b.end.collisions[p] - b.start.collisions[p]);
-          double chi = 0;
-          if (N[a] > 0 && nb > 0 && Tsp[a] > 0 && Tsp[bb] > 0) {
-            const double omega = collisions * (a == bb ? 2.0 : 1.0) / (N[a] * tau);
-            const double s = std::sqrt(Tsp[a] / m.mass(a) + Tsp[bb] / m.mass(bb));
-            chi = omega / (2.0 * nb * m.contact_distance(a, bb) * std::sqrt(0.5 * std::numbers::pi) * s);
-          }
-          chi_k[p].push_back(chi);
-        }
+        for (int bb = a; bb < 2; ++bb) chi_k[pair_index(a, bb)].push_back(block_chi(b, a, bb, N, area));
       for (int a = 0; a < 2; ++a)
         for (int bb = 0; bb < 2; ++bb) {
           if (N[a] <= 0) continue;
@@ -191,7 +287,8 @@ struct Sampler::State {
     // Contact route: pooled histograms, jackknife errors over the blocks.
     std::vector<const ContactHistogram*> histograms;
     std::vector<double> block_samples;
-    for (const auto& b : blocks) histograms.push_back(&b.histogram), block_samples.push_back(b.samples);
+    for (std::size_t bi = analysis.first_block; bi < blocks.size(); ++bi)
+      histograms.push_back(&blocks[bi].histogram), block_samples.push_back(blocks[bi].samples);
     const auto contact = pooled_contact_values(histograms, block_samples, c, m, options.contact_bin, options.contact_bins);
     r.T_S = estimate(TS), r.T_L = estimate(TL), r.T = estimate(T);
     r.q4 = estimate(q4), r.q6 = estimate(q6), r.F_S1 = estimate(F), r.Z = estimate(Z);
@@ -216,6 +313,30 @@ struct Sampler::State {
       // Error of the difference: both errors added in quadrature (conservative).
       r.chi_difference[p] = {r.chi[p].mean - contact[p].mean,
                              std::sqrt(contact[p].error * contact[p].error + std::pow(r.chi[p].error, 2))};
+    }
+    if (targeted) {
+      // The estimates the stopping rule judged (errors from the statistical inefficiency).
+      r.T_S = analysis.value[0], r.T_L = analysis.value[1];
+      std::vector<double> T;
+      for (std::size_t k = analysis.first_snapshot; k < series.size(); ++k) T.push_back(series[k].T);
+      double g = 1;
+      r.T = correlated_estimate(T, 0, &g);
+      for (int p = 0; p < 3; ++p) {
+        r.chi[p] = analysis.value[2 + p];
+        r.chi_difference[p] = {r.chi[p].mean - r.chi_contact[p].mean,
+                               std::sqrt(std::pow(r.chi_contact[p].error, 2) + std::pow(r.chi[p].error, 2))};
+      }
+      r.target.active = true;
+      r.target.reached = target_reached;
+      r.target.blocks_used = analysis.blocks_used;
+      r.target.equilibration_time = static_cast<double>(analysis.first_block) * block_length();
+      for (int k = 0; k < 5; ++k) {
+        const Estimate& e = analysis.value[k];
+        r.target.target[k] = options.target_error[k];
+        r.target.relative_error[k] = e.mean > 0 ? e.error / e.mean : 0.0;
+        r.target.correlation_time[k] = analysis.correlation_time[k];
+        r.target.effective_samples[k] = analysis.effective_samples[k];
+      }
     }
     if (!blocks.empty()) {
       const CollisionStatistics& first = blocks.front().start;
@@ -292,6 +413,10 @@ Sampler Sampler::resume(const std::string& path) {
                   &profiles.kinetic_L})
     *v = r.get_vector<double>();
   const double wall = r.get<double>();
+  for (double& e : o.target_error) e = r.get<double>();
+  o.max_time = r.get<double>();
+  const int target_blocks = r.get<int>();
+  const bool target_reached = r.get<std::uint8_t>();
   const std::string sim_state = r.get_string();
   // Checked like the state (a valid checksum is not valid contents): options, counters and
   // every restored array's size, before anything indexes with them.
@@ -305,9 +430,13 @@ Sampler Sampler::resume(const std::string& path) {
     if (!check.IsValid(&why)) bad("options: " + why);
   }
   if (!std::isfinite(start_time) || !std::isfinite(wall) || wall < 0) bad("times are not finite");
-  if (block < 0 || block > o.blocks || sample < 0) bad("block counters are out of range");
+  // A targeted run grows its blocks up to max_time / block length; a fixed run has o.blocks.
+  const double max_blocks = o.targeted() ? std::floor(o.max_time / (o.time / o.blocks) * (1 + 1e-12)) : o.blocks;
+  if (!(target_blocks >= o.blocks && target_blocks <= std::max<double>(o.blocks, max_blocks)))
+    bad("target block count is out of range");
+  if (block < 0 || block > target_blocks || sample < 0) bad("block counters are out of range");
   const std::uint64_t expected_blocks =
-      in_production ? static_cast<std::uint64_t>(std::min(block + 1, o.blocks)) : 0;
+      in_production ? static_cast<std::uint64_t>(std::min(block + 1, target_blocks)) : 0;
   if (blocks.size() != expected_blocks) bad("holds " + std::to_string(blocks.size()) + " blocks, not " + std::to_string(expected_blocks));
   for (const auto& b : blocks)
     for (const auto& v : b.histogram.counts)
@@ -318,7 +447,9 @@ Sampler Sampler::resume(const std::string& path) {
     if (v->size() != static_cast<size_t>(profiles.bins)) bad("holds profiles of inconsistent sizes");
   if (profiles.bins > 0 && !(std::isfinite(profiles.width) && profiles.width > 0)) bad("holds a profile bin width <= 0");
   auto state = std::make_unique<State>(Simulation::from_state(sim_state), o);
-  if (block == o.blocks ? false : sample >= state->samples_per_block()) bad("sample counter is out of range");
+  state->target_blocks = target_blocks;
+  state->target_reached = target_reached;
+  if (block == target_blocks ? false : sample >= state->samples_per_block()) bad("sample counter is out of range");
   state->options.checkpoint_path = path;  // keep writing where we resumed from
   state->start_time = start_time;
   state->in_production = in_production;
@@ -349,7 +480,7 @@ SampleResult Sampler::run(const ProgressCallback& progress) {
   auto last_report = wall_start;
   const std::uint64_t collisions_at_start = s.sim.statistics().total_collisions();
   int checkpoints_this_run = 0;
-  while (!(s.in_production && s.block >= s.options.blocks)) {
+  while (!(s.in_production && s.block >= s.target_blocks)) {
     if (s.stop_flag && s.stop_flag->load()) {
       std::string where = "no checkpoint path: nothing saved";
       if (!s.options.checkpoint_path.empty()) {
@@ -389,7 +520,14 @@ SampleResult Sampler::run(const ProgressCallback& progress) {
       if (++s.sample == s.samples_per_block()) {
         s.blocks.back().end = s.sim.statistics();
         s.sample = 0;
-        if (++s.block < s.options.blocks) {
+        bool another = ++s.block < s.target_blocks;
+        if (!another && s.options.targeted() && !s.target_reached) {
+          // The stopping rule (docs/sampler.md §6a): one more block unless every target is
+          // met or one more would pass max_time.
+          if (s.targets_met(s.analyse_targets())) s.target_reached = true;
+          else if ((s.target_blocks + 1) * s.block_length() <= s.options.max_time * (1 + 1e-12)) another = true, ++s.target_blocks;
+        }
+        if (another) {
           s.blocks.emplace_back();
           s.blocks.back().start = s.sim.statistics();
         }

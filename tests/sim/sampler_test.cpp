@@ -2,6 +2,7 @@
 // truths (equipartition at alpha = 1, a published hard-disk equation of state,
 // the contact theorem, the kinetic theory in the dilute limit) and exact restarts.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -452,4 +453,128 @@ TEST_CASE("checkpoints with a valid checksum over mutated contents are refused, 
   std::remove(o.checkpoint_path.c_str());
   CHECK(refused + resumed == cases);
   CHECK(refused > cases / 10);
+}
+
+// ---- Run lengths chosen by the data (--target-error, docs/sampler.md §6a) ----
+
+TEST_CASE("targeted runs: errors are honest over 20 seeds, and the run stops at the target", "[sim][sampler][target]") {
+  // Issue 17's done-when at a small size: 20 independent runs of one point, each stopped by the
+  // rule at 1 % on T_S, T_L and chi_ij. The spread of their T_S (and chi_LL) means must match
+  // the errors they report within 30 % (the sample standard deviation of 20 values is itself
+  // uncertain by ~16 %), and every run must report reaching its target.
+  ModelParameters m;
+  m.alpha = {0.94, 0.94, 0.94};
+  m.bath_temperature = 34.175;
+  SampleOptions o;
+  o.equilibrate = 0.5;
+  o.time = 2;
+  o.blocks = 4;
+  o.sample_interval = 0.05;
+  o.target_error.fill(0.01);
+  o.max_time = 200;
+  std::vector<double> TS, TS_err, chi, chi_err, production;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const SampleResult r = sample_fluid(m, 200, 0.5, 0.5, o, 100 + seed);
+    REQUIRE(r.target.active);
+    CHECK(r.target.reached);
+    for (int k = 0; k < 5; ++k) CHECK(r.target.relative_error[k] <= 0.01);
+    CHECK(r.target.blocks_used >= 4);
+    TS.push_back(r.T_S.mean), TS_err.push_back(r.T_S.error);
+    chi.push_back(r.chi[2].mean), chi_err.push_back(r.chi[2].error);
+    production.push_back(r.production_end - r.production_start);
+  }
+  auto spread = [](const std::vector<double>& v) {
+    double mean = 0, ss = 0;
+    for (double x : v) mean += x;
+    mean /= static_cast<double>(v.size());
+    for (double x : v) ss += (x - mean) * (x - mean);
+    return std::sqrt(ss / static_cast<double>(v.size() - 1));
+  };
+  auto rms = [](const std::vector<double>& v) {
+    double ss = 0;
+    for (double x : v) ss += x * x;
+    return std::sqrt(ss / static_cast<double>(v.size()));
+  };
+  INFO("T_S spread " << spread(TS) << " vs reported " << rms(TS_err) << "; chi_LL spread " << spread(chi)
+                     << " vs reported " << rms(chi_err) << "; production " << production.front() << " ...");
+  CHECK(spread(TS) == Approx(rms(TS_err)).epsilon(0.3));
+  CHECK(spread(chi) == Approx(rms(chi_err)).epsilon(0.3));
+  // The rule chose the length: longer than the minimum --time, and not the same for every seed.
+  CHECK(*std::max_element(production.begin(), production.end()) > o.time);
+}
+
+TEST_CASE("targeted run from 10 T_b: the detected equilibration keeps the mean within its error of a long run", "[sim][sampler][target]") {
+  ModelParameters m;
+  m.alpha = {0.9, 0.9, 0.9};
+  m.bath_temperature = 25;
+  m.bath_interval = 0.005;
+  FluidOptions f;
+  f.N = 400;
+  f.area_fraction = 0.3;
+  SampleOptions hot;
+  hot.equilibrate = 0;  // no equilibration asked for: the rule must find the transient itself
+  hot.time = 4;
+  hot.blocks = 8;
+  hot.sample_interval = 0.05;
+  hot.target_error = {0.006, 0.006, 0, 0, 0};
+  hot.max_time = 100;
+  Simulation start(m, make_fluid(m, f, 10 * m.bath_temperature, 41), 41);
+  const SampleResult r = Sampler(std::move(start), hot).run();
+  SampleOptions ref;
+  ref.equilibrate = 10;
+  ref.time = 200;
+  ref.blocks = 10;
+  ref.sample_interval = 0.05;
+  const SampleResult reference = sample_fluid(m, 400, 0.3, 0.5, ref, 42);
+  INFO("equilibration found at " << r.target.equilibration_time << "; T_S " << r.T_S.mean << " +- " << r.T_S.error
+                                 << " vs reference " << reference.T_S.mean << " +- " << reference.T_S.error);
+  CHECK(r.target.reached);
+  CHECK(r.target.equilibration_time > 0.5);  // the relaxation takes a few 1/(2 gamma)
+  for (int s = 0; s < 2; ++s) {
+    const Estimate& e = s == 0 ? r.T_S : r.T_L;
+    const Estimate& ref_e = s == 0 ? reference.T_S : reference.T_L;
+    CHECK(std::abs(e.mean - ref_e.mean) <= 2.5 * std::hypot(e.error, ref_e.error));
+  }
+}
+
+TEST_CASE("targeted runs: max-time ends a run that cannot reach its target, and resume is bit-identical", "[sim][sampler][target][checkpoint]") {
+  ModelParameters m;
+  FluidOptions f;
+  f.N = 300;
+  f.area_fraction = 0.5;
+  const Configuration c = make_fluid(m, f, 25.0, 7);
+  SampleOptions o;
+  o.equilibrate = 0.5;
+  o.time = 1;
+  o.blocks = 4;
+  o.sample_interval = 0.05;
+  o.target_error = {0.0005, 0.0005, 0.002, 0, 0};  // unreachable within max_time
+  o.max_time = 3;
+  o.checkpoint_every = 0.6;
+  o.checkpoint_path = "granmix_target_uninterrupted.ckpt";
+  Sampler uninterrupted(Simulation(m, c, 9), o);
+  const SampleResult a = uninterrupted.run();
+  CHECK_FALSE(a.target.reached);
+  CHECK(a.production_end - a.production_start == Approx(3.0));
+  CHECK(a.blocks == 12);
+  o.checkpoint_path = "granmix_target_interrupted.ckpt";
+  Sampler first(Simulation(m, c, 9), o);
+  first.stop_after_checkpoints(4);  // t = 2.4: past the minimum time, while the rule is extending
+  CHECK_THROWS_AS(first.run(), SamplerInterrupted);
+  const SampleResult b = Sampler::resume(o.checkpoint_path).run();
+  std::remove("granmix_target_uninterrupted.ckpt");
+  std::remove("granmix_target_interrupted.ckpt");
+  CHECK(a.T_S.mean == b.T_S.mean);
+  CHECK(a.T_S.error == b.T_S.error);
+  CHECK(a.chi[2].mean == b.chi[2].mean);
+  CHECK(a.target.equilibration_time == b.target.equilibration_time);
+  CHECK(a.blocks == b.blocks);
+  CHECK(a.collisions == b.collisions);
+  // Bad targets are named.
+  SampleOptions bad = o;
+  bad.target_error[3] = 1.5;
+  CHECK_THROWS_WITH(bad.validate(), Catch::Contains("target-error (chi_LS) = 1.5"));
+  bad = o;
+  bad.max_time = 0.5;
+  CHECK_THROWS_WITH(bad.validate(), Catch::Contains("max-time"));
 }

@@ -14,6 +14,10 @@ const std::vector<std::string>& chi_table_columns() {
       c.emplace_back(key);
       c.push_back(std::string(key) + "_err");
     }
+    // The production length (chosen by the data in a --target-error run) and whether that
+    // run ended at --max-time before its targets (1; else 0), docs/sampler.md §6a.
+    c.emplace_back("production_time");
+    c.emplace_back("target_missed");
     return c;
   }();
   return columns;
@@ -29,7 +33,13 @@ std::string chi_table_row(const std::string& branch, const sim::SampleResult& r)
   for (const auto& e : r.chi) put(e);
   for (const auto& e : r.chi_contact) put(e);
   put(r.Z), put(r.q4), put(r.q6), put(r.psi6), put(r.F_S1);
+  row += fmt::format(",{},{}", r.production_end - r.production_start, r.target.active && !r.target.reached ? 1 : 0);
   return row + "\n";
+}
+
+bool chi_table_row_missed_target(const std::string& row) {
+  const auto end = row.find_last_not_of("\r\n");
+  return end != std::string::npos && row[end] == '1' && end > 0 && row[end - 1] == ',';
 }
 
 }  // namespace granmix::workflows

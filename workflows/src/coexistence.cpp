@@ -112,6 +112,11 @@ CoexistenceSummary run_coexistence(const sim::ModelParameters& model, const sim:
   model.validate();
   sampling.validate();
   f.validate();
+  // The stopping rule (docs/sampler.md §6a) judges the whole box's T_i and chi_ij, not the two
+  // phases' profile temperatures a coexistence run reports: refused rather than misapplied.
+  if (sampling.targeted())
+    throw ParameterError("target-error", "given", "(none for coexist: the stopping rule judges the whole box, not the "
+                                                  "phases' profiles; give --time and --replicas)");
   const Mixture mixture = model.mixture();
   CoexistenceSummary out;
   double a_x = f.a_x, a_y = f.a_y;

@@ -30,9 +30,20 @@ struct SampleOptions {
   bool align_profiles = false;    // centre the crystalline slab before binning (coexistence runs)
   double contact_bin = 0.005;     // g_ij(r) shell width near contact, in units of sigma_ij
   int contact_bins = 10;          // shells used by the extrapolation to contact (Eq. S5)
+  // Run length chosen by the data (docs/sampler.md §6a). With any target_error > 0 the
+  // production runs `time` first, then block by block (blocks of time / blocks) until the
+  // relative standard error of every targeted observable is <= its target or the production
+  // reaches max_time. Errors come from the statistical inefficiency (core/statistics.hpp);
+  // snapshots and blocks before the detected end of equilibration are discarded.
+  // Order of kTargetNames: T_S, T_L, chi_SS, chi_LS, chi_LL; 0 = not targeted.
+  std::array<double, 5> target_error{};
+  double max_time = 0.0;  // production limit of a targeted run, >= time (required then)
+  bool targeted() const;
   void validate() const;  // throws ParameterError naming the option (its CLI flag)
   bool IsValid(std::string* error) const;
 };
+
+inline constexpr const char* kTargetNames[5] = {"T_S", "T_L", "chi_SS", "chi_LS", "chi_LL"};
 
 using granmix::Estimate;  // core/statistics.hpp
 using granmix::EquilibratedSeries;
@@ -74,6 +85,17 @@ struct SampleResult {
   double wall_seconds = 0;
   double production_start = 0, production_end = 0;
   int blocks = 0, samples_per_block = 0;
+  // A targeted run (SampleOptions::target_error): what the stopping rule saw at the end.
+  struct TargetReport {
+    bool active = false;
+    bool reached = false;              // every target met (else max_time ended the run)
+    double equilibration_time = 0;     // detected end of equilibration, from production start
+    int blocks_used = 0;               // blocks after it (the block estimates use only these)
+    // Per kTargetNames entry: target, achieved relative error, correlation time (g - 1)/2 in
+    // time units (T: snapshot series; chi: block series, 0 if below one block), effective samples.
+    std::array<double, 5> target{}, relative_error{}, correlation_time{}, effective_samples{};
+  };
+  TargetReport target;
   std::vector<TimeSeriesRow> series;
   Profiles profiles;
 };

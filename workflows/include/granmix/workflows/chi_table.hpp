@@ -17,5 +17,7 @@ const std::vector<std::string>& chi_table_columns();
 std::string chi_table_header();  // the columns joined, with '\n'
 // One row (with '\n'): phi to 12 digits (the box area carries round-off in the last ones).
 std::string chi_table_row(const std::string& branch, const sim::SampleResult& result);
+// Whether a row says its --target-error run ended at --max-time before its targets.
+bool chi_table_row_missed_target(const std::string& row);
 
 }  // namespace granmix::workflows
