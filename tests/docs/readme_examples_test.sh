@@ -27,7 +27,7 @@ with open("my_md.csv", "w") as out:
     out.write(",".join(rename.get(c, c) for c in cols) + "\n")
     for r in rows: out.write(",".join(r[c] for c in cols) + "\n")
 PY
-examples=$(awk '/^```sh/{f=1;next}/^```/{f=0}f' "$readme" | grep -E '^granmix (predict|fit|hcs|analyze) |^granmix sample .*--trajectory')
+examples=$(awk '/^```sh/{f=1;next}/^```/{f=0}f' "$readme" | grep -E '^granmix (predict|fit|hcs|analyze) |^granmix sample .*(--trajectory|--target-error)')
 count=0
 while IFS= read -r line; do
   command=${line%%#*}  # drop the trailing comment

@@ -13,6 +13,12 @@ from nbclient import NotebookClient
 notebook_dir, figures = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
 os.makedirs(figures, exist_ok=True)
 os.environ["GRANMIX_FIGURES"] = figures
+# Every file granmix writes from the notebooks is listed (core/src/files.cpp's test hook) and
+# scanned at the end for NaN, inf and null, as in the CLI and Python tests.
+output_log = os.path.join(figures, ".granmix-outputs")
+if os.path.exists(output_log):
+    os.remove(output_log)
+os.environ["GRANMIX_OUTPUT_LOG"] = output_log
 failed = 0
 for path in sorted(glob.glob(os.path.join(notebook_dir, "0*.ipynb"))):
     name = os.path.basename(path)
@@ -38,5 +44,14 @@ for path in sorted(glob.glob(os.path.join(notebook_dir, "0*.ipynb"))):
         print(f"FAIL: {name} wrote no figure")
         failed += 1
     print(f"ok: {name} in {time.time() - start:.0f} s, figures: {[os.path.basename(p) for p in pngs]}")
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "cli"))
+import scan_outputs  # noqa: E402
+
+if os.path.exists(output_log):
+    for out in sorted(set(line.strip() for line in open(output_log) if line.strip())):
+        if os.path.isfile(out):
+            for problem in scan_outputs.scan(out):
+                print(f"FAIL: output {out}: {problem}")
+                failed += 1
 print(f"{failed} failed")
 sys.exit(1 if failed else 0)
