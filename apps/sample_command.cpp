@@ -217,8 +217,10 @@ int run_sample(SampleFlags f) {
     write_text(out_dir / "summary.json", checked_dump(j, 2) + "\n");
     write_text(out_dir / "chi_table.csv", chi_rows);
     std::ostringstream ts;
-    ts << "t,T_S,T_L,T,q4,F_S1\n";
-    for (const auto& row : r.series) ts << fmt::format("{},{},{},{},{},{}\n", row.t, row.T_S, row.T_L, row.T, row.q4, row.F_S1);
+    ts << "t,T_S,T_L,T,q4,F_S1,T_S_time_average,T_L_time_average\n";
+    for (const auto& row : r.series)
+      ts << fmt::format("{},{},{},{},{},{},{},{}\n", row.t, row.T_S, row.T_L, row.T, row.q4, row.F_S1,
+                        row.T_S_time_average, row.T_L_time_average);
     write_text(out_dir / "timeseries.csv", ts.str());
     std::ostringstream pr;
     pr << "x,phi,x_S,q4,T_S,T_L\n";

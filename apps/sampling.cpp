@@ -153,6 +153,10 @@ nlohmann::json summary_json(const sim::SampleResult& r) {
   put("T_S", r.T_S);
   put("T_L", r.T_L);
   put("T", r.T);
+  // The snapshot-only estimates of the same temperatures (T_i above are exact time averages).
+  put("T_S_snapshot", r.T_snapshot[0]);
+  put("T_L_snapshot", r.T_snapshot[1]);
+  put("T_snapshot", r.T_snapshot[2]);
   const char* pairs[3] = {"SS", "LS", "LL"};
   for (int p = 0; p < 3; ++p) {
     put(std::string("chi_") + pairs[p], r.chi[p]);

@@ -525,13 +525,14 @@ PYBIND11_MODULE(_granmix, m) {
             d["kurtosis_S"] = estimate(r.kurtosis[0]), d["kurtosis_L"] = estimate(r.kurtosis[1]);
             d["phi"] = r.phi, d["N"] = r.N, d["collisions"] = r.collisions;
             d["collisions_per_second"] = r.collisions_per_second;
-            py::array_t<double> series({static_cast<py::ssize_t>(r.series.size()), py::ssize_t{6}});
+            py::array_t<double> series({static_cast<py::ssize_t>(r.series.size()), py::ssize_t{8}});
             auto w = series.mutable_unchecked<2>();
             for (size_t k = 0; k < r.series.size(); ++k) {
               const auto& row = r.series[k];
               w(k, 0) = row.t, w(k, 1) = row.T_S, w(k, 2) = row.T_L, w(k, 3) = row.T, w(k, 4) = row.q4, w(k, 5) = row.F_S1;
+              w(k, 6) = row.T_S_time_average, w(k, 7) = row.T_L_time_average;
             }
-            d["series"] = series;  // columns t, T_S, T_L, T, q4, F_S1
+            d["series"] = series;  // columns t, T_S, T_L, T, q4, F_S1, T_S_time_average, T_L_time_average
             d["profiles"] = py::dict(py::arg("x") = r.profiles.x, py::arg("phi") = r.profiles.phi,
                                      py::arg("x_S") = r.profiles.x_S, py::arg("q4") = r.profiles.q4,
                                      py::arg("T_S") = r.profiles.T_S, py::arg("T_L") = r.profiles.T_L);

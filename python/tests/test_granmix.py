@@ -74,7 +74,7 @@ def test_sampler_matches_the_cli_bit_for_bit(tmp_path):
             "--time", "1", "--sample-interval", "0.1", "--blocks", "4")
     assert r["T_S"]["mean"] == j["T_S"] and r["T_L"]["error"] == j["T_L_err"]
     assert r["chi_LL"]["mean"] == j["chi_LL"] and r["chi_LL_contact"]["mean"] == j["chi_LL_contact"] and r["collisions"] == j["collisions"]
-    assert r["series"].shape[1] == 6 and len(r["profiles"]["phi"]) > 0
+    assert r["series"].shape[1] == 8 and len(r["profiles"]["phi"]) > 0
 
 
 def test_simulation_object_arrays_and_checkpoint(tmp_path):

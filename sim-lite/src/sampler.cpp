@@ -16,7 +16,7 @@
 namespace granmix::sim {
 namespace {
 
-constexpr char kCheckpointMagic[] = "granmix-sampler-checkpoint-v4";
+constexpr char kCheckpointMagic[] = "granmix-sampler-checkpoint-v5";
 
 struct BlockData : SnapshotSums {
   CollisionStatistics start, end;
@@ -97,6 +97,9 @@ struct Sampler::State {
   // Blocks this run will make: options.blocks, grown one at a time by a targeted run.
   int target_blocks = 0;
   bool target_reached = false;
+  // The kinetic-energy integral at the previous snapshot (or the start of production).
+  std::array<double, 2> integral_at_snapshot{};
+  double snapshot_time = 0;
 
   State(Simulation s, const SampleOptions& o) : sim(std::move(s)), options(o), target_blocks(o.blocks) {}
 
@@ -135,6 +138,7 @@ struct Sampler::State {
     w.put(production_wall);
     for (double e : options.target_error) w.put(e);
     w.put(options.max_time), w.put(target_blocks), w.put<std::uint8_t>(target_reached);
+    w.put(integral_at_snapshot[0]), w.put(integral_at_snapshot[1]), w.put(snapshot_time);
     w.put_string(sim.state());
     w.put(detail::fnv1a(w.buffer()));
     return std::move(w.buffer());
@@ -148,7 +152,22 @@ struct Sampler::State {
     bd.histogram.bins = options.contact_bins;
     const SnapshotSums::Snapshot snap = bd.add(c, m, options.order_cutoff);
     profiles.add(c, m, snap.order, options.align_profiles ? slab_centring_shift(c, snap.order) : 0.0);
-    series.push_back({c.time, snap.T_S, snap.T_L, snap.T, snap.order.q4, snap.order.F_S1});
+    const auto& integral = sim.statistics().kinetic_time_integral;
+    const double dt = c.time - snapshot_time;
+    const double N_S = static_cast<double>(c.count(kSmall)), N_L = static_cast<double>(c.count(kLarge));
+    const double avg_S = N_S > 0 && dt > 0 ? (integral[0] - integral_at_snapshot[0]) / (N_S * dt) : 0.0;
+    const double avg_L = N_L > 0 && dt > 0 ? (integral[1] - integral_at_snapshot[1]) / (N_L * dt) : 0.0;
+    series.push_back({c.time, snap.T_S, snap.T_L, snap.T, snap.order.q4, snap.order.F_S1, avg_S, avg_L});
+    integral_at_snapshot = integral;
+    snapshot_time = c.time;
+  }
+
+  // A block's time-averaged temperatures T_S, T_L, T from the kinetic-energy integral.
+  std::array<double, 3> block_temperatures(const BlockData& b, const double N[2]) const {
+    const double tau = block_length();
+    const double dS = b.end.kinetic_time_integral[0] - b.start.kinetic_time_integral[0];
+    const double dL = b.end.kinetic_time_integral[1] - b.start.kinetic_time_integral[1];
+    return {N[0] > 0 ? dS / (N[0] * tau) : 0.0, N[1] > 0 ? dL / (N[1] * tau) : 0.0, (dS + dL) / ((N[0] + N[1]) * tau)};
   }
 
   // Collision-route chi of pair (a, b) in one block (Eq. S4): omega_ab = 2 n_b' sigma_ab chi_ab
@@ -157,7 +176,8 @@ struct Sampler::State {
     const ModelParameters& m = sim.model();
     const int p = pair_index(a, bb);
     const double tau = block_length();
-    const double Tsp[2] = {b.sum_TS / b.samples, b.sum_TL / b.samples};
+    const auto Tb = block_temperatures(b, N);
+    const double Tsp[2] = {Tb[0], Tb[1]};
     const double nb = (N[bb] - (a == bb ? 1.0 : 0.0)) / area;
     const double collisions = static_cast<double>(b.end.collisions[p] - b.start.collisions[p]);
     if (!(N[a] > 0 && nb > 0 && Tsp[a] > 0 && Tsp[bb] > 0)) return 0.0;
@@ -198,7 +218,9 @@ struct Sampler::State {
            (complete + 1 < blocks.size() || static_cast<int>(complete) < block)) ++complete;
     if (complete * spb > series.size()) complete = series.size() / spb;
     std::vector<double> T[2];
-    for (std::size_t k = 0; k < complete * spb; ++k) T[0].push_back(series[k].T_S), T[1].push_back(series[k].T_L);
+    // The time averages between snapshots: the same stationarity, less variance per sample.
+    for (std::size_t k = 0; k < complete * spb; ++k)
+      T[0].push_back(series[k].T_S_time_average), T[1].push_back(series[k].T_L_time_average);
     const std::size_t i0 = std::max(detect_equilibration(T[0]).equilibration_index,
                                     detect_equilibration(T[1]).equilibration_index);
     a.first_block = (i0 + spb - 1) / spb;
@@ -259,12 +281,14 @@ struct Sampler::State {
     const double area = c.Lx * c.Ly;
     const double N[2] = {static_cast<double>(r.N_S), static_cast<double>(r.N_L)};
     const double tau = block_length();
-    std::vector<double> TS, TL, T, q4, q6, F, psi6, Z, kurt[2], chi_k[3], freq[4], loss[4];
+    std::vector<double> TS, TL, T, snapTS, snapTL, snapT, q4, q6, F, psi6, Z, kurt[2], chi_k[3], freq[4], loss[4];
     for (std::size_t bi = analysis.first_block; bi < blocks.size(); ++bi) {
       const BlockData& b = blocks[bi];
       if (b.samples <= 0) continue;
-      const double bTS = b.sum_TS / b.samples, bTL = b.sum_TL / b.samples, bT = b.sum_T / b.samples;
+      const auto bTemp = block_temperatures(b, N);
+      const double bTS = bTemp[0], bTL = bTemp[1], bT = bTemp[2];
       TS.push_back(bTS), TL.push_back(bTL), T.push_back(bT);
+      snapTS.push_back(b.sum_TS / b.samples), snapTL.push_back(b.sum_TL / b.samples), snapT.push_back(b.sum_T / b.samples);
       q4.push_back(b.sum_q4 / b.samples), q6.push_back(b.sum_q6 / b.samples), F.push_back(b.sum_F / b.samples);
       psi6.push_back(b.sum_psi6 / b.samples);
       for (int s = 0; s < 2; ++s) kurt[s].push_back(b.excess_kurtosis(s));
@@ -291,6 +315,7 @@ struct Sampler::State {
       histograms.push_back(&blocks[bi].histogram), block_samples.push_back(blocks[bi].samples);
     const auto contact = pooled_contact_values(histograms, block_samples, c, m, options.contact_bin, options.contact_bins);
     r.T_S = estimate(TS), r.T_L = estimate(TL), r.T = estimate(T);
+    r.T_snapshot = {estimate(snapTS), estimate(snapTL), estimate(snapT)};
     r.q4 = estimate(q4), r.q6 = estimate(q6), r.F_S1 = estimate(F), r.Z = estimate(Z);
     r.psi6 = estimate(psi6);
     for (int s = 0; s < 2; ++s) {
@@ -318,7 +343,9 @@ struct Sampler::State {
       // The estimates the stopping rule judged (errors from the statistical inefficiency).
       r.T_S = analysis.value[0], r.T_L = analysis.value[1];
       std::vector<double> T;
-      for (std::size_t k = analysis.first_snapshot; k < series.size(); ++k) T.push_back(series[k].T);
+      const double NS = static_cast<double>(r.N_S), NL = static_cast<double>(r.N_L);
+      for (std::size_t k = analysis.first_snapshot; k < series.size(); ++k)
+        T.push_back((NS * series[k].T_S_time_average + NL * series[k].T_L_time_average) / (NS + NL));
       double g = 1;
       r.T = correlated_estimate(T, 0, &g);
       for (int p = 0; p < 3; ++p) {
@@ -417,6 +444,9 @@ Sampler Sampler::resume(const std::string& path) {
   o.max_time = r.get<double>();
   const int target_blocks = r.get<int>();
   const bool target_reached = r.get<std::uint8_t>();
+  std::array<double, 2> integral_at_snapshot{};
+  integral_at_snapshot[0] = r.get<double>(), integral_at_snapshot[1] = r.get<double>();
+  const double snapshot_time = r.get<double>();
   const std::string sim_state = r.get_string();
   // Checked like the state (a valid checksum is not valid contents): options, counters and
   // every restored array's size, before anything indexes with them.
@@ -447,6 +477,10 @@ Sampler Sampler::resume(const std::string& path) {
     if (v->size() != static_cast<size_t>(profiles.bins)) bad("holds profiles of inconsistent sizes");
   if (profiles.bins > 0 && !(std::isfinite(profiles.width) && profiles.width > 0)) bad("holds a profile bin width <= 0");
   auto state = std::make_unique<State>(Simulation::from_state(sim_state), o);
+  if (!(std::isfinite(integral_at_snapshot[0]) && std::isfinite(integral_at_snapshot[1]) && std::isfinite(snapshot_time)))
+    bad("kinetic-energy integrals are not finite");
+  state->integral_at_snapshot = integral_at_snapshot;
+  state->snapshot_time = snapshot_time;
   state->target_blocks = target_blocks;
   state->target_reached = target_reached;
   if (block == target_blocks ? false : sample >= state->samples_per_block()) bad("sample counter is out of range");
@@ -510,6 +544,8 @@ SampleResult Sampler::run(const ProgressCallback& progress) {
       s.in_production = true;
       s.blocks.emplace_back();
       s.blocks.back().start = s.sim.statistics();
+      s.integral_at_snapshot = s.sim.statistics().kinetic_time_integral;
+      s.snapshot_time = s.sim.time();
       wall_start = clock::now();
     } else {
       s.measure();

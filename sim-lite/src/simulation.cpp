@@ -23,7 +23,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 enum EventType : std::uint8_t { kNoEvent = 0, kCollision = 1, kListUpdate = 2, kKick = 3 };
 // v3: the bath kicks draw ziggurat normals; a v2 state resumed here would continue
 // with another noise stream than the run that wrote it, so it is refused.
-constexpr char kStateMagic[] = "granmix-sim-state-v4";
+// v5: CollisionStatistics carries the kinetic-energy time integral.
+constexpr char kStateMagic[] = "granmix-sim-state-v5";
 
 double wrap(double x, double L) {
   while (x >= L) x -= L;
@@ -140,6 +141,11 @@ struct Simulation::Engine {
   double decay = 1.0, kick_sd[2]{}, guard_velocity = 0.0;
   double delta_impulse[2][2]{};  // 2 m_ab Delta: the Delta model's extra normal impulse (docs/kinetic-theory.md Eq. 40)
   CollisionStatistics stats;
+  // Kinetic energy per species now, kept by the events and recomputed exactly (in id order, so
+  // independent of the particle order) at every rebuild; stats.kinetic_time_integral holds
+  // int K dt up to kinetic_time.
+  double kinetic[2]{};
+  double kinetic_time = 0.0;
   double rate_limit = 2e5;  // collisions per particle per sigma_L / thermal_speed()
   std::uint64_t events_since_check = 0, collisions_at_check = 0;
   double time_at_check = 0.0;
@@ -554,6 +560,26 @@ struct Simulation::Engine {
     pc.event_time = type == kKick ? kick_time : now + best;
   }
 
+  void integrate_kinetic() {
+    const double dt = now - kinetic_time;
+    stats.kinetic_time_integral[0] += kinetic[0] * dt;
+    stats.kinetic_time_integral[1] += kinetic[1] * dt;
+    kinetic_time = now;
+  }
+  // Exact kinetic energies from the velocities, summed in id order: a restored state (saved in
+  // cell order) gets the same bits as the run that wrote it.
+  void recompute_kinetic() {
+    std::vector<double> by_id(size());
+    std::vector<std::uint8_t> species(size());
+    for (size_t i = 0; i < size(); ++i) {
+      const Hot& p = H[i];
+      by_id[C[i].id] = 0.5 * (p.vx * p.vx + p.vy * p.vy) / inv_mass[p.species];
+      species[C[i].id] = p.species;
+    }
+    kinetic[0] = kinetic[1] = 0.0;
+    for (size_t k = 0; k < size(); ++k) kinetic[species[k]] += by_id[k];
+  }
+
   // ---- event handlers ----
   void collide(std::int32_t i, std::int32_t j) {
     Hot& p = H[i];
@@ -598,8 +624,12 @@ struct Simulation::Engine {
     const double ia = impulse * inv_mass[a], ib = impulse * inv_mass[b];
     // m_a (v^2 - v'^2)/2 = J (v_p.n) - J^2 / (2 m_a), and for q with the opposite impulse.
     const double vpn = p.vx * nx + p.vy * ny, vqn = q.vx * nx + q.vy * ny;
-    stats.energy_loss[2 * a + b] += impulse * (vpn - 0.5 * ia);
-    stats.energy_loss[2 * b + a] -= impulse * (vqn + 0.5 * ib);
+    const double loss_p = impulse * (vpn - 0.5 * ia), loss_q = -impulse * (vqn + 0.5 * ib);
+    stats.energy_loss[2 * a + b] += loss_p;
+    stats.energy_loss[2 * b + a] += loss_q;
+    integrate_kinetic();
+    kinetic[a] -= loss_p;
+    kinetic[b] -= loss_q;
     p.vx -= ia * nx;
     p.vy -= ia * ny;
     q.vx += ib * nx;
@@ -618,8 +648,11 @@ struct Simulation::Engine {
     detail::CounterNormals normal(seed, detail::Stream::bath_kick, c.id, c.kick_index);
     const double n1 = normal.next(), n2 = normal.next();
     const double sd = kick_sd[p.species];
+    const double v2 = p.vx * p.vx + p.vy * p.vy;
     p.vx = p.vx * decay + sd * n1;  // exact Ornstein-Uhlenbeck update (docs/sampler.md Eq. S1)
     p.vy = p.vy * decay + sd * n2;
+    integrate_kinetic();
+    kinetic[p.species] += 0.5 * (p.vx * p.vx + p.vy * p.vy - v2) / inv_mass[p.species];
     ++p.counter;
     ++c.kick_index;
     ++stats.kicks;
@@ -749,6 +782,7 @@ struct Simulation::Engine {
       if (++events_since_renumber >= renumber_every()) renumber();
     }
     now = t_stop;
+    integrate_kinetic();
     if (events_since_check > 0 && now > time_at_check) check_rate();
   }
 
@@ -786,6 +820,8 @@ struct Simulation::Engine {
     for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) collect_neighbours(i, true);
     for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) predict(i);
     queue_build();
+    integrate_kinetic();  // with the energies of the interval that ends here
+    recompute_kinetic();
     events_since_check = 0;
     collisions_at_check = stats.total_collisions();
     time_at_check = now;
@@ -829,6 +865,7 @@ Simulation::Simulation(const ModelParameters& model, const Configuration& initia
   e.Lx = initial.Lx;
   e.Ly = initial.Ly;
   e.now = initial.time;
+  e.kinetic_time = initial.time;
   e.t_ref = initial.time;
   e.scale_ref = diameter_scale;
   e.set_constants();
@@ -1084,6 +1121,9 @@ Simulation Simulation::from_state(std::string_view state) {
   for (auto [name, v] : {std::pair<const char*, double>{"time", e->now}, {"t_ref", e->t_ref}, {"rate", e->rate},
                          {"rate_limit", e->rate_limit}})
     if (!std::isfinite(v)) bad(name, "is not finite");
+  for (double v : e->stats.kinetic_time_integral)
+    if (!(std::isfinite(v) && v >= 0)) bad("kinetic-energy time integral", "is not finite and >= 0");
+  e->kinetic_time = e->now;
   if (!(e->scale_ref > 0 && e->scale_ref <= 1)) bad("diameter scale " + format_number(e->scale_ref), "outside (0, 1]");
   e->set_constants();
   e->H.resize(n);

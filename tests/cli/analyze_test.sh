@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # `granmix analyze`: (1) a granmix trajectory holding every snapshot, analysed with the
-# sampler's blocks, gives the run's own summary.json values (T_S, T_L, chi_ij_contact, q4,
-# kurtosis) to round-off: one measurement code for both; every second frame gives them within
+# sampler's blocks, gives the run's own summary.json values (the snapshot T_S, T_L, chi_ij_contact,
+# q4, kurtosis) to round-off: one measurement code for both; every second frame gives them within
 # 2 sigma; (2) the same frames written by ASE (python3-ase) give the same results; (3) the
 # pipeline sample --trajectory -> analyze -> fit temperature --chi-model --free alpha recovers
 # the alpha of the runs within 0.01 (the Maxwellian theory's bias; docs/fitting.md §5).
@@ -18,9 +18,13 @@ import ase.io
 s = json.load(open("run/summary.json"))
 a = json.load(open("all.json"))["results"][0]
 ok = True
+# A trajectory holds snapshots: its temperatures are the sampler's snapshot estimates (the
+# sampler's own T_i are exact time averages between events, docs/sampler.md §6).
+snapshot_key = {"T_S": "T_S_snapshot", "T_L": "T_L_snapshot", "T": "T_snapshot"}
 for key in ("T_S", "T_L", "T", "chi_SS_contact", "chi_LS_contact", "chi_LL_contact", "q4", "q6", "psi6", "F_S1",
             "kurtosis_S", "kurtosis_L"):
-    for part, skey in (("mean", key), ("error", key + "_err")):
+    sk = snapshot_key.get(key, key)
+    for part, skey in (("mean", sk), ("error", sk + "_err")):
         if abs(a[key][part] - s[skey]) > 1e-12 * max(1.0, abs(s[skey])):
             print(f"FAIL: {key} {part}: analyze {a[key][part]} vs the sampler {s[skey]}"); ok = False
 if a["N"] != s["N"] or abs(a["phi"] - s["phi"]) > 1e-12: print("FAIL: N or phi"); ok = False

@@ -578,3 +578,44 @@ TEST_CASE("targeted runs: max-time ends a run that cannot reach its target, and 
   bad.max_time = 0.5;
   CHECK_THROWS_WITH(bad.validate(), Catch::Contains("max-time"));
 }
+
+TEST_CASE("time-averaged temperatures: exact between events, agree with the snapshots, smaller errors", "[sim][sampler][estimator]") {
+  // Issue 17 item 2: T_i from the engine's kinetic-energy integral (exact between events).
+  // (1) Elastic, no bath: the total K is conserved (the species exchange energy), so every
+  // interval average of the total equals the instantaneous T.
+  {
+    ModelParameters m;
+    m.alpha = {1, 1, 1};
+    m.gamma = 0;
+    SampleOptions o;
+    o.equilibrate = 0.2;
+    o.time = 2;
+    o.blocks = 4;
+    o.sample_interval = 0.1;
+    const SampleResult r = sample_fluid(m, 400, 0.6, 0.5, o, 3);
+    REQUIRE(r.series.size() == 20);
+    const double NS = static_cast<double>(r.N_S), NL = static_cast<double>(r.N_L);
+    for (const auto& row : r.series)
+      CHECK((NS * row.T_S_time_average + NL * row.T_L_time_average) / (NS + NL) == Approx(row.T).epsilon(1e-10));
+    CHECK(r.T.mean == Approx(r.T_snapshot[2].mean).epsilon(1e-10));
+  }
+  // (2) With the bath (seed's alpha): both estimators of the same run agree within errors, and
+  // at a snapshot interval longer than the correlation time the time average is the more
+  // precise one (it sees every instant, the snapshots one per interval).
+  ModelParameters m;
+  m.alpha = {0.94, 0.94, 0.94};
+  m.bath_temperature = 34.175;
+  SampleOptions o;
+  o.equilibrate = 2;
+  o.time = 60;
+  o.blocks = 12;
+  o.sample_interval = 1.0;
+  const SampleResult r = sample_fluid(m, 300, 0.5, 0.5, o, 8);
+  for (int s = 0; s < 2; ++s) {
+    const Estimate& t = s == 0 ? r.T_S : r.T_L;
+    const Estimate& snap = r.T_snapshot[s];
+    INFO("species " << s << ": time average " << t.mean << " +- " << t.error << ", snapshots " << snap.mean << " +- " << snap.error);
+    CHECK(std::abs(t.mean - snap.mean) <= 3.0 * snap.error);
+    CHECK(t.error < 0.8 * snap.error);
+  }
+}

@@ -48,8 +48,11 @@ inline constexpr const char* kTargetNames[5] = {"T_S", "T_L", "chi_SS", "chi_LS"
 using granmix::Estimate;  // core/statistics.hpp
 using granmix::EquilibratedSeries;
 
+// One production snapshot: the instantaneous T_S, T_L, T, q4, F_S1 at t, and the time averages
+// of T_S and T_L since the previous snapshot (from the engine's exact kinetic-energy integral).
 struct TimeSeriesRow {
   double t, T_S, T_L, T, q4, F_S1;
+  double T_S_time_average, T_L_time_average;
 };
 
 struct Profiles {
@@ -57,7 +60,10 @@ struct Profiles {
 };
 
 struct SampleResult {
+  // Time averages over the production (docs/sampler.md §6: the kinetic energy integrated exactly
+  // between events), errors over blocks; T_snapshot: the same from the snapshots alone.
   Estimate T_S, T_L, T;
+  std::array<Estimate, 3> T_snapshot;  // T_S, T_L, T
   // chi: the collision route (Eq. S4, block averages), what the kinetic theory
   // consumes; chi_contact: g_ij(r) pooled over the run, extrapolated to contact
   // (jackknife error over blocks); chi_difference = chi - chi_contact (jackknife).

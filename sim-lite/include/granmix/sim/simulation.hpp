@@ -22,6 +22,9 @@ struct CollisionStatistics {
   // Energy lost by species a in a-b collisions, by ordered pair 2a + b (SS, SL, LS, LL):
   // sum of m_a (v^2 - v'^2) / 2 (the error budget's per-collision loss, docs/sampler.md §5).
   std::array<double, 4> energy_loss{};
+  // Time integral of each species' kinetic energy, int K_a dt (S, L), exact between events (K
+  // changes only at collisions and kicks): the time-averaged temperatures of docs/sampler.md §6.
+  std::array<double, 2> kinetic_time_integral{};
   std::uint64_t guarded_elastic = 0;  // collisions made elastic by the collapse guard
   std::uint64_t kicks = 0;
   std::uint64_t list_updates = 0;  // neighbour-list rebuilds (docs/sampler.md §2)
