@@ -28,6 +28,7 @@ struct CoexistFlags {
   double strain_tolerance = 0.005;
   unsigned jobs = 0;
   std::string output;
+  std::string format = "json";
 };
 
 workflows::CoexistenceOptions coexistence_options(const CoexistFlags& f) {
@@ -58,7 +59,7 @@ int run_coexist(const CoexistFlags& f) {
   const workflows::CoexistenceSummary s = workflows::run_coexistence(model, sampling, coexistence_options(f), f.run.seed);
   nlohmann::json out = nlohmann::json::parse(s.to_json());
   out["provenance"] = provenance("coexist", coexist_parameters(f));
-  write_output(f.output, checked_dump(out, 2) + "\n");
+  write_output(f.output, render_result(out, f.format, "coexist"));
   std::cerr << s.BriefReport() << '\n';
   if (s.failed_replicas) std::cerr << "granmix coexist: " << s.failed_replicas << " replica(s) failed (see \"replicas\")\n";
   return s.failed_replicas == f.replicas ? kExitNoSolution : kExitOk;
@@ -168,7 +169,8 @@ void register_coexist(CLI::App& app, std::function<void(int)> set_exit) {
   f->run.N = 2000;
   CLI::App* sub = app.add_subcommand("coexist", "direct fluid-S1 coexistence: slab start, aligned profiles, densities, temperatures");
   add_coexist_flags(sub, f.get());
-  sub->add_option("--output,-o", f->output, "write the JSON here (atomically) instead of stdout");
+  sub->add_option("--output,-o", f->output, "write the result here (atomically) instead of stdout");
+  add_result_format(*sub, f->format);
   sub->callback([f, set_exit] { set_exit(run_guarded("coexist", [&] { return run_coexist(*f); })); });
 }
 

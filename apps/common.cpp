@@ -5,6 +5,7 @@
 #ifdef GRANMIX_HAVE_MPI
 #include <mpi.h>
 #endif
+#include <fmt/format.h>
 #include <toml++/toml.h>
 #include <unistd.h>
 
@@ -520,6 +521,52 @@ std::string checked_dump(const nlohmann::json& j, int indent) {
     throw std::runtime_error("internal error: the result holds a non-finite number at " + where +
                              "; nothing was written (please report this with the command line)");
   return j.dump(indent);
+}
+
+void add_result_format(CLI::App& sub, std::string& format) {
+  sub.add_option("--format", format, "json | table")->capture_default_str();
+}
+
+namespace {
+void flatten(const nlohmann::json& j, const std::string& prefix, std::vector<std::pair<std::string, std::string>>& rows) {
+  auto scalar = [](const nlohmann::json& v) {
+    if (v.is_number_float()) return fmt::format("{:.10g}", v.get<double>());
+    if (v.is_string()) return v.get<std::string>();
+    return v.dump();
+  };
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (prefix.empty() && it.key() == "provenance") continue;
+      flatten(it.value(), prefix.empty() ? it.key() : prefix + "/" + it.key(), rows);
+    }
+  } else if (j.is_array()) {
+    const bool numbers = std::all_of(j.begin(), j.end(), [](const nlohmann::json& v) { return v.is_number(); });
+    if (numbers && j.size() <= 8) {
+      std::string line;
+      for (const auto& v : j) line += (line.empty() ? "" : " ") + scalar(v);
+      rows.emplace_back(prefix, line);
+    } else if (numbers) {
+      rows.emplace_back(prefix, fmt::format("[{} values: use --format json]", j.size()));
+    } else {
+      for (std::size_t k = 0; k < j.size(); ++k) flatten(j[k], prefix + "/" + std::to_string(k), rows);
+    }
+  } else {
+    rows.emplace_back(prefix, scalar(j));
+  }
+}
+}  // namespace
+
+std::string render_result(const nlohmann::json& result, const std::string& format, const std::string& command) {
+  if (format == "json") return checked_dump(result, 2) + "\n";
+  if (format != "table") throw ParameterError("format", format, "{json, table}");
+  checked_dump(result, -1);  // the same refusal of non-finite numbers as the JSON
+  std::vector<std::pair<std::string, std::string>> rows;
+  flatten(result, "", rows);
+  std::size_t width = 0;
+  for (const auto& r : rows) width = std::max(width, r.first.size());
+  std::string out = fmt::format("# granmix {} {}\n", granmix::version(), command);
+  for (const auto& r : rows) out += fmt::format("{:<{}}  {}\n", r.first, width, r.second);
+  return out;
 }
 
 int report_error(const std::string& command, const std::exception& e, int code) {

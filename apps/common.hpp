@@ -136,6 +136,13 @@ using DirectoryLock = granmix::FileLock;
 // Writes text to stdout if `path` is empty, else granmix::write_file_atomically(path, text).
 void write_output(const std::string& path, const std::string& text);
 
+// `--format json|table` of a subcommand whose result is one JSON object (hcs, fit, coexist):
+// adds the option (default json) and renders the result in the chosen form. The table is the
+// JSON flattened to aligned `key/subkey  value` lines (arrays of up to 8 numbers inline, longer
+// ones as their length), under a `# granmix VERSION COMMAND` line; provenance stays in the JSON.
+void add_result_format(CLI::App& sub, std::string& format);
+std::string render_result(const nlohmann::json& result, const std::string& format, const std::string& command);
+
 // Runs a subcommand body, mapping library exceptions to messages and exit codes.
 template <class F>
 int run_guarded(const std::string& command, F&& body);

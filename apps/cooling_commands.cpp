@@ -23,6 +23,7 @@ struct CoolingFlags {
   std::optional<double> from_gamma;
   std::string times = "0:10:11";
   std::string output;
+  std::string format;   // hcs: json | table (default json); relax: csv | json | table (default csv)
   bool sonine = false;  // hcs only
 };
 
@@ -63,7 +64,7 @@ int run_hcs(const CoolingFlags& f) {
     j["a2_S"] = s.cumulants[0];
     j["a2_L"] = s.cumulants[1];
   }
-  write_output(f.output, checked_dump(j, 2) + "\n");
+  write_output(f.output, render_result(j, f.format, "hcs"));
   return kExitOk;
 }
 
@@ -91,12 +92,24 @@ int run_relax(const CoolingFlags& f) {
   parameters["from_gamma"] = before.gamma;
   parameters["times"] = f.times;
   f.chi.record(parameters);
-  std::ostringstream out;
-  out << "# " << provenance("relax", parameters).dump() << '\n' << "t,T_S,T_L,T\n";
+  if (f.format != "csv" && f.format != "json" && f.format != "table")
+    throw ParameterError("format", f.format, "{csv, json, table}");
   const double xs = mixture.number_fraction(theory::kSmall);
-  for (size_t k = 0; k < history.times.size(); ++k) {
-    const auto& T = history.temperatures[k];
-    out << fmt::format("{},{},{},{}\n", history.times[k], T[0], T[1], xs * T[0] + (1 - xs) * T[1]);
+  std::vector<double> TS, TL, T;
+  for (const auto& Tk : history.temperatures)
+    TS.push_back(Tk[0]), TL.push_back(Tk[1]), T.push_back(xs * Tk[0] + (1 - xs) * Tk[1]);
+  std::ostringstream out;
+  if (f.format == "json") {
+    const nlohmann::json j = {{"t", history.times}, {"T_S", TS}, {"T_L", TL}, {"T", T},
+                              {"provenance", provenance("relax", parameters)}};
+    out << checked_dump(j, 2) << '\n';
+  } else {
+    const bool csv = f.format == "csv";
+    out << "# " << provenance("relax", parameters).dump() << '\n'
+        << (csv ? "t,T_S,T_L,T\n" : fmt::format("{:>12} {:>14} {:>14} {:>14}\n", "t", "T_S", "T_L", "T"));
+    for (size_t k = 0; k < history.times.size(); ++k)
+      out << (csv ? fmt::format("{},{},{},{}\n", history.times[k], TS[k], TL[k], T[k])
+                  : fmt::format("{:>12.6g} {:>14.8g} {:>14.8g} {:>14.8g}\n", history.times[k], TS[k], TL[k], T[k]));
   }
   write_output(f.output, out.str());
   return kExitOk;
@@ -112,6 +125,8 @@ void register_cooling(CLI::App& app, std::function<void(int)> set_exit) {
   sub->add_option("--phi", hcs->phi, "area fraction")->capture_default_str();
   sub->add_flag("--sonine", hcs->sonine, "first Sonine correction (docs/kinetic-theory.md §8): T_S/T_L and a2_S, a2_L");
   sub->add_option("--output,-o", hcs->output, "write to this file (atomically) instead of stdout");
+  hcs->format = "json";
+  add_result_format(*sub, hcs->format);
   sub->callback([hcs, set_exit] { set_exit(run_guarded("hcs", [&] { return run_hcs(*hcs); })); });
 
   auto relax = std::make_shared<CoolingFlags>();
@@ -123,6 +138,8 @@ void register_cooling(CLI::App& app, std::function<void(int)> set_exit) {
   rsub->add_option("--from-gamma", relax->from_gamma, "friction before t = 0 (default --gamma)");
   rsub->add_option("--times", relax->times, "output times START:STOP:COUNT")->capture_default_str();
   rsub->add_option("--output,-o", relax->output, "write to this file (atomically) instead of stdout");
+  relax->format = "csv";
+  rsub->add_option("--format", relax->format, "csv | json | table")->capture_default_str();
   rsub->callback([relax, set_exit] { set_exit(run_guarded("relax", [&] { return run_relax(*relax); })); });
 }
 

@@ -33,6 +33,7 @@ struct FitFlags {
   std::string profile;
   double box_length = 0.0;
   std::string output;
+  std::string format = "json";
   bool override_table_model = false;
   bool strict = false;  // a quality warning (data reject the model, ill-conditioned, no convergence) exits 3
 };
@@ -109,7 +110,7 @@ int run_fit_chi(FitFlags f) {
   j["provenance"] = provenance("fit chi", parameters);
   const bool warned = s.ill_conditioned || s.rejected;
   if (warned) std::cerr << "granmix fit chi: warning: " << s.warning << '\n';
-  write_output(f.output, checked_dump(j, 2) + "\n");
+  write_output(f.output, render_result(j, f.format, "fit chi"));
   return exit_for(f, warned, "fit chi");
 }
 
@@ -235,7 +236,7 @@ int run_fit_temperature(FitFlags f) {
                      {"chi_source", measured_chi ? "the table's chi_ij columns" : "theory model " + (f.chi_model == "" ? "default" : f.chi_model) + " (s1 rows: s1-cell)"},
                      {"coexistence_profile", f.coexistence_profile}, {"map", f.map}});
   j["provenance"] = provenance("fit temperature", parameters);
-  write_output(f.output, checked_dump(j, 2) + "\n");
+  write_output(f.output, render_result(j, f.format, "fit temperature"));
   return exit_for(f, warned, "fit temperature");
 }
 
@@ -260,7 +261,7 @@ int run_fit_profile(const FitFlags& f) {
                       {"model", "phi_liq + (phi_sol - phi_liq)/2 [tanh((x - x1)/w) - tanh((x - x2)/w)]"}};
   if (!p.warning.empty()) std::cerr << "granmix fit profile: warning: " << p.warning << '\n';
   j["provenance"] = provenance("fit profile", {{"profile", f.profile}, {"box_length", f.box_length}, {"map", f.map}});
-  write_output(f.output, checked_dump(j, 2) + "\n");
+  write_output(f.output, render_result(j, f.format, "fit profile"));
   if (!p.converged) return kExitNoSolution;
   return exit_for(f, !p.warning.empty(), "fit profile");
 }
@@ -272,7 +273,8 @@ void register_fit(CLI::App& app, std::function<void(int)> set_exit) {
   fit->require_subcommand(1);
   auto common = [](CLI::App* sub, FitFlags& f) {
     sub->add_option("--map", f.map, "NAME=COLUMN: read quantity NAME from COLUMN (your own tables)");
-    sub->add_option("--output,-o", f.output, "write the JSON here (atomically) instead of stdout");
+    sub->add_option("--output,-o", f.output, "write the result here (atomically) instead of stdout");
+    add_result_format(*sub, f.format);
     sub->add_flag("--strict", f.strict,
                   "a quality warning (the data reject the model: p < 1e-3; ill-conditioned; no convergence) exits 3");
   };

@@ -61,6 +61,9 @@ if(GRANMIX_BUILD_APPS)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fuzz_inputs_test.sh $<TARGET_FILE:granmix>
                    ${CMAKE_CURRENT_SOURCE_DIR}/data)
   set_tests_properties(cli/fuzz_every_text_input PROPERTIES TIMEOUT 900)
+  add_test(NAME cli/result_formats_json_table
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/result_formats_test.sh $<TARGET_FILE:granmix>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data)
   add_test(NAME cli/error_budget_one_row
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/error_budget_test.sh $<TARGET_FILE:granmix>
                    ${PROJECT_SOURCE_DIR}/scripts/error_budget.py)

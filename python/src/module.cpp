@@ -480,17 +480,33 @@ PYBIND11_MODULE(_granmix, m) {
 
   py::class_<sim::SampleOptions>(m, "SampleOptions", "Equilibration, production, sampling, blocks (docs/sampler.md §6).")
       .def(py::init([](double equilibrate, double time, double sample_interval, int blocks, double rc,
-                       double checkpoint_every, std::string checkpoint_path, double profile_bin) {
+                       double checkpoint_every, std::string checkpoint_path, double profile_bin, py::object target_error,
+                       double max_time) {
              sim::SampleOptions o;
              o.equilibrate = equilibrate, o.time = time, o.sample_interval = sample_interval, o.blocks = blocks;
              o.order_cutoff = rc, o.checkpoint_every = checkpoint_every, o.checkpoint_path = checkpoint_path;
              o.profile_bin = profile_bin;
+             // target_error: one relative error for every key, or {key: error} (docs/sampler.md §6a).
+             if (py::isinstance<py::dict>(target_error)) {
+               for (auto [key, value] : target_error.cast<py::dict>()) {
+                 const std::string k = key.cast<std::string>();
+                 int i = 0;
+                 while (i < 5 && k != sim::kTargetNames[i]) ++i;
+                 if (i == 5) throw ParameterError("target_error", k, "keys T_S, T_L, chi_SS, chi_LS, chi_LL");
+                 o.target_error[i] = value.cast<double>();
+               }
+             } else if (!target_error.is_none()) {
+               o.target_error.fill(target_error.cast<double>());
+             }
+             if (o.targeted()) o.max_time = max_time > 0 ? max_time : 10.0 * time;
              o.validate();
              return o;
            }),
            py::arg("equilibrate") = 5.0, py::arg("time") = 20.0, py::arg("sample_interval") = 0.1, py::arg("blocks") = 10,
            py::arg("rc") = 1.25, py::arg("checkpoint_every") = 0.0, py::arg("checkpoint_path") = "",
-           py::arg("profile_bin") = 2.2);
+           py::arg("profile_bin") = 2.2, py::arg("target_error") = py::none(), py::arg("max_time") = 0.0,
+           "target_error: a relative standard error for T_S, T_L, chi_SS, chi_LS, chi_LL, or a dict per key; the run "
+           "then lasts from `time` to `max_time` (default 10 x time) as the stopping rule decides (docs/sampler.md §6a)");
 
   py::class_<sim::Sampler>(m, "Sampler", "Compute object: Sampler(simulation, options).run() -> dict of averages.")
       .def(py::init([](const sim::Simulation& s, const sim::SampleOptions& o) {
@@ -513,7 +529,22 @@ PYBIND11_MODULE(_granmix, m) {
               r = s.run();
             }
             py::dict d;
-            d["T_S"] = estimate(r.T_S), d["T_L"] = estimate(r.T_L), d["T"] = estimate(r.T);
+            d["T_S"] = estimate(r.T_S), d["T_L"] = estimate(r.T_L), d["T"] = estimate(r.T);  // time averages
+            d["T_S_snapshot"] = estimate(r.T_snapshot[0]), d["T_L_snapshot"] = estimate(r.T_snapshot[1]);
+            d["T_snapshot"] = estimate(r.T_snapshot[2]);
+            if (r.target.active) {
+              py::dict keys;
+              for (int k = 0; k < 5; ++k)
+                keys[sim::kTargetNames[k]] = py::dict(
+                    py::arg("target") = r.target.target[k], py::arg("relative_error") = r.target.relative_error[k],
+                    py::arg("correlation_time") = r.target.correlation_time[k],
+                    py::arg("effective_samples") = r.target.effective_samples[k]);
+              d["target"] = py::dict(py::arg("reached") = r.target.reached,
+                                     py::arg("equilibration_time") = r.target.equilibration_time,
+                                     py::arg("blocks_used") = r.target.blocks_used,
+                                     py::arg("production_time") = r.production_end - r.production_start,
+                                     py::arg("keys") = keys);
+            }
             const char* pairs[3] = {"SS", "LS", "LL"};
             for (int p = 0; p < 3; ++p) {
               // chi_ij: collision route (what the theory consumes); chi_ij_contact: g_ij(sigma_ij+).

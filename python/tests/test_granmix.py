@@ -75,6 +75,23 @@ def test_sampler_matches_the_cli_bit_for_bit(tmp_path):
     assert r["T_S"]["mean"] == j["T_S"] and r["T_L"]["error"] == j["T_L_err"]
     assert r["chi_LL"]["mean"] == j["chi_LL"] and r["chi_LL_contact"]["mean"] == j["chi_LL_contact"] and r["collisions"] == j["collisions"]
     assert r["series"].shape[1] == 8 and len(r["profiles"]["phi"]) > 0
+    assert r["T_S_snapshot"]["mean"] == j["T_S_snapshot"] and "target" not in r
+
+
+def test_targeted_sampler_matches_the_cli(tmp_path):
+    # docs/sampler.md §6a: the same stopping rule and the same numbers as `granmix sample --target`.
+    m = g.ModelParameters(alpha=0.94, Tb=34.175)
+    c = g.make_fluid(m, 300, 0.5, temperature=34.175, seed=4)
+    opts = g.SampleOptions(equilibrate=0.5, time=2.0, sample_interval=0.05, blocks=4,
+                           target_error={"T_S": 0.01, "T_L": 0.01, "chi_LL": 0.01}, max_time=40.0)
+    r = g.Sampler(m, c, 4, opts).run()
+    t = r["target"]
+    assert t["reached"] and t["keys"]["chi_LL"]["relative_error"] <= 0.01 and t["keys"]["chi_SS"]["target"] == 0
+    assert t["production_time"] >= 2.0
+    with pytest.raises(g.ParameterError, match="target_error"):
+        g.SampleOptions(target_error={"chi_XX": 0.1})
+    with pytest.raises(g.ParameterError, match="max-time"):
+        g.SampleOptions(time=2.0, target_error=0.01, max_time=1.0)
 
 
 def test_simulation_object_arrays_and_checkpoint(tmp_path):

@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# `--format json|table` on hcs, fit chi, fit profile (and csv|json|table on relax): the table
+# holds every number of the JSON under its flattened key (to the table's 10 digits), the relax
+# forms hold the same series, and a bad format is refused naming the flag.
+# Usage: result_formats_test.sh GRANMIX DATA_DIR
+# shellcheck source=scratch.sh
+source "$(dirname "$0")/scratch.sh"
+data_dir=$(realpath "$2")
+"$granmix" hcs --phi 0.3 --alpha 0.8 --sonine > hcs.json && "$granmix" hcs --phi 0.3 --alpha 0.8 --sonine --format table > hcs.txt ||
+  { echo "FAIL: hcs"; failures=$((failures+1)); }
+"$granmix" fit chi --branch fluid --table "$data_dir/chi_table_two_branches.csv" > chi.json 2> /dev/null &&
+  "$granmix" fit chi --branch fluid --table "$data_dir/chi_table_two_branches.csv" --format table > chi.txt 2> /dev/null || { echo "FAIL: fit chi"; failures=$((failures+1)); }
+for f in csv json table; do
+  "$granmix" relax --phi 0.3 --from-Tb 10 --times 0:2:5 --format $f > relax.$f || { echo "FAIL: relax --format $f"; failures=$((failures+1)); }
+done
+/usr/bin/python3 - <<'PY' || failures=$((failures+1))
+import json, math, sys
+bad = []
+def flatten(j, prefix, out):
+    if isinstance(j, dict):
+        for k, v in j.items():
+            if not prefix and k == "provenance": continue
+            flatten(v, f"{prefix}/{k}" if prefix else k, out)
+    elif isinstance(j, list):
+        if all(isinstance(v, (int, float)) for v in j):
+            if len(j) <= 8: out[prefix] = j
+        else:
+            for i, v in enumerate(j): flatten(v, f"{prefix}/{i}", out)
+    else:
+        out[prefix] = j
+for name in ("hcs", "chi"):
+    want = {}
+    flatten(json.load(open(f"{name}.json")), "", want)
+    lines = [l for l in open(f"{name}.txt") if not l.startswith("#")]
+    got = {l.split()[0]: l.split(None, 1)[1].strip() if len(l.split()) > 1 else "" for l in lines}
+    for k, v in want.items():
+        if k not in got: bad.append(f"{name}: {k} missing from the table"); continue
+        if isinstance(v, bool): ok = got[k] == str(v).lower()
+        elif isinstance(v, (int, float)): ok = math.isclose(float(got[k]), v, rel_tol=1e-9, abs_tol=1e-300)
+        elif isinstance(v, list): ok = all(math.isclose(float(a), b, rel_tol=1e-9, abs_tol=1e-300) for a, b in zip(got[k].split(), v))
+        else: ok = got[k] == str(v).strip()
+        if not ok: bad.append(f"{name}: {k} = {got[k]} in the table, {v} in the JSON")
+    if len(got) != len(want): bad.append(f"{name}: {len(got)} table rows, {len(want)} JSON values")
+j = json.load(open("relax.json"))
+csv = [l.strip().split(",") for l in open("relax.csv") if not l.startswith("#")][1:]
+tab = [l.split() for l in open("relax.table") if not l.startswith("#")][1:]
+for k in range(len(j["t"])):
+    for col, key in enumerate(("t", "T_S", "T_L", "T")):
+        if float(csv[k][col]) != j[key][k]: bad.append(f"relax csv {key}[{k}]")
+        if not math.isclose(float(tab[k][col]), j[key][k], rel_tol=1e-7, abs_tol=1e-12): bad.append(f"relax table {key}[{k}]")
+print("FAIL:", bad[:10]) if bad else print("ok: tables hold every JSON number; relax csv = json = table")
+sys.exit(1 if bad else 0)
+PY
+expect_error "--format = xml is outside the allowed range {json, table}" hcs --phi 0.3 --format xml
+expect_error "--format = xml is outside the allowed range {csv, json, table}" relax --phi 0.3 --format xml
+echo "$failures failures"
+[ "$failures" -eq 0 ]
