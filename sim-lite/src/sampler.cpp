@@ -498,7 +498,10 @@ Sampler Sampler::resume(const std::string& path) {
 const Simulation& Sampler::simulation() const { return state_->sim; }
 const SampleOptions& Sampler::options() const { return state_->options; }
 void Sampler::stop_after_checkpoints(int count) { state_->stop_after = count; }
-void Sampler::set_stop_flag(const std::atomic<bool>* flag) { state_->stop_flag = flag; }
+void Sampler::set_stop_flag(const std::atomic<bool>* flag) {
+  state_->stop_flag = flag;
+  state_->sim.set_interrupt_flag(flag);  // so a long stretch between snapshots ends promptly too
+}
 
 void Sampler::set_frame_callback(int every, FrameCallback frame) {
   if (every < 0) throw ParameterError("trajectory-every", std::to_string(every), "[0, inf) snapshots");
@@ -529,6 +532,7 @@ SampleResult Sampler::run(const ProgressCallback& progress) {
     const double t_ckpt = ce > 0 ? s.checkpoint_time(s.checkpoints_done + 1) : INFINITY;
     if (t_ckpt < milestone) {
       s.sim.run_until(t_ckpt);
+      if (s.sim.interrupted()) continue;  // the stop flag: handled at the top of the loop
       s.sim.resynchronize();  // part of the trajectory, in resumed and uninterrupted runs alike
       ++s.checkpoints_done;
       if (s.in_production) s.production_wall += std::chrono::duration<double>(clock::now() - wall_start).count();
@@ -540,6 +544,7 @@ SampleResult Sampler::run(const ProgressCallback& progress) {
       continue;
     }
     s.sim.run_until(milestone);
+    if (s.sim.interrupted()) continue;
     if (!s.in_production) {
       s.in_production = true;
       s.blocks.emplace_back();

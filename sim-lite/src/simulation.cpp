@@ -146,6 +146,8 @@ struct Simulation::Engine {
   // int K dt up to kinetic_time.
   double kinetic[2]{};
   double kinetic_time = 0.0;
+  const std::atomic<bool>* interrupt = nullptr;  // see Simulation::set_interrupt_flag
+  bool interrupted = false;
   double rate_limit = 2e5;  // collisions per particle per sigma_L / thermal_speed()
   std::uint64_t events_since_check = 0, collisions_at_check = 0;
   double time_at_check = 0.0;
@@ -733,6 +735,7 @@ struct Simulation::Engine {
     if (rate > 0.0 && scale_at(t_stop) > 1.0 + 1e-12)
       throw ParameterError("time", t_stop, "[now, " + std::to_string(t_ref + (1.0 - scale_ref) / rate) +
                                                 "]: the growing disks would exceed their full size");
+    interrupted = false;
     while (true) {
       if (next_event_time() > t_stop) break;
       const std::int32_t i = next_event_particle();
@@ -778,7 +781,14 @@ struct Simulation::Engine {
           predict(i);
           queue_update(i);
       }
-      if (++events_since_check >= (1u << 20)) check_rate();
+      if (++events_since_check >= (1u << 20)) {
+        check_rate();
+        if (interrupt && interrupt->load()) {
+          interrupted = true;  // stop at this event's time; the caller decides what to do
+          integrate_kinetic();
+          return;
+        }
+      }
       if (++events_since_renumber >= renumber_every()) renumber();
     }
     now = t_stop;
@@ -907,6 +917,8 @@ Simulation::Simulation(const ModelParameters& model, const Configuration& initia
 }
 
 void Simulation::run_until(double t) { engine_->run_until(t); }
+void Simulation::set_interrupt_flag(const std::atomic<bool>* flag) { engine_->interrupt = flag; }
+bool Simulation::interrupted() const { return engine_->interrupted; }
 double Simulation::time() const { return engine_->now; }
 std::uint64_t Simulation::seed() const { return engine_->seed; }
 const ModelParameters& Simulation::model() const { return engine_->model; }

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # SIGTERM / SIGINT end a `granmix sample` run cleanly: a checkpoint is written at the next
 # snapshot, the exit code is 128 + signal, the message says how to continue, and
-# `--resume` finishes the run (docs/sampler.md §7).
+# `--resume` finishes the run (docs/sampler.md §7); between far-apart snapshots the engine
+# itself stops within 2^20 events.
 # Usage: signal_test.sh GRANMIX
 # shellcheck source=scratch.sh
 source "$(dirname "$0")/scratch.sh"
@@ -29,5 +30,18 @@ sys.exit(0 if all(math.isfinite(j[k]) and j[k] > 0 for k in ('T_S', 'T_L', 'chi_
       { echo "FAIL: the resumed run's summary"; failures=$((failures+1)); }
   fi
 done
+# Snapshots far apart (every 50 time units, seconds of wall time each): the signal is honoured
+# inside the stretch (the engine polls the flag every 2^20 events), not at the next snapshot.
+"$granmix" sample --N 6000 --phi 0.6 --equilibrate 0 --time 200 --blocks 2 --sample-interval 50 --seed 4 \
+  --out rlong > /dev/null 2> errlong.txt &
+pid=$!
+for _ in $(seq 200); do [ -e rlong/run.json ] && break; sleep 0.05; done
+sleep 1
+kill -TERM "$pid"
+wait "$pid"; rc=$?
+[ "$rc" -eq 143 ] || { echo "FAIL: long stretch: exit $rc"; failures=$((failures+1)); }
+t_stop=$(sed -n 's/.*checkpoint written at t = \([0-9.e+-]*\)).*/\1/p' errlong.txt)
+/usr/bin/python3 -c "import sys; sys.exit(0 if 0 < float(sys.argv[1]) < 50 else 1)" "${t_stop:-nan}" ||
+  { echo "FAIL: the stop waited for the snapshot at t = 50: $(cat errlong.txt)"; failures=$((failures+1)); }
 echo "$failures failures"
 [ "$failures" -eq 0 ]

@@ -4,6 +4,7 @@
 // per particle every bath_interval at a particle-specific phase, each kick an
 // event of its own (so a kick re-predicts one particle, not all N).
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -46,6 +47,10 @@ class Simulation {
 
   // Runs the dynamics up to time t >= time().
   void run_until(double t);
+  // When *flag becomes true, run_until returns early (within 2^20 events, well under a second)
+  // at the current event time, and interrupted() says so until the next run_until. Not saved.
+  void set_interrupt_flag(const std::atomic<bool>* flag);
+  bool interrupted() const;
   double time() const;
   std::uint64_t seed() const;
   const ModelParameters& model() const;
