@@ -33,6 +33,17 @@ SampleResult sample_fluid(const ModelParameters& m, std::size_t N, double phi, d
   Sampler sampler(std::move(sim), o);
   return sampler.run();
 }
+SampleOptions sample_options(double equilibrate, double time, int blocks, double sample_interval) {
+  SampleOptions o;
+  o.equilibrate = equilibrate, o.time = time, o.blocks = blocks, o.sample_interval = sample_interval;
+  return o;
+}
+ModelParameters seed_model(double alpha = 0.94, double Tb = 34.175) {
+  ModelParameters m;
+  m.alpha = {alpha, alpha, alpha};
+  m.bath_temperature = Tb;
+  return m;
+}
 bool within(const Estimate& e, double truth, double sigmas, double relative = 0.0) {
   return std::abs(e.mean - truth) <= sigmas * e.error + relative * std::abs(truth);
 }
@@ -462,14 +473,8 @@ TEST_CASE("targeted runs: errors are honest over 20 seeds, and the run stops at 
   // rule at 1 % on T_S, T_L and chi_ij. The spread of their T_S (and chi_LL) means must match
   // the errors they report within 30 % (the sample standard deviation of 20 values is itself
   // uncertain by ~16 %), and every run must report reaching its target.
-  ModelParameters m;
-  m.alpha = {0.94, 0.94, 0.94};
-  m.bath_temperature = 34.175;
-  SampleOptions o;
-  o.equilibrate = 0.5;
-  o.time = 2;
-  o.blocks = 4;
-  o.sample_interval = 0.05;
+  const ModelParameters m = seed_model();
+  SampleOptions o = sample_options(0.5, 2, 4, 0.05);
   o.target_error.fill(0.01);
   o.max_time = 200;
   std::vector<double> TS, TS_err, chi, chi_err, production;
@@ -511,20 +516,12 @@ TEST_CASE("targeted run from 10 T_b: the detected equilibration keeps the mean w
   FluidOptions f;
   f.N = 400;
   f.area_fraction = 0.3;
-  SampleOptions hot;
-  hot.equilibrate = 0;  // no equilibration asked for: the rule must find the transient itself
-  hot.time = 4;
-  hot.blocks = 8;
-  hot.sample_interval = 0.05;
+  SampleOptions hot = sample_options(0, 4, 8, 0.05);  // no equilibration: the rule must find the transient
   hot.target_error = {0.006, 0.006, 0, 0, 0};
   hot.max_time = 100;
   Simulation start(m, make_fluid(m, f, 10 * m.bath_temperature, 41), 41);
   const SampleResult r = Sampler(std::move(start), hot).run();
-  SampleOptions ref;
-  ref.equilibrate = 10;
-  ref.time = 200;
-  ref.blocks = 10;
-  ref.sample_interval = 0.05;
+  const SampleOptions ref = sample_options(10, 200, 10, 0.05);
   const SampleResult reference = sample_fluid(m, 400, 0.3, 0.5, ref, 42);
   INFO("equilibration found at " << r.target.equilibration_time << "; T_S " << r.T_S.mean << " +- " << r.T_S.error
                                  << " vs reference " << reference.T_S.mean << " +- " << reference.T_S.error);
@@ -543,11 +540,7 @@ TEST_CASE("targeted runs: max-time ends a run that cannot reach its target, and 
   f.N = 300;
   f.area_fraction = 0.5;
   const Configuration c = make_fluid(m, f, 25.0, 7);
-  SampleOptions o;
-  o.equilibrate = 0.5;
-  o.time = 1;
-  o.blocks = 4;
-  o.sample_interval = 0.05;
+  SampleOptions o = sample_options(0.5, 1, 4, 0.05);
   o.target_error = {0.0005, 0.0005, 0.002, 0, 0};  // unreachable within max_time
   o.max_time = 3;
   o.checkpoint_every = 0.6;
@@ -587,11 +580,7 @@ TEST_CASE("time-averaged temperatures: exact between events, agree with the snap
     ModelParameters m;
     m.alpha = {1, 1, 1};
     m.gamma = 0;
-    SampleOptions o;
-    o.equilibrate = 0.2;
-    o.time = 2;
-    o.blocks = 4;
-    o.sample_interval = 0.1;
+    const SampleOptions o = sample_options(0.2, 2, 4, 0.1);
     const SampleResult r = sample_fluid(m, 400, 0.6, 0.5, o, 3);
     REQUIRE(r.series.size() == 20);
     const double NS = static_cast<double>(r.N_S), NL = static_cast<double>(r.N_L);
@@ -602,14 +591,8 @@ TEST_CASE("time-averaged temperatures: exact between events, agree with the snap
   // (2) With the bath (seed's alpha): both estimators of the same run agree within errors, and
   // at a snapshot interval longer than the correlation time the time average is the more
   // precise one (it sees every instant, the snapshots one per interval).
-  ModelParameters m;
-  m.alpha = {0.94, 0.94, 0.94};
-  m.bath_temperature = 34.175;
-  SampleOptions o;
-  o.equilibrate = 2;
-  o.time = 60;
-  o.blocks = 12;
-  o.sample_interval = 1.0;
+  const ModelParameters m = seed_model();
+  SampleOptions o = sample_options(2, 60, 12, 1.0);
   const SampleResult r = sample_fluid(m, 300, 0.5, 0.5, o, 8);
   for (int s = 0; s < 2; ++s) {
     const Estimate& t = s == 0 ? r.T_S : r.T_L;
