@@ -5,7 +5,7 @@
 # one core. Prints a Markdown table: the production time the rule chose, the equilibration it
 # detected, the achieved relative errors, whether the target was reached, and the wall seconds.
 # Usage: bench/target_error_time.sh [GRANMIX]; env N (10000), TARGET (0.003), SEED (1),
-# TARGET_KEYS ("" = all five keys; e.g. "T_S T_L" for temperatures only).
+# TARGET_KEYS ("" = all five keys, chi_SS dropped on S1; e.g. "T_S T_L" for temperatures only).
 set -euo pipefail
 g=${1:-build/bin/granmix}
 N=${N:-10000}; TARGET=${TARGET:-0.003}; SEED=${SEED:-1}
@@ -21,9 +21,13 @@ echo "|---|---|---|---|---|---|---|---|---|---|---|"
 for point in fluid:0.05 fluid:0.2 fluid:0.4 fluid:0.6 fluid:0.75 fluid:0.8 s1:0.86 s1:0.88 s1:0.90; do
   branch=${point%%:*}; phi=${point##*:}
   init=(); [ "$branch" = s1 ] && init=(--init s1)
+  point_targets=("${targets[@]}")
+  # The S1 crystal has (almost) no S-S contacts: chi_SS there is 0 +- a few defects, not a
+  # quantity to measure to 0.3 % (the rule counts chi = 0 +- 0 as met, not 0.001 +- 0.0003).
+  if [ "$branch" = s1 ] && [ -z "${TARGET_KEYS:-}" ]; then point_targets+=(--target chi_SS=0); fi
   start=$(date +%s.%N)
   "$g" sample --q 0.476 --xs 0.5 --alpha 0.94 --Tb 34.175 --gamma 1 --N "$N" --phi "$phi" "${init[@]}" \
-    --equilibrate 2 --time 4 --blocks 8 --max-time 400 "${targets[@]}" --seed "$SEED" --out "$work/$branch-$phi" \
+    --equilibrate 2 --time 4 --blocks 8 --max-time 400 "${point_targets[@]}" --seed "$SEED" --out "$work/$branch-$phi" \
     > /dev/null 2> "$work/err"
   end=$(date +%s.%N)
   /usr/bin/python3 - "$work/$branch-$phi/summary.json" "$branch" "$phi" "$start" "$end" <<'PY'
