@@ -44,6 +44,21 @@ ModelParameters seed_model(double alpha = 0.94, double Tb = 34.175) {
   m.bath_temperature = Tb;
   return m;
 }
+// The 10 T_b start of the equilibration tests: N = 400, phi = 0.3, alpha = 0.9, T_b = 25,
+// dt = 0.005, velocities drawn at ten times the bath temperature.
+ModelParameters hot_start_model() {
+  ModelParameters m;
+  m.alpha = {0.9, 0.9, 0.9};
+  m.bath_temperature = 25;
+  m.bath_interval = 0.005;
+  return m;
+}
+Simulation hot_start(const ModelParameters& m, std::uint64_t seed) {
+  FluidOptions f;
+  f.N = 400;
+  f.area_fraction = 0.3;
+  return Simulation(m, make_fluid(m, f, 10 * m.bath_temperature, seed), seed);  // T = 10 T_b
+}
 bool within(const Estimate& e, double truth, double sigmas, double relative = 0.0) {
   return std::abs(e.mean - truth) <= sigmas * e.error + relative * std::abs(truth);
 }
@@ -281,20 +296,13 @@ TEST_CASE("equilibration detection on a run started at 10 T_b: the detected mean
   // Issue 17: started far from the steady state with no equilibration, the production's time series
   // is cut where it becomes stationary (core/statistics.hpp: the marginal-standard-error rule with the
   // statistical inefficiency); its mean lies within the errors of a 10x longer, equilibrated reference.
-  ModelParameters m;
-  m.alpha = {0.9, 0.9, 0.9};
-  m.bath_temperature = 25;
-  m.bath_interval = 0.005;
-  FluidOptions f;
-  f.N = 400;
-  f.area_fraction = 0.3;
+  const ModelParameters m = hot_start_model();
   SampleOptions hot;
   hot.equilibrate = 0;
   hot.time = 20;
   hot.sample_interval = 0.05;
   hot.blocks = 10;
-  Simulation start(m, make_fluid(m, f, 10 * m.bath_temperature, 31), 31);  // T = 10 T_b
-  const SampleResult r = Sampler(std::move(start), hot).run();
+  const SampleResult r = Sampler(hot_start(m, 31), hot).run();
   SampleOptions ref = hot;
   ref.equilibrate = 10;
   ref.time = 200;
@@ -509,18 +517,11 @@ TEST_CASE("targeted runs: errors are honest over 20 seeds, and the run stops at 
 }
 
 TEST_CASE("targeted run from 10 T_b: the detected equilibration keeps the mean within its error of a long run", "[sim][sampler][target]") {
-  ModelParameters m;
-  m.alpha = {0.9, 0.9, 0.9};
-  m.bath_temperature = 25;
-  m.bath_interval = 0.005;
-  FluidOptions f;
-  f.N = 400;
-  f.area_fraction = 0.3;
+  const ModelParameters m = hot_start_model();
   SampleOptions hot = sample_options(0, 4, 8, 0.05);  // no equilibration: the rule must find the transient
   hot.target_error = {0.006, 0.006, 0, 0, 0};
   hot.max_time = 100;
-  Simulation start(m, make_fluid(m, f, 10 * m.bath_temperature, 41), 41);
-  const SampleResult r = Sampler(std::move(start), hot).run();
+  const SampleResult r = Sampler(hot_start(m, 41), hot).run();
   const SampleOptions ref = sample_options(10, 200, 10, 0.05);
   const SampleResult reference = sample_fluid(m, 400, 0.3, 0.5, ref, 42);
   INFO("equilibration found at " << r.target.equilibration_time << "; T_S " << r.T_S.mean << " +- " << r.T_S.error
