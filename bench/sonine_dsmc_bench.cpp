@@ -1,6 +1,7 @@
 // Cost of the first Sonine correction relative to the Maxwellian solve (issue 15 goal: < 3x),
 // and DSMC collisions per second. Ratios are measured in one run (absolute times on shared
 // machines are noise). See bench/README.md.
+#include <algorithm>
 #include <chrono>
 #include <memory>
 #include <cstdio>
@@ -45,8 +46,15 @@ int main() {
                        lens->evaluate(seed, phi));
   }
   (void)sonine_steady_state(curve.front());  // build the polynomials once
-  const double t_max = time_per_call(curve, 5, [](const EnergyBalance& b) { return steady_state_temperatures(b).temperatures[0]; });
-  const double t_son = time_per_call(curve, 5, [](const EnergyBalance& b) { return sonine_steady_state(b).temperatures[0]; });
+  // Nine rounds, the two solves alternating; the best round of each (the machine's noise only ever
+  // adds time) and the range of the per-round ratios.
+  double t_max = 1e300, t_son = 1e300, ratio_lo = 1e300, ratio_hi = 0.0;
+  for (int round = 0; round < 9; ++round) {
+    const double m = time_per_call(curve, 2, [](const EnergyBalance& b) { return steady_state_temperatures(b).temperatures[0]; });
+    const double s = time_per_call(curve, 2, [](const EnergyBalance& b) { return sonine_steady_state(b).temperatures[0]; });
+    t_max = std::min(t_max, m), t_son = std::min(t_son, s);
+    ratio_lo = std::min(ratio_lo, s / m), ratio_hi = std::max(ratio_hi, s / m);
+  }
   // (b) A new mixture at every solve (random q, alpha): the polynomials are built each time.
   std::vector<EnergyBalance> random_points;
   std::mt19937_64 rng(42);
@@ -83,7 +91,8 @@ int main() {
   std::printf("Sonine solve parts: balance %.3g s, one residual %.3g s (Maxwellian residual %.3g s), %.2f Broyden iterations per solve\n",
               t_build, t_residual, t_max_residual, iterations / static_cast<double>(curve.size()));
   std::printf("Sonine vs Maxwellian steady state, per solve:\n");
-  std::printf("  T(phi) curve (polynomials cached):  Maxwellian %.3g s, Sonine %.3g s, ratio %.2f\n", t_max, t_son, t_son / t_max);
+  std::printf("  T(phi) curve (polynomials cached):  Maxwellian %.3g s, Sonine %.3g s, ratio %.2f (best rounds; per round %.2f-%.2f)\n",
+              t_max, t_son, t_son / t_max, ratio_lo, ratio_hi);
   std::printf("  new mixture every solve (cold):     Maxwellian %.3g s, Sonine %.3g s, ratio %.1f\n", t_max_cold, t_son_cold,
               t_son_cold / t_max_cold);
 

@@ -132,6 +132,28 @@ McEstimate monte_carlo_correction(const EnergyBalance& b, int i, int j, const Te
 }
 }  // namespace
 
+TEST_CASE("the solver's eliminated residual equals the general path (a_i solved, then Eq. 14)", "[sonine]") {
+  // eliminated_time_derivative has a fast path (prefactors folded in, one square root for both
+  // cross pairs, tree-shaped sums); stationary_cumulants + time_derivative go pair by pair.
+  for (const Driving d : {Driving{DrivingModel::langevin, 1.0, 25.0}, Driving{DrivingModel::langevin, 0.05, 3.0},
+                          Driving{DrivingModel::white_noise, 0.7, 25.0}}) {
+    const EnergyBalance b = balance_for(0.476, 0.3, 0.2, {0.6, 0.75, 0.9}, 0.4, {1.4, 1.8, 2.3}, d);
+    const SonineBalance s(b);
+    for (const Temperatures T : {Temperatures{7.0, 11.0}, Temperatures{0.3, 40.0}, Temperatures{25.0, 1.0}}) {
+      SonineCoefficients a_fast{};
+      const Temperatures F_fast = s.eliminated_time_derivative(T, &a_fast);
+      const SonineCoefficients a_ref = s.stationary_cumulants(T);
+      const Temperatures F_ref = s.time_derivative(T, a_ref);
+      const double scale = std::abs(b.collisional_loss_rate(0, T)) + std::abs(b.collisional_loss_rate(1, T));
+      for (int i = 0; i < 2; ++i) {
+        INFO("T = (" << T[0] << ", " << T[1] << "), species " << i);
+        CHECK(a_fast[i] == Approx(a_ref[i]).epsilon(1e-10).margin(1e-14));  // a 2 x 2 solve, far from steady state
+        CHECK(std::abs(F_fast[i] - F_ref[i]) <= 1e-12 * scale);
+      }
+    }
+  }
+}
+
 TEST_CASE("Sonine collision moments agree with a Monte Carlo over Gaussian-plus-Sonine distributions", "[sonine][physics]") {
   // Unequal masses and temperatures, per-pair restitution, non-additive sigma_LS.
   const EnergyBalance b = balance_for(0.476, 0.5, 0.3, {0.6, 0.8, 0.9}, 0.3, {1.3, 1.7, 2.1});

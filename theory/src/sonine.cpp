@@ -122,7 +122,7 @@ using PairPolynomials = std::array<std::array<double, kLambdaNodes>, 6>;
 // mixtures, built once per process by quadrature at the nodes (the B powers only when first needed).
 constexpr int kBPowers = 5;
 struct UniversalTable {
-  // c[q][m][l]: part q (second c0, ci, cj; fourth c0, ci, cj), T_m(t), T_l(u), at one power of B.
+  // c[q][k][l]: part q (second c0, ci, cj; fourth c0, ci, cj), t^k, T_l(u), at one power of B.
   using Slice = std::array<std::array<std::array<double, kANodes>, kLambdaNodes>, 6>;
   std::array<Slice, kBPowers> c{};
   explicit UniversalTable(int powers) {
@@ -182,6 +182,24 @@ struct UniversalTable {
                        std::cos(std::numbers::pi * n * (l + 0.5) / kANodes);
             c[p][q][m][n] = (m == 0 ? 1.0 : 2.0) * (n == 0 ? 1.0 : 2.0) * sum / (kLambdaNodes * kANodes);
           }
+    // The t direction from Chebyshev series to powers of t (t in [-1, 1], degree 6: well
+    // conditioned), once here, so that a pair's polynomials for a new A are one contraction over u
+    // and a residual evaluates every polynomial with one set of powers of t.
+    double T[kLambdaNodes][kLambdaNodes] = {};  // T[m][k]: coefficient of t^k in T_m(t)
+    T[0][0] = 1.0;
+    T[1][1] = 1.0;
+    for (int m = 2; m < kLambdaNodes; ++m)
+      for (int k = 0; k < kLambdaNodes; ++k) T[m][k] = (k > 0 ? 2.0 * T[m - 1][k - 1] : 0.0) - T[m - 2][k];
+    for (int p = 0; p < powers; ++p)
+      for (int q = 0; q < 6; ++q) {
+        const auto chebyshev = c[p][q];
+        for (int k = 0; k < kLambdaNodes; ++k)
+          for (int n = 0; n < kANodes; ++n) {
+            double sum = 0.0;
+            for (int m = 0; m < kLambdaNodes; ++m) sum += chebyshev[m][n] * T[m][k];
+            c[p][q][k][n] = sum;
+          }
+      }
   }
 };
 
@@ -192,7 +210,7 @@ const UniversalTable& universal_table(bool with_delta) {
   return delta;
 }
 
-// Chebyshev coefficients in t = 2 lambda - 1 of the six linear parts for one A, per power of B.
+// Coefficients of t^k, t = 2 lambda - 1, of the six linear parts for one A, per power of B.
 std::array<PairPolynomials, kBPowers> pair_polynomials(double A, bool with_delta) {
   const UniversalTable& U = universal_table(with_delta);
   const double u = A - 1.0;
@@ -216,40 +234,32 @@ std::array<PairPolynomials, kBPowers> pair_polynomials(double A, bool with_delta
 namespace {
 using PairTable = std::array<PairPolynomials, kBPowers>;
 
-// Chebyshev series -> coefficients of t^k (t in [-1, 1], degree 6: well conditioned), so that a
-// residual evaluates every polynomial as a dot product with one set of powers of t.
-PairTable to_monomials(const PairTable& chebyshev_table, int powers) {
-  double T[kLambdaNodes][kLambdaNodes] = {};  // T[m][k]: coefficient of t^k in T_m(t)
-  T[0][0] = 1.0;
-  T[1][1] = 1.0;
-  for (int m = 2; m < kLambdaNodes; ++m)
-    for (int k = 0; k < kLambdaNodes; ++k) T[m][k] = (k > 0 ? 2.0 * T[m - 1][k - 1] : 0.0) - T[m - 2][k];
-  PairTable out{};
-  for (int p = 0; p < powers; ++p)
-    for (int q = 0; q < 6; ++q)
-      for (int k = 0; k < kLambdaNodes; ++k) {
-        double c = 0.0;
-        for (int m = 0; m < kLambdaNodes; ++m) c += chebyshev_table[p][q][m] * T[m][k];
-        out[p][q][k] = c;
-      }
-  return out;
-}
-
-// The last few pair tables by (A, Delta model or not), per thread: a T(phi) curve, a fit or a scan
-// reuses the same A at every point, so a balance costs a lookup and a copy.
-const std::shared_ptr<const PairTable>& cached_pair_table(double A, bool with_delta) {
+// The last few balances' pair tables by (A of SS, SL, LS, LL; Delta model or not), per thread: a
+// T(phi) curve, a fit or a scan reuses the same A's at every point, so a balance costs a lookup and
+// one reference count (one shared_ptr for the four pairs: the atomic counts were a tenth of a solve).
+struct BalanceTables {
+  std::array<PairTable, 4> pair;  // index 2 i + j
+};
+const std::shared_ptr<const BalanceTables>& cached_balance_tables(const std::array<double, 4>& A, bool with_delta) {
   struct Entry {
-    double A = -1.0;
+    std::array<double, 4> A{};
     bool with_delta = false;
-    std::shared_ptr<const PairTable> table;
+    std::shared_ptr<const BalanceTables> tables;
   };
   thread_local std::array<Entry, 8> cache{};
   thread_local unsigned next = 0;
   for (const Entry& e : cache)
-    if (e.table && e.A == A && e.with_delta == with_delta) return e.table;
+    if (e.tables && e.A == A && e.with_delta == with_delta) return e.tables;
+  auto built = std::make_shared<BalanceTables>();
+  for (int k = 0; k < 4; ++k) {
+    int same = -1;  // self pairs usually share A = (1 + alpha)/2
+    for (int l = 0; l < k; ++l)
+      if (A[l] == A[k]) same = l;
+    built->pair[k] = same >= 0 ? built->pair[same] : pair_polynomials(A[k], with_delta);
+  }
   Entry& e = cache[next++ % cache.size()];
-  e = {A, with_delta, std::make_shared<const PairTable>(to_monomials(pair_polynomials(A, with_delta), with_delta ? kBPowers : 1))};
-  return e.table;
+  e = {A, with_delta, std::move(built)};
+  return e.tables;
 }
 
 inline double dot_powers(const std::array<double, kLambdaNodes>& c, const double (&tp)[kLambdaNodes]) {
@@ -263,22 +273,86 @@ SonineBalance::SonineBalance(const EnergyBalance& maxwellian) : maxwellian_(maxw
   const Mixture& m = maxwellian_.mixture();
   const double delta = maxwellian_.driving().delta;
   for (int i = 0; i < kSpecies; ++i) inverse_mass_[i] = 1.0 / m.mass(i);
+  std::array<double, 4> A{};
   for (int i = 0; i < kSpecies; ++i)
     for (int j = 0; j < kSpecies; ++j) {
       const double mu_ji = m.mass(j) / (m.mass(i) + m.mass(j));
-      const double A = mu_ji * (1.0 + maxwellian_.restitution()(i, j));
+      A[2 * i + j] = mu_ji * (1.0 + maxwellian_.restitution()(i, j));
       Pair& p = pair_[i][j];
       p.prefactor = maxwellian_.number_density(j) * m.contact_distance(i, j) * maxwellian_.contact_values()(i, j);
       p.delta_scale = 2.0 * mu_ji * delta;
       p.self = i == j;
-      // A reference into the per-thread cache, used at once (no reference-count traffic).
-      const std::shared_ptr<const PairTable>& table = cached_pair_table(A, delta > 0.0);
-      if (p.self)
-        for (int k = 0; k < 6; ++k) p.at_half[k] = (*table)[0][k][0];  // t = 0
-      else
-        p.poly = (*table)[0];
-      if (delta > 0.0) p.delta_poly = table;  // keeps every power of B
+      p.with_delta = delta > 0.0;
     }
+  const std::shared_ptr<const BalanceTables>& tables = cached_balance_tables(A, delta > 0.0);
+  tables_ = tables;
+  for (int i = 0; i < kSpecies; ++i)
+    for (int j = 0; j < kSpecies; ++j) {
+      Pair& p = pair_[i][j];
+      p.table = &tables->pair[2 * i + j];
+      for (int k = 0; k < 6; ++k) p.at_half[k] = (*p.table)[0][k][0];  // t = 0
+    }
+  if (delta == 0.0) {
+    for (int r = 0; r < 2; ++r) {
+      const Pair& p = pair_[r][1 - r];
+      for (int q = 0; q < 6; ++q)
+        for (int k = 0; k < kLambdaNodes; ++k)
+          fast_.cross[r][q][k] = p.prefactor * (*p.table)[0][q][k] * (r == 1 && k % 2 == 1 ? -1.0 : 1.0);
+    }
+    for (int i = 0; i < kSpecies; ++i) {
+      for (int q = 0; q < 6; ++q) fast_.self[i][q] = pair_[i][i].prefactor * pair_[i][i].at_half[q];
+      fast_.half_mass[i] = 0.5 * m.mass(i);
+    }
+    const Driving& d = maxwellian_.driving();
+    fast_.friction = d.model == DrivingModel::langevin ? 32.0 * d.gamma : 0.0;
+  }
+}
+
+// Eq. (35) on the hot path: the same sums as evaluate() + solve_cumulants() with the prefactors
+// folded in, one square root and one division for both cross pairs (s_SL = s_LS, t_LS = -t_SL).
+SonineCoefficients SonineBalance::fast_residual(const Temperatures& T, Temperatures& F) const {
+  const FastPath& f = fast_;
+  const double theta[2] = {T[0] * inverse_mass_[0], T[1] * inverse_mass_[1]};
+  const double s2 = theta[0] + theta[1];
+  const double t = (theta[0] - theta[1]) / s2;
+  // The residual is latency-bound: powers and sums as shallow trees (depth 3), not Horner chains.
+  static_assert(kLambdaNodes == 7);
+  const double t2 = t * t, t3 = t2 * t, t4 = t2 * t2, t5 = t4 * t, t6 = t4 * t2;
+  double R[2][6];
+  for (int r = 0; r < 2; ++r)
+    for (int q = 0; q < 6; ++q) {
+      const double* c = f.cross[r][q];
+      R[r][q] = ((c[0] + c[1] * t) + (c[2] * t2 + c[3] * t3)) + ((c[4] * t4 + c[5] * t5) + c[6] * t6);
+    }
+  const double s = std::sqrt(s2);
+  const double c2x = s * s2, c4x = c2x * s2;  // s^3, s^5 of the cross pairs
+  double M[2][2], b[2], c2self[2];
+  for (int i = 0; i < 2; ++i) {
+    const int j = 1 - i;
+    const double ss2 = 2.0 * theta[i];
+    const double c2 = std::sqrt(ss2) * ss2, c4 = c2 * ss2;
+    c2self[i] = c2;
+    const double* K = f.self[i];
+    const double* X = R[i];
+    const double e = 8.0 * theta[i];
+    b[i] = c4 * K[3] - e * c2 * K[0] + c4x * X[3] - e * c2x * X[0];
+    M[i][i] = c4 * (K[4] + K[5]) - e * c2 * (K[1] + K[2]) + c4x * X[4] - e * c2x * X[1] - f.friction * theta[i] * theta[i];
+    M[i][j] = c4x * X[5] - e * c2x * X[2];
+  }
+  const double det = M[0][0] * M[1][1] - M[0][1] * M[1][0];
+  const double scale = std::abs(M[0][0] * M[1][1]) + std::abs(M[0][1] * M[1][0]);
+  if (!(std::abs(det) > 1e-14 * scale) || !std::isfinite(det))
+    throw NoSolution("Sonine: the fourth-moment balances are singular (a species without collisions or bath)");
+  const double inv_det = 1.0 / det;
+  const SonineCoefficients a = {(-b[0] * M[1][1] + b[1] * M[0][1]) * inv_det, (-b[1] * M[0][0] + b[0] * M[1][0]) * inv_det};
+  for (int i = 0; i < 2; ++i) {
+    const int j = 1 - i;
+    const double* K = f.self[i];
+    const double* X = R[i];
+    const double gain = c2self[i] * (K[0] + a[i] * (K[1] + K[2])) + c2x * (X[0] + a[i] * X[1] + a[j] * X[2]);
+    F[i] = maxwellian_.bath_input_rate(i, T) + f.half_mass[i] * gain;  // -Gamma_ij summed over j
+  }
+  return a;
 }
 
 SonineBalance::Evaluated SonineBalance::evaluate(int i, int j, const Temperatures& T) const {
@@ -293,15 +367,15 @@ SonineBalance::Evaluated SonineBalance::evaluate(int i, int j, const Temperature
   } else {
     const double t = (ti - tj) / s2;  // 2 lambda - 1
     for (int k = 1; k < kLambdaNodes; ++k) tp[k] = tp[k - 1] * t;
-    for (int k = 0; k < 3; ++k) e.second[k] = dot_powers(p.poly[k], tp), e.fourth[k] = dot_powers(p.poly[3 + k], tp);
+    for (int k = 0; k < 3; ++k) e.second[k] = dot_powers((*p.table)[0][k], tp), e.fourth[k] = dot_powers((*p.table)[0][3 + k], tp);
   }
-  if (p.delta_poly) {
+  if (p.with_delta) {
     // Delta model (Eq. 42): polynomials of degree 4 in B = 2 mu_ji Delta / s.
     const double B = p.delta_scale / e.s;
     double Bp = 1.0;
     for (int power = 1; power < kBPowers; ++power) {
       Bp *= B;
-      const auto& c = (*p.delta_poly)[power];
+      const auto& c = (*p.table)[power];
       for (int k = 0; k < 3; ++k) {
         e.second[k] += Bp * (p.self ? c[k][0] : dot_powers(c[k], tp));
         e.fourth[k] += Bp * (p.self ? c[3 + k][0] : dot_powers(c[3 + k], tp));
@@ -387,31 +461,19 @@ SonineCoefficients SonineBalance::stationary_cumulants(const Temperatures& T, bo
 }
 
 Temperatures SonineBalance::eliminated_time_derivative(const Temperatures& T, SonineCoefficients* a_out) const {
-  Evaluated e[kSpecies][kSpecies];
-  if (pair_[0][1].delta_poly) {
-    for (int i = 0; i < kSpecies; ++i)
-      for (int j = 0; j < kSpecies; ++j) e[i][j] = evaluate(i, j, T);
-  } else {
-    // The hot path of the solver: s_SL = s_LS and t_LS = -t_SL, so one square root and one division
-    // serve both cross pairs; self pairs are constants times s (lambda = 1/2).
-    const double tS = T[0] * inverse_mass_[0], tL = T[1] * inverse_mass_[1];
-    const double s2 = tS + tL, t = (tS - tL) / s2;
-    double tp[kLambdaNodes], tn[kLambdaNodes];
-    tp[0] = tn[0] = 1.0;
-    for (int k = 1; k < kLambdaNodes; ++k) tp[k] = tp[k - 1] * t, tn[k] = -tn[k - 1] * t;
-    e[0][1].s = e[1][0].s = std::sqrt(s2);
-    e[0][0].s = std::sqrt(2.0 * tS);
-    e[1][1].s = std::sqrt(2.0 * tL);
-    for (int k = 0; k < 3; ++k) {
-      e[0][1].second[k] = dot_powers(pair_[0][1].poly[k], tp), e[0][1].fourth[k] = dot_powers(pair_[0][1].poly[3 + k], tp);
-      e[1][0].second[k] = dot_powers(pair_[1][0].poly[k], tn), e[1][0].fourth[k] = dot_powers(pair_[1][0].poly[3 + k], tn);
-      for (int i = 0; i < 2; ++i) e[i][i].second[k] = pair_[i][i].at_half[k], e[i][i].fourth[k] = pair_[i][i].at_half[3 + k];
-    }
+  Temperatures F{};
+  if (!pair_[0][1].with_delta) {
+    const SonineCoefficients a = fast_residual(T, F);
+    if (a_out) *a_out = a;
+    return F;
   }
+  // Delta model: the general path (powers of B = 2 mu_ji Delta / s per pair).
+  Evaluated e[kSpecies][kSpecies];
+  for (int i = 0; i < kSpecies; ++i)
+    for (int j = 0; j < kSpecies; ++j) e[i][j] = evaluate(i, j, T);
   const SonineCoefficients a = solve_cumulants(e, T, false);
   if (a_out) *a_out = a;
   const Mixture& m = maxwellian_.mixture();
-  Temperatures F{};
   for (int i = 0; i < kSpecies; ++i) {
     F[i] = maxwellian_.bath_input_rate(i, T);
     for (int j = 0; j < kSpecies; ++j) {
@@ -433,10 +495,8 @@ std::string SonineSummary::BriefReport() const {
 }
 
 SonineSummary sonine_steady_state(const EnergyBalance& balance, const SolverOptions& options) {
-  options.validate();
-  std::string reason;
-  if (!balance.has_steady_state(&reason)) throw NoSolution(reason);
   SonineSummary out;
+  // Validates the options and throws NoSolution when no steady state exists.
   const SteadyStateSummary zeroth = steady_state_temperatures(balance, options);
   if (!zeroth.converged) throw NoSolution("Sonine: the Maxwellian starting point did not converge: " + zeroth.BriefReport());
   out.maxwellian = zeroth.temperatures;
@@ -451,7 +511,8 @@ SonineSummary sonine_steady_state(const EnergyBalance& balance, const SolverOpti
   Temperatures F_max{};
   Jacobian2 J{};
   balance.evaluate(T, F_max, &J);
-  auto norm_of = [&](const Temperatures& f) { return std::max(std::abs(f[0]), std::abs(f[1])) / scale; };
+  const double inv_scale = 1.0 / scale;
+  auto norm_of = [&](const Temperatures& f) { return std::max(std::abs(f[0]), std::abs(f[1])) * inv_scale; };
   double norm = norm_of(F);
   for (int it = 0; it < options.max_iterations; ++it) {
     out.iterations = it;
@@ -464,7 +525,8 @@ SonineSummary sonine_steady_state(const EnergyBalance& balance, const SolverOpti
       out.message = "singular Jacobian";
       break;
     }
-    Temperatures step = {(-F[0] * J[1][1] + F[1] * J[0][1]) / det, (-F[1] * J[0][0] + F[0] * J[1][0]) / det};
+    const double inv_det = 1.0 / det;
+    Temperatures step = {(-F[0] * J[1][1] + F[1] * J[0][1]) * inv_det, (-F[1] * J[0][0] + F[0] * J[1][0]) * inv_det};
     // Keep the temperatures positive: no T_i shrinks by more than 5x in one step.
     double lambda = 1.0;
     for (int i = 0; i < 2; ++i)
@@ -489,21 +551,25 @@ SonineSummary sonine_steady_state(const EnergyBalance& balance, const SolverOpti
       out.message = out.converged ? "stalled at round-off" : "line search failed";
       break;
     }
-    // Good Broyden update: J += (dF - J dT) dT^T / (dT . dT).
     const double dT[2] = {T_new[0] - T[0], T_new[1] - T[1]};
-    const double dTdT = dT[0] * dT[0] + dT[1] * dT[1];
-    if (dTdT > 0.0)
-      for (int i = 0; i < 2; ++i) {
-        const double r = (F_new[i] - F[i]) - (J[i][0] * dT[0] + J[i][1] * dT[1]);
-        for (int k = 0; k < 2; ++k) J[i][k] += r * dT[k] / dTdT;
-      }
-    const double step_size = std::max(std::abs(dT[0]) / T[0], std::abs(dT[1]) / T[1]);
-    T = T_new, F = F_new, a = a_new, norm = norm_new;
-    if (step_size <= options.step_tolerance || norm <= options.residual_tolerance) {
+    // max_i |dT_i| / T_i <= tolerance, without the divisions.
+    const bool small_step = std::abs(dT[0]) <= options.step_tolerance * T[0] && std::abs(dT[1]) <= options.step_tolerance * T[1];
+    if (small_step || norm_new <= options.residual_tolerance) {
+      T = T_new, F = F_new, a = a_new, norm = norm_new;
       out.converged = true;
       out.iterations = it + 1;
       break;
     }
+    // Good Broyden update: J += (dF - J dT) dT^T / (dT . dT).
+    const double dTdT = dT[0] * dT[0] + dT[1] * dT[1];
+    if (dTdT > 0.0) {
+      const double inv_dTdT = 1.0 / dTdT;
+      for (int i = 0; i < 2; ++i) {
+        const double r = ((F_new[i] - F[i]) - (J[i][0] * dT[0] + J[i][1] * dT[1])) * inv_dTdT;
+        for (int k = 0; k < 2; ++k) J[i][k] += r * dT[k];
+      }
+    }
+    T = T_new, F = F_new, a = a_new, norm = norm_new;
   }
   out.temperatures = T;
   out.cumulants = a;

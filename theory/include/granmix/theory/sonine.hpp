@@ -60,10 +60,12 @@ class SonineBalance {
     // Coefficients of the six linear parts (second, fourth) x (c0, ci, cj) in powers of
     // t = 2 lambda - 1 (Eq. 33); with the Delta model one set per power of B = 2 mu_ji Delta / s
     // (Eq. 42), shared with the per-thread cache.
-    Coefficients poly{};
-    std::shared_ptr<const std::array<Coefficients, 5>> delta_poly;
+    // (*table)[0]: the polynomials at B = 0; [1..4] the Delta model's powers of B. Points into
+    // tables_ (shared with the per-thread cache, not copied: a balance is built once per solve).
+    const std::array<Coefficients, 5>* table = nullptr;
+    bool with_delta = false;
     bool self = false;         // lambda = 1/2 always: at_half replaces the sums
-    std::array<double, 6> at_half{};
+    std::array<double, 6> at_half;
     double prefactor = 0.0;    // n_j sigma_ij chi_ij
     double delta_scale = 0.0;  // 2 mu_ji Delta: B = delta_scale / s
   };
@@ -74,8 +76,24 @@ class SonineBalance {
   Evaluated evaluate(int i, int j, const Temperatures& T) const;
   SonineCoefficients solve_cumulants(const Evaluated (&e)[kSpecies][kSpecies], const Temperatures& T, bool cooling) const;
 
+  // The solver's hot path without the Delta model (Eq. 35), everything that does not depend on T
+  // folded in once: cross[r][q][k] = n_j sigma_ij chi_ij x coefficient q of t^k for r = SL, LS
+  // (LS with (-1)^k, so both use the powers of t = (T_S/m_S - T_L/m_L)/s^2); self[i][q] the
+  // self pair's constants (lambda = 1/2) times the prefactor.
+  struct FastPath {
+    double cross[2][6][7];
+    double self[2][6];
+    double half_mass[2];
+    double friction = 0.0;  // 32 gamma for the Langevin bath, 0 for white noise
+  };
+  SonineCoefficients fast_residual(const Temperatures& T, Temperatures& F) const;
+
   EnergyBalance maxwellian_;
-  std::array<std::array<Pair, kSpecies>, kSpecies> pair_{};
+  std::shared_ptr<const void> tables_;  // keeps every Pair::table alive
+  // Not value-initialised: the constructor sets every member it reads (zeroing ~2 kB per solve
+  // cost a fifth of a Sonine solve).
+  std::array<std::array<Pair, kSpecies>, kSpecies> pair_;
+  FastPath fast_;
 };
 
 struct SonineSummary {
