@@ -31,9 +31,9 @@ struct AnalyzeFlags {
   double timestep = 1.0;              // LAMMPS: time of one step (frames without ITEM: TIME)
 };
 
-// The frames of `file` by its format: extended XYZ (.xyz, .extxyz) or LAMMPS text dump
-// (.dump, .lammpstrj, or --input-format lammps).
-std::vector<sim::Configuration> read_frames(const AnalyzeFlags& f, const std::string& file) {
+// The format of `file`: --input-format, else its extension (.xyz/.extxyz: extended XYZ;
+// .dump/.lammpstrj/.lammps: LAMMPS text dump; .gsd: GSD; .h5md/.h5: H5MD).
+std::string format_of(const AnalyzeFlags& f, const std::string& file) {
   std::string format = f.input_format;
   if (format == "auto") {
     const std::string ext = std::filesystem::path(file).extension().string();
@@ -43,11 +43,35 @@ std::vector<sim::Configuration> read_frames(const AnalyzeFlags& f, const std::st
     else if (ext == ".h5md" || ext == ".h5") format = "h5md";
     else throw ParameterError("input-format", "auto for " + file, "{xyz, lammps, gsd, h5md}: name the format of a file with another extension");
   }
+  if (format != "xyz" && format != "lammps" && format != "gsd" && format != "h5md")
+    throw ParameterError("input-format", format, "{auto, xyz, lammps, gsd, h5md}");
+  return format;
+}
+
+std::vector<sim::Configuration> read_frames(const AnalyzeFlags& f, const std::string& format, const std::string& file) {
   if (format == "xyz") return sim::read_xyz_frames(file);
   if (format == "lammps") return sim::read_lammps_dump(file, f.species, f.timestep);
   if (format == "gsd") return sim::read_gsd_frames(file, f.species, f.timestep);
   if (format == "h5md") return sim::read_h5md_frames(file, f.species, f.h5md_group);
   throw ParameterError("input-format", format, "{auto, xyz, lammps, gsd, h5md}");
+}
+
+// The analysis of one file; GSD frames are streamed (one frame in memory), the text formats and
+// H5MD read whole.
+workflows::TrajectoryAnalysis analyze_file(const AnalyzeFlags& f, const std::string& file, const sim::ModelParameters& m) {
+  const std::string format = format_of(f, file);
+  if (format == "gsd") {
+    sim::GsdReader reader(file, f.species, f.timestep);
+    sim::Configuration buffer;
+    return workflows::analyze_frames(
+        static_cast<std::size_t>(reader.frames()),
+        [&](std::size_t k) -> const sim::Configuration& {
+          reader.read(k, buffer);
+          return buffer;
+        },
+        m, f.options);
+  }
+  return workflows::analyze_frames(read_frames(f, format, file), m, f.options);
 }
 
 int run_analyze(AnalyzeFlags f) {
@@ -73,7 +97,7 @@ int run_analyze(AnalyzeFlags f) {
   for (const auto& file : f.files) {
     workflows::TrajectoryAnalysis a;
     try {
-      a = workflows::analyze_frames(read_frames(f, file), m, f.options);
+      a = analyze_file(f, file, m);
     } catch (const InputError& e) {
       throw InputError(std::string(e.what()).rfind(file, 0) == 0 ? e.what() : file + ": " + e.what());
     }

@@ -11,6 +11,9 @@
 #include <string>
 #include <vector>
 
+#include <cerrno>
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "granmix/core/errors.hpp"
@@ -52,58 +55,79 @@ struct IndexEntry {
 #pragma pack(pop)
 static_assert(sizeof(Header) == 256 && sizeof(IndexEntry) == 32, "GSD blocks must be tightly packed");
 
-struct Chunk {
-  const IndexEntry* entry;
-};
-
+// The file is read by pread: the header, name list and index once, then only the chunks a frame
+// needs, into buffers reused from frame to frame (reading a whole trajectory into memory first
+// cost more in page faults than the parsing; bench/README.md).
 class GsdFile {
  public:
-  explicit GsdFile(const std::string& path) : path_(path), data_(read_file(path, "GSD file")) {
-    if (data_.size() < sizeof(Header)) fail("shorter than the 256-byte header");
-    std::memcpy(&header_, data_.data(), sizeof header_);
+  explicit GsdFile(const std::string& path) : path_(path) {
+    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd_ < 0) throw FileError(path + ": cannot open GSD file (" + std::strerror(errno) + ")");
+    struct stat st {};
+    if (::fstat(fd_, &st) != 0 || st.st_size < 0) throw FileError(path + ": cannot stat GSD file");
+    size_ = static_cast<std::uint64_t>(st.st_size);
+    if (size_ < sizeof(Header)) fail("shorter than the 256-byte header");
+    read_at(0, &header_, sizeof header_);
     if (header_.magic != kMagic) fail("not a GSD file (bad magic number)");
     const std::uint32_t major = header_.gsd_version >> 16;
     if (major != 1 && major != 2) fail("file layer version " + version(header_.gsd_version) + " (granmix reads 1.x and 2.x)");
     // Name list: v2 names separated by 0 in namelist_allocated_entries 64-byte segments, v1 64-byte names.
-    const std::uint64_t nl = header_.namelist_location, nl_size = header_.namelist_allocated_entries * 64;
-    if (nl > data_.size() || nl_size > data_.size() - nl) fail("name list outside the file");
+    const std::uint64_t nl = header_.namelist_location;
+    if (nl > size_ || header_.namelist_allocated_entries > (size_ - nl) / 64) fail("name list outside the file");
+    std::string list(header_.namelist_allocated_entries * 64, '\0');
+    read_at(nl, list.data(), list.size());
     if (major == 2) {
-      std::size_t k = nl;
-      while (k < nl + nl_size && data_[k] != '\0') {
-        const std::size_t end = data_.find('\0', k);
-        if (end == std::string::npos || end > nl + nl_size) fail("unterminated name in the name list");
-        names_.push_back(data_.substr(k, end - k));
+      std::size_t k = 0;
+      while (k < list.size() && list[k] != '\0') {
+        const std::size_t end = list.find('\0', k);
+        if (end == std::string::npos) fail("unterminated name in the name list");
+        names_.push_back(list.substr(k, end - k));
         k = end + 1;
       }
     } else {
-      for (std::size_t k = nl; k + 64 <= nl + nl_size && data_[k] != '\0'; k += 64)
-        names_.push_back(std::string(data_.data() + k, strnlen(data_.data() + k, 64)));
+      for (std::size_t k = 0; k + 64 <= list.size() && list[k] != '\0'; k += 64)
+        names_.push_back(std::string(list.data() + k, strnlen(list.data() + k, 64)));
     }
+    for (std::size_t id = 0; id < names_.size(); ++id) ids_.emplace(names_[id], static_cast<std::uint16_t>(id));
     const std::uint64_t il = header_.index_location, n = header_.index_allocated_entries;
-    if (il > data_.size() || n > (data_.size() - il) / sizeof(IndexEntry)) fail("index outside the file");
+    if (il > size_ || n > (size_ - il) / sizeof(IndexEntry)) fail("index outside the file");
+    std::vector<IndexEntry> raw(static_cast<std::size_t>(n));
+    if (n > 0) read_at(il, raw.data(), raw.size() * sizeof(IndexEntry));
     for (std::uint64_t k = 0; k < n; ++k) {
-      IndexEntry e;
-      std::memcpy(&e, data_.data() + il + k * sizeof e, sizeof e);
+      const IndexEntry& e = raw[k];
       if (e.location == 0) break;  // the first unused entry ends the index
       if (e.id >= names_.size()) fail("index entry " + std::to_string(k) + " names chunk id " + std::to_string(e.id) + " beyond the name list");
       const std::size_t size = type_size(e.type);
       if (size == 0) fail("index entry " + std::to_string(k) + " has unknown type " + std::to_string(e.type));
-      if (e.location < 0 || static_cast<std::uint64_t>(e.location) > data_.size() ||
-          (e.M > 0 && e.N > (data_.size() - e.location) / size / e.M))
+      if (e.location < 0 || static_cast<std::uint64_t>(e.location) > size_ ||
+          (e.M > 0 && e.N > (size_ - e.location) / size / e.M))
         fail("chunk '" + names_[e.id] + "' of frame " + std::to_string(e.frame) + " lies outside the file (truncated?)");
       if (!index_.empty() && e.frame < index_.back().frame) fail("index entries out of frame order");
       index_.push_back(e);
     }
     frames_ = index_.empty() ? 0 : index_.back().frame + 1;
+    // Every frame a writer ends holds at least its step: frame numbers far beyond the entries are
+    // a corrupt index, not millions of empty frames to read.
+    if (frames_ > 4 * index_.size() + 1) fail("frame number " + std::to_string(frames_ - 1) + " with only " +
+                                              std::to_string(index_.size()) + " index entries (corrupt index)");
   }
+  ~GsdFile() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  GsdFile(const GsdFile&) = delete;
+  GsdFile& operator=(const GsdFile&) = delete;
 
   std::uint64_t frames() const { return frames_; }
   const std::string& path() const { return path_; }
 
-  // The entry of `name` in `frame`, or null.
+  // The entry of `name` in `frame`, or null: the frame's entries by binary search (the index is
+  // in frame order), then the few of that frame.
   const IndexEntry* find(std::uint64_t frame, const std::string& name) const {
-    for (const IndexEntry& e : index_)
-      if (e.frame == frame && names_[e.id] == name) return &e;
+    const auto id = ids_.find(name);
+    if (id == ids_.end()) return nullptr;
+    auto it = std::lower_bound(index_.begin(), index_.end(), frame, [](const IndexEntry& e, std::uint64_t f) { return e.frame < f; });
+    for (; it != index_.end() && it->frame == frame; ++it)
+      if (it->id == id->second) return &*it;
     return nullptr;
   }
   // The HOOMD schema's rule: a chunk absent from a frame takes its value in frame 0.
@@ -111,41 +135,43 @@ class GsdFile {
     const IndexEntry* e = find(frame, name);
     return e ? e : find(0, name);
   }
+  void check_shape(const IndexEntry& e, std::uint64_t N, std::uint32_t M, const std::string& name) const {
+    if (e.N != N || e.M != M)
+      fail("chunk '" + name + "' of frame " + std::to_string(e.frame) + " is " + std::to_string(e.N) + "x" +
+           std::to_string(e.M) + ", expected " + std::to_string(N) + "x" + std::to_string(M));
+  }
+  // The chunk's bytes (shape-checked) into `buffer`, reused between calls.
+  const char* bytes(const IndexEntry& e, std::uint64_t N, std::uint32_t M, const std::string& name, std::vector<char>& buffer) const {
+    check_shape(e, N, M, name);
+    const std::size_t size = static_cast<std::size_t>(N * M * type_size(e.type));
+    if (buffer.size() < size) buffer.resize(size);
+    if (size > 0) read_at(static_cast<std::uint64_t>(e.location), buffer.data(), size);
+    return buffer.data();
+  }
+  // Rows [first, first + count) of a chunk whose shape was checked, into `buffer`.
+  const char* rows(const IndexEntry& e, std::uint64_t first, std::uint64_t count, std::vector<char>& buffer) const {
+    const std::size_t row = static_cast<std::size_t>(e.M * type_size(e.type)), size = static_cast<std::size_t>(count) * row;
+    if (buffer.size() < size) buffer.resize(size);
+    if (size > 0) read_at(static_cast<std::uint64_t>(e.location) + first * row, buffer.data(), size);
+    return buffer.data();
+  }
   // Values as doubles (any numeric type), checked against the expected shape.
   std::vector<double> numbers(const IndexEntry& e, std::uint64_t N, std::uint32_t M, const std::string& name) const {
-    if (e.N != N || e.M != M)
-      fail("chunk '" + name + "' of frame " + std::to_string(e.frame) + " is " + std::to_string(e.N) + "x" +
-           std::to_string(e.M) + ", expected " + std::to_string(N) + "x" + std::to_string(M));
+    std::vector<char> buffer;
+    const char* p = bytes(e, N, M, name, buffer);
     std::vector<double> v(N * M);
-    const char* p = data_.data() + e.location;
-    if (e.type == kFloat) {  // the schema's positions and velocities: one copy, one converting loop
-      std::vector<float> f(N * M);
-      if (!f.empty()) std::memcpy(f.data(), p, f.size() * sizeof(float));
-      for (std::uint64_t k = 0; k < N * M; ++k) v[k] = f[k];
-    } else if (e.type == kDouble) {
-      if (!v.empty()) std::memcpy(v.data(), p, v.size() * sizeof(double));
-    } else {
-      for (std::uint64_t k = 0; k < N * M; ++k) v[k] = element(p, e.type, k);
-    }
+    for (std::uint64_t k = 0; k < N * M; ++k) v[k] = element(p, e.type, k);
     return v;
   }
-  // The chunk's bytes after the same shape check (for a direct, copy-free float read).
-  const char* raw(const IndexEntry& e, std::uint64_t N, std::uint32_t M, const std::string& name) const {
-    if (e.N != N || e.M != M)
-      fail("chunk '" + name + "' of frame " + std::to_string(e.frame) + " is " + std::to_string(e.N) + "x" +
-           std::to_string(e.M) + ", expected " + std::to_string(N) + "x" + std::to_string(M));
-    return data_.data() + e.location;
-  }
   std::vector<std::string> strings(const IndexEntry& e) const {  // an N x M int8/char array of 0-padded names
+    std::vector<char> buffer;
+    const char* p = bytes(e, e.N, e.M, "particles/types", buffer);
     std::vector<std::string> out;
-    const char* p = data_.data() + e.location;
     for (std::uint64_t k = 0; k < e.N; ++k) out.push_back(std::string(p + k * e.M, strnlen(p + k * e.M, e.M)));
     return out;
   }
   [[noreturn]] void fail(const std::string& why) const { throw InputError(path_ + ": GSD: " + why); }
 
- private:
-  static std::string version(std::uint32_t v) { return std::to_string(v >> 16) + "." + std::to_string(v & 0xffff); }
   static double element(const char* p, std::uint8_t type, std::uint64_t k) {
     auto get = [&](auto tag) {
       decltype(tag) x;
@@ -166,19 +192,30 @@ class GsdFile {
       default: return 0.0;
     }
   }
-  std::string path_, data_;
+
+ private:
+  void read_at(std::uint64_t where, void* out, std::size_t size) const {
+    char* p = static_cast<char*>(out);
+    while (size > 0) {
+      const ssize_t got = ::pread(fd_, p, size, static_cast<off_t>(where));
+      if (got < 0 && errno == EINTR) continue;
+      if (got <= 0) fail("read failed at byte " + std::to_string(where) + (got < 0 ? std::string(" (") + std::strerror(errno) + ")" : " (file shrank?)"));
+      p += got, where += static_cast<std::uint64_t>(got), size -= static_cast<std::size_t>(got);
+    }
+  }
+  static std::string version(std::uint32_t v) { return std::to_string(v >> 16) + "." + std::to_string(v & 0xffff); }
+  std::string path_;
+  int fd_ = -1;
+  std::uint64_t size_ = 0;
   Header header_{};
   std::vector<std::string> names_;
+  std::map<std::string, std::uint16_t> ids_;
   std::vector<IndexEntry> index_;
   std::uint64_t frames_ = 0;
 };
 
-}  // namespace
-
-std::vector<Configuration> read_gsd_frames(const std::string& path, const std::string& types, double timestep) {
-  require_parameter(std::isfinite(timestep) && timestep > 0, "timestep", timestep, "(0, inf)");
-  const GsdFile f(path);
-  // Type names -> species: S/L as granmix writes them, else the --species map (NAME=S|L pairs).
+// Type names -> species: S/L as granmix writes them, else the --species map (NAME=S|L pairs).
+std::map<std::string, int> gsd_species_map(const std::string& types) {
   std::map<std::string, int> species_of{{"S", kSmall}, {"L", kLarge}};
   if (!types.empty() && types != "1=S,2=L") {  // the LAMMPS default means "no map given"
     species_of.clear();
@@ -191,87 +228,174 @@ std::vector<Configuration> read_gsd_frames(const std::string& path, const std::s
       species_of[item.substr(0, eq)] = name == "S" ? kSmall : kLarge;
     }
   }
-  std::vector<Configuration> out;
-  for (std::uint64_t frame = 0; frame < f.frames(); ++frame) {
-    const std::string where = "frame " + std::to_string(frame) + ": ";
-    Configuration c;
-    const IndexEntry* e = f.find_or_first(frame, "particles/N");
-    const std::uint64_t N = e ? static_cast<std::uint64_t>(f.numbers(*e, 1, 1, "particles/N")[0]) : 0;
-    if (N < 2) f.fail(where + "particles/N = " + std::to_string(N) + " (at least 2 disks)");
-    std::vector<double> box = {1, 1, 1, 0, 0, 0};  // the schema's default
-    if ((e = f.find_or_first(frame, "configuration/box"))) box = f.numbers(*e, 6, 1, "configuration/box");
-    // Without the chunk, 2D when L_z = 0 (gsd.hoomd leaves the default out).
-    double dimensions = box[2] == 0.0 ? 2 : 3;
-    if ((e = f.find_or_first(frame, "configuration/dimensions"))) dimensions = f.numbers(*e, 1, 1, "configuration/dimensions")[0];
-    if (dimensions != 2) f.fail(where + "configuration/dimensions is not 2 (granmix analyses 2D disks)");
-    if (box[3] != 0.0 || box[4] != 0.0 || box[5] != 0.0)
-      f.fail(where + "tilted box (xy, xz, yz = " + format_number(box[3]) + ", " + format_number(box[4]) + ", " +
-             format_number(box[5]) + "): granmix handles rectangular boxes only");
-    if (!(box[0] > 0 && box[1] > 0) || !std::isnormal(box[0]) || !std::isnormal(box[1]))
-      f.fail(where + "box lengths must be positive, finite and not subnormal");
-    c.Lx = box[0], c.Ly = box[1];
-    std::uint64_t step = 0;
-    if ((e = f.find_or_first(frame, "configuration/step"))) {
-      const double value = f.numbers(*e, 1, 1, "configuration/step")[0];
-      // 2^64 itself (a uint64 rounded up to double) does not convert back: refuse, never UB.
-      if (!(value >= 0 && value < 18446744073709551616.0)) f.fail(where + "configuration/step is not a uint64");
-      step = static_cast<std::uint64_t>(value);
-    }
-    c.time = static_cast<double>(step) * timestep;
-    if ((e = f.find(frame, "log/time"))) c.time = f.numbers(*e, 1, 1, "log/time")[0];  // granmix's own files
-    std::vector<std::string> type_names = {"A"};
-    if ((e = f.find_or_first(frame, "particles/types"))) type_names = f.strings(*e);
-    std::vector<double> typeid_(N, 0.0);
-    if ((e = f.find_or_first(frame, "particles/typeid"))) typeid_ = f.numbers(*e, N, 1, "particles/typeid");
-    const IndexEntry* pos_entry = f.find_or_first(frame, "particles/position");
-    if (!pos_entry) f.fail(where + "no particles/position");
-    const IndexEntry* vel_entry = f.find_or_first(frame, "particles/velocity");
-    // float32 (the schema's type) is read in place; any other type through the converting path.
-    const bool fast = pos_entry->type == kFloat && (!vel_entry || vel_entry->type == kFloat);
-    std::vector<double> pos, vel;
-    const char* pos_raw = nullptr;
-    const char* vel_raw = nullptr;
-    if (fast) {
-      pos_raw = f.raw(*pos_entry, N, 3, "particles/position");
-      if (vel_entry) vel_raw = f.raw(*vel_entry, N, 3, "particles/velocity");
+  return species_of;
+}
+
+}  // namespace
+
+struct GsdReader::Impl {
+  Impl(const std::string& path, const std::string& types, double t) : file(path), species_of(gsd_species_map(types)), timestep(t) {}
+  GsdFile file;
+  std::map<std::string, int> species_of;
+  double timestep;
+  std::vector<char> position, velocity, typeid_;  // the frame's chunks, reused
+  // The species of the last frame read, from this typeid chunk and these type names.
+  std::vector<std::uint8_t> species;
+  const IndexEntry* species_entry = nullptr;
+  std::vector<std::string> species_types;
+  bool species_valid = false;
+};
+
+GsdReader::GsdReader(const std::string& path, const std::string& types, double timestep) {
+  require_parameter(std::isfinite(timestep) && timestep > 0, "timestep", timestep, "(0, inf)");
+  impl_ = std::make_unique<Impl>(path, types, timestep);
+}
+GsdReader::~GsdReader() = default;
+GsdReader::GsdReader(GsdReader&&) noexcept = default;
+GsdReader& GsdReader::operator=(GsdReader&&) noexcept = default;
+std::uint64_t GsdReader::frames() const { return impl_->file.frames(); }
+
+void GsdReader::read(std::uint64_t frame, Configuration& c) {
+  const GsdFile& f = impl_->file;
+  if (frame >= f.frames()) throw ParameterError("frame", std::to_string(frame), "[0, " + std::to_string(f.frames()) + ")");
+  const std::string where = "frame " + std::to_string(frame) + ": ";
+  const IndexEntry* e = f.find_or_first(frame, "particles/N");
+  const std::uint64_t N = e ? static_cast<std::uint64_t>(f.numbers(*e, 1, 1, "particles/N")[0]) : 0;
+  if (N < 2) f.fail(where + "particles/N = " + std::to_string(N) + " (at least 2 disks)");
+  std::vector<double> box = {1, 1, 1, 0, 0, 0};  // the schema's default
+  if ((e = f.find_or_first(frame, "configuration/box"))) box = f.numbers(*e, 6, 1, "configuration/box");
+  // Without the chunk, 2D when L_z = 0 (gsd.hoomd leaves the default out).
+  double dimensions = box[2] == 0.0 ? 2 : 3;
+  if ((e = f.find_or_first(frame, "configuration/dimensions"))) dimensions = f.numbers(*e, 1, 1, "configuration/dimensions")[0];
+  if (dimensions != 2) f.fail(where + "configuration/dimensions is not 2 (granmix analyses 2D disks)");
+  if (box[3] != 0.0 || box[4] != 0.0 || box[5] != 0.0)
+    f.fail(where + "tilted box (xy, xz, yz = " + format_number(box[3]) + ", " + format_number(box[4]) + ", " +
+           format_number(box[5]) + "): granmix handles rectangular boxes only");
+  if (!(box[0] > 0 && box[1] > 0) || !std::isnormal(box[0]) || !std::isnormal(box[1]))
+    f.fail(where + "box lengths must be positive, finite and not subnormal");
+  c.Lx = box[0], c.Ly = box[1];
+  std::uint64_t step = 0;
+  if ((e = f.find_or_first(frame, "configuration/step"))) {
+    const double value = f.numbers(*e, 1, 1, "configuration/step")[0];
+    // 2^64 itself (a uint64 rounded up to double) does not convert back: refuse, never UB.
+    if (!(value >= 0 && value < 18446744073709551616.0)) f.fail(where + "configuration/step is not a uint64");
+    step = static_cast<std::uint64_t>(value);
+  }
+  c.time = static_cast<double>(step) * impl_->timestep;
+  if ((e = f.find(frame, "log/time"))) c.time = f.numbers(*e, 1, 1, "log/time")[0];  // granmix's own files
+  std::vector<std::string> type_names = {"A"};
+  if ((e = f.find_or_first(frame, "particles/types"))) type_names = f.strings(*e);
+  // Species of each type id, looked up once per frame (-1: not mapped).
+  std::vector<int> species_of_type(type_names.size(), -1);
+  for (std::size_t t = 0; t < type_names.size(); ++t)
+    if (const auto s = impl_->species_of.find(type_names[t]); s != impl_->species_of.end()) species_of_type[t] = s->second;
+  c.species.resize(N), c.x.resize(N), c.y.resize(N), c.vx.resize(N), c.vy.resize(N);
+  // Species: uint32 type ids (the schema's type) read in place, any other type converted. Most
+  // files store them in frame 0 only: the same chunk and names as the last frame read are not
+  // read and checked again.
+  e = f.find_or_first(frame, "particles/typeid");
+  Impl& I = *impl_;
+  if (!(I.species_valid && I.species_entry == e && I.species_types == type_names && I.species.size() == N)) {
+    I.species_valid = false;
+    I.species.resize(N);
+    if (e) {
+      const char* p = f.bytes(*e, N, 1, "particles/typeid", I.typeid_);
+      const std::uint8_t type = e->type;
+      for (std::uint64_t k = 0; k < N; ++k) {
+        double t;
+        if (type == kUint32) {
+          std::uint32_t u;
+          std::memcpy(&u, p + 4 * k, 4);
+          t = u;
+        } else {
+          t = GsdFile::element(p, type, k);
+        }
+        if (!(t >= 0 && t < static_cast<double>(type_names.size())))
+          f.fail(where + "particle " + std::to_string(k) + " has typeid " + format_number(t) + " beyond particles/types");
+        const int species = species_of_type[static_cast<std::size_t>(t)];
+        if (species < 0)
+          f.fail(where + "type '" + type_names[static_cast<std::size_t>(t)] + "' is not mapped to S or L (--species NAME=S|L,...)");
+        I.species[k] = static_cast<std::uint8_t>(species);
+      }
     } else {
-      pos = f.numbers(*pos_entry, N, 3, "particles/position");
-      vel.assign(3 * N, 0.0);
-      if (vel_entry) vel = f.numbers(*vel_entry, N, 3, "particles/velocity");
+      if (species_of_type[0] < 0) f.fail(where + "type '" + type_names[0] + "' is not mapped to S or L (--species NAME=S|L,...)");
+      std::fill(I.species.begin(), I.species.end(), static_cast<std::uint8_t>(species_of_type[0]));
     }
-    auto component = [](const char* raw, const std::vector<double>& v, std::uint64_t k) {
-      if (!raw) return v.empty() ? 0.0 : v[k];
+    I.species_entry = e, I.species_types = type_names, I.species_valid = true;
+  }
+  std::copy(I.species.begin(), I.species.end(), c.species.begin());
+  const IndexEntry* pos_entry = f.find_or_first(frame, "particles/position");
+  if (!pos_entry) f.fail(where + "no particles/position");
+  const IndexEntry* vel_entry = f.find_or_first(frame, "particles/velocity");
+  const std::uint8_t pos_type = pos_entry->type, vel_type = vel_entry ? vel_entry->type : static_cast<std::uint8_t>(kFloat);
+  auto component = [](const char* raw, std::uint8_t type, std::uint64_t k) {
+    if (type == kFloat) {
       float x;
       std::memcpy(&x, raw + 4 * k, 4);
       return static_cast<double>(x);
-    };
-    // Species of each type id, looked up once per frame (-1: not mapped).
-    std::vector<int> species_of_type(type_names.size(), -1);
-    for (std::size_t t = 0; t < type_names.size(); ++t)
-      if (const auto s = species_of.find(type_names[t]); s != species_of.end()) species_of_type[t] = s->second;
-    c.species.resize(N), c.x.resize(N), c.y.resize(N), c.vx.resize(N), c.vy.resize(N);
-    auto wrap = [](double v, double L) {  // into [0, L); one box length off is the common case
-      if (v < 0.0) v += L;
-      else if (v >= L) v -= L;
-      if (!(v >= 0.0 && v < L)) v -= L * std::floor(v / L);
-      return v >= L ? 0.0 : v;
-    };
-    for (std::uint64_t k = 0; k < N; ++k) {
-      const double t = typeid_[k];
-      if (!(t >= 0 && t < static_cast<double>(type_names.size())))
-        f.fail(where + "particle " + std::to_string(k) + " has typeid " + format_number(t) + " beyond particles/types");
-      const int species = species_of_type[static_cast<std::size_t>(t)];
-      if (species < 0)
-        f.fail(where + "type '" + type_names[static_cast<std::size_t>(t)] + "' is not mapped to S or L (--species NAME=S|L,...)");
-      c.species[k] = static_cast<std::uint8_t>(species);
-      // HOOMD boxes are centred on the origin; granmix's run from 0 to L.
-      const double x = component(pos_raw, pos, 3 * k) + 0.5 * c.Lx, y = component(pos_raw, pos, 3 * k + 1) + 0.5 * c.Ly;
-      if (!std::isfinite(x) || !std::isfinite(y)) f.fail(where + "particle " + std::to_string(k) + ": non-finite position");
-      c.x[k] = wrap(x, c.Lx), c.y[k] = wrap(y, c.Ly);
-      c.vx[k] = component(vel_raw, vel, 3 * k), c.vy[k] = component(vel_raw, vel, 3 * k + 1);
     }
-    out.push_back(std::move(c));
+    return GsdFile::element(raw, type, k);
+  };
+  // HOOMD boxes are centred on the origin, positions in [-L/2, L/2); granmix's run from 0 to L.
+  // The loop only shifts and flags what lands outside [0, L) (or is NaN); those few are wrapped,
+  // or refused when not finite, after it.
+  const double Lx = c.Lx, Ly = c.Ly, hx = 0.5 * Lx, hy = 0.5 * Ly;
+  double* const X = c.x.data();
+  double* const Y = c.y.data();
+  double* const VX = c.vx.data();
+  double* const VY = c.vy.data();
+  int outside = 0;  // any position outside [0, L) or NaN
+  auto put = [&](std::uint64_t k, double x, double y) {
+    outside |= !(x >= 0.0) | !(x < Lx) | !(y >= 0.0) | !(y < Ly);
+    X[k] = x, Y[k] = y;
+  };
+  f.check_shape(*pos_entry, N, 3, "particles/position");
+  if (vel_entry) f.check_shape(*vel_entry, N, 3, "particles/velocity");
+  if (pos_type == kFloat && vel_type == kFloat) {
+    // The schema's float32, read in blocks of 4096 particles: each block's bytes land in a buffer
+    // that stays in the L2 cache while it is converted (a whole-chunk buffer went through memory).
+    constexpr std::uint64_t kBlock = 4096;
+    for (std::uint64_t first = 0; first < N; first += kBlock) {
+      const std::uint64_t count = std::min(kBlock, N - first);
+      const char* pos = f.rows(*pos_entry, first, count, impl_->position);
+      for (std::uint64_t k = 0; k < count; ++k) {
+        float p[2];
+        std::memcpy(p, pos + 12 * k, 8);
+        put(first + k, static_cast<double>(p[0]) + hx, static_cast<double>(p[1]) + hy);
+      }
+      if (!vel_entry) continue;
+      const char* vel = f.rows(*vel_entry, first, count, impl_->velocity);
+      for (std::uint64_t k = 0; k < count; ++k) {
+        float v[2];
+        std::memcpy(v, vel + 12 * k, 8);
+        VX[first + k] = v[0], VY[first + k] = v[1];
+      }
+    }
+  } else {
+    const char* pos = f.bytes(*pos_entry, N, 3, "particles/position", impl_->position);
+    for (std::uint64_t k = 0; k < N; ++k) put(k, component(pos, pos_type, 3 * k) + hx, component(pos, pos_type, 3 * k + 1) + hy);
+    if (vel_entry) {
+      const char* vel = f.bytes(*vel_entry, N, 3, "particles/velocity", impl_->velocity);
+      for (std::uint64_t k = 0; k < N; ++k) VX[k] = component(vel, vel_type, 3 * k), VY[k] = component(vel, vel_type, 3 * k + 1);
+    }
   }
+  if (!vel_entry) std::fill(c.vx.begin(), c.vx.end(), 0.0), std::fill(c.vy.begin(), c.vy.end(), 0.0);
+  // Rare: non-finite values, or positions more than one box length outside.
+  for (std::uint64_t k = 0; outside && k < N; ++k) {
+    if ((X[k] >= 0.0 && X[k] < Lx) && (Y[k] >= 0.0 && Y[k] < Ly)) continue;
+    if (!std::isfinite(X[k]) || !std::isfinite(Y[k])) f.fail(where + "particle " + std::to_string(k) + ": non-finite position");
+    auto wrap_fully = [](double v, double L) {
+      v -= L * std::floor(v / L);
+      return v >= L || v < 0.0 ? 0.0 : v;
+    };
+    X[k] = wrap_fully(X[k], Lx), Y[k] = wrap_fully(Y[k], Ly);
+  }
+}
+
+std::vector<Configuration> read_gsd_frames(const std::string& path, const std::string& types, double timestep) {
+  GsdReader reader(path, types, timestep);
+  std::vector<Configuration> out(static_cast<std::size_t>(reader.frames()));
+  for (std::uint64_t frame = 0; frame < reader.frames(); ++frame) reader.read(frame, out[frame]);
   return out;
 }
 

@@ -18,14 +18,21 @@ void AnalyzeOptions::validate() const {
 
 TrajectoryAnalysis analyze_frames(const std::vector<sim::Configuration>& all, const sim::ModelParameters& model,
                                   const AnalyzeOptions& o) {
+  return analyze_frames(all.size(), [&all](std::size_t k) -> const sim::Configuration& { return all[k]; }, model, o);
+}
+
+TrajectoryAnalysis analyze_frames(std::size_t count, const std::function<const sim::Configuration&(std::size_t)>& frame,
+                                  const sim::ModelParameters& model, const AnalyzeOptions& o) {
   o.validate();
   model.validate();
-  if (all.size() <= o.skip) throw InputError("no frames left after skipping " + std::to_string(o.skip));
-  const std::size_t n = all.size() - o.skip;
+  if (count <= o.skip) throw InputError("no frames left after skipping " + std::to_string(o.skip));
+  // A copy (the source may reuse its storage), read first: a streamed file's own errors (a tilted
+  // box, an unmapped type) come before a complaint about the number of frames.
+  const sim::Configuration first = frame(o.skip);
+  const std::size_t n = count - o.skip;
   if (n < static_cast<std::size_t>(o.blocks))
     throw InputError(std::to_string(n) + " frames are fewer than the " + std::to_string(o.blocks) +
                      " blocks the errors need (lower --blocks or give more frames)");
-  const sim::Configuration& first = all[o.skip];
   // Frames split into equal blocks in order (the last ones absorb the remainder), as the
   // sampler splits its snapshots.
   std::vector<sim::SnapshotSums> blocks(static_cast<std::size_t>(o.blocks));
@@ -35,7 +42,7 @@ TrajectoryAnalysis analyze_frames(const std::vector<sim::Configuration>& all, co
   }
   const std::size_t per = n / static_cast<std::size_t>(o.blocks);
   for (std::size_t k = 0; k < n; ++k) {
-    const sim::Configuration& c = all[o.skip + k];
+    const sim::Configuration& c = k == 0 ? first : frame(o.skip + k);
     if (c.size() != first.size() || c.species != first.species || c.Lx != first.Lx || c.Ly != first.Ly)
       throw InputError("frame " + std::to_string(o.skip + k) +
                        ": the disks or the box differ from the first analysed frame (one state point per trajectory)");

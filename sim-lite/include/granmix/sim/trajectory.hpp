@@ -7,6 +7,7 @@
 // radius, and `type` keeps granmix's own S/L. The reader is a parser of the format (columns
 // by their Properties names, any order), not of granmix's output only.
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -45,6 +46,24 @@ std::vector<Configuration> read_lammps_dump(const std::string& path, const std::
 // Throws InputError naming the file and what is wrong (truncated chunks, bad ids, shapes).
 std::vector<Configuration> read_gsd_frames(const std::string& path, const std::string& types = "",
                                            double timestep = 1.0);
+
+// The same reader frame by frame: the index is read once, each frame's chunks on demand into
+// buffers reused between frames, and read() reuses the Configuration's storage, so an analysis
+// of a long trajectory holds one frame at a time (what `granmix analyze` does for GSD).
+class GsdReader {
+ public:
+  GsdReader(const std::string& path, const std::string& types = "", double timestep = 1.0);
+  ~GsdReader();
+  GsdReader(GsdReader&&) noexcept;
+  GsdReader& operator=(GsdReader&&) noexcept;
+  std::uint64_t frames() const;
+  // Throws InputError as read_gsd_frames; ParameterError for a frame beyond frames().
+  void read(std::uint64_t frame, Configuration& c);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // H5MD (HDF5; specification 1.1, docs/sampler.md §8) through the HDF5 C library: the particles
 // group `group` (default: the only one under /particles) with box (attribute dimension = 2,

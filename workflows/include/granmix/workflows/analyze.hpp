@@ -5,6 +5,7 @@
 // so that `analyze -> fit temperature --chi-model -> predict` is one pipeline. Frames hold
 // no collisions: the collision-route chi_ij is not measured; chi_ij_contact is (Eq. S5).
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,10 @@ struct TrajectoryAnalysis {
 // fewer than the blocks.
 TrajectoryAnalysis analyze_frames(const std::vector<sim::Configuration>& frames, const sim::ModelParameters& model,
                                   const AnalyzeOptions& options);
+// The same over `count` frames from any source, one at a time: frame(k) returns frame k, valid
+// until the next call (a streaming reader such as sim::GsdReader keeps one frame in memory).
+TrajectoryAnalysis analyze_frames(std::size_t count, const std::function<const sim::Configuration&(std::size_t)>& frame,
+                                  const sim::ModelParameters& model, const AnalyzeOptions& options);
 
 // The table `granmix analyze` writes: branch, phi, T_S, T_S_err, ..., chi_ij_contact(_err),
 // q4, q6, psi6, F_S1 (with _err), kurtosis_S, kurtosis_L, frames.
