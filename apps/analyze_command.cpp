@@ -1,6 +1,7 @@
 // `granmix analyze TRAJ...`: the sampler's snapshot observables over other people's
 // trajectories (extended XYZ, LAMMPS text dumps), one table row per file (granmix::workflows::analyze_frames,
 // docs/sampler.md §9).
+#include <algorithm>
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -91,9 +92,7 @@ int run_analyze(AnalyzeFlags f) {
   if (f.mass_ratio) parameters["mass_ratio"] = *f.mass_ratio;
   if (f.sigma_ls) parameters["sigma_LS"] = *f.sigma_ls;
   parameters["sigma_LS_used"] = m.contact_distance(kSmall, kLarge);
-  std::string table = "# granmix-analyze " + provenance("analyze", parameters).dump() + "\n" +
-                      workflows::analysis_table_header();
-  nlohmann::json results = nlohmann::json::array();
+  std::vector<std::pair<std::string, workflows::TrajectoryAnalysis>> analysed;  // (branch, analysis) per file
   for (const auto& file : f.files) {
     workflows::TrajectoryAnalysis a;
     try {
@@ -103,15 +102,33 @@ int run_analyze(AnalyzeFlags f) {
     }
     // auto: a crystal if most large disks sit in S1 order (F_S1 >= 0.5, the melted-S1 threshold).
     const std::string branch = f.branch != "auto" ? f.branch : a.F_S1.mean >= 0.5 ? "s1" : "fluid";
-    table += workflows::analysis_table_row(branch, a);
-    auto est = [](const Estimate& e) { return nlohmann::json{{"mean", e.mean}, {"error", e.error}}; };
-    results.push_back({{"file", file}, {"branch", branch}, {"frames", a.frames}, {"N", a.N}, {"N_S", a.N_S},
-                       {"N_L", a.N_L}, {"phi", a.phi}, {"T_S", est(a.T_S)}, {"T_L", est(a.T_L)}, {"T", est(a.T)},
-                       {"chi_SS_contact", est(a.chi_contact[0])}, {"chi_LS_contact", est(a.chi_contact[1])},
-                       {"chi_LL_contact", est(a.chi_contact[2])}, {"q4", est(a.q4)}, {"q6", est(a.q6)},
-                       {"psi6", est(a.psi6)}, {"F_S1", est(a.F_S1)}, {"kurtosis_S", est(a.kurtosis[0])},
-                       {"kurtosis_L", est(a.kurtosis[1])}});
     std::cerr << a.BriefReport() << " (" << file << ")\n";
+    analysed.emplace_back(branch, a);
+  }
+  // The collision-route columns only when every file's frames carry velocities (Eq. S6).
+  const bool collision_route = std::all_of(analysed.begin(), analysed.end(), [](const auto& x) { return workflows::has_collision_route(x.second); });
+  if (!collision_route)
+    std::cerr << "granmix analyze: note: no collision-route chi_ij (frames without velocities); the table has chi_ij_contact only\n";
+  std::string table = "# granmix-analyze " + provenance("analyze", parameters).dump() + "\n" +
+                      workflows::analysis_table_header(collision_route);
+  nlohmann::json results = nlohmann::json::array();
+  for (std::size_t k = 0; k < analysed.size(); ++k) {
+    const auto& [branch, a] = analysed[k];
+    table += workflows::analysis_table_row(branch, a, collision_route);
+    auto est = [](const Estimate& e) { return nlohmann::json{{"mean", e.mean}, {"error", e.error}}; };
+    nlohmann::json r = {{"file", f.files[k]}, {"branch", branch}, {"frames", a.frames}, {"N", a.N}, {"N_S", a.N_S},
+                        {"N_L", a.N_L}, {"phi", a.phi}, {"T_S", est(a.T_S)}, {"T_L", est(a.T_L)}, {"T", est(a.T)},
+                        {"chi_SS_contact", est(a.chi_contact[0])}, {"chi_LS_contact", est(a.chi_contact[1])},
+                        {"chi_LL_contact", est(a.chi_contact[2])}, {"q4", est(a.q4)}, {"q6", est(a.q6)},
+                        {"psi6", est(a.psi6)}, {"F_S1", est(a.F_S1)}, {"kurtosis_S", est(a.kurtosis[0])},
+                        {"kurtosis_L", est(a.kurtosis[1])}, {"overlapping_pairs_per_frame", a.overlapping_pairs}};
+    if (workflows::has_collision_route(a)) {
+      r["chi_SS"] = est(a.chi[0]), r["chi_LS"] = est(a.chi[1]), r["chi_LL"] = est(a.chi[2]);
+      r["approach_horizon"] = a.approach_horizon;
+    } else {
+      r["collision_route"] = "not measured: the frames carry no velocities";
+    }
+    results.push_back(r);
   }
   if (f.format == "csv") write_output(f.output, table);
   else write_output(f.output, checked_dump({{"results", results}, {"provenance", provenance("analyze", parameters)}}, 2) + "\n");
@@ -123,7 +140,7 @@ int run_analyze(AnalyzeFlags f) {
 void register_analyze(CLI::App& app, std::function<void(int)> set_exit) {
   auto f = std::make_shared<AnalyzeFlags>();
   CLI::App* sub = app.add_subcommand(
-      "analyze", "T_i, chi_ij_contact, q4, q6, F_S1, kurtosis with errors from extended-XYZ trajectories -> table");
+      "analyze", "T_i, chi_ij (collision route, from velocities), chi_ij_contact, q4, q6, F_S1, kurtosis with errors from trajectories -> table");
   sub->add_option("files", f->files, "extended-XYZ trajectories (one state point each)")->required();
   sub->add_option("--q", f->q, "size ratio sigma_S/sigma_L of the trajectory's disks")->capture_default_str();
   sub->add_option("--mass-ratio", f->mass_ratio, "m_S/m_L (default q^2)");

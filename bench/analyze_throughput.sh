@@ -10,7 +10,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work"
 for N in 10000 100000; do
-  frames=$((N == 10000 ? 20 : 4))
+  frames=20
   /usr/bin/python3 - "$N" "$frames" <<'PY'
 import sys, numpy as np, gsd.hoomd
 N, F = int(sys.argv[1]), int(sys.argv[2])

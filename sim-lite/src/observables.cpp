@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <numbers>
 
 namespace granmix::sim {
@@ -207,6 +208,107 @@ std::array<double, 3> ContactHistogram::contact_values(const Configuration& ref,
       chi[p] = D != 0.0 ? std::max(0.0, det3(M0) / D) : 0.0;
     }
   return chi;
+}
+
+namespace {
+// Free-flight time to contact of a pair at separation (dx, dy) with relative velocity (du, dv)
+// (j relative to i), or -1 if it separates, misses or overlaps already (*overlap set).
+double contact_time(double dx, double dy, double du, double dv, double sigma, bool* overlap) {
+  const double r2 = dx * dx + dy * dy, s2 = sigma * sigma;
+  if (r2 < s2) {
+    *overlap = true;
+    return -1.0;
+  }
+  const double b = dx * du + dy * dv;
+  if (b >= 0.0) return -1.0;
+  const double v2 = du * du + dv * dv;
+  const double disc = b * b - v2 * (r2 - s2);
+  if (disc < 0.0) return -1.0;
+  return (r2 - s2) / (-b + std::sqrt(disc));  // the smaller root, without cancellation
+}
+
+double max_speed(const Configuration& c) {
+  double v2 = 0.0;
+  for (size_t i = 0; i < c.size(); ++i) v2 = std::max(v2, c.vx[i] * c.vx[i] + c.vy[i] * c.vy[i]);
+  return std::sqrt(v2);
+}
+
+// Calls f(pair type, t) for every pair reaching contact within `horizon`.
+template <class F>
+void for_approaches(const Configuration& c, const ModelParameters& model, double horizon, double* overlapping, F&& f) {
+  if (c.vx.size() != c.size() || c.vy.size() != c.size())
+    throw SimulationError("configuration: velocities and positions have different lengths");
+  const double vmax = max_speed(c);
+  if (!(vmax > 0.0) || !(horizon > 0.0)) return;
+  if (!std::isfinite(vmax)) throw SimulationError("configuration: a non-finite velocity");
+  const double reach = model.max_contact_distance() + 2.0 * vmax * horizon;
+  const Grid grid(c, reach);
+  double sigma[3];
+  for (int a = 0; a < 2; ++a)
+    for (int b = a; b < 2; ++b) sigma[pair_index(a, b)] = model.contact_distance(a, b);
+  grid.for_pairs(c, reach, [&](std::int32_t i, std::int32_t j, double dx, double dy, double) {
+    const int p = pair_index(c.species[i], c.species[j]);
+    bool overlap = false;
+    const double t = contact_time(dx, dy, c.vx[j] - c.vx[i], c.vy[j] - c.vy[i], sigma[p], &overlap);
+    if (overlap && overlapping) *overlapping += 1.0;
+    if (t >= 0.0 && t <= horizon) f(p, t);
+  });
+}
+}  // namespace
+
+double approach_horizon(const Configuration& c, const ModelParameters& model, double per_particle) {
+  // Candidate times within a generous trial horizon (1 % of sigma_L at the fastest speed... grown
+  // until enough pairs are in it), then the time by which per_particle * N of them have met.
+  const double vmax = max_speed(c);
+  if (!(vmax > 0.0) || c.size() < 2) return 0.0;
+  const std::size_t wanted = std::max<std::size_t>(1, static_cast<std::size_t>(per_particle * static_cast<double>(c.size())));
+  for (double trial = 0.01 * model.diameter(kLarge) / vmax; trial < 1e3 * model.diameter(kLarge) / vmax; trial *= 4.0) {
+    std::vector<double> times;
+    for_approaches(c, model, trial, nullptr, [&](int, double t) { times.push_back(t); });
+    if (times.size() >= wanted) {
+      std::nth_element(times.begin(), times.begin() + static_cast<std::ptrdiff_t>(wanted - 1), times.end());
+      return times[wanted - 1];
+    }
+  }
+  return 0.0;
+}
+
+void ApproachCounts::add(const Configuration& c, const ModelParameters& model) {
+  if (!(tau > 0.0 && std::isfinite(tau))) throw ParameterError("tau", tau, "(0, inf)");
+  frames += 1.0;
+  for_approaches(c, model, kHorizons * tau, &overlapping, [&](int p, double t) {
+    const int k = std::min(kHorizons - 1, static_cast<int>(t / tau));
+    counts[p][k] += 1.0;
+  });
+}
+
+std::array<double, 3> ApproachCounts::chi(const Configuration& ref, const ModelParameters& model, double T_S, double T_L) const {
+  std::array<double, 3> out;
+  out.fill(std::numeric_limits<double>::quiet_NaN());
+  if (!(frames > 0 && tau > 0)) return out;
+  const double area = ref.Lx * ref.Ly;
+  const double N[2] = {static_cast<double>(ref.count(kSmall)), static_cast<double>(ref.count(kLarge))};
+  const double T[2] = {T_S, T_L};
+  for (int a = 0; a < 2; ++a)
+    for (int b = a; b < 2; ++b) {
+      const int p = pair_index(a, b);
+      const double partners = (N[b] - (a == b ? 1.0 : 0.0)) / area;
+      if (N[a] <= 0 || partners <= 0) continue;
+      const double s = std::sqrt(T[a] / model.mass(a) + T[b] / model.mass(b));
+      // Eq. (S4): omega_ab = C (1 + delta_ab) / (N_a t), chi = omega / (2 n_b' sigma sqrt(pi/2) s).
+      const double norm = 2.0 * partners * model.contact_distance(a, b) * std::sqrt(std::numbers::pi / 2.0) * s;
+      // chi at the horizons k tau, and the least-squares line through them at tau = 0.
+      double x_mean = 0, y_mean = 0, sxy = 0, sxx = 0, cumulative = 0, y[kHorizons];
+      for (int k = 0; k < kHorizons; ++k) {
+        cumulative += counts[p][k];
+        y[k] = cumulative * (a == b ? 2.0 : 1.0) / (N[a] * frames * (k + 1) * tau) / norm;
+        x_mean += (k + 1.0) / kHorizons, y_mean += y[k] / kHorizons;
+      }
+      if (!(cumulative > 0)) continue;
+      for (int k = 0; k < kHorizons; ++k) sxy += (k + 1 - x_mean) * (y[k] - y_mean), sxx += (k + 1 - x_mean) * (k + 1 - x_mean);
+      out[p] = y_mean - sxy / sxx * x_mean;
+    }
+  return out;
 }
 
 double slab_centring_shift(const Configuration& c, const BondOrder& order, double threshold) {

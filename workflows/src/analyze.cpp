@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "granmix/core/errors.hpp"
@@ -40,13 +43,18 @@ TrajectoryAnalysis analyze_frames(std::size_t count, const std::function<const s
     b.histogram.relative_width = o.contact_bin;
     b.histogram.bins = o.contact_bins;
   }
+  const double tau = sim::approach_horizon(first, model);
+  std::vector<sim::ApproachCounts> approaches(static_cast<std::size_t>(o.blocks));
+  for (auto& b : approaches) b.tau = tau;
   const std::size_t per = n / static_cast<std::size_t>(o.blocks);
   for (std::size_t k = 0; k < n; ++k) {
     const sim::Configuration& c = k == 0 ? first : frame(o.skip + k);
     if (c.size() != first.size() || c.species != first.species || c.Lx != first.Lx || c.Ly != first.Ly)
       throw InputError("frame " + std::to_string(o.skip + k) +
                        ": the disks or the box differ from the first analysed frame (one state point per trajectory)");
-    blocks[std::min(k / per, blocks.size() - 1)].add(c, model, o.rc);
+    const std::size_t block = std::min(k / per, blocks.size() - 1);
+    blocks[block].add(c, model, o.rc);
+    if (tau > 0) approaches[block].add(c, model);
   }
   TrajectoryAnalysis a;
   a.frames = n;
@@ -67,6 +75,23 @@ TrajectoryAnalysis analyze_frames(std::size_t count, const std::function<const s
   a.psi6 = mean_and_standard_error(psi6);
   for (int s = 0; s < 2; ++s) a.kurtosis[s] = mean_and_standard_error(kurt[s]);
   a.chi_contact = sim::pooled_contact_values(histograms, samples, first, model, o.contact_bin, o.contact_bins);
+  // Collision route: one extrapolated chi per block at the block's own temperatures.
+  a.approach_horizon = tau;
+  std::vector<double> chi_blocks[3];
+  double overlapping = 0;
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
+    overlapping += approaches[b].overlapping;
+    if (!(tau > 0)) continue;
+    const auto chi = approaches[b].chi(first, model, blocks[b].sum_TS / blocks[b].samples, blocks[b].sum_TL / blocks[b].samples);
+    for (int p = 0; p < 3; ++p) chi_blocks[p].push_back(chi[p]);
+  }
+  a.overlapping_pairs = overlapping / static_cast<double>(n);
+  for (int p = 0; p < 3; ++p) {
+    const bool measured = chi_blocks[p].size() == blocks.size() &&
+                          std::all_of(chi_blocks[p].begin(), chi_blocks[p].end(), [](double v) { return std::isfinite(v); });
+    a.chi[p] = measured ? mean_and_standard_error(chi_blocks[p])
+                        : Estimate{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  }
   return a;
 }
 
@@ -77,16 +102,25 @@ std::string TrajectoryAnalysis::BriefReport() const {
   return out.str();
 }
 
-std::string analysis_table_header() {
-  return "branch,phi,T_S,T_S_err,T_L,T_L_err,T,T_err,chi_SS_contact,chi_SS_contact_err,chi_LS_contact,"
-         "chi_LS_contact_err,chi_LL_contact,chi_LL_contact_err,q4,q4_err,q6,q6_err,psi6,psi6_err,F_S1,F_S1_err,"
-         "kurtosis_S,kurtosis_S_err,kurtosis_L,kurtosis_L_err,frames\n";
+bool has_collision_route(const TrajectoryAnalysis& a) {
+  return std::all_of(a.chi.begin(), a.chi.end(), [](const Estimate& e) { return std::isfinite(e.mean) && std::isfinite(e.error); });
 }
 
-std::string analysis_table_row(const std::string& branch, const TrajectoryAnalysis& a) {
+std::string analysis_table_header(bool with_collision_route) {
+  return std::string("branch,phi,T_S,T_S_err,T_L,T_L_err,T,T_err,") +
+         (with_collision_route ? "chi_SS,chi_SS_err,chi_LS,chi_LS_err,chi_LL,chi_LL_err," : "") +
+         "chi_SS_contact,chi_SS_contact_err,chi_LS_contact,chi_LS_contact_err,chi_LL_contact,chi_LL_contact_err,"
+         "q4,q4_err,q6,q6_err,psi6,psi6_err,F_S1,F_S1_err,kurtosis_S,kurtosis_S_err,kurtosis_L,kurtosis_L_err,frames\n";
+}
+
+std::string analysis_table_row(const std::string& branch, const TrajectoryAnalysis& a, bool with_collision_route) {
+  if (with_collision_route && !has_collision_route(a))
+    throw InputError("the collision-route chi_ij were not measured (frames without velocities): write the table without them");
   std::string row = fmt::format("{},{:.12g}", branch, a.phi);
   auto put = [&row](const Estimate& e) { row += fmt::format(",{},{}", e.mean, e.error); };
   put(a.T_S), put(a.T_L), put(a.T);
+  if (with_collision_route)
+    for (const auto& e : a.chi) put(e);
   for (const auto& e : a.chi_contact) put(e);
   put(a.q4), put(a.q6), put(a.psi6), put(a.F_S1), put(a.kurtosis[0]), put(a.kurtosis[1]);
   row += fmt::format(",{}\n", a.frames);

@@ -47,6 +47,27 @@ std::array<Estimate, 3> pooled_contact_values(const std::vector<const ContactHis
                                               const std::vector<double>& samples, const Configuration& reference,
                                               const ModelParameters& model, double relative_width, int bins);
 
+// The collision route from frames (docs/sampler.md Eq. S6): pairs whose free flight from a frame
+// (positions and velocities) brings them to contact within k tau, k = 1..kHorizons, counted per
+// pair type. As tau -> 0 the count per unit time is the flux of approaching pairs through contact,
+// which is the collision frequency itself (pre-collisional correlations included); the O(tau)
+// bias from the pair density's slope near contact is removed by extrapolating the kHorizons
+// rates linearly to tau = 0. Needs velocities at the frame times (zero velocities: no count).
+struct ApproachCounts {
+  static constexpr int kHorizons = 4;
+  double tau = 0;  // > 0 before the first add (approach_horizon picks one)
+  double frames = 0;
+  std::array<std::array<double, kHorizons>, 3> counts{};  // pair type x horizon bin ((k-1) tau, k tau]
+  double overlapping = 0;  // pairs closer than sigma_ij in the frames (soft contacts, float32 round-off): skipped
+  void add(const Configuration& c, const ModelParameters& model);
+  // chi_ij (Eq. S4 inverted) extrapolated to tau = 0, at the mean temperatures T_S, T_L of the
+  // frames counted; NaN for a pair without particles or without counts.
+  std::array<double, 3> chi(const Configuration& reference, const ModelParameters& model, double T_S, double T_L) const;
+};
+// A horizon tau for ApproachCounts such that about `per_particle` approaches per particle fall
+// within tau in frame c (0 when the frame has no approaching pairs, e.g. zero velocities).
+double approach_horizon(const Configuration& c, const ModelParameters& model, double per_particle = 0.05);
+
 // The snapshot observables summed over a block of snapshots (docs/sampler.md §6): the one
 // measurement the sampler and trajectory analysis (workflows/analyze.hpp) both make.
 struct SnapshotSums {

@@ -2,8 +2,10 @@
 // Trajectory analysis (docs/sampler.md §9): the sampler's snapshot observables
 // (sim::SnapshotSums) over the frames of a trajectory made by anyone — granmix, LAMMPS via
 // a converter, ASE, DEM — block-averaged with errors, one chi-table-like row per trajectory,
-// so that `analyze -> fit temperature --chi-model -> predict` is one pipeline. Frames hold
-// no collisions: the collision-route chi_ij is not measured; chi_ij_contact is (Eq. S5).
+// so that `analyze -> fit temperature -> predict` is one pipeline. Frames hold no collision
+// events: the collision-route chi_ij is measured from the frames' velocities by counting the
+// pairs that free flight brings to contact within a short horizon (Eq. S6), chi_ij_contact from
+// g_ij(r) near contact (Eq. S5).
 #include <array>
 #include <functional>
 #include <string>
@@ -29,7 +31,12 @@ struct TrajectoryAnalysis {
   double Lx = 0, Ly = 0, phi = 0;
   Estimate T_S, T_L, T, q4, q6, psi6, F_S1;
   std::array<Estimate, 2> kurtosis;      // excess kurtosis of a velocity component, S and L
-  std::array<Estimate, 3> chi_contact;   // g_ij at contact, SS, LS, LL
+  std::array<Estimate, 3> chi_contact;   // g_ij at contact, SS, LS, LL (Eq. S5)
+  // The collision route from the frames' velocities (Eq. S6: free-flight approaches within
+  // k tau, extrapolated to tau = 0); NaN when the frames carry no velocities.
+  std::array<Estimate, 3> chi;
+  double approach_horizon = 0;          // tau, chosen at the first analysed frame
+  double overlapping_pairs = 0;         // pairs closer than sigma_ij per frame (skipped by Eq. S6)
   std::string BriefReport() const;
 };
 
@@ -42,9 +49,12 @@ TrajectoryAnalysis analyze_frames(const std::vector<sim::Configuration>& frames,
 TrajectoryAnalysis analyze_frames(std::size_t count, const std::function<const sim::Configuration&(std::size_t)>& frame,
                                   const sim::ModelParameters& model, const AnalyzeOptions& options);
 
-// The table `granmix analyze` writes: branch, phi, T_S, T_S_err, ..., chi_ij_contact(_err),
+// The table `granmix analyze` writes: branch, phi, T_S, T_S_err, ..., chi_ij(_err), chi_ij_contact(_err),
 // q4, q6, psi6, F_S1 (with _err), kurtosis_S, kurtosis_L, frames.
-std::string analysis_table_header();
-std::string analysis_table_row(const std::string& branch, const TrajectoryAnalysis& a);
+// The chi_ij columns only `with_collision_route` (every row measured it: frames with velocities).
+std::string analysis_table_header(bool with_collision_route = true);
+std::string analysis_table_row(const std::string& branch, const TrajectoryAnalysis& a, bool with_collision_route = true);
+// All three collision-route chi_ij finite (the frames carry velocities).
+bool has_collision_route(const TrajectoryAnalysis& a);
 
 }  // namespace granmix::workflows
