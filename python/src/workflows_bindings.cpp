@@ -226,7 +226,23 @@ void bind_workflows(py::module_& m) {
         for (const auto& e : a.chi_contact) l.append(py::make_tuple(e.mean, e.error));
         return l;
       }, "g_ij at contact (SS, LS, LL), each (mean, error)")
+      .def_property_readonly("chi", [](const TrajectoryAnalysis& a) -> py::object {
+        if (!has_collision_route(a)) return py::none();
+        py::list l;
+        for (const auto& e : a.chi) l.append(py::make_tuple(e.mean, e.error));
+        return l;
+      }, "collision-route chi_ij (SS, LS, LL) from the frames' velocities (docs/sampler.md Eq. S6), each (mean, error); None without velocities")
+      .def_readonly("approach_horizon", &TrajectoryAnalysis::approach_horizon)
       .def("__repr__", &TrajectoryAnalysis::BriefReport);
+  py::class_<sim::GsdReader>(m, "GsdReader", "A GSD trajectory read frame by frame (docs/sampler.md §8-9).")
+      .def(py::init<const std::string&, const std::string&, double>(), py::arg("path"), py::arg("types") = "",
+           py::arg("timestep") = 1.0)
+      .def_property_readonly("frames", &sim::GsdReader::frames)
+      .def("read", [](sim::GsdReader& r, std::uint64_t frame) {
+        sim::Configuration c;
+        r.read(frame, c);
+        return c;
+      }, py::arg("frame"), "frame `frame` as a Configuration");
   m.def(
       "analyze_frames",
       [](const std::vector<sim::Configuration>& frames, const sim::ModelParameters& model, int blocks,

@@ -118,3 +118,22 @@ def test_analyze_frames_reproduces_the_cli(tmp_path):
                                   capture_output=True, text=True).stdout)["results"][0]
     assert a.frames == j["frames"] == 20
     assert a.T_S[0] == j["T_S"]["mean"] and a.chi_contact[2][0] == j["chi_LL_contact"]["mean"]
+    # The collision route from the frames' velocities: the same numbers as the CLI's.
+    assert a.chi is not None and a.chi[1][0] == j["chi_LS"]["mean"] and a.approach_horizon == j["approach_horizon"]
+
+
+def test_gsd_reader_streams_the_frames_the_whole_file_reader_gives(tmp_path):
+    traj = tmp_path / "t.gsd"
+    subprocess.run([CLI, "sample", "--N", "200", "--phi", "0.4", "--time", "1", "--sample-interval", "0.1", "--blocks", "2",
+                    "--trajectory", str(traj)], check=True, capture_output=True)
+    reader = g.GsdReader(str(traj))
+    assert reader.frames == 10
+    last = reader.read(reader.frames - 1)
+    again = reader.read(0)
+    assert list(again.x) != list(last.x)  # a fresh Configuration per call in Python
+    a = g.analyze_frames([reader.read(k) for k in range(reader.frames)], g.ModelParameters(), blocks=2)
+    j = json.loads(subprocess.run([CLI, "analyze", str(traj), "--blocks", "2", "--format", "json"], check=True,
+                                  capture_output=True, text=True).stdout)["results"][0]
+    assert a.T_L[0] == j["T_L"]["mean"] and a.chi_contact[0][0] == j["chi_SS_contact"]["mean"]
+    with pytest.raises(Exception, match="frame"):
+        reader.read(10)
