@@ -30,6 +30,8 @@ struct AnalyzeFlags {
   std::string h5md_group;             // H5MD: the particles group (default: the only one)
   std::string species = "1=S,2=L";    // LAMMPS atom types -> species
   double timestep = 1.0;              // LAMMPS: time of one step (frames without ITEM: TIME)
+  std::string profile_file, rdf_file; // --profile, --rdf outputs (one trajectory)
+  double profile_bin = 2.2, rdf_max = 5.0;
 };
 
 // The format of `file`: --input-format, else its extension (.xyz/.extxyz: extended XYZ;
@@ -84,6 +86,11 @@ int run_analyze(AnalyzeFlags f) {
   m.size_ratio = f.q, m.mass_ratio = f.mass_ratio, m.sigma_LS = f.sigma_ls, m.additive = f.additive;
   m.validate();
   f.options.skip = f.skip;
+  if (!f.profile_file.empty()) f.options.profile_bin = f.profile_bin;
+  if (!f.rdf_file.empty()) f.options.rdf_max = f.rdf_max;
+  if ((!f.profile_file.empty() || !f.rdf_file.empty()) && f.files.size() != 1)
+    throw ParameterError(!f.profile_file.empty() ? "profile" : "rdf", std::to_string(f.files.size()) + " trajectories",
+                         "one trajectory (one profile or g(r) table per run of analyze)");
   f.options.validate();
   nlohmann::json parameters = {{"files", f.files}, {"input_format", f.input_format}, {"species", f.species}, {"h5md_group", f.h5md_group},
                                {"timestep", f.timestep}, {"q", f.q}, {"branch", f.branch},
@@ -130,6 +137,8 @@ int run_analyze(AnalyzeFlags f) {
     }
     results.push_back(r);
   }
+  if (!f.profile_file.empty()) write_output(f.profile_file, analysed.front().second.profiles.x.empty() ? "" : workflows::profile_table(analysed.front().second));
+  if (!f.rdf_file.empty()) write_output(f.rdf_file, workflows::rdf_table(analysed.front().second));
   if (f.format == "csv") write_output(f.output, table);
   else write_output(f.output, checked_dump({{"results", results}, {"provenance", provenance("analyze", parameters)}}, 2) + "\n");
   return kExitOk;
@@ -155,6 +164,11 @@ void register_analyze(CLI::App& app, std::function<void(int)> set_exit) {
   sub->add_option("--h5md-group", f->h5md_group, "H5MD: the group under /particles to read (default: the only one)");
   sub->add_option("--species", f->species, "LAMMPS atom types, H5MD integer species (default 1=S,2=L) or GSD type names (default S, L) to species, TYPE=S|L pairs")->capture_default_str();
   sub->add_option("--timestep", f->timestep, "LAMMPS/GSD: time per step, for frames without ITEM: TIME (LAMMPS) or log/time (GSD)")->capture_default_str();
+  sub->add_option("--profile", f->profile_file, "write phi(x), x_S(x), q4(x), T_S(x), T_L(x) averaged over the frames here (CSV; one trajectory)");
+  sub->add_option("--profile-bin", f->profile_bin, "profile bin width along x, in sigma_L (the actual width divides Lx)")->capture_default_str();
+  sub->add_option("--rdf", f->rdf_file, "write the partial g_ij(r) with block errors here (CSV; one trajectory)");
+  sub->add_option("--rdf-max", f->rdf_max, "g_ij(r) for r below this, in sigma_L (at most half the shorter box side)")->capture_default_str();
+  sub->add_option("--rdf-bin", f->options.rdf_bin, "g_ij(r) shell width, in sigma_L")->capture_default_str();
   sub->add_option("--output,-o", f->output, "write here (atomically) instead of stdout");
   sub->add_option("--config", "TOML file whose keys are these flags without dashes; flags win");
   sub->callback([f, set_exit] { set_exit(run_guarded("analyze", [&] { return run_analyze(*f); })); });

@@ -350,6 +350,53 @@ void ProfileAccumulator::add(const Configuration& c, const ModelParameters& mode
   snapshots += 1;
 }
 
+Profiles ProfileAccumulator::result(double Ly) const {
+  Profiles r;
+  for (int k = 0; k < bins; ++k) {
+    r.x.push_back((k + 0.5) * width);
+    r.phi.push_back(snapshots > 0 ? covered[k] / (snapshots * width * Ly) : 0.0);
+    const double n = count_S[k] + count_L[k];
+    r.x_S.push_back(n > 0 ? count_S[k] / n : 0.0);
+    r.q4.push_back(count_L[k] > 0 ? q4_sum[k] / count_L[k] : 0.0);
+    r.T_S.push_back(count_S[k] > 0 ? kinetic_S[k] / count_S[k] : 0.0);
+    r.T_L.push_back(count_L[k] > 0 ? kinetic_L[k] / count_L[k] : 0.0);
+  }
+  return r;
+}
+
+void PairDistribution::add(const Configuration& c) {
+  if (!(bin > 0 && std::isfinite(bin))) throw ParameterError("rdf-bin", bin, "(0, inf)");
+  if (!(r_max > bin && 2.0 * r_max <= std::min(c.Lx, c.Ly)))
+    throw ParameterError("rdf-max", r_max, "(rdf-bin, min(Lx, Ly)/2 = " + std::to_string(0.5 * std::min(c.Lx, c.Ly)) + "]");
+  const std::size_t bins = static_cast<std::size_t>(r_max / bin);
+  for (auto& v : counts)
+    if (v.size() != bins) v.assign(bins, 0.0);
+  const Grid grid(c, r_max);
+  grid.for_pairs(c, r_max, [&](std::int32_t i, std::int32_t j, double, double, double r2) {
+    const std::size_t k = static_cast<std::size_t>(std::sqrt(r2) / bin);
+    if (k < bins) counts[pair_index(c.species[i], c.species[j])][k] += 1.0;
+  });
+  frames += 1.0;
+}
+
+std::array<std::vector<double>, 3> PairDistribution::g(const Configuration& ref) const {
+  std::array<std::vector<double>, 3> out;
+  const double area = ref.Lx * ref.Ly;
+  const double N[2] = {static_cast<double>(ref.count(kSmall)), static_cast<double>(ref.count(kLarge))};
+  for (int a = 0; a < 2; ++a)
+    for (int b = a; b < 2; ++b) {
+      const int p = pair_index(a, b);
+      // Unordered pairs counted once: N_a (N_a - 1)/2 for a = b, N_a N_b otherwise.
+      const double pairs = a == b ? N[a] * (N[a] - 1.0) / 2.0 : N[a] * N[b];
+      for (std::size_t k = 0; k < counts[p].size(); ++k) {
+        const double r0 = k * bin, r1 = (k + 1) * bin;
+        const double ideal = frames * pairs / area * std::numbers::pi * (r1 * r1 - r0 * r0);
+        out[p].push_back(ideal > 0 ? counts[p][k] / ideal : 0.0);
+      }
+    }
+  return out;
+}
+
 SnapshotSums::Snapshot SnapshotSums::add(const Configuration& c, const ModelParameters& m, double order_cutoff) {
   double ke[2] = {0, 0}, count[2] = {0, 0};
   for (size_t i = 0; i < c.size(); ++i) {

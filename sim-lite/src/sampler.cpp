@@ -374,16 +374,7 @@ struct Sampler::State {
     r.wall_seconds = production_wall;
     r.collisions_per_second = production_wall > 0 ? static_cast<double>(r.collisions) / production_wall : 0.0;
     r.series = series;
-    const auto& pr = profiles;
-    for (int k = 0; k < pr.bins; ++k) {
-      r.profiles.x.push_back((k + 0.5) * pr.width);
-      r.profiles.phi.push_back(pr.snapshots > 0 ? pr.covered[k] / (pr.snapshots * pr.width * c.Ly) : 0.0);
-      const double n = pr.count_S[k] + pr.count_L[k];
-      r.profiles.x_S.push_back(n > 0 ? pr.count_S[k] / n : 0.0);
-      r.profiles.q4.push_back(pr.count_L[k] > 0 ? pr.q4_sum[k] / pr.count_L[k] : 0.0);
-      r.profiles.T_S.push_back(pr.count_S[k] > 0 ? pr.kinetic_S[k] / pr.count_S[k] : 0.0);
-      r.profiles.T_L.push_back(pr.count_L[k] > 0 ? pr.kinetic_L[k] / pr.count_L[k] : 0.0);
-    }
+    r.profiles = profiles.result(c.Ly);
     return r;
   }
 };

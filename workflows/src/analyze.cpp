@@ -17,6 +17,9 @@ void AnalyzeOptions::validate() const {
   require_parameter(rc > 0, "rc", rc, "(0, inf)");
   require_parameter(contact_bin > 0 && contact_bin < 0.5, "contact-bin", contact_bin, "(0, 0.5)");
   if (contact_bins < 3) throw ParameterError("contact-bins", std::to_string(contact_bins), "[3, inf)");
+  require_parameter(std::isfinite(profile_bin) && profile_bin >= 0, "profile-bin", profile_bin, "0 (no profiles) or (0, inf)");
+  require_parameter(std::isfinite(rdf_max) && rdf_max >= 0, "rdf-max", rdf_max, "0 (no g(r)) or (0, min(Lx, Ly)/2]");
+  require_parameter(std::isfinite(rdf_bin) && rdf_bin > 0 && (rdf_max == 0 || rdf_bin < rdf_max), "rdf-bin", rdf_bin, "(0, rdf-max)");
 }
 
 TrajectoryAnalysis analyze_frames(const std::vector<sim::Configuration>& all, const sim::ModelParameters& model,
@@ -46,6 +49,10 @@ TrajectoryAnalysis analyze_frames(std::size_t count, const std::function<const s
   const double tau = sim::approach_horizon(first, model);
   std::vector<sim::ApproachCounts> approaches(static_cast<std::size_t>(o.blocks));
   for (auto& b : approaches) b.tau = tau;
+  sim::ProfileAccumulator profiles;
+  profiles.bin_width = o.profile_bin;
+  std::vector<sim::PairDistribution> rdf(o.rdf_max > 0 ? static_cast<std::size_t>(o.blocks) : 0);
+  for (auto& d : rdf) d.bin = o.rdf_bin, d.r_max = o.rdf_max;
   const std::size_t per = n / static_cast<std::size_t>(o.blocks);
   for (std::size_t k = 0; k < n; ++k) {
     const sim::Configuration& c = k == 0 ? first : frame(o.skip + k);
@@ -53,8 +60,10 @@ TrajectoryAnalysis analyze_frames(std::size_t count, const std::function<const s
       throw InputError("frame " + std::to_string(o.skip + k) +
                        ": the disks or the box differ from the first analysed frame (one state point per trajectory)");
     const std::size_t block = std::min(k / per, blocks.size() - 1);
-    blocks[block].add(c, model, o.rc);
+    const sim::SnapshotSums::Snapshot snap = blocks[block].add(c, model, o.rc);
     if (tau > 0) approaches[block].add(c, model);
+    if (o.profile_bin > 0) profiles.add(c, model, snap.order);
+    if (!rdf.empty()) rdf[block].add(c);
   }
   TrajectoryAnalysis a;
   a.frames = n;
@@ -86,6 +95,20 @@ TrajectoryAnalysis analyze_frames(std::size_t count, const std::function<const s
     for (int p = 0; p < 3; ++p) chi_blocks[p].push_back(chi[p]);
   }
   a.overlapping_pairs = overlapping / static_cast<double>(n);
+  if (o.profile_bin > 0) a.profiles = profiles.result(first.Ly);
+  if (!rdf.empty()) {
+    std::vector<std::array<std::vector<double>, 3>> g;
+    for (const auto& d : rdf) g.push_back(d.g(first));
+    const std::size_t bins = g.front()[0].size();
+    for (std::size_t k = 0; k < bins; ++k) {
+      a.rdf_r.push_back((k + 0.5) * o.rdf_bin);
+      for (int p = 0; p < 3; ++p) {
+        std::vector<double> values;
+        for (const auto& block : g) values.push_back(block[p][k]);
+        a.rdf[p].push_back(mean_and_standard_error(values));
+      }
+    }
+  }
   for (int p = 0; p < 3; ++p) {
     const bool measured = chi_blocks[p].size() == blocks.size() &&
                           std::all_of(chi_blocks[p].begin(), chi_blocks[p].end(), [](double v) { return std::isfinite(v); });
@@ -100,6 +123,24 @@ std::string TrajectoryAnalysis::BriefReport() const {
   out << "granmix analyze: " << frames << " frames, N = " << N << ", phi = " << phi << ": T_S = " << T_S.mean
       << " +- " << T_S.error << ", T_L = " << T_L.mean << " +- " << T_L.error << ", q4 = " << q4.mean;
   return out.str();
+}
+
+std::string profile_table(const TrajectoryAnalysis& a) {
+  std::string out = "x,phi,x_S,q4,T_S,T_L\n";
+  const sim::Profiles& p = a.profiles;
+  for (std::size_t k = 0; k < p.x.size(); ++k)
+    out += fmt::format("{},{},{},{},{},{}\n", p.x[k], p.phi[k], p.x_S[k], p.q4[k], p.T_S[k], p.T_L[k]);
+  return out;
+}
+
+std::string rdf_table(const TrajectoryAnalysis& a) {
+  std::string out = "r,g_SS,g_SS_err,g_LS,g_LS_err,g_LL,g_LL_err\n";
+  for (std::size_t k = 0; k < a.rdf_r.size(); ++k) {
+    out += fmt::format("{}", a.rdf_r[k]);
+    for (int p = 0; p < 3; ++p) out += fmt::format(",{},{}", a.rdf[p][k].mean, a.rdf[p][k].error);
+    out += "\n";
+  }
+  return out;
 }
 
 bool has_collision_route(const TrajectoryAnalysis& a) {

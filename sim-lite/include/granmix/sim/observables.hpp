@@ -85,6 +85,11 @@ struct SnapshotSums {
   double excess_kurtosis(int species) const;
 };
 
+// Profiles along x at the bin centres x: phi (centre-based), x_S, q4 of the large disks, T_S, T_L.
+struct Profiles {
+  std::vector<double> x, phi, x_S, q4, T_S, T_L;
+};
+
 struct ProfileAccumulator {
   double bin_width = 2.2;  // requested; the actual width divides Lx
   int bins = 0;
@@ -93,6 +98,20 @@ struct ProfileAccumulator {
   double snapshots = 0;
   // `shift` is added to every x (mod Lx) before binning (interface tracking).
   void add(const Configuration& c, const ModelParameters& model, const BondOrder& order, double shift = 0.0);
+  Profiles result(double Ly) const;  // the averages over the snapshots added (box height Ly)
+};
+
+// Partial pair distribution functions g_ij(r) in shells [k dr, (k+1) dr) up to r_max (docs/sampler.md
+// §9): ordered pairs (i of species a, j of b) counted per frame, normalised by N_a n_b' times the
+// shell area (n_b' = (N_b - delta_ab)/A), so g -> 1 in an ideal gas and at large r.
+struct PairDistribution {
+  double bin = 0.02;   // dr, in the units of the positions (sigma_L)
+  double r_max = 5.0;  // below half the shorter box side
+  std::array<std::vector<double>, 3> counts;  // per pair SS, LS, LL
+  double frames = 0;
+  void add(const Configuration& c);
+  // g_ij at the shell centres (r_k = (k + 1/2) dr), for the reference frame's N_a, N_b, box.
+  std::array<std::vector<double>, 3> g(const Configuration& reference) const;
 };
 
 // The shift that puts the centre of mass (in x, on the periodic circle) of the

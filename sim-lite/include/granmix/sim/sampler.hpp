@@ -55,9 +55,6 @@ struct TimeSeriesRow {
   double T_S_time_average, T_L_time_average;
 };
 
-struct Profiles {
-  std::vector<double> x, phi, x_S, q4, T_S, T_L;
-};
 
 struct SampleResult {
   // Time averages over the production (docs/sampler.md §6: the kinetic energy integrated exactly

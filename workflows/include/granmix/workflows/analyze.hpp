@@ -13,6 +13,7 @@
 
 #include "granmix/core/statistics.hpp"
 #include "granmix/sim/model.hpp"
+#include "granmix/sim/observables.hpp"
 
 namespace granmix::workflows {
 
@@ -22,6 +23,9 @@ struct AnalyzeOptions {
   double rc = 1.25;         // q4, q6 neighbour cutoff (large disks), as the sampler's --rc
   double contact_bin = 0.005;
   int contact_bins = 10;
+  double profile_bin = 0;   // > 0: profiles along x in bins of about this width (sigma_L), as the sampler's
+  double rdf_max = 0;       // > 0: partial g_ij(r) for r < rdf_max (sigma_L), in shells of rdf_bin
+  double rdf_bin = 0.02;
   void validate() const;    // throws ParameterError
 };
 
@@ -37,6 +41,9 @@ struct TrajectoryAnalysis {
   std::array<Estimate, 3> chi;
   double approach_horizon = 0;          // tau, chosen at the first analysed frame
   double overlapping_pairs = 0;         // pairs closer than sigma_ij per frame (skipped by Eq. S6)
+  sim::Profiles profiles;               // with profile_bin > 0: phi(x), x_S(x), q4(x), T_S(x), T_L(x)
+  std::vector<double> rdf_r;            // with rdf_max > 0: shell centres
+  std::array<std::vector<Estimate>, 3> rdf;  // g_SS, g_LS, g_LL at rdf_r, errors over the blocks
   std::string BriefReport() const;
 };
 
@@ -56,5 +63,8 @@ std::string analysis_table_header(bool with_collision_route = true);
 std::string analysis_table_row(const std::string& branch, const TrajectoryAnalysis& a, bool with_collision_route = true);
 // All three collision-route chi_ij finite (the frames carry velocities).
 bool has_collision_route(const TrajectoryAnalysis& a);
+// The profile and g_ij(r) tables `analyze --profile FILE`, `--rdf FILE` write (CSV with a header).
+std::string profile_table(const TrajectoryAnalysis& a);
+std::string rdf_table(const TrajectoryAnalysis& a);
 
 }  // namespace granmix::workflows
