@@ -233,6 +233,20 @@ void bind_workflows(py::module_& m) {
         return l;
       }, "collision-route chi_ij (SS, LS, LL) from the frames' velocities (docs/sampler.md Eq. S6), each (mean, error); None without velocities")
       .def_readonly("approach_horizon", &TrajectoryAnalysis::approach_horizon)
+      .def_property_readonly("profiles", [](const TrajectoryAnalysis& a) { return profile_dict(a.profiles); },
+                             "with profile_bin > 0: x, phi, x_S, q4, T_S, T_L along x (lists)")
+      .def_property_readonly("rdf", [](const TrajectoryAnalysis& a) {
+        py::dict d;
+        d["r"] = a.rdf_r;
+        const char* names[3] = {"SS", "LS", "LL"};
+        for (int p = 0; p < 3; ++p) {
+          std::vector<double> g, e;
+          for (const auto& x : a.rdf[p]) g.push_back(x.mean), e.push_back(x.error);
+          d[py::str(std::string("g_") + names[p])] = g;
+          d[py::str(std::string("g_") + names[p] + "_err")] = e;
+        }
+        return d;
+      }, "with rdf_max > 0: r and g_SS, g_LS, g_LL with errors (lists)")
       .def("__repr__", &TrajectoryAnalysis::BriefReport);
   py::class_<sim::GsdReader>(m, "GsdReader", "A GSD trajectory read frame by frame (docs/sampler.md §8-9).")
       .def(py::init<const std::string&, const std::string&, double>(), py::arg("path"), py::arg("types") = "",
@@ -246,13 +260,14 @@ void bind_workflows(py::module_& m) {
   m.def(
       "analyze_frames",
       [](const std::vector<sim::Configuration>& frames, const sim::ModelParameters& model, int blocks,
-         std::size_t skip, double rc) {
+         std::size_t skip, double rc, double profile_bin, double rdf_max, double rdf_bin) {
         AnalyzeOptions o;
-        o.blocks = blocks, o.skip = skip, o.rc = rc;
+        o.blocks = blocks, o.skip = skip, o.rc = rc, o.profile_bin = profile_bin, o.rdf_max = rdf_max, o.rdf_bin = rdf_bin;
         py::gil_scoped_release release;
         return analyze_frames(frames, model, o);
       },
       py::arg("frames"), py::arg("model"), py::arg("blocks") = 10, py::arg("skip") = 0, py::arg("rc") = 1.25,
+      py::arg("profile_bin") = 0.0, py::arg("rdf_max") = 0.0, py::arg("rdf_bin") = 0.02,
       "`granmix analyze`: the sampler's snapshot observables over frames, block-averaged with errors.");
 
   // ---- coexistence ----

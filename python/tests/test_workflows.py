@@ -137,3 +137,20 @@ def test_gsd_reader_streams_the_frames_the_whole_file_reader_gives(tmp_path):
     assert a.T_L[0] == j["T_L"]["mean"] and a.chi_contact[0][0] == j["chi_SS_contact"]["mean"]
     with pytest.raises(Exception, match="frame"):
         reader.read(10)
+
+
+def test_analyze_frames_profiles_and_rdf_match_the_cli(tmp_path):
+    traj = tmp_path / "t.gsd"
+    subprocess.run([CLI, "sample", "--N", "300", "--phi", "0.5", "--time", "2", "--sample-interval", "0.1", "--blocks", "4",
+                    "--trajectory", str(traj)], check=True, capture_output=True)
+    reader = g.GsdReader(str(traj))
+    a = g.analyze_frames([reader.read(k) for k in range(reader.frames)], g.ModelParameters(), blocks=4,
+                         profile_bin=2.2, rdf_max=3.0, rdf_bin=0.05)
+    subprocess.run([CLI, "analyze", str(traj), "--blocks", "4", "--profile", str(tmp_path / "p.csv"), "--rdf",
+                    str(tmp_path / "r.csv"), "--rdf-max", "3", "--rdf-bin", "0.05", "-o", str(tmp_path / "a.csv")],
+                   check=True, capture_output=True)
+    rows = (tmp_path / "r.csv").read_text().splitlines()[1:]
+    assert len(rows) == len(a.rdf["r"]) == 60
+    assert [float(x) for x in rows[30].split(",")[5:7]] == pytest.approx([a.rdf["g_LL"][30], a.rdf["g_LL_err"][30]], rel=1e-12)
+    prow = (tmp_path / "p.csv").read_text().splitlines()[1:]
+    assert len(prow) == len(a.profiles["x"]) and float(prow[0].split(",")[1]) == pytest.approx(a.profiles["phi"][0], rel=1e-12)
