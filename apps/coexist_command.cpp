@@ -2,6 +2,8 @@
 // granmix::workflows::run_coexistence / run_coexistence_scan (docs/coexistence.md).
 #include <fmt/format.h>
 
+#include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 #ifdef GRANMIX_HAVE_MPI
@@ -29,6 +31,8 @@ struct CoexistFlags {
   unsigned jobs = 0;
   std::string output;
   std::string format = "json";
+  std::string trajectory;        // replica k writes FILE with ".r<k>" before the extension
+  double trajectory_every = 0;   // time between frames (0: --sample-interval)
 };
 
 workflows::CoexistenceOptions coexistence_options(const CoexistFlags& f) {
@@ -38,6 +42,19 @@ workflows::CoexistenceOptions coexistence_options(const CoexistFlags& f) {
   o.q4_solid = f.q4_solid, o.q4_liquid = f.q4_liquid;
   o.calibrate = f.calibrate, o.calibrate_iterations = f.calibrate_iterations, o.strain_tolerance = f.strain_tolerance;
   o.jobs = f.jobs;
+  if (!f.trajectory.empty()) {
+    const double interval = f.run.sample_options().sample_interval;
+    const double every = f.trajectory_every > 0 ? f.trajectory_every : interval;
+    const double k = std::round(every / interval);
+    if (!(k >= 1 && k <= 1e9 && std::abs(k * interval - every) <= 1e-9 * every))
+      throw ParameterError("trajectory-every", every,
+                           "multiples of --sample-interval = " + format_number(interval) + " (frames are snapshots)");
+    const std::string ext = std::filesystem::path(f.trajectory).extension().string();
+    if (ext != ".xyz" && ext != ".extxyz" && ext != ".gsd")
+      throw ParameterError("trajectory", f.trajectory, "a FILE.xyz or FILE.extxyz (extended XYZ) or FILE.gsd (HOOMD's GSD)");
+    o.trajectory = f.trajectory;
+    o.trajectory_every = static_cast<int>(k);
+  }
   o.on_replica = [](const workflows::CoexistenceReplica& r, int done, int total) {
     std::cerr << "coexist: replica " << done << "/" << total << " (seed " << r.seed << ") done: "
               << (r.error.empty() ? r.outcome : "failed: " + r.error) << '\n';
@@ -50,6 +67,9 @@ nlohmann::json coexist_parameters(const CoexistFlags& f) {
   nlohmann::json parameters = f.run.to_json();
   parameters.update({{"phi", f.phi}, {"crystal_phi", f.crystal_phi}, {"replicas", f.replicas}, {"q4_solid", f.q4_solid},
                      {"q4_liquid", f.q4_liquid}, {"calibrate", f.calibrate}, {"seed_rule", "replica k uses seed + k"}});
+  if (!f.trajectory.empty())
+    parameters.update({{"trajectory", f.trajectory}, {"trajectory_files", "replica k: " + workflows::trajectory_file(f.trajectory, 0) + " with r0 -> rk"},
+                       {"trajectory_every", f.trajectory_every}});
   return parameters;
 }
 
@@ -169,6 +189,8 @@ void register_coexist(CLI::App& app, std::function<void(int)> set_exit) {
   f->run.N = 2000;
   CLI::App* sub = app.add_subcommand("coexist", "direct fluid-S1 coexistence: slab start, aligned profiles, densities, temperatures");
   add_coexist_flags(sub, f.get());
+  sub->add_option("--trajectory", f->trajectory, "write each replica's frames: FILE.gsd (GSD) or FILE.xyz (extended XYZ), replica k to FILE with .r<k> before the extension");
+  sub->add_option("--trajectory-every", f->trajectory_every, "time between frames, a multiple of --sample-interval (default: every snapshot)");
   sub->add_option("--output,-o", f->output, "write the result here (atomically) instead of stdout");
   add_result_format(*sub, f->format);
   sub->callback([f, set_exit] { set_exit(run_guarded("coexist", [&] { return run_coexist(*f); })); });

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
@@ -15,6 +16,7 @@
 #include "granmix/core/model.hpp"
 #include "granmix/fitting/profile_fit.hpp"
 #include "granmix/sim/initial_states.hpp"
+#include "granmix/sim/trajectory.hpp"
 #include "granmix/theory/coexistence.hpp"
 #include "granmix/workflows/point_store.hpp"
 
@@ -44,8 +46,17 @@ PhaseAverage phase_from_bins(const sim::Profiles& p, double q, const std::functi
   return ph;
 }
 
+}  // namespace
+
+std::string trajectory_file(const std::string& path, int replica) {
+  const std::filesystem::path p(path);
+  return (p.parent_path() / (p.stem().string() + ".r" + std::to_string(replica) + p.extension().string())).string();
+}
+
+namespace {
+
 CoexistenceReplica run_replica(const sim::ModelParameters& m, const sim::SampleOptions& sampling,
-                               const CoexistenceOptions& f, std::uint64_t seed, double a_x, double a_y) {
+                               const CoexistenceOptions& f, std::uint64_t seed, double a_x, double a_y, int replica) {
   CoexistenceReplica r;
   r.seed = seed;
   try {
@@ -55,6 +66,18 @@ CoexistenceReplica run_replica(const sim::ModelParameters& m, const sim::SampleO
     sim::SampleOptions so = sampling;
     so.align_profiles = true;
     sim::Sampler sampler(sim::Simulation(m, sim::make_slab(m, o, m.bath_temperature, seed), seed), so);
+    std::optional<sim::GsdTrajectoryWriter> gsd;
+    std::optional<sim::XyzTrajectoryWriter> xyz;
+    if (!f.trajectory.empty()) {
+      const std::string path = trajectory_file(f.trajectory, replica);
+      if (std::filesystem::path(path).extension() == ".gsd") {
+        gsd.emplace(path, m);
+        sampler.set_frame_callback(f.trajectory_every, [&gsd](const sim::Configuration& c) { gsd->write(c); });
+      } else {
+        xyz.emplace(path, m);
+        sampler.set_frame_callback(f.trajectory_every, [&xyz](const sim::Configuration& c) { xyz->write(c); });
+      }
+    }
     const sim::SampleResult res = sampler.run();
     r.profile = res.profiles;
     const double q = m.diameter(kSmall);
@@ -104,6 +127,7 @@ void CoexistenceOptions::validate() const {
   if (calibrate_iterations < 1)
     throw ParameterError("calibrate-iterations", std::to_string(calibrate_iterations), "[1, inf)");
   require_parameter(strain_tolerance > 0, "strain-tolerance", strain_tolerance, "(0, inf)");
+  if (trajectory_every < 1) throw ParameterError("trajectory-every", std::to_string(trajectory_every) + " snapshots", "[1, inf) snapshots");
   if (N < 2) throw ParameterError("N", static_cast<double>(N), "[2, inf)");
 }
 
@@ -136,7 +160,7 @@ CoexistenceSummary run_coexistence(const sim::ModelParameters& model, const sim:
     for (unsigned t = 0; t < std::min<unsigned>(jobs, f.replicas); ++t)
       threads.emplace_back([&] {
         for (int k; (k = next++) < f.replicas;) {
-          reps[k] = run_replica(model, sampling, f, seed + k, a_x, a_y);
+          reps[k] = run_replica(model, sampling, f, seed + k, a_x, a_y, k);
           std::lock_guard<std::mutex> lock(report);
           ++done;
           if (f.on_replica) {

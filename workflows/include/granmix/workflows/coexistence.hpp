@@ -28,11 +28,18 @@ struct CoexistenceOptions {
   int calibrate_iterations = 4;
   double strain_tolerance = 0.005;  // |a_x / a_y - 1| accepted as strain-free
   unsigned jobs = 0;                // replicas in parallel (0: cores)
+  // Non-empty: replica k writes its frames to trajectory_file(trajectory, k) (GSD for .gsd, else
+  // extended XYZ), every trajectory_every snapshots; with calibration, the last round's runs.
+  std::string trajectory;
+  int trajectory_every = 1;
   // Called after each replica (one at a time): the replica, how many are done, how many run
   // in this round (a calibration runs several rounds).
   std::function<void(const struct CoexistenceReplica&, int done, int total)> on_replica;
   void validate() const;            // throws ParameterError
 };
+
+// Replica k's trajectory file: ".r<k>" before the extension of `path` (run.gsd -> run.r0.gsd).
+std::string trajectory_file(const std::string& path, int replica);
 
 struct PhaseAverage {
   bool present = false;
