@@ -116,12 +116,13 @@ int run_analyze(AnalyzeFlags f) {
   const bool collision_route = std::all_of(analysed.begin(), analysed.end(), [](const auto& x) { return workflows::has_collision_route(x.second); });
   if (!collision_route)
     std::cerr << "granmix analyze: note: no collision-route chi_ij (frames without velocities); the table has chi_ij_contact only\n";
+  const bool pressure = std::all_of(analysed.begin(), analysed.end(), [](const auto& x) { return std::isfinite(x.second.Z.mean); });
   std::string table = "# granmix-analyze " + provenance("analyze", parameters).dump() + "\n" +
-                      workflows::analysis_table_header(collision_route);
+                      workflows::analysis_table_header(collision_route, pressure);
   nlohmann::json results = nlohmann::json::array();
   for (std::size_t k = 0; k < analysed.size(); ++k) {
     const auto& [branch, a] = analysed[k];
-    table += workflows::analysis_table_row(branch, a, collision_route);
+    table += workflows::analysis_table_row(branch, a, collision_route, pressure);
     auto est = [](const Estimate& e) { return nlohmann::json{{"mean", e.mean}, {"error", e.error}}; };
     nlohmann::json r = {{"file", f.files[k]}, {"branch", branch}, {"frames", a.frames}, {"N", a.N}, {"N_S", a.N_S},
                         {"N_L", a.N_L}, {"phi", a.phi}, {"T_S", est(a.T_S)}, {"T_L", est(a.T_L)}, {"T", est(a.T)},
@@ -129,6 +130,8 @@ int run_analyze(AnalyzeFlags f) {
                         {"chi_LL_contact", est(a.chi_contact[2])}, {"q4", est(a.q4)}, {"q6", est(a.q6)},
                         {"psi6", est(a.psi6)}, {"F_S1", est(a.F_S1)}, {"kurtosis_S", est(a.kurtosis[0])},
                         {"kurtosis_L", est(a.kurtosis[1])}, {"overlapping_pairs_per_frame", a.overlapping_pairs}};
+    if (std::isfinite(a.Z.mean)) r["Z"] = est(a.Z);
+    else r["Z_note"] = "not measured: the frames carry no pressure (GSD log/md/compute/ThermodynamicQuantities/pressure, extended-XYZ pressure= or stress=)";
     if (workflows::has_collision_route(a)) {
       r["chi_SS"] = est(a.chi[0]), r["chi_LS"] = est(a.chi[1]), r["chi_LL"] = est(a.chi[2]);
       r["approach_horizon"] = a.approach_horizon;

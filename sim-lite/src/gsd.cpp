@@ -283,6 +283,15 @@ void GsdReader::read(std::uint64_t frame, Configuration& c) {
   }
   c.time = static_cast<double>(step) * impl_->timestep;
   if ((e = f.find(frame, "log/time"))) c.time = f.numbers(*e, 1, 1, "log/time")[0];  // granmix's own files
+  // HOOMD's logger (hoomd.logging with hoomd.md.compute.ThermodynamicQuantities): the total pressure.
+  c.pressure.reset();
+  for (const char* name : {"log/md/compute/ThermodynamicQuantities/pressure", "log/pressure"})
+    if ((e = f.find(frame, name))) {
+      const double P = f.numbers(*e, 1, 1, name)[0];
+      if (!std::isfinite(P)) f.fail(where + name + " is not finite");
+      c.pressure = P;
+      break;
+    }
   std::vector<std::string> type_names = {"A"};
   if ((e = f.find_or_first(frame, "particles/types"))) type_names = f.strings(*e);
   // Species of each type id, looked up once per frame (-1: not mapped).

@@ -148,6 +148,26 @@ std::vector<Configuration> read_xyz_frames(const std::string& path, bool drop_tr
         if (!v || !std::isfinite(*v)) fail(number, "Time", "'" + t->second + "' is not a finite number");
         c.time = *v;
       }
+      if (const auto t = fields.find("pressure"); t != fields.end()) {
+        const auto v = parse_number(t->second);
+        if (!v || !std::isfinite(*v)) fail(number, "pressure", "'" + t->second + "' is not a finite number");
+        c.pressure = *v;
+      }
+      if (const auto t = fields.find("stress"); t != fields.end()) {
+        // ASE: 9 numbers (3 x 3) or 6 (Voigt xx yy zz yz xz xy); the configurational part, so the
+        // 2D virial pressure is -(s_xx + s_yy)/2.
+        const auto v = split_words(t->second);
+        double a[9];
+        bool ok = v.size() == 9 || v.size() == 6;
+        for (size_t k = 0; ok && k < v.size(); ++k) {
+          const auto x = parse_number(v[k]);
+          ok = x && std::isfinite(*x);
+          if (ok) a[k] = *x;
+        }
+        if (!ok) fail(number, "stress", "'" + t->second + "' is not 9 (or 6, Voigt) finite numbers");
+        const double sxx = a[0], syy = v.size() == 9 ? a[4] : a[1];
+        c.virial_pressure = -0.5 * (sxx + syy);
+      }
       std::vector<Column> columns;
       {
         const auto p = fields.find("properties");

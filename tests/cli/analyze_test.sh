@@ -3,8 +3,8 @@
 # sampler's blocks, gives the run's own summary.json values (the snapshot T_S, T_L, chi_ij_contact,
 # q4, kurtosis) to round-off: one measurement code for both; every second frame gives them within
 # 2 sigma; (2) the same frames written by ASE (python3-ase) give the same results; (3) the
-# pipeline sample --trajectory -> analyze -> fit temperature --chi-model --free alpha recovers
-# the alpha of the runs within 0.01 (the Maxwellian theory's bias; docs/fitting.md §5).
+# pipeline sample --trajectory -> analyze -> fit temperature --free alpha, with --chi-model or with
+# the measured collision-route chi_ij, recovers the alpha of the runs within 2 sigma.
 # Usage: analyze_test.sh GRANMIX
 # shellcheck source=scratch.sh
 source "$(dirname "$0")/scratch.sh"
@@ -91,12 +91,18 @@ for phi in 0.1 0.2 0.3; do
     --trajectory "p$phi.xyz" --trajectory-every 0.5 > /dev/null || failures=$((failures+1))
 done
 "$granmix" analyze p0.1.xyz p0.2.xyz p0.3.xyz --blocks 4 -o pipeline.csv 2>/dev/null || failures=$((failures+1))
+# From the temperatures alone with a chi model, and with the collision-route chi_ij analyze measured
+# from the frames' velocities (docs/sampler.md Eq. S6): both recover alpha = 0.9 within 2 sigma.
 "$granmix" fit temperature --table pipeline.csv --chi-model lens --free alpha --alpha 0.8 --Tb 25 > fit.json 2>/dev/null || { echo "FAIL: fit of the analyze table"; failures=$((failures+1)); }
+"$granmix" fit temperature --table pipeline.csv --free alpha --alpha 0.8 --Tb 25 > fit_measured.json 2>/dev/null || { echo "FAIL: fit with the measured chi"; failures=$((failures+1)); }
 /usr/bin/python3 -c "
 import json, sys
-a = json.load(open('fit.json'))['fit']['parameters']['alpha']
-print('pipeline alpha', a)
-sys.exit(0 if abs(a['value'] - 0.9) < 0.01 else 1)" || { echo "FAIL: the pipeline's alpha"; failures=$((failures+1)); }
+ok = True
+for name in ('fit.json', 'fit_measured.json'):
+    a = json.load(open(name))['fit']['parameters']['alpha']
+    print('pipeline alpha', name, a)
+    ok = ok and abs(a['value'] - 0.9) < min(0.01, 2 * a['error'])
+sys.exit(0 if ok else 1)" || { echo "FAIL: the pipeline's alpha"; failures=$((failures+1)); }
 # Bad input names the file, frame and line.
 printf '2\nLattice="5 0 0 0 5 0 0 0 1" Properties=species:S:1:pos:R:3\nH 1 1 0\n' > torn.xyz
 "$granmix" analyze torn.xyz 2> err.txt > /dev/null && failures=$((failures+1))

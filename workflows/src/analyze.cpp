@@ -53,6 +53,10 @@ TrajectoryAnalysis analyze_frames(std::size_t count, const std::function<const s
   profiles.bin_width = o.profile_bin;
   std::vector<sim::PairDistribution> rdf(o.rdf_max > 0 ? static_cast<std::size_t>(o.blocks) : 0);
   for (auto& d : rdf) d.bin = o.rdf_bin, d.r_max = o.rdf_max;
+  // Pressure per frame: the file's total, or N T / A plus its virial part.
+  std::vector<double> pressure_sum(static_cast<std::size_t>(o.blocks), 0.0), temperature_sum(pressure_sum.size(), 0.0);
+  bool all_pressures = true;
+  const double area = first.Lx * first.Ly, particles = static_cast<double>(first.size());
   const std::size_t per = n / static_cast<std::size_t>(o.blocks);
   for (std::size_t k = 0; k < n; ++k) {
     const sim::Configuration& c = k == 0 ? first : frame(o.skip + k);
@@ -61,6 +65,10 @@ TrajectoryAnalysis analyze_frames(std::size_t count, const std::function<const s
                        ": the disks or the box differ from the first analysed frame (one state point per trajectory)");
     const std::size_t block = std::min(k / per, blocks.size() - 1);
     const sim::SnapshotSums::Snapshot snap = blocks[block].add(c, model, o.rc);
+    if (c.pressure) pressure_sum[block] += *c.pressure;
+    else if (c.virial_pressure) pressure_sum[block] += particles * snap.T / area + *c.virial_pressure;
+    else all_pressures = false;
+    temperature_sum[block] += snap.T;
     if (tau > 0) approaches[block].add(c, model);
     if (o.profile_bin > 0) profiles.add(c, model, snap.order);
     if (!rdf.empty()) rdf[block].add(c);
@@ -96,6 +104,12 @@ TrajectoryAnalysis analyze_frames(std::size_t count, const std::function<const s
   }
   a.overlapping_pairs = overlapping / static_cast<double>(n);
   if (o.profile_bin > 0) a.profiles = profiles.result(first.Ly);
+  if (all_pressures) {
+    std::vector<double> Z;
+    for (std::size_t b = 0; b < blocks.size(); ++b)
+      if (temperature_sum[b] > 0) Z.push_back(pressure_sum[b] * area / (particles * temperature_sum[b]));
+    if (Z.size() == blocks.size()) a.Z = mean_and_standard_error(Z);
+  }
   if (!rdf.empty()) {
     std::vector<std::array<std::vector<double>, 3>> g;
     for (const auto& d : rdf) g.push_back(d.g(first));
@@ -147,14 +161,18 @@ bool has_collision_route(const TrajectoryAnalysis& a) {
   return std::all_of(a.chi.begin(), a.chi.end(), [](const Estimate& e) { return std::isfinite(e.mean) && std::isfinite(e.error); });
 }
 
-std::string analysis_table_header(bool with_collision_route) {
+std::string analysis_table_header(bool with_collision_route, bool with_pressure) {
   return std::string("branch,phi,T_S,T_S_err,T_L,T_L_err,T,T_err,") +
          (with_collision_route ? "chi_SS,chi_SS_err,chi_LS,chi_LS_err,chi_LL,chi_LL_err," : "") +
-         "chi_SS_contact,chi_SS_contact_err,chi_LS_contact,chi_LS_contact_err,chi_LL_contact,chi_LL_contact_err,"
+         "chi_SS_contact,chi_SS_contact_err,chi_LS_contact,chi_LS_contact_err,chi_LL_contact,chi_LL_contact_err," +
+         (with_pressure ? "Z,Z_err," : "") +
          "q4,q4_err,q6,q6_err,psi6,psi6_err,F_S1,F_S1_err,kurtosis_S,kurtosis_S_err,kurtosis_L,kurtosis_L_err,frames\n";
 }
 
-std::string analysis_table_row(const std::string& branch, const TrajectoryAnalysis& a, bool with_collision_route) {
+std::string analysis_table_row(const std::string& branch, const TrajectoryAnalysis& a, bool with_collision_route,
+                               bool with_pressure) {
+  if (with_pressure && !std::isfinite(a.Z.mean))
+    throw InputError("Z was not measured (frames without a pressure): write the table without it");
   if (with_collision_route && !has_collision_route(a))
     throw InputError("the collision-route chi_ij were not measured (frames without velocities): write the table without them");
   std::string row = fmt::format("{},{:.12g}", branch, a.phi);
@@ -163,6 +181,7 @@ std::string analysis_table_row(const std::string& branch, const TrajectoryAnalys
   if (with_collision_route)
     for (const auto& e : a.chi) put(e);
   for (const auto& e : a.chi_contact) put(e);
+  if (with_pressure) put(a.Z);
   put(a.q4), put(a.q6), put(a.psi6), put(a.F_S1), put(a.kurtosis[0]), put(a.kurtosis[1]);
   row += fmt::format(",{}\n", a.frames);
   return row;

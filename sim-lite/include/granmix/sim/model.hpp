@@ -61,6 +61,10 @@ struct Configuration {
   double time = 0;
   std::vector<std::uint8_t> species;
   std::vector<double> x, y, vx, vy;
+  // When a trajectory file carries them (docs/sampler.md §9): the total pressure (GSD: HOOMD's
+  // logged ThermodynamicQuantities/pressure; extended XYZ: a `pressure` key), or its
+  // configurational (virial) part P - n T (extended XYZ: ASE's `stress`, -(s_xx + s_yy)/2).
+  std::optional<double> pressure, virial_pressure;
   std::size_t size() const { return species.size(); }
   std::size_t count(int s) const;
   double area_fraction(const ModelParameters& model) const;

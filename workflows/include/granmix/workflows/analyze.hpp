@@ -8,6 +8,7 @@
 // g_ij(r) near contact (Eq. S5).
 #include <array>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,9 @@ struct TrajectoryAnalysis {
   std::array<Estimate, 3> chi;
   double approach_horizon = 0;          // tau, chosen at the first analysed frame
   double overlapping_pairs = 0;         // pairs closer than sigma_ij per frame (skipped by Eq. S6)
+  // Z = <P> A / (N <T>) per block (docs/sampler.md Eq. S3's definition) when every analysed frame
+  // carries a pressure (or its virial part); NaN otherwise.
+  Estimate Z{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
   sim::Profiles profiles;               // with profile_bin > 0: phi(x), x_S(x), q4(x), T_S(x), T_L(x)
   std::vector<double> rdf_r;            // with rdf_max > 0: shell centres
   std::array<std::vector<Estimate>, 3> rdf;  // g_SS, g_LS, g_LL at rdf_r, errors over the blocks
@@ -59,8 +63,10 @@ TrajectoryAnalysis analyze_frames(std::size_t count, const std::function<const s
 // The table `granmix analyze` writes: branch, phi, T_S, T_S_err, ..., chi_ij(_err), chi_ij_contact(_err),
 // q4, q6, psi6, F_S1 (with _err), kurtosis_S, kurtosis_L, frames.
 // The chi_ij columns only `with_collision_route` (every row measured it: frames with velocities).
-std::string analysis_table_header(bool with_collision_route = true);
-std::string analysis_table_row(const std::string& branch, const TrajectoryAnalysis& a, bool with_collision_route = true);
+// Z, Z_err (after chi_LL_contact_err) only `with_pressure` (every row measured it).
+std::string analysis_table_header(bool with_collision_route = true, bool with_pressure = false);
+std::string analysis_table_row(const std::string& branch, const TrajectoryAnalysis& a, bool with_collision_route = true,
+                               bool with_pressure = false);
 // All three collision-route chi_ij finite (the frames carry velocities).
 bool has_collision_route(const TrajectoryAnalysis& a);
 // The profile and g_ij(r) tables `analyze --profile FILE`, `--rdf FILE` write (CSV with a header).
