@@ -1,6 +1,7 @@
 #include "granmix/core/csv.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -29,11 +30,15 @@ std::string csv_line(const std::vector<std::string>& fields) {
   return out + "\n";
 }
 
-std::optional<double> parse_number(const std::string& text) {
+std::optional<double> parse_number(std::string_view text) {
   if (text.empty()) return std::nullopt;
+  double v = 0.0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec == std::errc() && ptr == text.data() + text.size()) return v;  // both are correctly rounded
+  const std::string copy(text);  // strtod needs a terminated string
   char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (*end != '\0') return std::nullopt;
+  v = std::strtod(copy.c_str(), &end);
+  if (end != copy.c_str() + copy.size()) return std::nullopt;
   return v;
 }
 

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <map>
 #include <sstream>
+#include <string_view>
 
 #include "granmix/core/csv.hpp"
 #include "granmix/core/errors.hpp"
@@ -61,6 +62,21 @@ struct Column {
 
 // Whitespace-separated words (what `>>` would give), without a stream per line: parsing a
 // 1e5-particle frame was dominated by the streams (bench/analyze_throughput.sh).
+inline bool is_space(char ch) { return ch == ' ' || ch == '\t' || ch == '\r' || ch == '\n' || ch == '\v' || ch == '\f'; }
+
+// The words of a line as views into it (reused vector: no allocation per particle line).
+void split_views(const std::string& line, std::vector<std::string_view>& w) {
+  w.clear();
+  const char* p = line.data();
+  const char* end = p + line.size();
+  while (p < end) {
+    while (p < end && is_space(*p)) ++p;
+    const char* start = p;
+    while (p < end && !is_space(*p)) ++p;
+    if (p > start) w.emplace_back(start, static_cast<std::size_t>(p - start));
+  }
+}
+
 std::vector<std::string> split_words(const std::string& line) {
   std::vector<std::string> w;
   const char* p = line.data();
@@ -212,27 +228,28 @@ std::vector<Configuration> read_xyz_frames(const std::string& path, bool drop_tr
       for (const auto& col : columns) width = std::max(width, col.first + col.count);
       // A count larger than the file could hold is caught line by line; reserve only what fits.
       c.species.reserve(std::min(static_cast<size_t>(n), text.size() / 4));
+      std::vector<std::string_view> w;
       for (long long i = 0; i < n; ++i) {
         if (!std::getline(in, line))
           fail(number + 1, "particle " + std::to_string(i), "missing: the file ends after " + std::to_string(i) +
                                                                " of " + std::to_string(n) + " particle lines");
         ++number;
-        const auto w = split_words(line);
+        split_views(line, w);
         if (static_cast<int>(w.size()) != width)
           fail(number, "particle " + std::to_string(i),
                std::to_string(w.size()) + " fields where Properties announces " + std::to_string(width));
         auto real = [&](const Column* col, int k) {
           const auto v = parse_number(w[col->first + k]);
           if (!v || !std::isfinite(*v))
-            fail(number, col->name, "'" + w[col->first + k] + "' is not a finite number (particle " + std::to_string(i) + ")");
+            fail(number, col->name, "'" + std::string(w[col->first + k]) + "' is not a finite number (particle " + std::to_string(i) + ")");
           return *v;
         };
-        const std::string& name = w[name_col->first];
+        const std::string_view name = w[name_col->first];
         int s = -1;
         if (name == "S" || name == "H" || name == "0") s = kSmall;
         if (name == "L" || name == "He" || name == "1") s = kLarge;
         if (s < 0)
-          fail(number, name_col->name, "'" + name + "' is neither S/L nor granmix's H/He (particle " + std::to_string(i) + ")");
+          fail(number, name_col->name, "'" + std::string(name) + "' is neither S/L nor granmix's H/He (particle " + std::to_string(i) + ")");
         c.species.push_back(static_cast<std::uint8_t>(s));
         const double x = real(pos, 0), y = real(pos, 1);
         c.x.push_back(x - c.Lx * std::floor(x / c.Lx));

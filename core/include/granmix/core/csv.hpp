@@ -5,6 +5,7 @@
 // No quoting: no granmix column holds a comma.
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace granmix {
@@ -53,7 +54,9 @@ class CsvTable {
 std::vector<std::string> split_csv_line(const std::string& line);
 // Joins fields with commas and ends the line with '\n'.
 std::string csv_line(const std::vector<std::string>& fields);
-// Parses a whole field as a double (strtod, nothing left over); nullopt if it is not one.
-std::optional<double> parse_number(const std::string& text);
+// Parses a whole field as a double (strtod's grammar, nothing left over); nullopt if it is not
+// one. std::from_chars first (several times faster: trajectory readers parse millions of
+// fields), strtod for whatever it does not take whole (leading spaces or '+', hex, out of range).
+std::optional<double> parse_number(std::string_view text);
 
 }  // namespace granmix
