@@ -171,16 +171,27 @@ void ContactHistogram::add(const Configuration& c, const ModelParameters& model)
   });
 }
 
+namespace {
+// Unordered pairs of each type in a configuration: N_a (N_a - 1)/2 for a = b, N_a N_b otherwise.
+std::array<double, 3> unordered_pairs(const Configuration& ref) {
+  const double N[2] = {static_cast<double>(ref.count(kSmall)), static_cast<double>(ref.count(kLarge))};
+  std::array<double, 3> pairs{};
+  for (int a = 0; a < 2; ++a)
+    for (int b = a; b < 2; ++b) pairs[pair_index(a, b)] = a == b ? N[a] * (N[a] - 1.0) / 2.0 : N[a] * N[b];
+  return pairs;
+}
+}  // namespace
+
 std::array<double, 3> ContactHistogram::contact_values(const Configuration& ref, const ModelParameters& model,
                                                        double snapshots) const {
   std::array<double, 3> chi{0, 0, 0};
   if (snapshots <= 0 || counts[0].size() != static_cast<size_t>(bins)) return chi;
   const double area = ref.Lx * ref.Ly;
-  const double N[2] = {static_cast<double>(ref.count(kSmall)), static_cast<double>(ref.count(kLarge))};
+  const std::array<double, 3> all_pairs = unordered_pairs(ref);
   for (int a = 0; a < 2; ++a)
     for (int b = a; b < 2; ++b) {
       const int p = pair_index(a, b);
-      const double pairs = a == b ? N[a] * (N[a] - 1.0) / 2.0 : N[a] * N[b];
+      const double pairs = all_pairs[p];
       if (pairs <= 0) continue;
       const double sigma = model.contact_distance(a, b);
       // Quadratic least squares g(r) = c0 + c1 u + c2 u^2, u = (r - sigma)/sigma at bin centres (Eq. S5).
@@ -382,17 +393,12 @@ void PairDistribution::add(const Configuration& c) {
 std::array<std::vector<double>, 3> PairDistribution::g(const Configuration& ref) const {
   std::array<std::vector<double>, 3> out;
   const double area = ref.Lx * ref.Ly;
-  const double N[2] = {static_cast<double>(ref.count(kSmall)), static_cast<double>(ref.count(kLarge))};
-  for (int a = 0; a < 2; ++a)
-    for (int b = a; b < 2; ++b) {
-      const int p = pair_index(a, b);
-      // Unordered pairs counted once: N_a (N_a - 1)/2 for a = b, N_a N_b otherwise.
-      const double pairs = a == b ? N[a] * (N[a] - 1.0) / 2.0 : N[a] * N[b];
-      for (std::size_t k = 0; k < counts[p].size(); ++k) {
-        const double r0 = k * bin, r1 = (k + 1) * bin;
-        const double ideal = frames * pairs / area * std::numbers::pi * (r1 * r1 - r0 * r0);
-        out[p].push_back(ideal > 0 ? counts[p][k] / ideal : 0.0);
-      }
+  const std::array<double, 3> pairs = unordered_pairs(ref);  // each counted once, as add() counts them
+  for (int p = 0; p < 3; ++p)
+    for (std::size_t k = 0; k < counts[p].size(); ++k) {
+      const double r0 = k * bin, r1 = (k + 1) * bin;
+      const double ideal = frames * pairs[p] / area * std::numbers::pi * (r1 * r1 - r0 * r0);
+      out[p].push_back(ideal > 0 ? counts[p][k] / ideal : 0.0);
     }
   return out;
 }
