@@ -260,8 +260,14 @@ void GsdReader::read(std::uint64_t frame, Configuration& c) {
   if (frame >= f.frames()) throw ParameterError("frame", std::to_string(frame), "[0, " + std::to_string(f.frames()) + ")");
   const std::string where = "frame " + std::to_string(frame) + ": ";
   const IndexEntry* e = f.find_or_first(frame, "particles/N");
-  const std::uint64_t N = e ? static_cast<std::uint64_t>(f.numbers(*e, 1, 1, "particles/N")[0]) : 0;
-  if (N < 2) f.fail(where + "particles/N = " + std::to_string(N) + " (at least 2 disks)");
+  const double N_value = e ? f.numbers(*e, 1, 1, "particles/N")[0] : 0.0;
+  // Checked before the cast (a NaN or 1e30 would be UB) and against the position chunk before
+  // anything of size N is allocated.
+  if (!(N_value >= 2 && N_value < 4294967296.0 && N_value == std::floor(N_value)))
+    f.fail(where + "particles/N = " + format_number(N_value) + " (an integer of at least 2 disks)");
+  const std::uint64_t N = static_cast<std::uint64_t>(N_value);
+  if (const IndexEntry* p = f.find_or_first(frame, "particles/position")) f.check_shape(*p, N, 3, "particles/position");
+  else f.fail(where + "no particles/position");
   std::vector<double> box = {1, 1, 1, 0, 0, 0};  // the schema's default
   if ((e = f.find_or_first(frame, "configuration/box"))) box = f.numbers(*e, 6, 1, "configuration/box");
   // Without the chunk, 2D when L_z = 0 (gsd.hoomd leaves the default out).
