@@ -267,6 +267,15 @@ void for_approaches(const Configuration& c, const ModelParameters& model, double
 }
 }  // namespace
 
+double collision_route_chi(double collisions, double duration, int a, int b, const double (&N)[2], double area,
+                           const double (&T)[2], const ModelParameters& m) {
+  const double nb = (N[b] - (a == b ? 1.0 : 0.0)) / area;
+  if (!(N[a] > 0 && nb > 0 && T[a] > 0 && T[b] > 0)) return 0.0;
+  const double omega = collisions * (a == b ? 2.0 : 1.0) / (N[a] * duration);
+  const double s = std::sqrt(T[a] / m.mass(a) + T[b] / m.mass(b));
+  return omega / (2.0 * nb * m.contact_distance(a, b) * std::sqrt(0.5 * std::numbers::pi) * s);
+}
+
 double approach_horizon(const Configuration& c, const ModelParameters& model, double per_particle) {
   // Candidate times within a generous trial horizon (1 % of sigma_L at the fastest speed... grown
   // until enough pairs are in it), then the time by which per_particle * N of them have met.
@@ -303,16 +312,12 @@ std::array<double, 3> ApproachCounts::chi(const Configuration& ref, const ModelP
   for (int a = 0; a < 2; ++a)
     for (int b = a; b < 2; ++b) {
       const int p = pair_index(a, b);
-      const double partners = (N[b] - (a == b ? 1.0 : 0.0)) / area;
-      if (N[a] <= 0 || partners <= 0) continue;
-      const double s = std::sqrt(T[a] / model.mass(a) + T[b] / model.mass(b));
-      // Eq. (S4): omega_ab = C (1 + delta_ab) / (N_a t), chi = omega / (2 n_b' sigma sqrt(pi/2) s).
-      const double norm = 2.0 * partners * model.contact_distance(a, b) * std::sqrt(std::numbers::pi / 2.0) * s;
-      // chi at the horizons k tau, and the least-squares line through them at tau = 0.
+      if (N[a] <= 0 || N[b] - (a == b ? 1.0 : 0.0) <= 0) continue;
+      // chi (Eq. S4) at the horizons k tau, and the least-squares line through them at tau = 0.
       double x_mean = 0, y_mean = 0, sxy = 0, sxx = 0, cumulative = 0, y[kHorizons];
       for (int k = 0; k < kHorizons; ++k) {
         cumulative += counts[p][k];
-        y[k] = cumulative * (a == b ? 2.0 : 1.0) / (N[a] * frames * (k + 1) * tau) / norm;
+        y[k] = collision_route_chi(cumulative, frames * (k + 1) * tau, a, b, N, area, T, model);
         x_mean += (k + 1.0) / kHorizons, y_mean += y[k] / kHorizons;
       }
       if (!(cumulative > 0)) continue;

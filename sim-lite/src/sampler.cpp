@@ -172,18 +172,12 @@ struct Sampler::State {
 
   // Collision-route chi of pair (a, b) in one block (Eq. S4): omega_ab = 2 n_b' sigma_ab chi_ab
   // sqrt(pi/2) s_ab, with the block's mean temperatures.
-  double block_chi(const BlockData& b, int a, int bb, const double N[2], double area) const {
-    const ModelParameters& m = sim.model();
+  double block_chi(const BlockData& b, int a, int bb, const double (&N)[2], double area) const {
     const int p = pair_index(a, bb);
-    const double tau = block_length();
     const auto Tb = block_temperatures(b, N);
     const double Tsp[2] = {Tb[0], Tb[1]};
-    const double nb = (N[bb] - (a == bb ? 1.0 : 0.0)) / area;
     const double collisions = static_cast<double>(b.end.collisions[p] - b.start.collisions[p]);
-    if (!(N[a] > 0 && nb > 0 && Tsp[a] > 0 && Tsp[bb] > 0)) return 0.0;
-    const double omega = collisions * (a == bb ? 2.0 : 1.0) / (N[a] * tau);
-    const double s = std::sqrt(Tsp[a] / m.mass(a) + Tsp[bb] / m.mass(bb));
-    return omega / (2.0 * nb * m.contact_distance(a, bb) * std::sqrt(0.5 * std::numbers::pi) * s);
+    return collision_route_chi(collisions, block_length(), a, bb, N, area, Tsp, sim.model());
   }
 
   // What a targeted run's stopping rule sees (docs/sampler.md §6a): the end of equilibration

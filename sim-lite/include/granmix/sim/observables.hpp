@@ -47,6 +47,12 @@ std::array<Estimate, 3> pooled_contact_values(const std::vector<const ContactHis
                                               const std::vector<double>& samples, const Configuration& reference,
                                               const ModelParameters& model, double relative_width, int bins);
 
+// Eq. (S4): chi_ab from `collisions` a-b collisions in `duration` (per-particle frequency
+// omega_ab = C (1 + delta_ab) / (N_a t) = 2 n_b' sigma_ab chi_ab sqrt(pi/2) s_ab, at temperatures
+// T = {T_S, T_L}); 0 when a species is absent or a temperature is not positive.
+double collision_route_chi(double collisions, double duration, int a, int b, const double (&N)[2], double area,
+                           const double (&T)[2], const ModelParameters& model);
+
 // The collision route from frames (docs/sampler.md Eq. S6): pairs whose free flight from a frame
 // (positions and velocities) brings them to contact within k tau, k = 1..kHorizons, counted per
 // pair type. As tau -> 0 the count per unit time is the flux of approaching pairs through contact,
