@@ -182,7 +182,10 @@ void register_coexist(CLI::App& app, std::function<void(int)> set_exit) {
     scan->add_option("--Tbs", g->Tbs, "bath temperatures")->capture_default_str();
     scan->add_option("--out", g->out, "the phase-diagram table (CSV)")->capture_default_str();
     scan->add_option("--work", g->work, "per-point results (default OUT.points): a rerun skips finished points");
-    scan->callback([g, set_exit] { set_exit(run_guarded("coexist-scan", [&] { return run_coexist_scan(*g); })); });
+    scan->callback([g, set_exit] { set_exit(run_guarded("coexist-scan", [&] {
+      g->point.run.apply_caps("coexist-scan");
+      return run_coexist_scan(*g);
+    })); });
   }
   auto f = std::make_shared<CoexistFlags>();
   f->run.aspect = 3.0;  // Lx = lambda Ly
@@ -193,7 +196,10 @@ void register_coexist(CLI::App& app, std::function<void(int)> set_exit) {
   sub->add_option("--trajectory-every", f->trajectory_every, "time between frames, a multiple of --sample-interval (default: every snapshot)");
   sub->add_option("--output,-o", f->output, "write the result here (atomically) instead of stdout");
   add_result_format(*sub, f->format);
-  sub->callback([f, set_exit] { set_exit(run_guarded("coexist", [&] { return run_coexist(*f); })); });
+  sub->callback([f, set_exit] { set_exit(run_guarded("coexist", [&] {
+    f->run.apply_caps("coexist");
+    return run_coexist(*f);
+  })); });
 }
 
 }  // namespace granmix::cli

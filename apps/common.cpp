@@ -22,6 +22,7 @@
 #include <stdexcept>
 
 #include "granmix/sim/model.hpp"
+#include "granmix/core/csv.hpp"
 #include "granmix/core/errors.hpp"
 #include "granmix/core/version.hpp"
 
@@ -479,12 +480,42 @@ std::vector<double> parse_list(const std::string& flag, const std::string& text,
   return values;
 }
 
+namespace {
+// The value of a cap variable, nullopt when unset or empty.
+std::optional<double> run_cap(const char* variable, double low, double high) {
+  const char* text = std::getenv(variable);
+  if (!text || !*text) return std::nullopt;
+  const auto value = parse_number(text);
+  if (!value || !(*value >= low && *value <= high))
+    throw ParameterError(variable, text, "[" + format_number(low) + ", " + format_number(high) + "] (a smoke-test cap; unset it for real runs)");
+  return value;
+}
+}  // namespace
+
+void apply_run_caps(const std::string& command, std::size_t* N,
+                    std::initializer_list<std::pair<const char*, double*>> times) {
+  if (const auto max_N = run_cap("GRANMIX_MAX_N", 2, 1e8); max_N && N && static_cast<double>(*N) > *max_N) {
+    std::cerr << "granmix " << command << ": GRANMIX_MAX_N caps --N " << *N << " to " << *max_N << "\n";
+    *N = static_cast<std::size_t>(*max_N);
+  }
+  if (const auto max_time = run_cap("GRANMIX_MAX_TIME", 1e-3, 1e12))
+    for (const auto& [flag, value] : times)
+      if (*value > *max_time) {
+        std::cerr << "granmix " << command << ": GRANMIX_MAX_TIME caps " << flag << " " << *value << " to "
+                  << *max_time << "\n";
+        *value = *max_time;
+      }
+}
+
 nlohmann::json provenance(const std::string& command, const nlohmann::json& parameters) {
-  return {{"program", "granmix"},
-          {"version", granmix::version()},
-          {"git_revision", granmix::git_revision()},
-          {"command", command},
-          {"parameters", parameters}};
+  nlohmann::json p = {{"program", "granmix"},
+                      {"version", granmix::version()},
+                      {"git_revision", granmix::git_revision()},
+                      {"command", command},
+                      {"parameters", parameters}};
+  for (const char* variable : {"GRANMIX_MAX_N", "GRANMIX_MAX_TIME"})
+    if (const char* text = std::getenv(variable); text && *text) p["run_caps"][variable] = text;
+  return p;
 }
 
 nlohmann::json per_ordered_pair(const std::array<Estimate, 4>& values) {
@@ -578,7 +609,9 @@ int handle_current_exception(const std::string& command) {
   try {
     throw;
   } catch (const ParameterError& e) {
-    std::cerr << "granmix " << command << ": error: --" << e.what() << '\n';
+    // A flag gets its dashes; an environment variable (GRANMIX_MAX_N, ...) is named as it is set.
+    const bool variable = e.parameter().rfind("GRANMIX_", 0) == 0;
+    std::cerr << "granmix " << command << ": error: " << (variable ? "" : "--") << e.what() << '\n';
     return kExitBadInput;
   } catch (const InputError& e) {
     return report_error(command, e, kExitBadInput);

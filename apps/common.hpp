@@ -120,8 +120,16 @@ std::vector<double> parse_range(const std::string& flag, const std::string& text
 // Parses "a,b,c" into exactly `count` numbers.
 std::vector<double> parse_list(const std::string& flag, const std::string& text, size_t count);
 
-// {"program","version","git_revision","command","parameters"}.
+// {"program","version","git_revision","command","parameters"}, plus "run_caps" when
+// GRANMIX_MAX_N / GRANMIX_MAX_TIME are set.
 nlohmann::json provenance(const std::string& command, const nlohmann::json& parameters);
+
+// Smoke-test caps (README, "Environment variables"): GRANMIX_MAX_N and GRANMIX_MAX_TIME cap
+// every simulation's particle number and each of its simulated times (--equilibrate, --time,
+// --max-time), so the documented examples run in seconds in the tests. A value that a cap
+// lowers is named on stderr; the provenance carries the caps. Throws ParameterError naming
+// the variable when it is not a number in range.
+void apply_run_caps(const std::string& command, std::size_t* N, std::initializer_list<std::pair<const char*, double*>> times);
 // Per ordered pair ij, {"SS": {mean, error}, "SL": ..., "LS": ..., "LL": ...}: the one shape of
 // collision_frequency and energy_loss_per_collision in sample's and dsmc's JSON.
 nlohmann::json per_ordered_pair(const std::array<Estimate, 4>& values);

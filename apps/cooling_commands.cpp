@@ -82,7 +82,7 @@ int run_relax(const CoolingFlags& f) {
   const theory::EnergyBalance old_balance(mixture, f.phi, restitution, before, chi);
   const theory::EnergyBalance new_balance(mixture, f.phi, restitution, after, chi);
   const auto start = theory::steady_state_temperatures(old_balance);
-  if (!start.converged) throw NoSolution("initial steady state: " + start.BriefReport());
+  if (!start.converged()) throw NoSolution("initial steady state: " + start.BriefReport());
   const std::vector<double> times = parse_range("times", f.times);
   const auto history = theory::integrate_temperatures(new_balance, start.temperatures, times);
   if (!history.success) throw NoSolution(history.message);

@@ -185,7 +185,10 @@ void register_dsmc(CLI::App& app, std::function<void(int)> set_exit) {
           return set_exit(run_guarded("dsmc", [&]() -> int {
             throw ParameterError(o->get_name().substr(2), "given", "(nothing with --resume: the run continues as checkpointed)");
           }));
-    set_exit(run_guarded("dsmc", [&] { return run_dsmc(*f); }));
+    set_exit(run_guarded("dsmc", [&] {
+      if (f->resume.empty()) apply_run_caps("dsmc", &f->N, {{"--equilibrate", &f->equilibrate}, {"--time", &f->time}});
+      return run_dsmc(*f);
+    }));
   });
 }
 

@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "granmix/theory/coexistence.hpp"
+#include "granmix/theory/prediction.hpp"
 #include "granmix/theory/contact_values.hpp"
 #include "granmix/core/errors.hpp"
 #include "granmix/theory/sonine.hpp"
@@ -30,80 +31,44 @@ struct PredictFlags {
   bool sonine = false;
 };
 
-struct PredictRow {
-  double phi;
-  theory::ContactValues chi;
-  theory::SteadyStateSummary summary;
-  std::optional<theory::SonineSummary> sonine;  // --sonine: the first Sonine correction (docs §8)
-  nlohmann::json outputs;  // Z, collision frequencies, energy loss per collision, cooling rates (docs Eqs. 38-39)
-};
-
-// The numbers users compare with a simulation, at the predicted temperatures (docs Eqs. 9, 38, 39);
-// with --sonine the collision moments of the Sonine distributions (Eq. 32).
-nlohmann::json theory_outputs(const theory::EnergyBalance& b, const theory::SteadyStateSummary& s,
-                              const std::optional<theory::SonineSummary>& sonine) {
-  const theory::Temperatures T = sonine ? sonine->temperatures : s.temperatures;
-  std::optional<theory::SonineBalance> sb;
-  if (sonine) sb.emplace(b);
+// One point's JSON: T_S, T_L (Sonine's with --sonine, the Maxwellian values beside them),
+// chi_ij, the solve, and the numbers at the predicted temperatures (docs Eqs. 9, 38, 39).
+nlohmann::json row_json(const theory::PredictedPoint& p) {
   const char* pairs[2][2] = {{"SS", "SL"}, {"LS", "LL"}};
-  nlohmann::json freq, loss, cooling;
-  for (int i = 0; i < 2; ++i) {
-    double total_loss = 0.0;
+  nlohmann::json freq, loss;
+  for (int i = 0; i < 2; ++i)
     for (int j = 0; j < 2; ++j) {
-      const double omega = sb ? sb->collision_frequency(i, j, T, sonine->cumulants) : b.collision_frequency(i, j, T);
-      const double gamma = sb ? sb->collisional_loss_rate(i, j, T, sonine->cumulants) : b.collisional_loss_rate(i, j, T);
-      freq[pairs[i][j]] = omega;
-      loss[pairs[i][j]] = omega > 0.0 ? gamma / omega : 0.0;
-      total_loss += gamma;
+      freq[pairs[i][j]] = p.collision_frequency[i][j];
+      loss[pairs[i][j]] = p.energy_loss_per_collision[i][j];
     }
-    cooling[i == 0 ? "S" : "L"] = total_loss / T[i];
+  const auto& s = p.maxwellian;
+  nlohmann::json j = {{"phi", p.phi},
+                      {"T_S", p.T_S()},
+                      {"T_L", p.T_L()},
+                      {"T", p.T()},
+                      {"T_ratio", p.T_S() / p.T_L()},
+                      {"chi_SS", p.chi.SS},
+                      {"chi_LS", p.chi.LS},
+                      {"chi_LL", p.chi.LL},
+                      {"converged", p.converged()},
+                      {"termination", to_string(p.termination())},
+                      {"Z", p.compressibility_factor},
+                      {"collision_frequency", freq},
+                      {"energy_loss_per_collision", loss},
+                      {"cooling_rate", {{"S", p.cooling_rate[0]}, {"L", p.cooling_rate[1]}}}};
+  if (p.sonine) {
+    const auto& z = *p.sonine;
+    j.update({{"a2_S", z.cumulants[0]},
+              {"a2_L", z.cumulants[1]},
+              {"maxwellian", {{"T_S", s.T_S()}, {"T_L", s.T_L()}, {"T", s.mean_temperature}}},
+              {"theory", "sonine"},
+              {"solver", "sonine-newton"},
+              {"iterations", z.iterations},
+              {"residual", z.residual_norm}});
+  } else {
+    j.update({{"solver", theory::to_string(s.solver)}, {"iterations", s.iterations}, {"residual", s.residual_norm}});
   }
-  return {{"Z", b.compressibility_factor(T)},
-          {"collision_frequency", freq},
-          {"energy_loss_per_collision", loss},
-          {"cooling_rate", cooling}};
-}
-
-nlohmann::json row_json_core(const PredictRow& r);
-nlohmann::json row_json(const PredictRow& r) {
-  nlohmann::json j = row_json_core(r);
-  for (auto it = r.outputs.begin(); it != r.outputs.end(); ++it) j[it.key()] = it.value();
   return j;
-}
-nlohmann::json row_json_core(const PredictRow& r) {
-  const auto& s = r.summary;
-  if (r.sonine) {
-    // T_S, T_L are the Sonine values; the zeroth order (Maxwellian, Eq. 14) is listed beside them.
-    const auto& z = *r.sonine;
-    return {{"phi", r.phi},
-            {"T_S", z.T_S()},
-            {"T_L", z.T_L()},
-            {"T", z.mean_temperature},
-            {"T_ratio", z.T_S() / z.T_L()},
-            {"a2_S", z.cumulants[0]},
-            {"a2_L", z.cumulants[1]},
-            {"maxwellian", {{"T_S", s.T_S()}, {"T_L", s.T_L()}, {"T", s.mean_temperature}}},
-            {"theory", "sonine"},
-            {"chi_SS", r.chi.SS},
-            {"chi_LS", r.chi.LS},
-            {"chi_LL", r.chi.LL},
-            {"converged", z.converged},
-            {"solver", "sonine-newton"},
-            {"iterations", z.iterations},
-            {"residual", z.residual_norm}};
-  }
-  return {{"phi", r.phi},
-          {"T_S", s.T_S()},
-          {"T_L", s.T_L()},
-          {"T", s.mean_temperature},
-          {"T_ratio", s.T_S() / s.T_L()},
-          {"chi_SS", r.chi.SS},
-          {"chi_LS", r.chi.LS},
-          {"chi_LL", r.chi.LL},
-          {"converged", s.converged},
-          {"solver", theory::to_string(s.solver)},
-          {"iterations", s.iterations},
-          {"residual", s.residual_norm}};
 }
 
 nlohmann::json phase_json(const theory::PhaseTemperatures& p) {
@@ -185,33 +150,19 @@ int run_predict(PredictFlags f) {
   else if (!f.chi.chi_table.empty()) phis = theory::table_area_fractions(*chi_model);  // the table's own phi values
   else throw ParameterError("phi", "missing", "(0, 1): give --phi X or --phi-range START:STOP:COUNT");
 
-  std::string reason;
-  auto solver = theory::make_steady_state_solver(options.solver);
-  std::vector<PredictRow> rows;
-  rows.reserve(phis.size());
-  for (double phi : phis) {
-    const theory::ContactValues chi = chi_model->evaluate(mixture, phi);
-    const theory::EnergyBalance balance(mixture, phi, restitution, driving, chi);
-    if (!balance.has_steady_state(&reason)) throw NoSolution(reason);
-    theory::SteadyStateSummary summary = solver->solve(balance, options);
-    if (!summary.converged) {
-      std::cerr << "granmix predict: error: no steady state found at phi = " << format_number(phi) << ": "
-                << summary.BriefReport() << '\n';
-      return kExitNoSolution;
-    }
-    std::optional<theory::SonineSummary> sonine;
-    if (f.sonine) {
-      theory::SolverOptions sonine_options = options;
-      sonine_options.initial_guess = summary.temperatures;
-      sonine = theory::sonine_steady_state(balance, sonine_options);
-      if (!sonine->converged) {
-        std::cerr << "granmix predict: error: no Sonine steady state found at phi = " << format_number(phi) << ": "
-                  << sonine->BriefReport() << '\n';
-        return kExitNoSolution;
-      }
-    }
-    rows.push_back({phi, chi, summary, sonine, theory_outputs(balance, summary, sonine)});
+  theory::PredictionOptions prediction_options;
+  prediction_options.solver = options;
+  prediction_options.sonine = f.sonine;
+  const theory::Prediction prediction =
+      theory::predict_temperatures(mixture, restitution, driving, phis, *chi_model, prediction_options);
+  if (!prediction.converged()) {
+    const theory::PredictedPoint& bad = prediction.points[*prediction.failed_point];
+    std::cerr << "granmix predict: error: no " << (bad.maxwellian.converged() ? "Sonine " : "")
+              << "steady state found at phi = " << format_number(bad.phi) << ": "
+              << (bad.maxwellian.converged() ? bad.sonine->BriefReport() : bad.maxwellian.BriefReport()) << '\n';
+    return kExitNoSolution;
   }
+  const std::vector<theory::PredictedPoint>& rows = prediction.points;
 
   nlohmann::json parameters = f.model.to_json();
   parameters["chi_source"] = chi_description;
@@ -250,14 +201,14 @@ int run_predict(PredictFlags f) {
     out << "phi,T_S,T_L,T,T_ratio,chi_SS,chi_LS,chi_LL,converged,iterations,residual"
         << (f.sonine ? ",a2_S,a2_L,T_S_maxwellian,T_L_maxwellian\n" : "\n");
     for (const auto& r : rows) {
-      const theory::Temperatures T = r.sonine ? r.sonine->temperatures : r.summary.temperatures;
-      const double mean = r.sonine ? r.sonine->mean_temperature : r.summary.mean_temperature;
-      out << fmt::format("{},{},{},{},{},{},{},{},{},{},{}", r.phi, T[0], T[1], mean, T[0] / T[1], r.chi.SS, r.chi.LS,
-                         r.chi.LL, r.summary.converged ? "true" : "false",
-                         r.sonine ? r.sonine->iterations : r.summary.iterations,
-                         r.sonine ? r.sonine->residual_norm : r.summary.residual_norm);
+      const theory::Temperatures T = r.temperatures();
+      out << fmt::format("{},{},{},{},{},{},{},{},{},{},{}", r.phi, T[0], T[1], r.T(), T[0] / T[1], r.chi.SS, r.chi.LS,
+                         r.chi.LL, r.converged() ? "true" : "false",
+                         r.sonine ? r.sonine->iterations : r.maxwellian.iterations,
+                         r.sonine ? r.sonine->residual_norm : r.maxwellian.residual_norm);
       if (r.sonine)
-        out << fmt::format(",{},{},{},{}", r.sonine->cumulants[0], r.sonine->cumulants[1], r.summary.T_S(), r.summary.T_L());
+        out << fmt::format(",{},{},{},{}", r.sonine->cumulants[0], r.sonine->cumulants[1], r.maxwellian.T_S(),
+                           r.maxwellian.T_L());
       out << '\n';
     }
   } else {
@@ -268,10 +219,9 @@ int run_predict(PredictFlags f) {
                        "chi_SS", "chi_LS", "chi_LL");
     out << (f.sonine ? fmt::format(" {:>9} {:>9}\n", "a2_S", "a2_L") : std::string("\n"));
     for (const auto& r : rows) {
-      const theory::Temperatures T = r.sonine ? r.sonine->temperatures : r.summary.temperatures;
-      const double mean = r.sonine ? r.sonine->mean_temperature : r.summary.mean_temperature;
+      const theory::Temperatures T = r.temperatures();
       out << fmt::format("{:>8.4f} {:>12.6g} {:>12.6g} {:>12.6g} {:>9.5f} {:>9.4f} {:>9.4f} {:>9.4f}", r.phi, T[0], T[1],
-                         mean, T[0] / T[1], r.chi.SS, r.chi.LS, r.chi.LL);
+                         r.T(), T[0] / T[1], r.chi.SS, r.chi.LS, r.chi.LL);
       out << (r.sonine ? fmt::format(" {:>9.5f} {:>9.5f}\n", r.sonine->cumulants[0], r.sonine->cumulants[1])
                        : std::string("\n"));
     }

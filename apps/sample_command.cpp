@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "granmix/core/files.hpp"
 #include "sampling.hpp"
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/trajectory.hpp"
@@ -50,6 +51,7 @@ extern "C" void request_stop(int signal) {
 }
 
 int run_sample(SampleFlags f) {
+  if (f.resume.empty()) f.run.apply_caps("sample");
   if (f.format != "json" && f.format != "table") throw ParameterError("format", f.format, "{json, table}");
   nlohmann::json run_record;
   std::optional<sim::Sampler> sampler;
@@ -59,6 +61,13 @@ int run_sample(SampleFlags f) {
     out_dir = f.resume;
     if (fs::is_directory(out_dir)) lock.emplace((out_dir / "lock").string(), "the run directory " + out_dir.string());
     const fs::path ckpt = out_dir / "checkpoint.bin";
+    // A fresh run deletes both files first, so summary.json without a checkpoint is this run, finished.
+    if (!fs::exists(ckpt) && fs::exists(out_dir / "summary.json")) {
+      std::cerr << "granmix sample: the run in " << out_dir.string() << " has finished; nothing to resume (its "
+                << "results: " << (out_dir / "summary.json").string() << ")\n";
+      write_output("", read_file((out_dir / "summary.json").string()));
+      return kExitOk;
+    }
     if (!fs::exists(ckpt)) throw ParameterError("resume", f.resume, "(a directory holding checkpoint.bin from --out)");
     std::ifstream in(out_dir / "run.json");
     if (!in) throw ParameterError("resume", f.resume, "(a directory holding run.json from --out)");
@@ -86,8 +95,9 @@ int run_sample(SampleFlags f) {
       out_dir = f.out;
       fs::create_directories(out_dir);
       lock.emplace((out_dir / "lock").string(), "the run directory " + out_dir.string());
-      // A fresh run must never leave an older run's checkpoint for a later --resume.
+      // A fresh run must never leave an older run's checkpoint (or results) for a later --resume.
       fs::remove(out_dir / "checkpoint.bin");
+      fs::remove(out_dir / "summary.json");
     }
     sim::SampleOptions o = f.run.sample_options();
     o.checkpoint_every = f.checkpoint_every;

@@ -10,6 +10,7 @@
 
 #include "granmix/core/csv.hpp"
 #include "granmix/core/errors.hpp"
+#include "granmix/core/termination.hpp"
 
 namespace granmix::cli {
 
@@ -36,6 +37,14 @@ void RunFlags::add_to(CLI::App& app) {
                  "(0: the fixed --time); --time is then the minimum production, --blocks / --time the block length");
   app.add_option("--target", targets, "KEY=E: a target for one key (T_S, T_L, chi_SS, chi_LS, chi_LL; repeatable)");
   app.add_option("--max-time", max_time, "production limit of a targeted run (default 10 x --time)");
+}
+
+void RunFlags::apply_caps(const std::string& command) {
+  const double time_before = time;
+  apply_run_caps(command, &N, {{"--equilibrate", &equilibrate}, {"--time", &time}, {"--max-time", &max_time}});
+  // A targeted run's default limit is 10 x --time: keep it under the cap too.
+  const bool targeted = target_error > 0.0 || !targets.empty();
+  if (targeted && time < time_before && max_time == 0.0) max_time = time;
 }
 
 std::array<double, 5> RunFlags::target_errors() const {
@@ -191,6 +200,8 @@ nlohmann::json summary_json(const sim::SampleResult& r) {
   if (r.target.active) {
     // The stopping rule's verdict (docs/sampler.md §6a), per targeted key.
     nlohmann::json t = {{"reached", r.target.reached},
+                        // one vocabulary with every Summary (core/termination.hpp): the limit, not a failure
+                        {"termination", to_string(r.target.reached ? Termination::converged : Termination::no_convergence)},
                         {"equilibration_time", r.target.equilibration_time},
                         {"blocks_used", r.target.blocks_used},
                         {"production_time", r.production_end - r.production_start}};

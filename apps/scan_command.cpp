@@ -31,6 +31,7 @@ struct ScanFlags {
 };
 
 int run_scan(ScanFlags f) {
+  f.run.apply_caps("scan");
   workflows::ScanSetup setup;
   setup.model = f.run.sim_model();  // validates everything before starting
   setup.sampling = f.run.sample_options();

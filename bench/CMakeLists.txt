@@ -4,6 +4,8 @@ target_link_libraries(granmix_bench_steady_state PRIVATE granmix::theory benchma
 granmix_set_warnings(granmix_bench_steady_state)
 add_executable(granmix_bench_sampler sampler_bench.cpp)
 target_link_libraries(granmix_bench_sampler PRIVATE granmix::sim)
+# engine/testing.hpp: the pair-scan and synchronous-kick knobs
+target_include_directories(granmix_bench_sampler PRIVATE ${PROJECT_SOURCE_DIR}/sim-lite/src)
 granmix_set_warnings(granmix_bench_sampler)
 add_executable(granmix_bench_fitting fitting_bench.cpp)
 target_link_libraries(granmix_bench_fitting PRIVATE granmix::fitting)

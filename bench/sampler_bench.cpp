@@ -4,13 +4,15 @@
 // Usage: granmix_bench_sampler [max_N=100000] [seconds_per_point=2] [min_N=1000] [phi,...]
 // Environment: GRANMIX_BENCH_ROWS=ebgk picks rows (elastic, seed bath, global kick,
 // kick cost; default all), GRANMIX_BENCH_DETAIL=1 adds list statistics,
-// GRANMIX_SHELL=d sets the list shell of the elastic row (profiling aids).
+// GRANMIX_SHELL=d sets the list shell of the elastic row, GRANMIX_PAIR_SCAN=branching its
+// pair scan (profiling aids).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
 
+#include "engine/testing.hpp"
 #include "granmix/sim/simulation.hpp"
 #include "sampler_states.hpp"
 
@@ -107,6 +109,10 @@ int main(int argc, char** argv) {
       if (row('e')) {
         Simulation sim(elastic, start, 1);
         if (const char* shell = std::getenv("GRANMIX_SHELL")) sim.set_list_shell(std::atof(shell));
+        if (const char* scan = std::getenv("GRANMIX_PAIR_SCAN"))  // branching | compacting (the default here)
+          granmix::sim::testing::EngineAccess::set_pair_scan(
+              sim, std::string(scan) == "branching" ? granmix::sim::testing::PairScan::branching
+                                                    : granmix::sim::testing::PairScan::compacting);
         timed_run(sim, seconds, wall, coll, kicks);
         std::printf("| %zu | %.2f | %s | none, alpha = 1 | %.3g | 0 | %.0f |\n", N, phi, state, coll / wall,
                       static_cast<double>(sim.memory_bytes()) / N);
@@ -125,7 +131,7 @@ int main(int argc, char** argv) {
         // alternative to staggered per-particle kick events.
         const ModelParameters seed_model = granmix::bench::seed_bath_model();
         Simulation sim(seed_model, start, 1);
-        sim.set_synchronous_kicks(true);
+        granmix::sim::testing::EngineAccess::set_synchronous_kicks(sim, true);
         timed_run(sim, seconds, wall, coll, kicks);
         std::printf("| %zu | %.2f | %s | seed, global kick every dt | %.3g | %.2f | %.0f |\n", N, phi, state,
                     coll / wall, static_cast<double>(kicks) / coll, static_cast<double>(sim.memory_bytes()) / N);
@@ -137,7 +143,7 @@ int main(int argc, char** argv) {
         ModelParameters ghost = elastic;
         ghost.gamma = 1e-12;
         Simulation reference(elastic, start, 1), sim(ghost, start, 1);
-        sim.set_pair_scan(Simulation::PairScan::compacting);  // the elastic row's scan, so only the kicks differ
+        granmix::sim::testing::EngineAccess::set_pair_scan(sim, granmix::sim::testing::PairScan::compacting);  // the elastic row's scan, so only the kicks differ
         Slices e, g;
         interleaved_run(reference, sim, 2.0 * seconds, e, g);
         const double per_elastic = e.wall / static_cast<double>(e.collisions);

@@ -46,7 +46,7 @@ void BM_solves(benchmark::State& state, SolverKind kind) {
   long failures = 0;
   for (auto _ : state) {
     const SteadyStateSummary s = solver->solve(points[k], options);
-    failures += !s.converged;
+    failures += !s.converged();
     benchmark::DoNotOptimize(s.temperatures);
     k = (k + 1 == points.size()) ? 0 : k + 1;
   }

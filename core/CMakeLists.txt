@@ -6,5 +6,6 @@ granmix_add_library(core
   src/csv.cpp
   src/model.cpp
   src/statistics.cpp
+  src/termination.cpp
   ${GRANMIX_BUILD_INFO_CPP})
 add_dependencies(granmix_core granmix_build_info)

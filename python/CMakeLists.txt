@@ -11,6 +11,7 @@ granmix_set_warnings(_granmix)
 set(GRANMIX_PYTHON_DIR ${PROJECT_BINARY_DIR}/python)
 set_target_properties(_granmix PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${GRANMIX_PYTHON_DIR}/granmix)
 configure_file(granmix/__init__.py ${GRANMIX_PYTHON_DIR}/granmix/__init__.py COPYONLY)
+configure_file(granmix/results.py ${GRANMIX_PYTHON_DIR}/granmix/results.py COPYONLY)
 
 # Installed relative to the prefix where /usr/bin/python3 looks: lib/pythonX.Y/dist-packages on
 # Debian (found on sys.path for the /usr/local prefix), site-packages elsewhere. For another
@@ -21,4 +22,4 @@ if(NOT GRANMIX_PYTHON_INSTALL_DIR)
     OUTPUT_VARIABLE GRANMIX_PYTHON_INSTALL_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
 endif()
 install(TARGETS _granmix LIBRARY DESTINATION ${GRANMIX_PYTHON_INSTALL_DIR}/granmix)
-install(FILES granmix/__init__.py DESTINATION ${GRANMIX_PYTHON_INSTALL_DIR}/granmix)
+install(FILES granmix/__init__.py granmix/results.py DESTINATION ${GRANMIX_PYTHON_INSTALL_DIR}/granmix)

@@ -42,6 +42,7 @@ if(GRANMIX_BUILD_APPS)
   granmix_cli_test(coexist_equilibrium_and_single_phases coexist_cli_test TIMEOUT 900)
   granmix_cli_test(coexist_hot_crystal_lever_rule coexist_physics_test TIMEOUT 1800)
   granmix_cli_test(sample_errors_and_outputs sample_cli_test)
+  granmix_cli_test(smoke_test_caps_and_finished_resume run_caps_test)
   granmix_cli_test(chi_tables_carry_their_model table_model_cli_test)
   granmix_cli_test(output_and_input_safety output_and_input_safety_test)
   granmix_cli_test(every_flag_bad_numbers every_flag_bad_numbers_test)
@@ -71,9 +72,11 @@ if(GRANMIX_BUILD_APPS)
   add_test(NAME cli/error_budget_one_row
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/error_budget_test.sh $<TARGET_FILE:granmix>
                    ${PROJECT_SOURCE_DIR}/scripts/error_budget.py)
-  add_test(NAME docs/readme_examples_run
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_examples_test.sh $<TARGET_FILE:granmix>
-                   ${PROJECT_SOURCE_DIR}/README.md)
+  # Every sh line of README.md and docs/*.md, as written (smoke-test caps GRANMIX_MAX_N/_TIME).
+  add_test(NAME docs/every_example_runs
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/examples_test.sh ${PROJECT_BINARY_DIR}
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(docs/every_example_runs PROPERTIES TIMEOUT 1200)
 endif()
 
 # pip install --no-build-isolation . into a fresh venv, import, and the README's Python snippet.

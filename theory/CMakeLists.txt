@@ -9,7 +9,8 @@ granmix_add_library(theory
   src/gsl_solver.cpp
   src/kinsol_solver.cpp
   src/transient.cpp
-  src/sonine.cpp)
+  src/sonine.cpp
+  src/prediction.cpp)
 target_link_libraries(granmix_theory
   PUBLIC granmix_core
   PRIVATE GSL::gsl Eigen3::Eigen SUNDIALS::kinsol SUNDIALS::cvode SUNDIALS::nvecserial)

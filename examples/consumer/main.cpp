@@ -17,7 +17,7 @@ int main() {
   const EnergyBalance elastic(mixture, 0.5, Restitution::uniform(1.0), Driving{DrivingModel::langevin, 1.0, 25.0}, chi);
   const auto s = steady_state_temperatures(elastic);
   std::printf("granmix %s (%s): %s\n", granmix::version(), granmix::git_revision(), s.BriefReport().c_str());
-  const bool ok = s.converged && std::abs(s.T_S() - 25.0) < 1e-10 && std::abs(s.T_L() - 25.0) < 1e-10;
+  const bool ok = s.converged() && std::abs(s.T_S() - 25.0) < 1e-10 && std::abs(s.T_L() - 25.0) < 1e-10;
   const EnergyBalance inelastic(mixture, 0.5, Restitution::uniform(0.94), Driving{}, chi);
   SolverOptions kinsol;
   kinsol.solver = SolverKind::kinsol;
@@ -48,5 +48,5 @@ int main() {
   const auto profile = granmix::fitting::fit_tanh_profile(x, phi, {});
   std::printf("%s\n", profile.BriefReport().c_str());
   const bool fitting_ok = std::abs(profile.phi_sol - 0.855) < 1e-6 && std::abs(profile.phi_liq - 0.826) < 1e-6;
-  return ok && sampler_ok && fitting_ok && t.converged && t.T_L() < 25.0 ? 0 : 1;
+  return ok && sampler_ok && fitting_ok && t.converged() && t.T_L() < 25.0 ? 0 : 1;
 }

@@ -2,6 +2,7 @@
 
 #include "granmix/fitting/chi_fit.hpp"
 #include "granmix/core/errors.hpp"
+#include "ceres_termination.hpp"
 #include "error_bars.hpp"
 
 #include <ceres/ceres.h>
@@ -33,7 +34,7 @@ double median(std::vector<double> v) {
 
 std::string ProfileFit::BriefReport() const {
   std::ostringstream out;
-  out << "granmix tanh profile fit: phi_liq = " << phi_liq << " +- " << phi_liq_err << ", phi_sol = " << phi_sol
+  out << "granmix tanh profile fit: " << report_word(termination) << ", phi_liq = " << phi_liq << " +- " << phi_liq_err << ", phi_sol = " << phi_sol
       << " +- " << phi_sol_err << ", interfaces at " << x1 << " and " << x2 << ", width " << width << " +- "
       << width_err << ", chi2/dof = " << reduced_chi2;
   if (!warning.empty()) out << " WARNING: " << warning;
@@ -84,7 +85,7 @@ ProfileFit fit_tanh_profile(const std::vector<double>& x, const std::vector<doub
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   ProfileFit f;
-  f.converged = summary.termination_type == ceres::CONVERGENCE;
+  f.termination = detail::termination_of(summary);
   f.weighted = !phi_err.empty();
   const int dof = static_cast<int>(n) - 5;
   f.reduced_chi2 = 2.0 * summary.final_cost / dof;
@@ -93,7 +94,7 @@ ProfileFit fit_tanh_profile(const std::vector<double>& x, const std::vector<doub
   ceres::Covariance cov(co);
   std::vector<std::pair<const double*, const double*>> blocks = {{p, p}};
   if (cov.Compute(blocks, &problem)) cov.GetCovarianceBlock(p, p, C);
-  else f.converged = false;  // no errors to report: say so rather than print zeros
+  else f.termination = Termination::failure;  // no errors to report: say so rather than print zeros
   const double scale = f.weighted ? 1.0 : f.reduced_chi2;  // unweighted: errors from the scatter
   f.phi_liq = p[0], f.phi_liq_err = std::sqrt(std::max(0.0, C[0] * scale));
   f.phi_sol = p[1], f.phi_sol_err = std::sqrt(std::max(0.0, C[6] * scale));
@@ -111,7 +112,7 @@ ProfileFit fit_tanh_profile(const std::vector<double>& x, const std::vector<doub
     f.rejected = true;
     f.warning += "the data reject the two-tanh profile: chi2/dof = " + format_number(f.reduced_chi2) + "; ";
   }
-  if (!f.converged) f.warning += "the fit did not converge; ";
+  if (!f.converged()) f.warning += "the fit did not converge; ";
   return f;
 }
 

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "granmix/core/errors.hpp"
+#include "ceres_termination.hpp"
 #include "error_bars.hpp"
 #include "granmix/theory/steady_state.hpp"
 
@@ -19,7 +20,7 @@ theory::Temperatures solve(const theory::Mixture& m, double phi, const theory::R
                            const theory::Driving& d, const theory::ContactValues& chi) {
   const theory::EnergyBalance balance(m, phi, r, d, chi);
   const theory::SteadyStateSummary s = theory::steady_state_temperatures(balance);
-  if (!s.converged) throw NoSolution("no steady state at phi = " + format_number(phi) + ": " + s.BriefReport());
+  if (!s.converged()) throw NoSolution("no steady state at phi = " + format_number(phi) + ": " + s.BriefReport());
   return s.temperatures;
 }
 
@@ -103,7 +104,7 @@ std::string to_string(FreeParameter p) {
 
 std::string TemperatureFitSummary::BriefReport() const {
   std::ostringstream out;
-  out << "granmix temperature fit: " << (converged ? "CONVERGED" : "NOT CONVERGED");
+  out << "granmix temperature fit: " << report_word(termination);
   for (const auto& p : parameters) out << ", " << p.name << " = " << p.value << " +- " << p.error;
   out << ", chi2/dof = " << reduced_chi2 << " (dof " << dof << ")";
   if (ill_conditioned || rejected) out << " WARNING: " << warning;
@@ -193,7 +194,7 @@ TemperatureFitSummary fit_temperatures(const std::vector<MeasuredPoint>& points,
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   TemperatureFitSummary s;
-  s.converged = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE;
+  s.termination = detail::termination_of(summary);
   s.chi2 = 2.0 * summary.final_cost;
   s.dof = residuals - static_cast<int>(free.size());
   s.reduced_chi2 = s.chi2 / s.dof;
@@ -235,7 +236,7 @@ TemperatureFitSummary fit_temperatures(const std::vector<MeasuredPoint>& points,
       s.warning += "alpha is at its bound 1 (elastic); ";
       s.ill_conditioned = true;
     }
-  if (!s.converged) s.warning += std::string("Ceres: ") + summary.message + "; ";
+  if (!s.converged()) s.warning += std::string("Ceres: ") + summary.message + "; ";
   s.points = compare_temperatures(points, mixture, s.restitution, s.driving, chi);
   return s;
 }

@@ -5,6 +5,7 @@ k_B = 1); time in sigma_L sqrt(m_L/epsilon). Equation numbers refer to
 docs/kinetic-theory.md (Eq. n), docs/sampler.md (Eq. Sn) and docs/fitting.md (Eq. Fn).
 
 Theory:   Mixture, Restitution, Driving, ContactValues, EnergyBalance, steady_state,
+          predict (T_S, T_L over a NumPy array of phi -> Prediction, what `granmix predict` runs),
           chi models (henderson, jenkins_mancini, constant_chi, table_chi, read_chi_table),
           integrate_temperatures, homogeneous_cooling_state, haff_temperature.
 Sampler:  ModelParameters, Configuration, Simulation, Sampler, SampleOptions, make_fluid,
@@ -32,3 +33,15 @@ except ImportError as _error:
 
 from ._granmix import *  # noqa: E402,F401,F403
 from ._granmix import __version__, git_revision  # noqa: E402,F401
+
+from .results import Estimate, SampleResult, TargetReport  # noqa: E402
+
+_sampler_run = Sampler.run  # noqa: F405
+
+
+def _run(self):
+    """Runs the sampler; returns a SampleResult (attributes; r["T_S"]["mean"] works too)."""
+    return SampleResult(_sampler_run(self))
+
+
+Sampler.run = _run  # noqa: F405

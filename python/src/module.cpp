@@ -16,6 +16,7 @@
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/sampler.hpp"
 #include "granmix/theory/coexistence.hpp"
+#include "granmix/theory/prediction.hpp"
 #include "granmix/theory/contact_values.hpp"
 #include "granmix/core/errors.hpp"
 #include "granmix/theory/sonine.hpp"
@@ -67,6 +68,15 @@ py::array_t<T> view(std::vector<T>& v, py::handle owner) {
 template <class T>
 std::vector<T> to_vector(const py::array_t<T, py::array::c_style | py::array::forcecast>& a) {
   return std::vector<T>(a.data(), a.data() + a.size());
+}
+
+// One number per point of a prediction, as a NumPy array (a copy: the Prediction stays immutable).
+template <class F>
+py::array_t<double> per_point(const granmix::theory::Prediction& p, F value) {
+  py::array_t<double> out(static_cast<py::ssize_t>(p.points.size()));
+  auto w = out.mutable_unchecked<1>();
+  for (std::size_t k = 0; k < p.points.size(); ++k) w(static_cast<py::ssize_t>(k)) = value(p.points[k]);
+  return out;
 }
 
 py::dict estimate(const sim::Estimate& e) { return py::dict(py::arg("mean") = e.mean, py::arg("error") = e.error); }
@@ -198,7 +208,8 @@ PYBIND11_MODULE(_granmix, m) {
       .def("time_derivative", &SonineBalance::time_derivative, py::arg("T"), py::arg("a"));
 
   py::class_<SteadyStateSummary>(m, "SteadyStateSummary")
-      .def_readonly("converged", &SteadyStateSummary::converged)
+      .def_property_readonly("converged", &SteadyStateSummary::converged)
+      .def_property_readonly("termination", [](const SteadyStateSummary& s) { return to_string(s.termination); })
       .def_readonly("temperatures", &SteadyStateSummary::temperatures)
       .def_readonly("mean_temperature", &SteadyStateSummary::mean_temperature)
       .def_readonly("iterations", &SteadyStateSummary::iterations)
@@ -213,7 +224,7 @@ PYBIND11_MODULE(_granmix, m) {
         SolverOptions o;
         o.solver = solver;
         const SteadyStateSummary s = steady_state_temperatures(b, o);
-        if (!s.converged) throw NoSolution("no steady state: " + s.BriefReport());
+        if (!s.converged()) throw NoSolution("no steady state: " + s.BriefReport());
         return s;
       },
       py::arg("balance"), py::arg("solver") = SolverKind::newton,
@@ -248,12 +259,20 @@ PYBIND11_MODULE(_granmix, m) {
       .def_readonly("T_S", &PhaseTemperatures::T_S)
       .def_readonly("T_L", &PhaseTemperatures::T_L)
       .def_readonly("T", &PhaseTemperatures::T)
-      .def_readonly("chi_model", &PhaseTemperatures::chi_model);
+      .def_readonly("chi_model", &PhaseTemperatures::chi_model)
+      .def("__repr__", [](const PhaseTemperatures& p) {
+        return "<granmix.PhaseTemperatures phi = " + format_number(p.phi) + ": T_S = " + format_number(p.T_S) +
+               ", T_L = " + format_number(p.T_L) + ", T = " + format_number(p.T) + " (" + p.chi_model + ")>";
+      });
   py::class_<CoexistencePrediction>(m, "CoexistencePrediction")
       .def_readonly("liquid", &CoexistencePrediction::liquid)
       .def_readonly("crystal", &CoexistencePrediction::crystal)
       .def_readonly("difference", &CoexistencePrediction::difference)
-      .def_readonly("hotter", &CoexistencePrediction::hotter);
+      .def_readonly("hotter", &CoexistencePrediction::hotter)
+      .def("__repr__", [](const CoexistencePrediction& c) {
+        return "<granmix.CoexistencePrediction T_crystal - T_liquid = " + format_number(c.difference) + ": the " +
+               c.hotter + " is hotter>";
+      });
   m.def(
       "predict_coexistence",
       [](const Mixture& mix, const Restitution& r, const Driving& d, double phi_liq, double phi_sol) {
@@ -263,6 +282,74 @@ PYBIND11_MODULE(_granmix, m) {
       py::arg("mixture"), py::arg("restitution"), py::arg("driving"), py::arg("phi_liq"), py::arg("phi_sol"),
       "theory-only T_S, T_L, T of the fluid at phi_liq and the S1 crystal at phi_sol with the default chi "
       "models (docs/coexistence.md §4); .difference = T_crystal - T_liquid");
+  py::class_<PredictedPoint>(m, "PredictedPoint", "one area fraction of a Prediction")
+      .def_readonly("phi", &PredictedPoint::phi)
+      .def_readonly("chi", &PredictedPoint::chi, "chi_ij used (collision route, dimensionless)")
+      .def_readonly("maxwellian", &PredictedPoint::maxwellian, "the zeroth-order solve (Eq. 14)")
+      .def_readonly("sonine", &PredictedPoint::sonine, "the Sonine solve (Eqs. 34-35), or None")
+      .def_property_readonly("T_S", &PredictedPoint::T_S, "T_S (energy units; Sonine's when computed)")
+      .def_property_readonly("T_L", &PredictedPoint::T_L)
+      .def_property_readonly("T", &PredictedPoint::T, "x_S T_S + x_L T_L")
+      .def_readonly("Z", &PredictedPoint::compressibility_factor, "compressibility factor p/(n T), Eq. 38")
+      .def_readonly("collision_frequency", &PredictedPoint::collision_frequency,
+                    "omega_ij per particle of i with j, [i][j], 1/time (Eq. 9)")
+      .def_readonly("energy_loss_per_collision", &PredictedPoint::energy_loss_per_collision, "[i][j], energy")
+      .def_readonly("cooling_rate", &PredictedPoint::cooling_rate, "[S, L], 1/time (Eq. 39)")
+      .def_property_readonly("converged", &PredictedPoint::converged)
+      .def_property_readonly("termination", [](const PredictedPoint& p) { return to_string(p.termination()); })
+      .def("__repr__", &PredictedPoint::BriefReport);
+  py::class_<Prediction>(m, "Prediction",
+                         "T_S, T_L over area fractions (granmix.predict): NumPy arrays, one entry per phi given")
+      .def_property_readonly("phi", [](const Prediction& p) { return per_point(p, [](const PredictedPoint& q) { return q.phi; }); })
+      .def_property_readonly("T_S", [](const Prediction& p) { return per_point(p, [](const PredictedPoint& q) { return q.T_S(); }); },
+                             "energy units (Sonine's with sonine=True)")
+      .def_property_readonly("T_L", [](const Prediction& p) { return per_point(p, [](const PredictedPoint& q) { return q.T_L(); }); })
+      .def_property_readonly("T", [](const Prediction& p) { return per_point(p, [](const PredictedPoint& q) { return q.T(); }); },
+                             "x_S T_S + x_L T_L")
+      .def_property_readonly("T_ratio", [](const Prediction& p) {
+        return per_point(p, [](const PredictedPoint& q) { return q.T_S() / q.T_L(); });
+      })
+      .def_property_readonly("chi_SS", [](const Prediction& p) { return per_point(p, [](const PredictedPoint& q) { return q.chi.SS; }); })
+      .def_property_readonly("chi_LS", [](const Prediction& p) { return per_point(p, [](const PredictedPoint& q) { return q.chi.LS; }); })
+      .def_property_readonly("chi_LL", [](const Prediction& p) { return per_point(p, [](const PredictedPoint& q) { return q.chi.LL; }); })
+      .def_property_readonly("Z", [](const Prediction& p) {
+        return per_point(p, [](const PredictedPoint& q) { return q.compressibility_factor; });
+      }, "compressibility factor, Eq. 38")
+      .def_property_readonly("a2_S", [](const Prediction& p) -> py::object {
+        if (p.points.empty() || !p.points[0].sonine) return py::none();
+        return per_point(p, [](const PredictedPoint& q) { return q.sonine ? q.sonine->cumulants[0] : 0.0; });
+      }, "Sonine cumulant of S (None without sonine=True)")
+      .def_property_readonly("a2_L", [](const Prediction& p) -> py::object {
+        if (p.points.empty() || !p.points[0].sonine) return py::none();
+        return per_point(p, [](const PredictedPoint& q) { return q.sonine ? q.sonine->cumulants[1] : 0.0; });
+      })
+      .def_readonly("points", &Prediction::points)
+      .def_readonly("chi_model", &Prediction::chi_model)
+      .def_readonly("chi_validity", &Prediction::chi_validity)
+      .def_property_readonly("converged", &Prediction::converged)
+      .def_property_readonly("termination", [](const Prediction& p) { return to_string(p.termination); })
+      .def_readonly("failed_point", &Prediction::failed_point, "index of the first point without convergence, or None")
+      .def("__len__", [](const Prediction& p) { return p.points.size(); })
+      .def("__repr__", &Prediction::BriefReport);
+  m.def(
+      "predict",
+      [](const Mixture& mix, py::array_t<double, py::array::c_style | py::array::forcecast> phi, const Restitution& r,
+         const Driving& d, std::shared_ptr<ContactValueModel> chi, const std::string& branch, bool sonine,
+         SolverKind solver) {
+        if (phi.ndim() > 1) throw ParameterError("phi", std::to_string(phi.ndim()) + " dimensions", "(a number or a 1-d array)");
+        const std::shared_ptr<ContactValueModel> model =
+            chi ? chi : std::shared_ptr<ContactValueModel>(make_default_chi(parse_phase(branch), mix, r));
+        PredictionOptions o;
+        o.solver.solver = solver;
+        o.sonine = sonine;
+        return predict_temperatures(mix, r, d, to_vector(phi), *model, o);
+      },
+      py::arg("mixture"), py::arg("phi"), py::arg("restitution") = Restitution{}, py::arg("driving") = Driving{},
+      py::arg("chi") = py::none(), py::arg("branch") = "fluid", py::arg("sonine") = false,
+      py::arg("solver") = SolverKind::newton,
+      "T_S, T_L at every phi of an array, what `granmix predict --phi-range` computes: chi from `chi` or the "
+      "branch's default model ('fluid': lens, 's1': s1-cell), the Maxwellian steady state (Eq. 14), with "
+      "sonine=True the first Sonine correction. Returns a Prediction (NumPy arrays T_S, T_L, T, chi_SS, ..., Z).");
   py::class_<S1ClosePacking>(m, "S1ClosePacking")
       .def_readonly("area_fraction", &S1ClosePacking::area_fraction)
       .def_readonly("lattice_constant", &S1ClosePacking::lattice_constant)
@@ -317,7 +404,8 @@ PYBIND11_MODULE(_granmix, m) {
       py::arg("balance"), "HCS (gamma = 0): T_S/T_L of Eq. (23) and zeta_L = c sqrt(T_L), Eq. (24)");
   py::class_<SonineSummary>(m, "SonineSummary",
                             "First Sonine correction (docs/kinetic-theory.md §8): T_S, T_L and a2_S, a2_L.")
-      .def_readonly("converged", &SonineSummary::converged)
+      .def_property_readonly("converged", &SonineSummary::converged)
+      .def_property_readonly("termination", [](const SonineSummary& s) { return to_string(s.termination); })
       .def_readonly("temperatures", &SonineSummary::temperatures)
       .def_readonly("cumulants", &SonineSummary::cumulants, "(a2_S, a2_L)")
       .def_readonly("maxwellian", &SonineSummary::maxwellian, "the zeroth order (Eq. 14): (T_S, T_L)")
@@ -335,7 +423,7 @@ PYBIND11_MODULE(_granmix, m) {
       "sonine_steady_state",
       [](const EnergyBalance& b) {
         const SonineSummary s = sonine_steady_state(b);
-        if (!s.converged) throw NoSolution("no Sonine steady state: " + s.BriefReport());
+        if (!s.converged()) throw NoSolution("no Sonine steady state: " + s.BriefReport());
         return s;
       },
       py::arg("balance"), "Steady state with the first Sonine correction, Eqs. (14), (34)-(35). Raises NoSteadyState.");
@@ -540,6 +628,8 @@ PYBIND11_MODULE(_granmix, m) {
                     py::arg("correlation_time") = r.target.correlation_time[k],
                     py::arg("effective_samples") = r.target.effective_samples[k]);
               d["target"] = py::dict(py::arg("reached") = r.target.reached,
+                                     py::arg("termination") = to_string(r.target.reached ? Termination::converged
+                                                                                         : Termination::no_convergence),
                                      py::arg("equilibration_time") = r.target.equilibration_time,
                                      py::arg("blocks_used") = r.target.blocks_used,
                                      py::arg("production_time") = r.production_end - r.production_start,
@@ -652,24 +742,32 @@ PYBIND11_MODULE(_granmix, m) {
         }
         std::vector<FreeParameter> fp;
         for (const auto& f : free) fp.push_back(parse_free_parameter(f));
-        const auto s = fit_temperatures(pts, mix, r, d, fp);
-        py::dict params;
-        for (const auto& p : s.parameters) params[py::str(p.name)] = py::make_tuple(p.value, p.error);
-        return py::dict(py::arg("parameters") = params, py::arg("reduced_chi2") = s.reduced_chi2,
-                        py::arg("dof") = s.dof, py::arg("converged") = s.converged,
-                        py::arg("ill_conditioned") = s.ill_conditioned, py::arg("warning") = s.warning);
+        return fit_temperatures(pts, mix, r, d, fp);  // a TemperatureFitSummary
       },
       py::arg("phi"), py::arg("chi"), py::arg("T_S"), py::arg("T_S_err"), py::arg("T_L"), py::arg("T_L_err"),
       py::arg("mixture"), py::arg("restitution"), py::arg("driving"), py::arg("free") = std::vector<std::string>{"alpha"},
       "Fit alpha (and gamma or Tb) to measured T_S, T_L at measured chi (docs/fitting.md §5).");
+  py::class_<ProfileFit>(m, "ProfileFit", "Two-tanh fit of an area-fraction profile (docs/fitting.md, Eq. F6)")
+      .def_readonly("phi_liq", &ProfileFit::phi_liq, "liquid plateau (area fraction)")
+      .def_readonly("phi_liq_err", &ProfileFit::phi_liq_err)
+      .def_readonly("phi_sol", &ProfileFit::phi_sol, "crystal plateau (area fraction)")
+      .def_readonly("phi_sol_err", &ProfileFit::phi_sol_err)
+      .def_readonly("x1", &ProfileFit::x1, "first interface, in the input's x (sigma_L)")
+      .def_readonly("x2", &ProfileFit::x2, "second interface (sigma_L)")
+      .def_readonly("width", &ProfileFit::width, "interface width (sigma_L)")
+      .def_readonly("width_err", &ProfileFit::width_err)
+      .def_readonly("reduced_chi2", &ProfileFit::reduced_chi2)
+      .def_readonly("weighted", &ProfileFit::weighted)
+      .def_readonly("width_undetermined", &ProfileFit::width_undetermined)
+      .def_readonly("rejected", &ProfileFit::rejected)
+      .def_property_readonly("converged", &ProfileFit::converged)
+      .def_property_readonly("termination", [](const ProfileFit& f) { return to_string(f.termination); })
+      .def_readonly("warning", &ProfileFit::warning)
+      .def("__repr__", &ProfileFit::BriefReport);
   m.def(
       "fit_tanh_profile",
       [](const std::vector<double>& x, const std::vector<double>& phi, const std::vector<double>& err, double L) {
-        const auto f = fit_tanh_profile(x, phi, err, L);
-        return py::dict(py::arg("phi_liq") = f.phi_liq, py::arg("phi_liq_err") = f.phi_liq_err,
-                        py::arg("phi_sol") = f.phi_sol, py::arg("phi_sol_err") = f.phi_sol_err, py::arg("x1") = f.x1,
-                        py::arg("x2") = f.x2, py::arg("width") = f.width, py::arg("reduced_chi2") = f.reduced_chi2,
-                        py::arg("converged") = f.converged);
+        return fit_tanh_profile(x, phi, err, L);
       },
       py::arg("x"), py::arg("phi"), py::arg("phi_err") = std::vector<double>{}, py::arg("box_length") = 0.0,
       "Two tanh interfaces, Eq. (F6)");

@@ -76,6 +76,15 @@ def test_sampler_matches_the_cli_bit_for_bit(tmp_path):
     assert r["chi_LL"]["mean"] == j["chi_LL"] and r["chi_LL_contact"]["mean"] == j["chi_LL_contact"] and r["collisions"] == j["collisions"]
     assert r["series"].shape[1] == 8 and len(r["profiles"]["phi"]) > 0
     assert r["T_S_snapshot"]["mean"] == j["T_S_snapshot"] and "target" not in r
+    # the same numbers as attributes of a result class (freud's style), read-only, with a repr
+    assert isinstance(r, g.SampleResult) and isinstance(r.T_S, g.Estimate)
+    assert r.T_S.mean == j["T_S"] and r.T_L.error == j["T_L_err"] and r.chi_LS.mean == j["chi_LS"]
+    assert r.Z.mean == j["Z"] and r.N == 200 and r.target is None and r.units("T_S") == "energy"
+    assert "SampleResult" in repr(r) and "±" in repr(r.T_S) and float(r.T_S) == j["T_S"]
+    with pytest.raises(AttributeError):
+        r.T_S.mean = 0.0
+    with pytest.raises(AttributeError, match="no 'chi_XY'"):
+        r.chi_XY
 
 
 def test_targeted_sampler_matches_the_cli(tmp_path):
@@ -86,6 +95,7 @@ def test_targeted_sampler_matches_the_cli(tmp_path):
                            target_error={"T_S": 0.01, "T_L": 0.01, "chi_LL": 0.01}, max_time=40.0)
     r = g.Sampler(m, c, 4, opts).run()
     t = r["target"]
+    assert r.target.reached and r.target.termination == "converged" and r.target.keys["chi_LL"]["relative_error"] <= 0.01 and "TargetReport" in repr(r.target)
     assert t["reached"] and t["keys"]["chi_LL"]["relative_error"] <= 0.01 and t["keys"]["chi_SS"]["target"] == 0
     assert t["production_time"] >= 2.0
     with pytest.raises(g.ParameterError, match="target_error"):
@@ -194,14 +204,15 @@ def test_fits_match_the_cli(tmp_path):
     fit = g.fit_temperatures(list(phi), [[jm.evaluate(mix, p).SS, jm.evaluate(mix, p).LS, jm.evaluate(mix, p).LL] for p in phi],
                              [t.T_S for t in T], [0.01 * t.T_S for t in T], [t.T_L for t in T], [0.01 * t.T_L for t in T],
                              mix, g.Restitution(0.97), g.Driving(1.0, 34.175), ["alpha"])
-    assert fit["parameters"]["alpha"][0] == pytest.approx(0.9, abs=1e-6)
+    assert fit.parameters["alpha"][0] == pytest.approx(0.9, abs=1e-6) and fit.converged and fit.termination == "converged"
     x = [(k + 0.5) * 2.2 for k in range(30)]
     prof = [0.826 + 0.0145 * (math.tanh((u - 20) / 1.5) - math.tanh((u - 45) / 1.5)) for u in x]
     pf = g.fit_tanh_profile(x, prof)
     with open(tmp_path / "p.csv", "w") as f:
         f.write("x,phi\n" + "".join("%r,%r\n" % (a, b) for a, b in zip(x, prof)))
     jp = cli("fit", "profile", "--profile", str(tmp_path / "p.csv"))
-    assert close(pf["phi_sol"], jp["phi_sol"], 1e-12) and pf["phi_liq"] == pytest.approx(0.826, abs=1e-6)
+    assert close(pf.phi_sol, jp["phi_sol"], 1e-12) and pf.phi_liq == pytest.approx(0.826, abs=1e-6)
+    assert pf.termination == jp["termination"] == "converged" and "CONVERGED" in repr(pf)
 
 
 def test_errors_are_python_exceptions_with_the_cli_messages():
@@ -346,3 +357,32 @@ def test_theory_outputs_match_the_cli():
     assert close(sb.collisional_loss_rate(0, 1, T, (0.0, 0.0)), b.collisional_loss_rate(0, 1, T), 1e-11)
     a = sb.stationary_cumulants(T)
     assert len(a) == 2 and abs(a[0]) < 0.1
+
+
+def test_vectorised_predict_matches_the_cli_and_point_solves():
+    # granmix.predict over a NumPy array is `granmix predict --phi-range`: same chi, same T_i,
+    # and each point the steady state of its own EnergyBalance.
+    mix = g.Mixture(q=0.476, xs=0.5)
+    phi = np.linspace(0.1, 0.7, 7)
+    r, d = g.Restitution(0.9), g.Driving(gamma=1.0, Tb=34.175)
+    p = g.predict(mix, phi, r, d)
+    assert isinstance(p.T_S, np.ndarray) and p.T_S.shape == phi.shape and len(p) == 7
+    assert p.converged and p.termination == "converged" and p.failed_point is None
+    assert p.chi_model == g.lens_fluid().name() and "CONVERGED" in repr(p)
+    rows = cli("predict", "--phi-range", "0.1:0.7:7", "--alpha", "0.9", "--Tb", "34.175")
+    for k, row in enumerate(rows):
+        assert close(p.phi[k], row["phi"]) and close(p.T_S[k], row["T_S"]) and close(p.T_L[k], row["T_L"])
+        assert close(p.chi_LL[k], row["chi_LL"]) and close(p.Z[k], row["Z"])
+        assert close(p.points[k].collision_frequency[0][1], row["collision_frequency"]["SL"])
+        s = g.steady_state(g.EnergyBalance(mix, phi[k], r, d, g.lens_fluid().evaluate(mix, phi[k])))
+        assert close(p.T_S[k], s.T_S) and close(p.T[k], s.mean_temperature)
+    assert p.a2_S is None
+    # the S1 branch's default model, the Sonine correction, a scalar phi
+    s1 = g.predict(mix, 0.88, r, d, branch="s1", sonine=True)
+    j = cli("predict", "--phi", "0.88", "--branch", "s1", "--alpha", "0.9", "--Tb", "34.175", "--sonine")
+    assert close(s1.T_S[0], j["T_S"]) and close(s1.a2_L[0], j["a2_L"]) and s1.points[0].sonine is not None
+    assert "phi = 0.88" in repr(s1.points[0])
+    with pytest.raises(g.ParameterError, match="phi"):
+        g.predict(mix, np.ones((2, 2)) * 0.3)
+    with pytest.raises(g.ParameterError, match="phi"):
+        g.predict(mix, [0.3, 0.95])  # past the fluid model's range

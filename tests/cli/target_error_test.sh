@@ -13,7 +13,7 @@ import json, sys
 j = json.load(open("reach/summary.json"))
 t = j["target"]
 bad = []
-if not t["reached"]: bad.append("not reached")
+if not t["reached"] or t["termination"] != "converged": bad.append("not reached")
 want = {"T_S": 0.01, "T_L": 0.01, "chi_SS": 0.02, "chi_LS": 0.01, "chi_LL": 0.01}
 for k, e in want.items():
     if t["keys"][k]["target"] != e: bad.append(f"{k} target {t['keys'][k]['target']}")
@@ -31,7 +31,8 @@ PY
 "$granmix" sample "${run[@]}" --target-error 0.0005 --max-time 3 --out miss > /dev/null 2> miss.err ||
   { echo "FAIL: an unreachable target must still finish with exit 0"; failures=$((failures+1)); }
 grep -q "max-time 3 reached before the target errors" miss.err || { echo "FAIL: no warning: $(cat miss.err)"; failures=$((failures+1)); }
-grep -q '"reached": false' miss/summary.json || { echo "FAIL: reached not false"; failures=$((failures+1)); }
+grep -q '"reached": false' miss/summary.json && grep -q '"termination": "no_convergence"' miss/summary.json ||
+  { echo "FAIL: reached not false, or termination not no_convergence"; failures=$((failures+1)); }
 "$granmix" scan --N 300 --phi 0.5 --branch fluid --equilibrate 0.5 --time 1 --blocks 4 --target-error 0.0005 \
   --max-time 2 --out scan.csv > /dev/null 2> scan.err; rc=$?
 [ "$rc" -eq 3 ] || { echo "FAIL: scan with a missed target exited $rc"; failures=$((failures+1)); }

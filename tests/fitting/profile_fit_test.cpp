@@ -24,7 +24,7 @@ TEST_CASE("tanh profile fit recovers the coexistence densities, even across the 
     }
     const ProfileFit f = fit_tanh_profile(x, phi, err, L);
     INFO(f.BriefReport());
-    CHECK(f.converged);
+    CHECK(f.converged());
     CHECK(std::abs(f.phi_liq - 0.826) < 4 * f.phi_liq_err);
     CHECK(std::abs(f.phi_sol - 0.855) < 4 * f.phi_sol_err);
     CHECK(f.phi_sol_err < 0.001);

@@ -45,7 +45,7 @@ TEST_CASE("the alpha fit recovers alpha from synthetic temperatures (coverage)",
     const auto data = synthetic_temperatures(0.9, 0.005, seed);
     const TemperatureFitSummary s = fit_temperatures(data, m, theory::Restitution::uniform(0.97), d, {FreeParameter::alpha});
     INFO(s.BriefReport());
-    REQUIRE(s.converged);
+    REQUIRE(s.converged());
     REQUIRE(s.parameters.size() == 1);
     const double pull = (s.parameters[0].value - 0.9) / s.parameters[0].error;
     within1 += std::abs(pull) < 1;
@@ -65,7 +65,7 @@ TEST_CASE("fitting alpha and T_b together recovers both; the comparison table is
   const auto s = fit_temperatures(data, m, theory::Restitution::uniform(0.97), start,
                                   {FreeParameter::alpha, FreeParameter::bath_temperature});
   INFO(s.BriefReport());
-  REQUIRE(s.converged);
+  REQUIRE(s.converged());
   CHECK(std::abs(s.parameters[0].value - 0.92) < 4 * s.parameters[0].error);
   CHECK(std::abs(s.parameters[1].value - 34.175) < 4 * s.parameters[1].error);
   REQUIRE(s.points.size() == data.size());

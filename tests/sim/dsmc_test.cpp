@@ -171,7 +171,7 @@ TEST_CASE("DSMC reference: Sonine theory within 0.3 % on T_i and 0.005 on a2_i",
     o.time = 100.0;
     const sim::DsmcResult r = Dsmc(o).run();
     const theory::SonineSummary s = theory::sonine_steady_state(balance_of(o));
-    REQUIRE(s.converged);
+    REQUIRE(s.converged());
     const Estimate* T[2] = {&r.T_S, &r.T_L};
     const Estimate* a2[2] = {&r.a2_S, &r.a2_L};
     std::printf("%-18s DSMC T %.4f(%.4f) %.4f(%.4f) a2 %.5f(%.5f) %.5f(%.5f) | Sonine T %.4f %.4f a2 %.5f %.5f | Maxwell T %.4f %.4f\n",
@@ -220,7 +220,7 @@ TEST_CASE("DSMC reference: Delta model without a bath, Sonine within 1 %", "[dsm
   o.time = 200.0;
   const sim::DsmcResult r = Dsmc(o).run();
   const theory::SonineSummary s = theory::sonine_steady_state(balance_of(o));
-  REQUIRE(s.converged);
+  REQUIRE(s.converged());
   std::printf("Delta model: DSMC T %.4f(%.4f) %.4f(%.4f) a2 %.4f %.4f | Sonine %.4f %.4f a2 %.4f %.4f | Maxwell %.4f %.4f\n",
               r.T_S.mean, r.T_S.error, r.T_L.mean, r.T_L.error, r.a2_S.mean, r.a2_L.mean, s.T_S(), s.T_L(),
               s.cumulants[0], s.cumulants[1], s.maxwellian[0], s.maxwellian[1]);

@@ -1,8 +1,8 @@
-// The event calendar (sim-lite/src/event_calendar.hpp) against a reference
+// The event calendar (sim-lite/src/engine/event_calendar.hpp) against a reference
 // queue (std::set of (time, index)): the same events must come out in the same
 // order for any bucket width and calendar size, including events far beyond the
 // calendar's window (overflow), events that never happen (inf) and ties.
-#include "event_calendar.hpp"
+#include "engine/event_calendar.hpp"
 
 #include <catch2/catch.hpp>
 

@@ -191,7 +191,7 @@ TEST_CASE("dilute inelastic mixture: T_S and T_L agree with the kinetic theory",
   INFO("sim T_S " << r.T_S.mean << " +- " << r.T_S.error << ", T_L " << r.T_L.mean << " +- " << r.T_L.error
                   << "; theory " << with_measured_chi.T_S() << ", " << with_measured_chi.T_L() << "; chi = 1: "
                   << with_chi_one.T_S() << ", " << with_chi_one.T_L());
-  REQUIRE(with_measured_chi.converged);
+  REQUIRE(with_measured_chi.converged());
   CHECK(within(r.T_S, with_measured_chi.T_S(), 3.0, 0.02));
   CHECK(within(r.T_L, with_measured_chi.T_L(), 3.0, 0.02));
   CHECK(within(r.T_S, with_chi_one.T_S(), 3.0, 0.04));
@@ -282,7 +282,7 @@ TEST_CASE("Delta model, dilute: the sampler agrees with the Sonine theory within
   const theory::EnergyBalance b(theory::Mixture{}, r.phi, theory::Restitution::uniform(0.9), d,
                                 {r.chi[0].mean, r.chi[1].mean, r.chi[2].mean});
   const theory::SonineSummary s = theory::sonine_steady_state(b);
-  REQUIRE(s.converged);
+  REQUIRE(s.converged());
   INFO("sampler T_S " << r.T_S.mean << " +- " << r.T_S.error << ", T_L " << r.T_L.mean << " +- " << r.T_L.error
                       << "; Sonine " << s.T_S() << ", " << s.T_L() << "; Maxwellian " << s.maxwellian[0] << ", "
                       << s.maxwellian[1] << "; a2 sampler " << r.a2[0].mean << ", Sonine " << s.cumulants[0]);

@@ -7,6 +7,7 @@
 
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/simulation.hpp"
+#include "engine/testing.hpp"
 
 using namespace granmix::sim;
 
@@ -102,15 +103,15 @@ TEST_CASE("both pair scans give the same trajectory bit for bit", "[sim][determi
     m.alpha = {k.alpha, k.alpha, k.alpha};
     m.gamma = k.gamma;
     const Configuration c = dense_fluid(m, 500, 0.78, 12);
-    auto run = [&](Simulation::PairScan scan) {
+    auto run = [&](testing::PairScan scan) {
       Simulation sim(m, c, 5);
       if (k.shell > 0) sim.set_list_shell(k.shell);
-      sim.set_pair_scan(scan);
+      testing::EngineAccess::set_pair_scan(sim, scan);
       sim.run_until(2.0);
       return std::make_pair(sim.configuration(), sim.statistics().total_collisions());
     };
-    const auto [a, na] = run(Simulation::PairScan::branching);
-    const auto [b, nb] = run(Simulation::PairScan::compacting);
+    const auto [a, na] = run(testing::PairScan::branching);
+    const auto [b, nb] = run(testing::PairScan::compacting);
     CHECK(na > 10000);
     CHECK(na == nb);
     CHECK(a.x == b.x);

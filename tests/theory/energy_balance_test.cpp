@@ -266,7 +266,7 @@ TEST_CASE("Delta model: loss rates against the Monte Carlo collision integral, J
     d.delta = 0.7;
     const EnergyBalance b(one, 0.1, Restitution::uniform(a), d, {1.2, 1.2, 1.2});
     const SteadyStateSummary s = steady_state_temperatures(b);
-    REQUIRE(s.converged);
+    REQUIRE(s.converged());
     const double c = std::sqrt(std::numbers::pi) * a;
     const double y = (c + std::sqrt(c * c + 4 * (1 - a * a))) / (2 * (1 - a * a));
     CHECK(s.T_S() == Approx(0.49 * y * y).epsilon(1e-10));

@@ -198,7 +198,7 @@ TEST_CASE("one component under white noise: a2 is van Noije-Ernst's, T follows f
     const EnergyBalance b = balance_for(1.0, 0.5, 1.0, Restitution::uniform(alpha), 0.1, {1.2, 1.2, 1.2},
                                         Driving{granmix::DrivingModel::white_noise, 0.5, 3.0});
     const SonineSummary s = sonine_steady_state(b);
-    REQUIRE(s.converged);
+    REQUIRE(s.converged());
     CHECK(s.cumulants[0] == Approx(vne_white_noise(alpha)).epsilon(1e-9));
     CHECK(s.cumulants[1] == Approx(vne_white_noise(alpha)).epsilon(1e-9));
     CHECK(s.T_S() == Approx(s.T_L()).epsilon(1e-12));
@@ -209,7 +209,7 @@ TEST_CASE("Langevin: elastic collisions give a = 0 and T = T_b; a weak bath tend
   const EnergyBalance elastic = balance_for(0.476, 0.5, 0.476 * 0.476, Restitution::uniform(1.0), 0.4, {2.0, 2.3, 2.6},
                                             Driving{granmix::DrivingModel::langevin, 1.0, 25.0});
   const SonineSummary e = sonine_steady_state(elastic);
-  REQUIRE(e.converged);
+  REQUIRE(e.converged());
   CHECK(e.T_S() == Approx(25.0).epsilon(1e-12));
   CHECK(e.T_L() == Approx(25.0).epsilon(1e-12));
   CHECK(std::abs(e.cumulants[0]) < 1e-12);
@@ -219,7 +219,7 @@ TEST_CASE("Langevin: elastic collisions give a = 0 and T = T_b; a weak bath tend
   const EnergyBalance weak = balance_for(1.0, 0.5, 1.0, Restitution::uniform(alpha), 0.3, {1.5, 1.5, 1.5},
                                          Driving{granmix::DrivingModel::langevin, 1e-6, 1e6});
   const SonineSummary w = sonine_steady_state(weak);
-  REQUIRE(w.converged);
+  REQUIRE(w.converged());
   CHECK(w.cumulants[0] == Approx(vne_white_noise(alpha)).epsilon(1e-4));
 }
 
@@ -229,7 +229,7 @@ TEST_CASE("binary Sonine steady state: the correction is small and changes sign 
     const EnergyBalance b = balance_for(0.476, 0.5, 0.476 * 0.476, Restitution::uniform(alpha), 0.3, {1.0, 1.0, 1.0},
                                         Driving{granmix::DrivingModel::langevin, 1.0, 25.0});
     const SonineSummary s = sonine_steady_state(b);
-    REQUIRE(s.converged);
+    REQUIRE(s.converged());
     INFO(s.BriefReport());
     for (int i = 0; i < 2; ++i) {
       CHECK(std::abs(s.temperatures[i] / s.maxwellian[i] - 1.0) < 0.03);

@@ -50,7 +50,7 @@ TEST_CASE("two identical species reproduce the one-component solution", "[steady
         SolverOptions o;
         o.solver = solver;
         const SteadyStateSummary s = steady_state_temperatures(b, o);
-        REQUIRE(s.converged);
+        REQUIRE(s.converged());
         const double T1 = one_component_temperature(phi, alpha, chi, 1.7, 25.0);
         INFO("phi " << phi << " alpha " << alpha << " chi " << chi);
         CHECK(s.T_S() == Approx(T1).epsilon(1e-12));
@@ -78,7 +78,7 @@ TEST_CASE("alpha = 1 gives T_S = T_L = T_b exactly", "[steady_state][physics]") 
     SolverOptions o;
     o.solver = solver;
     const SteadyStateSummary s = steady_state_temperatures(b, o);
-    REQUIRE(s.converged);
+    REQUIRE(s.converged());
     // Equipartition at T_b is an exact root; the solvers land on it to round-off.
     CHECK(s.T_S() == Approx(Tb).epsilon(1e-13));
     CHECK(s.T_L() == Approx(Tb).epsilon(1e-13));
@@ -108,9 +108,9 @@ TEST_CASE("the three solvers agree to 1e-10 on random state points", "[steady_st
     SolverOptions o;
     const SteadyStateSummary a = newton->solve(b, o), g = gsl->solve(b, o), s = kinsol->solve(b, o);
     INFO(a.BriefReport() << "\n" << g.BriefReport() << "\n" << s.BriefReport());
-    REQUIRE(a.converged);
-    REQUIRE(g.converged);
-    REQUIRE(s.converged);
+    REQUIRE(a.converged());
+    REQUIRE(g.converged());
+    REQUIRE(s.converged());
     for (int i = 0; i < kSpecies; ++i) {
       CHECK(a.temperatures[i] > 0.0);
       CHECK(g.temperatures[i] == Approx(a.temperatures[i]).epsilon(1e-10));
@@ -135,7 +135,7 @@ TEST_CASE("inelastic collisions cool; the lighter species is colder at equal res
   for (double phi : {0.05, 0.2, 0.4, 0.6, 0.8}) {
     const EnergyBalance b(m, phi, Restitution::uniform(0.94), Driving{}, jm->evaluate(m, phi));
     const SteadyStateSummary s = steady_state_temperatures(b);
-    REQUIRE(s.converged);
+    REQUIRE(s.converged());
     CHECK(s.T_L() < 25.0);
     CHECK(s.T_S() < s.T_L());
     CHECK(s.mean_temperature < previous);
@@ -155,7 +155,7 @@ TEST_CASE("no steady state is an error, never a NaN", "[steady_state][errors]") 
   CHECK_THROWS_WITH(steady_state_temperatures(ok, bad), Catch::Contains("max_iterations"));
 }
 
-TEST_CASE("an iteration limit reports failure with a finite last iterate", "[steady_state][errors]") {
+TEST_CASE("an iteration limit reports no convergence with a finite last iterate", "[steady_state][errors]") {
   const SolverKind solver = GENERATE(SolverKind::newton, SolverKind::gsl, SolverKind::kinsol);
   Mixture m;
   const EnergyBalance b(m, 0.8, Restitution::uniform(0.3), Driving{DrivingModel::langevin, 1.0, 1000.0},
@@ -166,12 +166,17 @@ TEST_CASE("an iteration limit reports failure with a finite last iterate", "[ste
   o.initial_guess = Temperatures{1e-6, 1e6};  // far away
   const SteadyStateSummary s = make_steady_state_solver(solver)->solve(b, o);
   INFO(s.BriefReport());
-  CHECK_FALSE(s.converged);
+  CHECK_FALSE(s.converged());
   CHECK_FALSE(s.message.empty());
   CHECK(std::isfinite(s.T_S()));
   CHECK(std::isfinite(s.T_L()));
   CHECK(s.T_S() > 0);
-  CHECK_THAT(s.BriefReport(), Catch::Contains("FAILED"));
+  // The limit, not a numerical failure, says so in one vocabulary — unless the last iterate also
+  // left the representable range (GSL's and KINSOL's first steps from this start do): a failure.
+  const bool blew_up = s.message.find("representable range") != std::string::npos;
+  CHECK(s.termination == (blew_up ? granmix::Termination::failure : granmix::Termination::no_convergence));
+  CHECK_THAT(s.BriefReport(), Catch::Contains(blew_up ? "FAILED" : "NO CONVERGENCE"));
+  if (solver == SolverKind::newton) CHECK_FALSE(blew_up);  // its damped step stays representable
 }
 
 TEST_CASE("white-noise thermostat: energy input balances dissipation", "[steady_state][physics]") {
@@ -183,7 +188,7 @@ TEST_CASE("white-noise thermostat: energy input balances dissipation", "[steady_
   const EnergyBalance b(m, phi, Restitution::uniform(alpha), Driving{DrivingModel::white_noise, gamma, Tb},
                         {chi, chi, chi});
   const SteadyStateSummary s = steady_state_temperatures(b);
-  REQUIRE(s.converged);
+  REQUIRE(s.converged());
   const double c = std::sqrt(std::numbers::pi) * (1 - alpha * alpha) * (4 * phi / std::numbers::pi) * chi;
   CHECK(s.T_L() == Approx(std::pow(2 * gamma * Tb / c, 2.0 / 3.0)).epsilon(1e-12));
 }
@@ -209,7 +214,7 @@ TEST_CASE("tracer limit: an inelastic tracer in an elastic host reaches the Mart
       o.solver = solver;
       const SteadyStateSummary s = steady_state_temperatures(b, o);
       INFO(s.BriefReport());
-      REQUIRE(s.converged);
+      REQUIRE(s.converged());
       const double expected = (1 + alpha) / (2 + (1 - alpha) / mass_ratio);
       INFO("m_t/m = " << mass_ratio << " alpha = " << alpha);
       // The bath (gamma = 1e-4) perturbs the tracer by ~gamma / (collision rate) ~ 1e-4.

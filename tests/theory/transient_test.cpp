@@ -68,8 +68,8 @@ TEST_CASE("after a change of driving the transient relaxes to the new steady sta
   o.solver = solver;
   const SteadyStateSummary s0 = steady_state_temperatures(before, o);
   const SteadyStateSummary s1 = steady_state_temperatures(after, o);
-  REQUIRE(s0.converged);
-  REQUIRE(s1.converged);
+  REQUIRE(s0.converged());
+  REQUIRE(s1.converged());
   const TemperatureHistory h = integrate_temperatures(after, s0.temperatures, {0.0, 0.1, 1.0, 50.0});
   REQUIRE(h.success);
   CHECK(h.temperatures[0][kSmall] == s0.T_S());

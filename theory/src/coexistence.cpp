@@ -18,7 +18,7 @@ PhaseTemperatures phase_temperatures(const Mixture& mixture, const Restitution& 
   std::string reason;
   if (!balance.has_steady_state(&reason)) throw NoSolution(reason);
   const SteadyStateSummary s = steady_state_temperatures(balance, options);
-  if (!s.converged) throw NoSolution("no steady state found at phi = " + format_number(phi) + ": " + s.BriefReport());
+  if (!s.converged()) throw NoSolution("no steady state found at phi = " + format_number(phi) + ": " + s.BriefReport());
   p.T_S = s.T_S();
   p.T_L = s.T_L();
   p.T = s.mean_temperature;

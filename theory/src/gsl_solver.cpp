@@ -71,21 +71,21 @@ class GslSolver final : public SteadyStateSolver {
     }
     summary.residual_evaluations = 1;
     if (gsl_multiroot_test_residual(solver_->f, options.residual_tolerance) == GSL_SUCCESS) {
-      summary.converged = true;
+      summary.termination = Termination::converged;
       summary.message = "residual below tolerance";
     }
-    while (!summary.converged && summary.iterations < options.max_iterations) {
+    while (!summary.converged() && summary.iterations < options.max_iterations) {
       status = gsl_multiroot_fdfsolver_iterate(solver_);
       ++summary.iterations;
       ++summary.residual_evaluations;
       if (gsl_multiroot_test_residual(solver_->f, options.residual_tolerance) == GSL_SUCCESS) {
-        summary.converged = true;
+        summary.termination = Termination::converged;
         summary.message = "residual below tolerance";
         break;
       }
       if (gsl_multiroot_test_delta(solver_->dx, solver_->x, options.step_tolerance, 0.0) == GSL_SUCCESS &&
           status == GSL_SUCCESS) {
-        summary.converged = true;
+        summary.termination = Termination::converged;
         summary.message = "step below tolerance";
         break;
       }
@@ -94,7 +94,7 @@ class GslSolver final : public SteadyStateSolver {
         // convergence; further away it is a failure.
         const double G[2] = {gsl_vector_get(solver_->f, 0), gsl_vector_get(solver_->f, 1)};
         if (max_abs(G) <= 1e3 * options.residual_tolerance) {
-          summary.converged = true;
+          summary.termination = Termination::converged;
           summary.message = std::string("stalled at round-off: ") + gsl_strerror(status);
         } else {
           summary.message = std::string("GSL hybridsj: ") + gsl_strerror(status);
@@ -102,7 +102,10 @@ class GslSolver final : public SteadyStateSolver {
         break;
       }
     }
-    if (!summary.converged && summary.message.empty()) summary.message = "maximum number of iterations reached";
+    if (!summary.converged() && summary.message.empty()) {
+      summary.message = "maximum number of iterations reached";
+      summary.termination = Termination::no_convergence;
+    }
     u[0] = gsl_vector_get(solver_->x, 0);
     u[1] = gsl_vector_get(solver_->x, 1);
     finish_summary(summary, balance, from_logs(u), T0);

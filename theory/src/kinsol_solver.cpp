@@ -85,19 +85,20 @@ class KinsolSolver final : public SteadyStateSolver {
     summary.residual_evaluations = static_cast<int>(evaluations);
     switch (flag) {
       case KIN_SUCCESS:
-        summary.converged = true;
+        summary.termination = Termination::converged;
         summary.message = "residual below tolerance";
         break;
       case KIN_INITIAL_GUESS_OK:
-        summary.converged = true;
+        summary.termination = Termination::converged;
         summary.message = "initial guess satisfies the tolerance";
         break;
       case KIN_STEP_LT_STPTOL:
-        summary.converged = true;
+        summary.termination = Termination::converged;
         summary.message = "step below tolerance";
         break;
       default:
       {
+        summary.termination = flag == KIN_MAXITER_REACHED ? Termination::no_convergence : Termination::failure;
         char* name = KINGetReturnFlagName(flag);  // malloc'd by SUNDIALS
         summary.message = std::string("KINSOL: ") + (name ? name : "unknown failure");
         std::free(name);
@@ -105,17 +106,17 @@ class KinsolSolver final : public SteadyStateSolver {
     }
     finish_summary(summary, balance, from_logs(u), T0);
     // KIN_STEP_LT_STPTOL can also mean a stall far from a root: check the residual.
-    if (summary.converged && flag == KIN_STEP_LT_STPTOL &&
+    if (summary.converged() && flag == KIN_STEP_LT_STPTOL &&
         summary.residual_norm > 1e3 * options.residual_tolerance) {
-      summary.converged = false;
+      summary.termination = Termination::failure;
       summary.message = "KINSOL stalled: step below tolerance with a large residual";
     }
     // A line search that cannot improve a residual already at the round-off floor
     // (weak baths against fast collisions make 2 gamma T_b a small scale) has converged;
     // the same rule as the GSL and Newton paths.
-    if (!summary.converged && flag == KIN_LINESEARCH_NONCONV &&
+    if (!summary.converged() && flag == KIN_LINESEARCH_NONCONV &&
         summary.residual_norm <= 1e3 * options.residual_tolerance) {
-      summary.converged = true;
+      summary.termination = Termination::converged;
       summary.message = "stalled at round-off";
     }
     return summary;

@@ -35,6 +35,7 @@ class NewtonSolver final : public SteadyStateSolver {
     double norm = std::max(std::abs(F[0]), std::abs(F[1]));
     const char* outcome = nullptr;  // set on success
     std::string failure;
+    Termination stopped = Termination::failure;  // when outcome stays null
     while (true) {
       if (norm <= tolerance) {
         outcome = "converged";
@@ -42,6 +43,7 @@ class NewtonSolver final : public SteadyStateSolver {
       }
       if (iterations >= options.max_iterations) {
         failure = "maximum number of iterations reached";
+        stopped = Termination::no_convergence;
         break;
       }
       const Eigen::Map<const RowMajor2d> Jm(&J[0][0]);
@@ -105,7 +107,7 @@ class NewtonSolver final : public SteadyStateSolver {
         break;
       }
     }
-    summary.converged = outcome != nullptr;
+    summary.termination = outcome != nullptr ? Termination::converged : stopped;
     if (outcome) summary.message = outcome;  // short literals: no allocation on the hot path
     else summary.message = std::move(failure);
     summary.iterations = iterations;

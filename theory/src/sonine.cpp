@@ -487,7 +487,7 @@ Temperatures SonineBalance::eliminated_time_derivative(const Temperatures& T, So
 std::string SonineSummary::BriefReport() const {
   std::ostringstream out;
   out.precision(10);
-  out << "granmix Sonine steady state: " << (converged ? "CONVERGED" : "FAILED") << ", T_S = " << T_S()
+  out << "granmix Sonine steady state: " << report_word(termination) << ", T_S = " << T_S()
       << ", T_L = " << T_L() << ", a2_S = " << cumulants[kSmall] << ", a2_L = " << cumulants[kLarge]
       << ", iterations = " << iterations << ", residual = " << residual_norm;
   if (!message.empty()) out << " (" << message << ")";
@@ -498,7 +498,7 @@ SonineSummary sonine_steady_state(const EnergyBalance& balance, const SolverOpti
   SonineSummary out;
   // Validates the options and throws NoSolution when no steady state exists.
   const SteadyStateSummary zeroth = steady_state_temperatures(balance, options);
-  if (!zeroth.converged) throw NoSolution("Sonine: the Maxwellian starting point did not converge: " + zeroth.BriefReport());
+  if (!zeroth.converged()) throw NoSolution("Sonine: the Maxwellian starting point did not converge: " + zeroth.BriefReport());
   out.maxwellian = zeroth.temperatures;
   const SonineBalance sonine(balance);
   const double scale = balance.input_scale();
@@ -517,7 +517,7 @@ SonineSummary sonine_steady_state(const EnergyBalance& balance, const SolverOpti
   for (int it = 0; it < options.max_iterations; ++it) {
     out.iterations = it;
     if (norm <= options.residual_tolerance) {
-      out.converged = true;
+      out.termination = Termination::converged;
       break;
     }
     const double det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
@@ -547,8 +547,8 @@ SonineSummary sonine_steady_state(const EnergyBalance& balance, const SolverOpti
     }
     if (!improved) {
       // Round-off floor (docs Eq. 17): accept within 1e3 x the tolerance.
-      out.converged = norm <= 1e3 * options.residual_tolerance;
-      out.message = out.converged ? "stalled at round-off" : "line search failed";
+      out.termination = norm <= 1e3 * options.residual_tolerance ? Termination::converged : Termination::failure;
+      out.message = out.converged() ? "stalled at round-off" : "line search failed";
       break;
     }
     const double dT[2] = {T_new[0] - T[0], T_new[1] - T[1]};
@@ -556,7 +556,7 @@ SonineSummary sonine_steady_state(const EnergyBalance& balance, const SolverOpti
     const bool small_step = std::abs(dT[0]) <= options.step_tolerance * T[0] && std::abs(dT[1]) <= options.step_tolerance * T[1];
     if (small_step || norm_new <= options.residual_tolerance) {
       T = T_new, F = F_new, a = a_new, norm = norm_new;
-      out.converged = true;
+      out.termination = Termination::converged;
       out.iterations = it + 1;
       break;
     }
@@ -574,7 +574,10 @@ SonineSummary sonine_steady_state(const EnergyBalance& balance, const SolverOpti
   out.temperatures = T;
   out.cumulants = a;
   out.residual_norm = norm;
-  if (!out.converged && out.message.empty()) out.message = "maximum iterations reached";
+  if (!out.converged() && out.message.empty()) {
+    out.message = "maximum iterations reached";
+    out.termination = Termination::no_convergence;
+  }
   const Mixture& mix = balance.mixture();
   out.mean_temperature = mix.number_fraction(kSmall) * T[0] + mix.number_fraction(kLarge) * T[1];
   return out;

@@ -39,7 +39,7 @@ std::string SteadyStateSummary::BriefReport() const {
   std::ostringstream out;
   out.precision(12);
   out << "granmix steady state (" << to_string(solver) << "): "
-      << (converged ? "CONVERGED" : "FAILED") << ", T_S = " << T_S() << ", T_L = " << T_L()
+      << report_word(termination) << ", T_S = " << T_S() << ", T_L = " << T_L()
       << ", iterations = " << iterations << ", residual = " << residual_norm;
   if (!message.empty()) out << " (" << message << ")";
   return out.str();
@@ -51,7 +51,7 @@ void finish_summary(SteadyStateSummary& summary, const EnergyBalance& balance, T
                     const Temperatures& start, const Temperatures* residual) {
   const auto representable = [](double x) { return std::isfinite(x) && x > 0.0; };
   if (!representable(T[0]) || !representable(T[1])) {
-    summary.converged = false;
+    summary.termination = Termination::failure;
     summary.message += summary.message.empty() ? "" : "; ";
     summary.message += "iterate left the representable range, reporting the starting point";
     T = start;
@@ -65,7 +65,7 @@ void finish_summary(SteadyStateSummary& summary, const EnergyBalance& balance, T
   const Mixture& m = balance.mixture();
   summary.mean_temperature = m.number_fraction(kSmall) * T[kSmall] + m.number_fraction(kLarge) * T[kLarge];
   if (!std::isfinite(summary.residual_norm) || !std::isfinite(summary.mean_temperature)) {
-    summary.converged = false;
+    summary.termination = Termination::failure;
     summary.message = "non-finite residual";
   }
 }

@@ -91,7 +91,7 @@ CoexistenceReplica run_replica(const sim::ModelParameters& m, const sim::SampleO
         const auto t = fitting::fit_tanh_profile(r.profile.x, r.profile.phi, {}, res.Lx);
         r.tanh_phi_liq = t.phi_liq, r.tanh_phi_sol = t.phi_sol;
         // A fit that ran off (too narrow a liquid region) is not a result.
-        r.tanh_ok = t.converged && t.phi_liq > 0 && t.phi_liq < t.phi_sol && t.phi_sol < 1;
+        r.tanh_ok = t.converged() && t.phi_liq > 0 && t.phi_liq < t.phi_sol && t.phi_sol < 1;
       } catch (const std::exception&) {
         r.tanh_ok = false;
       }

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "granmix/core/termination.hpp"
+
 namespace granmix::fitting {
 
 struct ProfileFit {
@@ -13,12 +15,13 @@ struct ProfileFit {
   double x1 = 0, x2 = 0, width = 0, width_err = 0;  // interfaces in the input's x (mod box length)
   double reduced_chi2 = 0;
   bool weighted = false;  // false: no errors given, covariance scaled by chi2/dof
-  bool converged = false;
+  Termination termination = Termination::failure;  // granmix/core/termination.hpp
   // The interface width is not determined by the data (width_err >= width: e.g. the
   // interfaces are sharper than a bin, or there is no interface); `warning` says so.
   bool width_undetermined = false;
   bool rejected = false;  // weighted fit with p(chi2) < 1e-3 (docs/fitting.md §2)
   std::string warning;
+  bool converged() const { return termination == Termination::converged; }
   std::string BriefReport() const;
 };
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "granmix/core/termination.hpp"
 #include "granmix/fitting/chi_fit.hpp"
 #include "granmix/theory/energy_balance.hpp"
 
@@ -71,10 +72,11 @@ struct TemperatureFitSummary {
   double p_value = 1;      // chi2_p_value(chi2, dof)
   double error_scale = 1;  // sqrt(chi2/dof) when > 1: parameter errors are scaled by it
   bool rejected = false;   // p_value < kRejectPValue: the theory does not describe the data
-  bool converged = false;
+  Termination termination = Termination::failure;  // granmix/core/termination.hpp
   bool ill_conditioned = false;
   std::string warning;
   std::vector<PointComparison> points;  // at the fitted parameters
+  bool converged() const { return termination == Termination::converged; }
   std::string BriefReport() const;
 };
 // Weighted least squares on (T_S, T_L) of every point, the theory at the measured

@@ -13,6 +13,9 @@
 #include "granmix/sim/model.hpp"
 
 namespace granmix::sim {
+namespace testing {
+struct EngineAccess;
+}  // namespace testing
 
 // Cumulative counters since construction (or the last reset_statistics()).
 struct CollisionStatistics {
@@ -94,23 +97,13 @@ class Simulation {
   double mean_list_length() const;
   double list_shell() const;
   void set_list_shell(double half_width);
-  // Benchmarks only: kick every particle at the same times k dt (a global kick,
-  // processed as N simultaneous kick events) instead of at staggered phases.
-  // Not saved in state(); the single-particle bath is the same either way.
-  void set_synchronous_kicks(bool on);
-  // How a prediction scans its neighbour list (docs/sampler.md §2). Both give the
-  // same events bit for bit; only speed differs. `automatic` (the default) takes
-  // the compacting scan without a bath and the branching one with it, as measured
-  // in bench/README.md. For tests and benchmarks; not saved in state().
-  enum class PairScan { automatic, branching, compacting };
-  void set_pair_scan(PairScan scan);
-
   // Collisions per particle per thermal time sigma_L / sqrt(T / m_L) (T the larger of T_b
   // and the kinetic temperature; default 2e5) above which a run is stopped as an
   // inelastic collapse (or jamming during growth).
   void set_collision_rate_limit(double per_particle_per_thermal_time);
 
  private:
+  friend struct testing::EngineAccess;  // test and benchmark knobs (sim-lite/src/engine/testing.hpp)
   struct Engine;
   explicit Simulation(std::unique_ptr<Engine> engine);
   std::unique_ptr<Engine> engine_;

@@ -97,7 +97,7 @@ class SonineBalance {
 };
 
 struct SonineSummary {
-  bool converged = false;
+  Termination termination = Termination::failure;  // granmix/core/termination.hpp
   Temperatures temperatures{};        // {T_S, T_L}
   SonineCoefficients cumulants{};     // {a_2,S, a_2,L}
   Temperatures maxwellian{};          // the zeroth order (Eq. 14 alone), the starting point
@@ -108,6 +108,7 @@ struct SonineSummary {
 
   double T_S() const { return temperatures[kSmall]; }
   double T_L() const { return temperatures[kLarge]; }
+  bool converged() const { return termination == Termination::converged; }
   std::string BriefReport() const;
 };
 

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "granmix/core/termination.hpp"
 #include "granmix/theory/energy_balance.hpp"
 
 namespace granmix::theory {
@@ -38,7 +39,7 @@ struct SolverOptions {
 
 struct SteadyStateSummary {
   SolverKind solver = SolverKind::newton;
-  bool converged = false;
+  Termination termination = Termination::failure;  // granmix/core/termination.hpp
   Temperatures temperatures{};  // {T_S, T_L}; finite and positive even on failure (last representable iterate)
   double mean_temperature = 0;  // T = x_S T_S + x_L T_L
   int iterations = 0;
@@ -48,6 +49,7 @@ struct SteadyStateSummary {
 
   double T_S() const { return temperatures[kSmall]; }
   double T_L() const { return temperatures[kLarge]; }
+  bool converged() const { return termination == Termination::converged; }
   std::string BriefReport() const;
 };
 

@@ -1,0 +1,618 @@
+#pragma once
+// The EDMD engine (docs/sampler.md §2-4): one predicted event per particle
+// (collision, neighbour-list update or bath kick) kept in an event calendar,
+// lazy invalidation through per-particle collision counters, symmetric
+// neighbour lists with a shell (cells are used only to rebuild a list), lazy
+// positions (each particle has its own time). Internal: the public face is
+// granmix/sim/simulation.hpp; tests and benchmarks reach the knobs through
+// engine/testing.hpp.
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "engine/event_calendar.hpp"
+#include "engine/neighbour_lists.hpp"
+#include "engine/pair_kernel.hpp"
+#include "engine/records.hpp"
+#include "engine/testing.hpp"
+#include "engine/tuning.hpp"
+#include "granmix/sim/simulation.hpp"
+#include "random.hpp"
+
+namespace granmix::sim {
+
+namespace engine {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+inline double wrap(double x, double L) {
+  while (x >= L) x -= L;
+  while (x < 0.0) x += L;
+  if (x >= L) x = 0.0;  // -tiny + L rounded up to L
+  return x;
+}
+}  // namespace engine
+
+struct Simulation::Engine {
+  using Hot = engine::Hot;
+  using Cold = engine::Cold;
+
+  ModelParameters model;
+  std::uint64_t seed = 0;
+  double Lx = 0, Ly = 0;
+  double now = 0;
+  // diameter scale s(t) = scale_ref + rate (t - t_ref)
+  double scale_ref = 1.0, rate = 0.0, t_ref = 0.0;
+  std::vector<Hot> H;
+  engine::AlignedVector<Cold> C;
+  detail::EventCalendar calendar;
+  engine::NeighbourLists lists;
+  double shell = 0.0;  // d: the displacement that triggers a list update
+  double shell_request = 0.0;  // d / sigma_max asked for by set_list_shell, 0: default
+  bool synchronous_kicks = false;  // engine/testing.hpp
+  bool prefetch_neighbours = true;  // see prefetched_list
+  engine::PairScan pair_scan = engine::PairScan::automatic;  // engine/testing.hpp
+  // Scratch of scan_pairs_compacting, room for one full list (size_scratch), one array
+  // per field: measured 5% fewer instructions per prediction than an array of FixedPair.
+  mutable std::vector<double> hit_c, hit_b, hit_disc;
+  mutable std::vector<std::int32_t> hit_index;
+  // pair constants, indexed [a][b]
+  double sigma[2][2]{}, alpha[2][2]{}, reduced_mass[2][2]{}, inv_mass[2]{};
+  double decay = 1.0, kick_sd[2]{}, guard_velocity = 0.0;
+  double delta_impulse[2][2]{};  // 2 m_ab Delta: the Delta model's extra normal impulse (docs/kinetic-theory.md Eq. 40)
+  CollisionStatistics stats;
+  // Kinetic energy per species now, kept by the events and recomputed exactly (in id order, so
+  // independent of the particle order) at every rebuild; stats.kinetic_time_integral holds
+  // int K dt up to kinetic_time.
+  double kinetic[2]{};
+  double kinetic_time = 0.0;
+  const std::atomic<bool>* interrupt = nullptr;  // see Simulation::set_interrupt_flag
+  bool interrupted = false;
+  double rate_limit = 2e5;  // collisions per particle per sigma_L / thermal_speed() (docs/sampler.md §4)
+  std::uint64_t events_since_check = 0, collisions_at_check = 0;
+  double time_at_check = 0.0;
+  // Renumbering particles in cell order keeps neighbours close in memory. It is a
+  // pure relabelling (events, partners, lists and the event queue are remapped, nothing
+  // is re-predicted), done every tuning::kRenumberEventsPerParticle N events:
+  // deterministic, and saved with the state so a resumed run renumbers at the same events.
+  std::uint64_t events_since_renumber = 0;
+
+  std::size_t size() const { return H.size(); }
+  std::uint64_t renumber_every() const { return engine::tuning::kRenumberEventsPerParticle * H.size(); }
+
+  // ---- setup ----
+  void set_constants() {
+    for (int a = 0; a < 2; ++a) {
+      inv_mass[a] = 1.0 / model.mass(a);
+      for (int b = 0; b < 2; ++b) {
+        sigma[a][b] = model.contact_distance(a, b);
+        const double ma = model.mass(a), mb = model.mass(b);
+        reduced_mass[a][b] = ma * mb / (ma + mb);
+        alpha[a][b] = model.restitution(a, b);
+        delta_impulse[a][b] = 2.0 * reduced_mass[a][b] * model.delta;
+      }
+    }
+    if (model.gamma > 0.0) {
+      decay = std::exp(-model.gamma * model.bath_interval);
+      for (int a = 0; a < 2; ++a)
+        kick_sd[a] = std::sqrt(model.bath_temperature / model.mass(a) * -std::expm1(-2.0 * model.gamma * model.bath_interval));
+    }
+    guard_velocity = model.elastic_threshold * std::sqrt(model.bath_temperature);
+  }
+
+  void set_cells() {
+    // From the species counts, not a sum over particles: independent of their order
+    // (a restored state, saved in cell order, must choose the same shell).
+    std::size_t n_large = 0;
+    for (const Hot& p : H) n_large += p.species;
+    const double occupied = 0.25 * M_PI *
+                            (static_cast<double>(size() - n_large) * sigma[0][0] * sigma[0][0] +
+                             static_cast<double>(n_large) * sigma[1][1] * sigma[1][1]);
+    const double sigma_max = model.max_contact_distance();
+    const double wanted =
+        (shell_request > 0.0 ? shell_request : engine::tuning::default_list_shell(occupied / (Lx * Ly))) * sigma_max;
+    // A small box may not fit 3 x 3 cells of sigma_max + 2 d: thin the shell to fit.
+    shell = std::min(wanted, 0.5 * (std::min(Lx, Ly) / 3.0 / 1.0001 - sigma_max) * (1.0 - 1e-9));
+    if (shell < engine::tuning::kMinListShell * sigma_max)
+      shell = std::min(wanted, engine::tuning::kMinListShell * sigma_max);
+    if (!lists.configure(Lx, Ly, sigma, shell)) {
+      std::ostringstream m;
+      m << "box " << Lx << " x " << Ly << " is too small for cell lists (needs at least 3 x 3 cells of "
+        << lists.cell_width() << "); use more particles";
+      throw ParameterError("N", static_cast<double>(size()), "(larger: " + m.str() + ")");
+    }
+  }
+
+  double phase(std::uint32_t id) const {
+    if (synchronous_kicks) return 0.0;  // every particle at k dt: a global kick, for benchmarks
+    return 1.0 - detail::uniform01(detail::philox(seed, detail::Stream::bath_phase, id, 0).v[0]);  // [0, 1)
+  }
+  double kick_time_of(const Cold& c) const {
+    return model.gamma > 0.0 ? (static_cast<double>(c.kick_index) + c.kick_phase) * model.bath_interval
+                             : engine::kInf;
+  }
+  // Sets c's kick phase (from its id) and its first kick after now.
+  void first_kick_index(Cold& c) const {
+    c.kick_phase = phase(c.id);
+    if (model.gamma <= 0.0) return;
+    const double ph = c.kick_phase;
+    double k = std::floor(now / model.bath_interval - ph) + 1.0;
+    if (k < 0) k = 0;
+    c.kick_index = static_cast<std::uint64_t>(k);
+    while ((static_cast<double>(c.kick_index) + ph) * model.bath_interval <= now) ++c.kick_index;
+  }
+
+  double scale_at(double t) const { return scale_ref + rate * (t - t_ref); }
+
+  // ---- event queue (engine/event_calendar.hpp) ----
+  void queue_update(std::int32_t i) { calendar.update(i, C[i].event_time); }
+  // Buckets sized for ~kEventsPerBucket events each, from the mean time to the
+  // particles' next events; the calendar spans a few such times. Only speed
+  // depends on this choice.
+  void queue_build() {
+    double ahead = 0.0;
+    std::size_t finite = 0;
+    for (const Cold& c : C)
+      if (std::isfinite(c.event_time)) ahead += c.event_time - now, ++finite;
+    double width = finite > 0 && ahead > 0
+                       ? engine::tuning::kEventsPerBucket * ahead / (static_cast<double>(finite) * finite)
+                       : 1.0;
+    width = std::max(width, 1e-300);
+    std::size_t slots = engine::tuning::kMinCalendarSlots;
+    while (slots < size() / 2) slots <<= 1;
+    calendar.reset(size(), now, width, slots);
+    for (std::size_t i = 0; i < size(); ++i) calendar.update(static_cast<std::int32_t>(i), C[i].event_time);
+  }
+
+  // ---- neighbour lists (engine/neighbour_lists.hpp) ----
+  void cell_insert(std::int32_t i) {
+    Cold& c = C[i];
+    lists.cell_insert(i, lists.cell_of(c.centre_x, c.centre_y), c.centre_x, c.centre_y, H[i].species, c.slot);
+  }
+  // i has moved `shell` from its list centre: re-centre and rebuild its list.
+  void update_list(std::int32_t i) {
+    Hot& p = H[i];
+    Cold& pc = C[i];
+    advance(p);
+    p.x = engine::wrap(p.x, Lx);
+    p.y = engine::wrap(p.y, Ly);
+    const double old_x = pc.centre_x, old_y = pc.centre_y;
+    pc.centre_x = p.x;
+    pc.centre_y = p.y;
+    lists.recentre(i, old_x, old_y, p.x, p.y, p.species, pc.slot, C, size());
+    if (hit_index.size() < lists.stride()) size_scratch();  // the lists grew
+    ++stats.list_updates;
+  }
+
+  void size_scratch() {
+    for (auto* v : {&hit_c, &hit_b, &hit_disc}) v->resize(lists.stride());
+    hit_index.resize(lists.stride());
+  }
+
+  void advance(Hot& p) const {
+    const double dt = now - p.t;
+    p.x += p.vx * dt;
+    p.y += p.vy * dt;
+    p.t = now;
+  }
+
+  // ---- prediction ----
+  // i's list (its length in n), with every neighbour's hot record already being
+  // loaded when the records outgrow the cache: the scans branch unpredictably, and
+  // a mispredicted branch would otherwise serialise the cache misses. Below that
+  // size the prefetch loop is pure overhead (tuning::kPrefetchRecordsAbove).
+  const std::uint32_t* prefetched_list(std::int32_t i, int& n) const {
+    const std::uint32_t* list = lists.list_of(i) + 1;
+    n = static_cast<int>(list[-1]);
+    if (prefetch_neighbours)
+      for (int k = 0; k < n; ++k) __builtin_prefetch(H.data() + engine::entry_particle(list[k]));
+    return list;
+  }
+  // Neighbour j (list entry `entry`) relative to i at (xi, yi) with velocity
+  // (pvx, pvy), both now, in the periodic image the entry names.
+  struct Relative {
+    double dx, dy, dvx, dvy;
+    std::int32_t j;
+    int species;
+  };
+  Relative relative(std::uint32_t entry, double xi, double yi, double pvx, double pvy) const {
+    const std::int32_t j = engine::entry_particle(entry);
+    const int code = engine::entry_image(entry);
+    const Hot& q = H[j];
+    const double dtj = now - q.t;
+    return {q.x + q.vx * dtj + (lists.image_x[code] - xi), q.y + q.vy * dtj + (lists.image_y[code] - yi),
+            q.vx - pvx, q.vy - pvy, j, q.species};
+  }
+
+  // Earliest collision of i (at xi, yi now) with its list neighbours, if earlier
+  // than `best`. Each entry's image shift replaces the minimum-image convention.
+  template <bool kGrowing>
+  void scan_pairs(std::int32_t i, double xi, double yi, double& best, std::uint8_t& type, std::int32_t& partner) const {
+    const Hot& p = H[i];
+    const double s_now = scale_at(now);
+    const double* sig_row = sigma[p.species];
+    int n;
+    const std::uint32_t* list = prefetched_list(i, n);
+    for (int k = 0; k < n; ++k) {
+      const auto [dx, dy, dvx, dvy, j, species] = relative(list[k], xi, yi, p.vx, p.vy);
+      double t;
+      if constexpr (!kGrowing) {
+        // s_now = 1 except for a frozen shrunken start
+        const engine::FixedPair pair = engine::fixed_pair(dx, dy, dvx, dvy, sig_row[species] * s_now);
+        if (!engine::may_collide_before(pair, best)) continue;
+        t = engine::fixed_contact_time(pair);
+      } else {
+        if (!engine::growing_contact_time(dx, dy, dvx, dvy, sig_row[species], s_now, rate, t)) continue;
+      }
+      const bool earlier = t < best;
+      best = earlier ? t : best;
+      partner = earlier ? j : partner;
+    }
+    if (partner >= 0) type = engine::kCollision;
+  }
+
+  // scan_pairs<false> in two passes (fixed diameters): the first tests every
+  // candidate without a branch and keeps the hits (approaching, real root,
+  // possibly before the starting `best`); the second computes their times,
+  // independent square roots that pipeline. One loop exit to mispredict instead
+  // of a coin flip per candidate. The same kernel (engine/pair_kernel.hpp) as
+  // scan_pairs, re-tested against the current best: the same result bit for bit.
+  void scan_pairs_compacting(std::int32_t i, double xi, double yi, double& best, std::uint8_t& type,
+                             std::int32_t& partner) const {
+    const Hot& p = H[i];
+    const double s_now = scale_at(now);
+    const double* sig_row = sigma[p.species];
+    int n;
+    const std::uint32_t* list = prefetched_list(i, n);
+    double* c = hit_c.data();
+    double* b = hit_b.data();
+    double* disc = hit_disc.data();
+    std::int32_t* hit_j = hit_index.data();
+    int hits = 0;
+    const double best0 = best;
+    for (int k = 0; k < n; ++k) {
+      const auto [dx, dy, dvx, dvy, j, species] = relative(list[k], xi, yi, p.vx, p.vy);
+      const engine::FixedPair pair = engine::fixed_pair(dx, dy, dvx, dvy, sig_row[species] * s_now);
+      c[hits] = pair.c;
+      b[hits] = pair.b;
+      disc[hits] = pair.disc;
+      hit_j[hits] = j;
+      hits += static_cast<int>(engine::may_collide_before(pair, best0));
+    }
+    for (int h = 0; h < hits; ++h) {
+      const engine::FixedPair pair{c[h], b[h], disc[h]};
+      const double t = engine::fixed_contact_time(pair);
+      // scan_pairs' own test with the current best (a hit already approaches with a
+      // real root), so both accept the same hits even where rounding could split
+      // "t < best" from the kernel's bound.
+      const bool earlier = engine::before_bound(pair, best) & (t < best);
+      best = earlier ? t : best;
+      partner = earlier ? hit_j[h] : partner;
+    }
+    if (partner >= 0) type = engine::kCollision;
+  }
+
+  bool compacting_scan() const {
+    return pair_scan == engine::PairScan::compacting ||
+           (pair_scan == engine::PairScan::automatic && model.gamma <= 0.0);
+  }
+
+  void predict(std::int32_t i) {
+    const Hot& p = H[i];
+    Cold& pc = C[i];
+    const double dti = now - p.t;
+    const double xi = p.x + p.vx * dti, yi = p.y + p.vy * dti;
+    double best = engine::kInf;
+    std::uint8_t type = engine::kNoEvent;
+    std::int32_t partner = -1;
+    const double kick_time = kick_time_of(pc);
+    if (kick_time - now < best) {
+      best = kick_time - now;
+      type = engine::kKick;
+    }
+    if (rate != 0.0) scan_pairs<true>(i, xi, yi, best, type, partner);
+    else if (compacting_scan()) scan_pairs_compacting(i, xi, yi, best, type, partner);
+    else scan_pairs<false>(i, xi, yi, best, type, partner);
+    // Does i leave the disk of radius `shell` around its list centre before then?
+    // The disk is convex: if i is inside it now and at `best`, it stays inside
+    // in between, and the exit time (a square root) is not needed.
+    const double rx = xi - pc.centre_x, ry = yi - pc.centre_y;
+    const double ex = rx + p.vx * best, ey = ry + p.vy * best;
+    if (!(ex * ex + ey * ey < shell * shell)) {  // also when best = inf
+      const double v2 = p.vx * p.vx + p.vy * p.vy;
+      if (v2 > 0.0) {
+        const double b = rx * p.vx + ry * p.vy;
+        const double room = shell * shell - (rx * rx + ry * ry);
+        double exit = 0.0;
+        if (room > 0.0) {
+          const double root = std::sqrt(b * b + v2 * room);
+          exit = b >= 0.0 ? room / (b + root) : (root - b) / v2;  // the positive root, without cancellation
+        }
+        if (exit < best || type == engine::kNoEvent) {
+          best = exit;
+          type = engine::kListUpdate;
+          partner = -1;
+        }
+      }
+    }
+    pc.event_type = type;
+    pc.partner = partner;
+    pc.partner_counter = partner >= 0 ? H[partner].counter : 0;
+    pc.event_time = type == engine::kKick ? kick_time : now + best;
+  }
+
+  void integrate_kinetic() {
+    const double dt = now - kinetic_time;
+    stats.kinetic_time_integral[0] += kinetic[0] * dt;
+    stats.kinetic_time_integral[1] += kinetic[1] * dt;
+    kinetic_time = now;
+  }
+  // Exact kinetic energies from the velocities, summed in id order: a restored state (saved in
+  // cell order) gets the same bits as the run that wrote it.
+  void recompute_kinetic() {
+    std::vector<double> by_id(size());
+    std::vector<std::uint8_t> species(size());
+    for (size_t i = 0; i < size(); ++i) {
+      const Hot& p = H[i];
+      by_id[C[i].id] = 0.5 * (p.vx * p.vx + p.vy * p.vy) / inv_mass[p.species];
+      species[C[i].id] = p.species;
+    }
+    kinetic[0] = kinetic[1] = 0.0;
+    for (size_t k = 0; k < size(); ++k) kinetic[species[k]] += by_id[k];
+  }
+
+  // ---- event handlers ----
+  void collide(std::int32_t i, std::int32_t j) {
+    Hot& p = H[i];
+    Hot& q = H[j];
+    advance(p);
+    advance(q);
+    double dx = q.x - p.x, dy = q.y - p.y;
+    if (dx > 0.5 * Lx) dx -= Lx; else if (dx < -0.5 * Lx) dx += Lx;
+    if (dy > 0.5 * Ly) dy -= Ly; else if (dy < -0.5 * Ly) dy += Ly;
+    const double r = std::sqrt(dx * dx + dy * dy);
+    const double nx = dx / r, ny = dy / r;  // from i to j
+    const double un = (q.vx - p.vx) * nx + (q.vy - p.vy) * ny;  // < 0 when approaching
+    const int a = p.species, b = q.species;
+    const double mred = reduced_mass[a][b];
+    double impulse;  // J: v_i -= J/m_i n, v_j += J/m_j n
+    if (rate == 0.0) {
+      if (un >= 0.0) {
+        // Prediction and this test disagree at round-off (a t = 0 event of a pair that
+        // is not approaching): no impulse, but bump the counters so that neither
+        // particle re-predicts the same t = 0 event forever.
+        ++H[i].counter;
+        ++H[j].counter;
+        return;
+      }
+      double alpha_eff = alpha[a][b];
+      if (alpha_eff < 1.0 && -un < guard_velocity) {
+        alpha_eff = 1.0;  // inelastic-collapse guard (docs/sampler.md §4)
+        ++stats.guarded_elastic;
+      }
+      // g'.n = -alpha g.n + 2 Delta (Delta model; Delta = 0 otherwise).
+      impulse = -(1.0 + alpha_eff) * mred * un + delta_impulse[a][b];
+    } else {
+      // Growing disks: reflect the normal velocity in the frame of the growing contact.
+      const double grow = sigma[a][b] * rate;
+      if (un - grow >= 0.0) {
+        ++H[i].counter;  // as above: no impulse, no endless t = 0 re-prediction
+        ++H[j].counter;
+        return;
+      }
+      impulse = 2.0 * mred * (grow - un);
+    }
+    const double ia = impulse * inv_mass[a], ib = impulse * inv_mass[b];
+    // m_a (v^2 - v'^2)/2 = J (v_p.n) - J^2 / (2 m_a), and for q with the opposite impulse.
+    const double vpn = p.vx * nx + p.vy * ny, vqn = q.vx * nx + q.vy * ny;
+    const double loss_p = impulse * (vpn - 0.5 * ia), loss_q = -impulse * (vqn + 0.5 * ib);
+    stats.energy_loss[2 * a + b] += loss_p;
+    stats.energy_loss[2 * b + a] += loss_q;
+    integrate_kinetic();
+    kinetic[a] -= loss_p;
+    kinetic[b] -= loss_q;
+    p.vx -= ia * nx;
+    p.vy -= ia * ny;
+    q.vx += ib * nx;
+    q.vy += ib * ny;
+    ++H[i].counter;
+    ++H[j].counter;
+    const int pair = pair_index(a, b);
+    ++stats.collisions[pair];
+    stats.virial[pair] += r * impulse;
+  }
+
+  void kick(std::int32_t i) {
+    Hot& p = H[i];
+    Cold& c = C[i];
+    advance(p);
+    detail::CounterNormals normal(seed, detail::Stream::bath_kick, c.id, c.kick_index);
+    const double n1 = normal.next(), n2 = normal.next();
+    const double sd = kick_sd[p.species];
+    const double v2 = p.vx * p.vx + p.vy * p.vy;
+    p.vx = p.vx * decay + sd * n1;  // exact Ornstein-Uhlenbeck update (docs/sampler.md Eq. S1)
+    p.vy = p.vy * decay + sd * n2;
+    integrate_kinetic();
+    kinetic[p.species] += 0.5 * (p.vx * p.vx + p.vy * p.vy - v2) / inv_mass[p.species];
+    ++p.counter;
+    ++c.kick_index;
+    ++stats.kicks;
+  }
+
+  // The speed scale of the run, sqrt(T / m_L) with T the larger of T_b and the kinetic
+  // temperature: rates are judged in units of sigma_L / that speed, so the runaway test
+  // means the same at any T_b (velocities are in raw units of sqrt(T_b / m)).
+  double thermal_speed() const {
+    double twice_kinetic = 0.0;
+    for (const Hot& p : H) twice_kinetic += (p.vx * p.vx + p.vy * p.vy) / inv_mass[p.species];
+    const double T = std::max(model.bath_temperature, 0.5 * twice_kinetic / static_cast<double>(size()));
+    return std::sqrt(T * inv_mass[1]);
+  }
+
+  // The largest speed a configuration handed to the engine may hold (docs/sampler.md §7).
+  double speed_bound(int species) const { return 1e6 * std::sqrt(model.bath_temperature / model.mass(species)); }
+
+  void check_rate() {
+    const double elapsed = now - time_at_check;
+    const std::uint64_t collisions = stats.total_collisions() - collisions_at_check;
+    const double limit = rate_limit * thermal_speed() / sigma[1][1] * static_cast<double>(size()) * elapsed;
+    if (static_cast<double>(collisions) > limit && collisions > 100 * size()) {
+      std::ostringstream m;
+      m << "collision rate runaway at t = " << now << ": " << collisions << " collisions in " << elapsed
+        << " time units for " << size() << " particles (limit " << rate_limit
+        << " per particle per sigma_L / sqrt(T / m_L)). "
+        << (rate != 0.0 ? "The growing disks jammed: the target area fraction is not reachable from this start."
+                        : "Inelastic collapse: raise --elastic-threshold or alpha.");
+      throw SimulationError(m.str());
+    }
+    events_since_check = 0;
+    collisions_at_check = stats.total_collisions();
+    time_at_check = now;
+  }
+
+  // Relabels particles in cell order (see events_since_renumber). Trajectory-neutral.
+  // Particle k's records become those of particle order[k] (indices inside them are the caller's).
+  void permute_records(const std::vector<std::int32_t>& order) {
+    std::vector<Hot> H2(order.size());
+    engine::AlignedVector<Cold> C2(order.size());
+    for (size_t k = 0; k < order.size(); ++k) H2[k] = H[order[k]], C2[k] = C[order[k]];
+    H.swap(H2);
+    C.swap(C2);
+  }
+
+  void renumber() {
+    const std::int32_t n = static_cast<std::int32_t>(size());
+    const std::vector<std::int32_t> order = lists.cell_order();  // new -> old
+    std::vector<std::int32_t> new_index(n);
+    for (std::int32_t k = 0; k < n; ++k) new_index[order[k]] = k;
+    for (std::int32_t k = 0; k < n; ++k)
+      if (C[k].partner >= 0) C[k].partner = new_index[C[k].partner];
+    lists.relabel(order, new_index);
+    permute_records(order);
+    queue_build();  // ties are broken by index: rebuild for the new labels
+    events_since_renumber = 0;
+  }
+
+  void run_until(double t_stop) {
+    if (!(t_stop >= now)) throw ParameterError("time", t_stop, "[now, inf) with now = " + std::to_string(now));
+    // Cells are sized for contact distances at scale 1: growth must stop there.
+    if (rate > 0.0 && scale_at(t_stop) > 1.0 + 1e-12)
+      throw ParameterError("time", t_stop, "[now, " + std::to_string(t_ref + (1.0 - scale_ref) / rate) +
+                                                "]: the growing disks would exceed their full size");
+    interrupted = false;
+    while (true) {
+      if (calendar.next_time() > t_stop) break;
+      const std::int32_t i = calendar.next_particle();
+      // Memory latency, not arithmetic, bounds this loop once N outgrows the
+      // cache: start the loads this event and the likely next ones will need.
+      __builtin_prefetch(&H[i]);
+      __builtin_prefetch(lists.list_of(i));
+      for (std::size_t k = 1; k <= engine::tuning::kUpcomingPrefetch; ++k)
+        if (const std::int32_t u = calendar.upcoming_particle(k); u >= 0) __builtin_prefetch(&C[u]);
+      Cold& pc = C[i];
+      now = pc.event_time;
+      switch (pc.event_type) {
+        case engine::kCollision: {
+          const std::int32_t j = pc.partner;
+          __builtin_prefetch(lists.list_of(j));
+          __builtin_prefetch(&C[j], 1);
+          calendar.prefetch(i);
+          calendar.prefetch(j);
+          if (H[j].counter != pc.partner_counter) {  // stale: the partner moved differently since
+            ++stats.stale_events;
+            predict(i);
+            queue_update(i);
+            break;
+          }
+          collide(i, j);
+          predict(i);
+          queue_update(i);
+          predict(j);
+          queue_update(j);
+          break;
+        }
+        case engine::kListUpdate:
+          update_list(i);
+          predict(i);
+          queue_update(i);
+          break;
+        case engine::kKick:
+          kick(i);
+          predict(i);
+          queue_update(i);
+          break;
+        default:
+          predict(i);
+          queue_update(i);
+      }
+      if (++events_since_check >= engine::tuning::kCheckEvents) {
+        check_rate();
+        if (interrupt && interrupt->load()) {
+          interrupted = true;  // stop at this event's time; the caller decides what to do
+          integrate_kinetic();
+          return;
+        }
+      }
+      if (++events_since_renumber >= renumber_every()) renumber();
+    }
+    now = t_stop;
+    integrate_kinetic();
+    if (events_since_check > 0 && now > time_at_check) check_rate();
+  }
+
+  // Everything at `now`: list centres at the positions, cells and lists built
+  // anew, every event predicted, the queue rebuilt. Depends only on the particle
+  // order and state, so a resumed run rebuilds exactly what the original did.
+  void rebuild() {
+    const auto n = static_cast<std::int32_t>(size());
+    prefetch_neighbours = size() * sizeof(Hot) > engine::tuning::kPrefetchRecordsAbove;
+    std::vector<std::int32_t> cell(n), first(lists.cell_count() + 1, 0);
+    for (std::int32_t i = 0; i < n; ++i) {
+      Hot& p = H[i];
+      advance(p);
+      p.x = engine::wrap(p.x, Lx);
+      p.y = engine::wrap(p.y, Ly);
+      cell[i] = lists.cell_of(p.x, p.y);
+      ++first[cell[i] + 1];
+    }
+    // Particles in cell order (a stable counting sort): neighbours near in memory
+    // from the start, not only after the first renumbering.
+    for (size_t c = 0; c < lists.cell_count(); ++c) first[c + 1] += first[c];
+    std::vector<std::int32_t> order(n);
+    for (std::int32_t i = 0; i < n; ++i) order[first[cell[i]]++] = i;
+    permute_records(order);
+    lists.clear_cells();
+    for (std::int32_t i = 0; i < n; ++i) {
+      C[i].centre_x = H[i].x;
+      C[i].centre_y = H[i].y;
+      cell_insert(i);
+    }
+    events_since_renumber = 0;
+    lists.clear_lists(size());
+    for (std::int32_t i = 0; i < n; ++i) lists.collect(i, C[i].centre_x, C[i].centre_y, H[i].species, true, size());
+    size_scratch();
+    for (std::int32_t i = 0; i < n; ++i) predict(i);
+    queue_build();
+    integrate_kinetic();  // with the energies of the interval that ends here
+    recompute_kinetic();
+    events_since_check = 0;
+    collisions_at_check = stats.total_collisions();
+    time_at_check = now;
+  }
+
+  void positions_now(std::vector<double>& x, std::vector<double>& y) const {
+    x.resize(size());
+    y.resize(size());
+    for (size_t i = 0; i < size(); ++i) {
+      const Hot& p = H[i];
+      x[i] = engine::wrap(p.x + p.vx * (now - p.t), Lx);
+      y[i] = engine::wrap(p.y + p.vy * (now - p.t), Ly);
+    }
+  }
+};
+
+}  // namespace granmix::sim

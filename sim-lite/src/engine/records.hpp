@@ -1,0 +1,74 @@
+#pragma once
+// The engine's particle records and list entries (docs/sampler.md §2). The hot
+// record holds exactly what a pair prediction reads, so a neighbour costs one
+// 48-byte load; everything else sits in a one-cache-line cold record.
+#include <cstddef>
+#include <cstdint>
+#include <new>
+#include <vector>
+
+namespace granmix::sim::engine {
+
+enum EventType : std::uint8_t { kNoEvent = 0, kCollision = 1, kListUpdate = 2, kKick = 3 };
+
+// The data a pair prediction reads, packed into 48 bytes.
+struct Hot {
+  double x, y, vx, vy;  // state at the particle's own time t
+  double t;
+  // Bumped when the velocity changes: invalidates partners' events. Kept here, not
+  // in Cold, because a prediction reads it for the partner it just scanned.
+  std::uint32_t counter;
+  std::uint8_t species;
+  std::uint8_t pad[3];
+};
+static_assert(sizeof(Hot) == 48);
+
+// Everything else, one cache line (its cell is that of the list centre, computed).
+struct alignas(64) Cold {
+  double event_time;
+  double kick_phase;  // next bath kick at (kick_index + kick_phase) dt: the phase kept, not redrawn per kick
+  double centre_x, centre_y;  // where the neighbour list was built
+  std::uint64_t kick_index;
+  std::uint32_t id;
+  std::int32_t partner;
+  std::uint32_t partner_counter;
+  std::int32_t slot;  // index within the cell's member array
+  std::uint8_t event_type;
+};
+static_assert(sizeof(Cold) == 64);
+
+// Cache-line-aligned storage (the neighbour lists: one list, one line).
+template <class T>
+struct CacheLineAllocator {
+  using value_type = T;
+  CacheLineAllocator() = default;
+  template <class U>
+  CacheLineAllocator(const CacheLineAllocator<U>&) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{64})); }
+  void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t{64}); }
+  friend bool operator==(const CacheLineAllocator&, const CacheLineAllocator&) { return true; }
+};
+template <class T>
+using AlignedVector = std::vector<T, CacheLineAllocator<T>>;
+
+// A member of a cell of list centres, its centre and species inline, so a list
+// rebuild scans contiguous memory.
+struct CellEntry {
+  double x = 0, y = 0;  // list centre
+  std::int32_t index = -1;
+  std::int32_t species = 0;
+};
+
+// A neighbour-list entry: the neighbour's index and which periodic image of it
+// (code = (sx + 1) + 3 (sy + 1), shift = (sx Lx, sy Ly)); the partner's entry
+// for this particle carries the opposite image, 8 - code.
+constexpr int kImageBits = 4;
+constexpr std::uint32_t kImageMask = (1u << kImageBits) - 1;
+constexpr std::int64_t kMaxParticles = std::int64_t{1} << (32 - kImageBits);
+inline std::uint32_t list_entry(std::int32_t j, int code) {
+  return (static_cast<std::uint32_t>(j) << kImageBits) | static_cast<std::uint32_t>(code);
+}
+inline std::int32_t entry_particle(std::uint32_t entry) { return static_cast<std::int32_t>(entry >> kImageBits); }
+inline int entry_image(std::uint32_t entry) { return static_cast<int>(entry & kImageMask); }
+
+}  // namespace granmix::sim::engine

@@ -1,0 +1,155 @@
+// Exact engine states for checkpoints (docs/sampler.md §7): Simulation::state() and
+// from_state(), a checksummed binary record that restores the run bit for bit, and
+// every restored number checked before the engine trusts it.
+#include <cmath>
+#include <cstring>
+
+#include "binary_io.hpp"
+#include "engine/engine.hpp"
+
+namespace granmix::sim {
+
+using engine::Cold;
+using engine::Hot;
+
+namespace {
+// v3: the bath kicks draw ziggurat normals; a v2 state resumed here would continue
+// with another noise stream than the run that wrote it, so it is refused.
+// v5: CollisionStatistics carries the kinetic-energy time integral.
+constexpr char kStateMagic[] = "granmix-sim-state-v5";
+}  // namespace
+
+std::string Simulation::state() const {
+  const Engine& e = *engine_;
+  detail::BinaryWriter w;
+  w.put_string(kStateMagic);
+  w.put(e.model.size_ratio);
+  w.put<std::uint8_t>(e.model.mass_ratio.has_value());
+  w.put(e.model.mass_ratio.value_or(0.0));
+  w.put<std::uint8_t>(e.model.sigma_LS.has_value());
+  w.put(e.model.sigma_LS.value_or(0.0));
+  w.put<std::uint8_t>(e.model.additive);
+  w.put(e.model.alpha);
+  w.put(e.model.gamma);
+  w.put(e.model.bath_temperature);
+  w.put(e.model.bath_interval);
+  w.put(e.model.elastic_threshold);
+  w.put(e.model.delta);
+  w.put(e.seed);
+  w.put(e.Lx);
+  w.put(e.Ly);
+  w.put(e.now);
+  w.put(e.scale_ref);
+  w.put(e.rate);
+  w.put(e.t_ref);
+  w.put(e.stats);
+  w.put(e.rate_limit);
+  w.put(e.events_since_renumber);
+  w.put<std::uint64_t>(e.size());
+  for (size_t i = 0; i < e.size(); ++i) {  // in the engine's current (cell) order
+    const Hot& p = e.H[i];
+    // Positions advanced to `now` (exact when saved right after resynchronize()).
+    const double dt = e.now - p.t;
+    w.put(p.x + p.vx * dt);
+    w.put(p.y + p.vy * dt);
+    w.put(p.vx);
+    w.put(p.vy);
+    w.put(e.C[i].kick_index);
+    w.put(e.C[i].id);
+    w.put(p.counter);
+    w.put(p.species);
+  }
+  w.put(detail::fnv1a(w.buffer()));
+  return std::move(w.buffer());
+}
+
+Simulation Simulation::from_state(std::string_view state) {
+  if (state.size() < sizeof(std::uint64_t)) throw SimulationError("state: too short");
+  const std::string_view body = state.substr(0, state.size() - sizeof(std::uint64_t));
+  std::uint64_t stored;
+  std::memcpy(&stored, state.data() + body.size(), sizeof stored);
+  if (stored != detail::fnv1a(body)) throw SimulationError("state: checksum mismatch (corrupted or truncated checkpoint)");
+  detail::BinaryReader r(body);
+  if (r.get_string() != kStateMagic) throw SimulationError("state: not a granmix simulation state (or another version)");
+  auto e = std::make_unique<Engine>();
+  e->model.size_ratio = r.get<double>();
+  if (r.get<std::uint8_t>()) e->model.mass_ratio = r.get<double>(); else r.get<double>();
+  if (r.get<std::uint8_t>()) e->model.sigma_LS = r.get<double>(); else r.get<double>();
+  e->model.additive = r.get<std::uint8_t>();
+  e->model.alpha = r.get<std::array<double, 3>>();
+  e->model.gamma = r.get<double>();
+  e->model.bath_temperature = r.get<double>();
+  e->model.bath_interval = r.get<double>();
+  e->model.elastic_threshold = r.get<double>();
+  e->model.delta = r.get<double>();
+  e->model.validate();
+  e->seed = r.get<std::uint64_t>();
+  e->Lx = r.get<double>();
+  e->Ly = r.get<double>();
+  e->now = r.get<double>();
+  e->scale_ref = r.get<double>();
+  e->rate = r.get<double>();
+  e->t_ref = r.get<double>();
+  e->stats = r.get<CollisionStatistics>();
+  e->rate_limit = r.get<double>();
+  e->events_since_renumber = r.get<std::uint64_t>();
+  const auto n = r.get<std::uint64_t>();
+  if (n > body.size()) throw SimulationError("state: implausible particle count");
+  // A checksum detects corruption, not a state that was valid when written by another build
+  // or crafted: every restored number is checked before the engine trusts it.
+  auto bad = [](const std::string& field, const std::string& why) {
+    throw SimulationError("state: " + field + " " + why + " (not a state this engine wrote)");
+  };
+  if (n < 2 || n >= static_cast<std::uint64_t>(engine::kMaxParticles)) bad("N = " + std::to_string(n), "outside [2, 2^28)");
+  if (!(std::isfinite(e->Lx) && std::isfinite(e->Ly) && e->Lx > 0 && e->Ly > 0))
+    bad("box " + format_number(e->Lx) + " x " + format_number(e->Ly), "is not finite and positive");
+  // More than ~1e8 area per disk would ask the cell grid for absurd memory.
+  if (e->Lx * e->Ly > 1e8 * static_cast<double>(n)) bad("box", "is implausibly large for N disks");
+  for (auto [name, v] : {std::pair<const char*, double>{"time", e->now}, {"t_ref", e->t_ref}, {"rate", e->rate},
+                         {"rate_limit", e->rate_limit}})
+    if (!std::isfinite(v)) bad(name, "is not finite");
+  for (double v : e->stats.kinetic_time_integral)
+    if (!(std::isfinite(v) && v >= 0)) bad("kinetic-energy time integral", "is not finite and >= 0");
+  e->kinetic_time = e->now;
+  if (!(e->scale_ref > 0 && e->scale_ref <= 1)) bad("diameter scale " + format_number(e->scale_ref), "outside (0, 1]");
+  e->set_constants();
+  e->H.resize(n);
+  e->C.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    Hot& p = e->H[i];
+    Cold& c = e->C[i];
+    p = Hot{};
+    c = Cold{};
+    p.x = r.get<double>();
+    p.y = r.get<double>();
+    p.vx = r.get<double>();
+    p.vy = r.get<double>();
+    c.kick_index = r.get<std::uint64_t>();
+    c.id = r.get<std::uint32_t>();
+    c.kick_phase = e->phase(c.id);  // the kick index is restored as saved
+    p.counter = r.get<std::uint32_t>();
+    p.species = r.get<std::uint8_t>();
+    p.t = e->now;
+    const std::string who = "particle " + std::to_string(i);
+    if (p.species > 1) bad(who, "has species " + std::to_string(p.species));
+    if (!(std::isfinite(p.vx) && std::isfinite(p.vy) && std::hypot(p.vx, p.vy) <= e->speed_bound(p.species)))
+      bad(who, "has a non-finite velocity or one above 1e6 sqrt(T_b / m)");
+    if (!(p.x >= 0 && p.x < e->Lx && p.y >= 0 && p.y < e->Ly)) bad(who, "is outside the box");
+    if (c.id >= n) bad(who, "has id " + std::to_string(c.id) + " >= N");
+  }
+  if (r.position() != body.size()) throw SimulationError("state: trailing data");
+  {
+    std::vector<bool> seen(n, false);
+    for (const Cold& c : e->C) {
+      if (seen[c.id]) bad("id " + std::to_string(c.id), "appears twice");
+      seen[c.id] = true;
+    }
+  }
+  e->set_cells();
+  e->rebuild();
+  Simulation restored(std::move(e));
+  restored.check_no_overlaps();  // throws SimulationError naming the pair
+  return restored;
+}
+
+}  // namespace granmix::sim

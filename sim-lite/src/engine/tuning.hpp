@@ -1,0 +1,53 @@
+#pragma once
+// Every number of the engine that changes its speed and never its trajectory, in
+// one place, each with the measurement that chose it (bench/README.md, "Sampler").
+// The list shell is the exception that proves the rule: it changes which pairs a
+// list holds, never which collisions happen (docs/sampler.md §2).
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+
+namespace granmix::sim::engine::tuning {
+
+// Half the neighbour-list shell d, in units of the largest contact distance, by
+// area fraction: dense states want a thin shell (few candidates), dilute ones a
+// thick one (few rebuilds). bench/README.md "List shell": at phi = 0.8 d = 0.2-0.25
+// is best (0.15 is 5-10% slower), at 0.5 d = 0.5, at 0.2 d >= 0.5. d = 0.2 keeps
+// dense lists within one cache line (15 entries).
+inline double default_list_shell(double area_fraction) {
+  if (area_fraction >= 0.75) return 0.2;
+  return std::clamp(0.3 + 2.0 * (0.6 - area_fraction), 0.3, 0.6);
+}
+// A small box gets a thinner shell so 3 x 3 cells fit, but never below this (in
+// units of the largest contact distance): thinner shells rebuild lists every step.
+constexpr double kMinListShell = 0.02;
+
+// Words per neighbour list at the start (its length, then up to 15 entries: one
+// cache line); doubled for every list when one fills (rare, O(N)).
+constexpr std::size_t kInitialListStride = 16;
+// Members per cell at the start (cells hold list centres, ~1-3 each); doubled when one fills.
+constexpr int kInitialCellCapacity = 8;
+
+// Events per calendar bucket (G. Paul's calendar): bench/README.md, "3 instead of 8
+// events per bucket" tried and slower.
+constexpr double kEventsPerBucket = 8.0;
+// Calendar buckets: a power of two, at least this many and at least N / 2.
+constexpr std::size_t kMinCalendarSlots = 64;
+
+// The neighbours' hot records are prefetched before a pair scan only when all hot
+// records outgrow this (the L2 cache): +2-5% at N <= 5000 without the prefetch loop,
+// -10% at N = 1e5 without it (bench/README.md, fourth session).
+constexpr std::size_t kPrefetchRecordsAbove = std::size_t{256} << 10;
+// How many of the calendar's next events have their cold records prefetched at each pop
+// (bench/README.md: "prefetching at event pop", x1.2 at 1e4, x1.5 at 1e5).
+constexpr std::size_t kUpcomingPrefetch = 2;
+
+// Particles are relabelled in cell order every this many events per particle, so
+// neighbours stay near in memory (bench/README.md: "cell-sorting the particles").
+constexpr std::uint64_t kRenumberEventsPerParticle = 64;
+
+// The runaway check (docs/sampler.md §4) and the stop flag are looked at every 2^20
+// events: often enough to stop within milliseconds, rarely enough to cost nothing.
+constexpr std::uint64_t kCheckEvents = std::uint64_t{1} << 20;
+
+}  // namespace granmix::sim::engine::tuning
