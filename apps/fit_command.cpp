@@ -162,8 +162,8 @@ int run_fit_temperature(FitFlags f) {
     for (const auto& p : s.parameters) fitted[p.name] = {{"value", p.value}, {"error", p.error}};
     j["fit"] = {{"parameters", fitted}, {"chi2", s.chi2}, {"dof", s.dof}, {"reduced_chi2", s.reduced_chi2},
                 {"p_value", s.p_value}, {"error_scale", s.error_scale}, {"rejected", s.rejected},
-                {"converged", s.converged}, {"ill_conditioned", s.ill_conditioned}, {"warning", s.warning}};
-    if (s.ill_conditioned || s.rejected || !s.converged) {
+                {"converged", s.converged()}, {"termination", to_string(s.termination)}, {"ill_conditioned", s.ill_conditioned}, {"warning", s.warning}};
+    if (s.ill_conditioned || s.rejected || !s.converged()) {
       std::cerr << "granmix fit temperature: warning: " << s.warning << '\n';
       warned = true;
     }
@@ -174,12 +174,24 @@ int run_fit_temperature(FitFlags f) {
     compared = fitting::compare_temperatures(points, mixture, restitution, driving, chi);
   }
   nlohmann::json pts = nlohmann::json::array();
-  for (const auto& c : compared)
-    pts.push_back({{"branch", c.measured.branch}, {"phi", c.measured.phi}, {"T", c.measured.T},
-                   {"T_err", c.measured.T_err}, {"T_S", c.measured.T_S}, {"T_L", c.measured.T_L},
-                   {"T_theory", c.T_theory}, {"T_S_theory", c.T_S_theory}, {"T_L_theory", c.T_L_theory},
-                   {"relative_error", c.relative_error}, {"chi_SS", c.measured.chi.SS}, {"chi_LS", c.measured.chi.LS},
-                   {"chi_LL", c.measured.chi.LL}});
+  // The table's chi errors, row for row (measured_points keeps the table's order), for the plots' error bars.
+  const bool chi_errors = measured_chi && t.has_column(col("chi_SS_err")) && t.has_column(col("chi_LS_err")) &&
+                          t.has_column(col("chi_LL_err"));
+  const auto rows = t.rows(f.branch);
+  for (std::size_t k = 0; k < compared.size(); ++k) {
+    const auto& c = compared[k];
+    nlohmann::json p = {{"branch", c.measured.branch}, {"phi", c.measured.phi}, {"T", c.measured.T},
+                        {"T_err", c.measured.T_err}, {"T_S", c.measured.T_S}, {"T_L", c.measured.T_L},
+                        {"T_theory", c.T_theory}, {"T_S_theory", c.T_S_theory}, {"T_L_theory", c.T_L_theory},
+                        {"relative_error", c.relative_error},
+                        // the measured T's error on the same scale: (T_err / T_theory)
+                        {"relative_error_err", c.measured.T_err / c.T_theory}, {"chi_SS", c.measured.chi.SS},
+                        {"chi_LS", c.measured.chi.LS}, {"chi_LL", c.measured.chi.LL}};
+    if (chi_errors && rows.size() == compared.size())
+      for (const char* pair : {"chi_SS", "chi_LS", "chi_LL"})
+        p[std::string(pair) + "_err"] = t.value(rows[k], col(std::string(pair) + "_err"), /*allow_zero_error=*/true);
+    pts.push_back(std::move(p));
+  }
   j["points"] = pts;
   // Smooth T(phi) per branch from fitted chi_ij(phi), when the table has enough points.
   const auto curves = measured_chi ? workflows::branch_curves(t, f.branch, col, mixture, r_used, d_used, f.curve_points)
@@ -256,13 +268,13 @@ int run_fit_profile(const FitFlags& f) {
   nlohmann::json j = {{"phi_liq", p.phi_liq}, {"phi_liq_err", p.phi_liq_err}, {"phi_sol", p.phi_sol},
                       {"phi_sol_err", p.phi_sol_err}, {"x1", p.x1}, {"x2", p.x2}, {"width", p.width},
                       {"width_err", p.width_err}, {"reduced_chi2", p.reduced_chi2}, {"weighted", p.weighted},
-                      {"converged", p.converged}, {"width_undetermined", p.width_undetermined},
+                      {"converged", p.converged()}, {"termination", to_string(p.termination)}, {"width_undetermined", p.width_undetermined},
                       {"rejected", p.rejected}, {"warning", p.warning},
                       {"model", "phi_liq + (phi_sol - phi_liq)/2 [tanh((x - x1)/w) - tanh((x - x2)/w)]"}};
   if (!p.warning.empty()) std::cerr << "granmix fit profile: warning: " << p.warning << '\n';
   j["provenance"] = provenance("fit profile", {{"profile", f.profile}, {"box_length", f.box_length}, {"map", f.map}});
   write_output(f.output, render_result(j, f.format, "fit profile"));
-  if (!p.converged) return kExitNoSolution;
+  if (!p.converged()) return kExitNoSolution;
   return exit_for(f, !p.warning.empty(), "fit profile");
 }
 

@@ -51,6 +51,6 @@ column -s, -t "$out/T_of_phi.csv" 2>/dev/null || cat "$out/T_of_phi.csv"
 echo
 cat "$out/coexistence.txt"
 echo
-echo "wrote $out/T_of_phi.csv (measured vs predicted), $out/T_of_phi.png (figure), $out/fit.json (fits, curves),"
+echo "wrote $out/T_of_phi.csv (measured vs predicted), $out/T_of_phi.png (figure; .svg and .pdf beside it), $out/fit.json (fits, curves),"
 echo "      $out/chi_table.csv (measured chi_ij; per-point results in $out/scan-*.csv.points),"
 echo "      $out/coexistence.txt (theory alone: fluid vs S1 crystal at coexistence)"

@@ -165,7 +165,8 @@ add_test(NAME package/public_headers_compile_alone
 if(GRANMIX_BUILD_PYTHON AND GRANMIX_BUILD_APPS)
   add_test(NAME notebooks/execute
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/notebooks/run_notebooks.py
-                   ${PROJECT_SOURCE_DIR}/notebooks ${CMAKE_CURRENT_BINARY_DIR}/notebook-figures)
+                   ${PROJECT_SOURCE_DIR}/notebooks ${CMAKE_CURRENT_BINARY_DIR}/notebook-figures
+                   --check ${PROJECT_SOURCE_DIR}/docs/notebooks)
   set_tests_properties(notebooks/execute PROPERTIES
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GRANMIX_CLI=$<TARGET_FILE:granmix>;GRANMIX_NOTEBOOK_SIZE=small"
     TIMEOUT 900)

@@ -102,6 +102,16 @@ while IFS=$'\t' read -r where line; do
     echo "ok: $where: $line"
   fi
 done < examples.tsv
+# The seed figure's example (README "Reproducing the seed figure") must leave its vector copies and
+# error bars: chi_ij errors and the relative error's error in every point of the fit's JSON.
+for f in full.png full.svg full.pdf; do [ -s "$f" ] || { echo "FAIL: the seed figure example wrote no $f"; failures=$((failures+1)); }; done
+/usr/bin/python3 - <<'PY' || failures=$((failures+1))
+import json, sys
+points = json.load(open("full.json"))["points"]
+bad = [p["phi"] for p in points if not (p["relative_error_err"] > 0 and "chi_LL_err" in p and p["chi_LL_err"] > 0)]
+print("FAIL: points without error bars at phi", bad) if bad else print("ok: every point of full.json has its error bars")
+sys.exit(1 if bad else 0)
+PY
 total=$(wc -l < examples.tsv)
 [ "$ran" -ge 40 ] || { echo "FAIL: only $ran of $total example lines ran"; failures=$((failures+1)); }
 echo "$ran of $total example lines run, $failures failures"

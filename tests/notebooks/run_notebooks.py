@@ -1,9 +1,20 @@
 #!/usr/bin/python3
-"""Executes the notebooks with nbclient under /usr/bin/python3 (outputs are not
-written back: notebooks stay stripped in git) and checks that each wrote its PNGs.
-Usage: run_notebooks.py NOTEBOOK_DIR FIGURE_DIR"""
+"""Executes the notebooks with nbclient under /usr/bin/python3 and checks that each wrote its
+figures. The notebooks stay stripped in git; their executed form lives in docs/notebooks/ as
+Markdown with the figures (SVG), rendered from the small size the tests run:
+
+  --render DOCS_DIR  writes DOCS_DIR/<notebook>.md and DOCS_DIR/figures/ (after a change:
+                     PYTHONPATH=build/python GRANMIX_NOTEBOOK_SIZE=small /usr/bin/python3 \
+                     tests/notebooks/run_notebooks.py notebooks figures --render docs/notebooks)
+  --check DOCS_DIR   fails when a stored rendering differs from this execution (stale docs)
+
+The git revision a notebook prints is written as <git revision>, so a commit alone does not
+make a rendering stale. Usage: run_notebooks.py NOTEBOOK_DIR FIGURE_DIR [--render|--check DIR]"""
+import difflib
 import glob
 import os
+import re
+import shutil
 import sys
 import time
 
@@ -11,8 +22,25 @@ import nbformat
 from nbclient import NotebookClient
 
 notebook_dir, figures = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
+mode, docs = (sys.argv[3], os.path.abspath(sys.argv[4])) if len(sys.argv) > 4 else (None, None)
+if mode not in (None, "--render", "--check"):
+    sys.exit(f"unknown option {mode}: --render DIR or --check DIR")
+
+
+def render(book, name, figure_paths):
+    """The executed notebook as Markdown, its figures linked from figures/ (SVG copies)."""
+    from nbconvert import MarkdownExporter
+    body, _ = MarkdownExporter().from_notebook_node(book)
+    body = re.sub(r"\b[0-9a-f]{40}(-dirty)?\b", "<git revision>", body)
+    stem = os.path.splitext(name)[0]
+    lines = [f"<!-- rendered by tests/notebooks/run_notebooks.py from notebooks/{name}; do not edit -->", "",
+             body.rstrip(), "", "## Figures", ""]
+    lines += [f"![{os.path.basename(p)}](figures/{os.path.basename(p)})" for p in figure_paths]
+    return stem + ".md", "\n".join(lines) + "\n"
 os.makedirs(figures, exist_ok=True)
 os.environ["GRANMIX_FIGURES"] = figures
+# The kernels run in the figure directory: a relative PYTHONPATH (build/python) must not break them.
+os.environ["PYTHONPATH"] = os.pathsep.join(os.path.abspath(p) for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p)
 # Every file granmix writes from the notebooks is listed (core/src/files.cpp's test hook) and
 # scanned at the end for NaN, inf and null, as in the CLI and Python tests.
 output_log = os.path.join(figures, ".granmix-outputs")
@@ -43,6 +71,35 @@ for path in sorted(glob.glob(os.path.join(notebook_dir, "0*.ipynb"))):
     if not pngs:
         print(f"FAIL: {name} wrote no figure")
         failed += 1
+    svgs = sorted(os.path.splitext(p)[0] + ".svg" for p in pngs)
+    missing = [os.path.basename(p) for p in svgs if not os.path.exists(p)]
+    if missing:
+        print(f"FAIL: {name}: no vector copy of {missing} (save every figure as PNG and SVG)")
+        failed += 1
+    if mode and not missing:
+        md_name, text = render(book, name, svgs)
+        stored = os.path.join(docs, md_name)
+        if mode == "--render":
+            os.makedirs(os.path.join(docs, "figures"), exist_ok=True)
+            with open(stored, "w") as out:
+                out.write(text)
+            for p in svgs:
+                shutil.copy(p, os.path.join(docs, "figures", os.path.basename(p)))
+            print(f"rendered: {stored}")
+        else:
+            old = open(stored).read() if os.path.exists(stored) else ""
+            if old != text:
+                diff = list(difflib.unified_diff(old.splitlines(), text.splitlines(), "stored", "fresh", lineterm="", n=1))
+                print(f"FAIL: {stored} is stale (or missing); first differences:")
+                print("\n".join(diff[:24]))
+                print("re-render: PYTHONPATH=build/python GRANMIX_NOTEBOOK_SIZE=small /usr/bin/python3 "
+                      "tests/notebooks/run_notebooks.py notebooks figures --render docs/notebooks")
+                failed += 1
+            missing_figures = [os.path.basename(p) for p in svgs
+                               if not os.path.exists(os.path.join(docs, "figures", os.path.basename(p)))]
+            if missing_figures:
+                print(f"FAIL: {docs}/figures lacks {missing_figures}")
+                failed += 1
     print(f"ok: {name} in {time.time() - start:.0f} s, figures: {[os.path.basename(p) for p in pngs]}")
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "cli"))
 import scan_outputs  # noqa: E402
