@@ -2,6 +2,8 @@
 // granmix::workflows::run_coexistence / run_coexistence_scan (docs/coexistence.md).
 #include <fmt/format.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -55,10 +57,20 @@ workflows::CoexistenceOptions coexistence_options(const CoexistFlags& f) {
     o.trajectory = f.trajectory;
     o.trajectory_every = static_cast<int>(k);
   }
-  o.on_replica = [](const workflows::CoexistenceReplica& r, int done, int total) {
-    std::cerr << "coexist: replica " << done << "/" << total << " (seed " << r.seed << ") done: "
-              << (r.error.empty() ? r.outcome : "failed: " + r.error) << '\n';
+  const bool tty = ::isatty(2);
+  o.on_replica = [tty](const workflows::CoexistenceReplica& r, int done, int total) {
+    std::cerr << (tty ? "\r" : "") << "coexist: replica " << done << "/" << total << " (seed " << r.seed
+              << ") done: " << (r.error.empty() ? r.outcome : "failed: " + r.error)
+              << (tty ? "                              \n" : "\n");
   };
+  // Within the replicas, on a terminal only: each running replica's share done and rate.
+  if (tty)
+    o.on_replica_progress = [](int replica, double fraction, double rate) {
+      if (fraction >= 1.0) return;
+      std::cerr << fmt::format("\rcoexist: replica {} running: {:4.1f}%, {:.3g} collisions/s   ", replica + 1,
+                               100 * fraction, rate)
+                << std::flush;
+    };
   o.validate();
   return o;
 }

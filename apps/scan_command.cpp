@@ -73,12 +73,23 @@ int run_scan(ScanFlags f) {
 #endif
   const int rank = options.rank, ranks = options.ranks;
   const bool tty = ::isatty(2);
+  std::string points_line;  // the last per-point line, which the within-point report extends
   options.on_progress = [&](const workflows::ScanProgress& p) {
-    const std::string line = fmt::format("scan{}: {}/{} points done, {} failed, {} skipped (finished earlier)",
-                                         ranks > 1 ? fmt::format(" rank {}", rank) : "", p.done, p.todo, p.failed,
-                                         p.skipped);
-    std::cerr << (tty ? "\r" + line + "   " : line + "\n") << std::flush;
+    points_line = fmt::format("scan{}: {}/{} points done, {} failed, {} skipped (finished earlier)",
+                              ranks > 1 ? fmt::format(" rank {}", rank) : "", p.done, p.todo, p.failed, p.skipped);
+    std::cerr << (tty ? "\r" + points_line + "                                        " : points_line + "\n")
+              << std::flush;
   };
+  // Within a point, on a terminal only (a log gets one line per point): the running point's
+  // share done and its collision rate, both measured from the point's own start.
+  if (tty)
+    options.on_point_progress = [&](const workflows::ScanPoint& p, double fraction, double rate) {
+      if (fraction >= 1.0) return;
+      std::cerr << fmt::format("\r{}{}running {} phi = {}: {:4.1f}%, {:.3g} collisions/s   ", points_line,
+                               points_line.empty() ? "scan: " : " | ", p.branch, format_number(p.phi), 100 * fraction,
+                               rate)
+                << std::flush;
+    };
   options.on_failure = [&](const workflows::ScanPoint& p, const workflows::ScanPointResult& r) {
     std::cerr << (tty ? "\n" : "") << "scan: point " << p.branch << " phi = " << format_number(p.phi)
               << " failed: " << r.message << '\n';

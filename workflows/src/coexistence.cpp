@@ -56,7 +56,8 @@ std::string trajectory_file(const std::string& path, int replica) {
 namespace {
 
 CoexistenceReplica run_replica(const sim::ModelParameters& m, const sim::SampleOptions& sampling,
-                               const CoexistenceOptions& f, std::uint64_t seed, double a_x, double a_y, int replica) {
+                               const CoexistenceOptions& f, std::uint64_t seed, double a_x, double a_y, int replica,
+                               const sim::ProgressCallback& progress) {
   CoexistenceReplica r;
   r.seed = seed;
   try {
@@ -78,7 +79,7 @@ CoexistenceReplica run_replica(const sim::ModelParameters& m, const sim::SampleO
         sampler.set_frame_callback(f.trajectory_every, [&xyz](const sim::Configuration& c) { xyz->write(c); });
       }
     }
-    const sim::SampleResult res = sampler.run();
+    const sim::SampleResult res = sampler.run(progress);
     r.profile = res.profiles;
     const double q = m.diameter(kSmall);
     r.crystal = phase_from_bins(r.profile, q, [&](size_t k) { return r.profile.q4[k] > f.q4_solid; });
@@ -160,7 +161,16 @@ CoexistenceSummary run_coexistence(const sim::ModelParameters& model, const sim:
     for (unsigned t = 0; t < std::min<unsigned>(jobs, f.replicas); ++t)
       threads.emplace_back([&] {
         for (int k; (k = next++) < f.replicas;) {
-          reps[k] = run_replica(model, sampling, f, seed + k, a_x, a_y, k);
+          sim::ProgressCallback within;
+          if (f.on_replica_progress)
+            within = [&f, &report, k](double fraction, double rate, double) {
+              std::lock_guard<std::mutex> lock(report);
+              try {
+                f.on_replica_progress(k, fraction, rate);
+              } catch (...) {  // a progress report never ends a run
+              }
+            };
+          reps[k] = run_replica(model, sampling, f, seed + k, a_x, a_y, k, within);
           std::lock_guard<std::mutex> lock(report);
           ++done;
           if (f.on_replica) {

@@ -40,14 +40,14 @@ void ScanOptions::validate() const {
   if (ranks_per_machine < 1) throw ParameterError("ranks-per-machine", std::to_string(ranks_per_machine), "[1, inf)");
 }
 
-ScanPointResult run_scan_point(const ScanSetup& setup, const ScanPoint& p) {
+ScanPointResult run_scan_point(const ScanSetup& setup, const ScanPoint& p, const sim::ProgressCallback& progress) {
   ScanPointResult r;
   try {
     StartSpec start = setup.start;
     start.kind = p.branch == "s1" ? "s1" : "fluid";
     const std::uint64_t seed = point_seed(setup, p);
     sim::Sampler sampler(sim::Simulation(setup.model, make_start(setup.model, start, p.phi, seed), seed), setup.sampling);
-    r.row = chi_table_row(p.branch, sampler.run());
+    r.row = chi_table_row(p.branch, sampler.run(progress));
     r.ok = true;
   } catch (const std::exception& e) {
     r.message = e.what();
@@ -100,7 +100,16 @@ ScanSummary run_scan(const ScanSetup& setup, const std::vector<ScanPoint>& point
   auto worker = [&] {
     for (std::size_t k; (k = next++) < todo.size();) {
       const ScanPoint& p = points[todo[k]];
-      ScanPointResult r = run_scan_point(setup, p);
+      sim::ProgressCallback within;
+      if (options.on_point_progress)
+        within = [&options, &report, &p](double fraction, double rate, double) {
+          std::lock_guard<std::mutex> lock(report);
+          try {
+            options.on_point_progress(p, fraction, rate);
+          } catch (...) {  // a progress report never ends a run
+          }
+        };
+      ScanPointResult r = run_scan_point(setup, p, within);
       try {
         if (store) store->save(p.index, point_key(setup, p), {r.ok, nlohmann::json{{"row", r.row}}.dump(), r.message});
       } catch (const std::exception& e) {  // never let an exception escape a worker thread

@@ -35,6 +35,9 @@ struct CoexistenceOptions {
   // Called after each replica (one at a time): the replica, how many are done, how many run
   // in this round (a calibration runs several rounds).
   std::function<void(const struct CoexistenceReplica&, int done, int total)> on_replica;
+  // Within the runs, at most every 0.5 s per replica (serialised): replica k (0-based), the
+  // fraction of its run done, its collisions per second so far.
+  std::function<void(int replica, double fraction, double collisions_per_second)> on_replica_progress;
   void validate() const;            // throws ParameterError
 };
 

@@ -53,6 +53,9 @@ struct ScanOptions {
   // does: the CLI passes an MPI all-reduce so every rank stops together.
   std::function<bool(bool)> any_rank_refuses;
   std::function<void(const ScanProgress&)> on_progress;                      // after each point
+  // Within a point, at most every 0.5 s of wall time (the sampler's progress): the point, the
+  // fraction of its run done, its collisions per second so far. Calls are serialised.
+  std::function<void(const ScanPoint&, double fraction, double collisions_per_second)> on_point_progress;
   std::function<void(const ScanPoint&, const ScanPointResult&)> on_failure;  // a point failed
   void validate() const;
 };
@@ -63,7 +66,8 @@ struct ScanSummary {
 };
 
 // Runs one point; never throws (a failure is reported in the result).
-ScanPointResult run_scan_point(const ScanSetup& setup, const ScanPoint& point);
+ScanPointResult run_scan_point(const ScanSetup& setup, const ScanPoint& point,
+                               const sim::ProgressCallback& progress = nullptr);
 // Runs this rank's points. Throws ParameterError / InputError before running anything.
 ScanSummary run_scan(const ScanSetup& setup, const std::vector<ScanPoint>& points, const ScanOptions& options);
 
