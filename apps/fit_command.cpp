@@ -90,6 +90,8 @@ int run_fit_chi(FitFlags f) {
   const auto s = fitting::fit_chi_branch(workflows::chi_points(t, rows.rows, col), mixture, {branch, f.divergence});
   nlohmann::json j = model_json(s.model);
   j["ill_conditioned"] = s.ill_conditioned;
+  j["converged"] = s.converged();
+  j["termination"] = to_string(s.termination);
   j["rejected"] = s.rejected;
   j["warning"] = s.warning;
   nlohmann::json pts = nlohmann::json::array();

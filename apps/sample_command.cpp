@@ -17,6 +17,7 @@
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/trajectory.hpp"
 #include "granmix/sim/sampler.hpp"
+#include "granmix/workflows/diagnostics.hpp"
 #include "granmix/core/errors.hpp"
 #include "granmix/core/version.hpp"
 
@@ -119,9 +120,11 @@ int run_sample(SampleFlags f) {
       const double interval = o.sample_interval;
       const double every = f.trajectory_every > 0 ? f.trajectory_every : interval;
       const double k = std::round(every / interval);
-      if (!(k >= 1 && std::abs(k * interval - every) <= 1e-9 * every))
+      // Bounded before the cast to int (a frame every 1e9 snapshots is as good as none).
+      if (!(k >= 1 && k <= 1e9 && std::abs(k * interval - every) <= 1e-9 * every))
         throw ParameterError("trajectory-every", every,
-                             "multiples of --sample-interval = " + format_number(interval) + " (frames are snapshots)");
+                             "multiples of --sample-interval = " + format_number(interval) +
+                                 ", at most 1e9 of them (frames are snapshots)");
       const std::string ext = fs::path(f.trajectory).extension().string();
       if (ext != ".xyz" && ext != ".extxyz" && ext != ".gsd")
         throw ParameterError("trajectory", f.trajectory, "a FILE.xyz or FILE.extxyz (extended XYZ) or FILE.gsd (HOOMD's GSD)");
@@ -183,40 +186,12 @@ int run_sample(SampleFlags f) {
 
   nlohmann::json j = summary_json(r);
   if (f.validate) j["validation"] = validation;
-  {
-    // Free cooling has no steady state: say so instead of presenting drifting means as averages.
-    const auto& m = sampler->simulation().model();
-    const bool dissipative = m.alpha[0] < 1 || m.alpha[1] < 1 || m.alpha[2] < 1;
-    j["stationary"] = !(m.gamma == 0 && dissipative && m.delta == 0);
-    if (m.gamma == 0 && dissipative && m.delta == 0) {
-      j["warning"] = "free cooling (gamma = 0 with alpha < 1): T decays during the run, so the means and block "
-                     "errors describe a drifting run, not a steady state; see timeseries.csv (and granmix hcs "
-                     "for the homogeneous cooling state)";
-      std::cerr << "granmix sample: warning: " << j["warning"].get<std::string>() << '\n';
-    }
-  }
-  {
-    // The production should be stationary from its start: say so when the time series is not.
-    const auto& e = r.temperature_series[2];
-    const double t_eq = static_cast<double>(e.equilibration_index) * r.snapshot_interval;
-    // (A targeted run discards the transient it detects: nothing to warn about.)
-    if (!r.target.active && r.series.size() >= 20 && e.equilibration_index > r.series.size() / 10) {
-      j["equilibration_warning"] = fmt::format(
-          "T was still relaxing for the first {:.3g} time units of production (detected, Chodera 2016): the block "
-          "averages include that transient; timeseries.T gives the mean after it; lengthen --equilibrate", t_eq);
-      std::cerr << "granmix sample: warning: " << j["equilibration_warning"].get<std::string>() << '\n';
-    }
-  }
-  if (r.target.active && !r.target.reached) {
-    std::string missed;
-    for (int k = 0; k < 5; ++k)
-      if (r.target.target[k] > 0 && r.target.relative_error[k] > r.target.target[k])
-        missed += fmt::format("{}{} {:.3g} > {:.3g}", missed.empty() ? "" : ", ", sim::kTargetNames[k],
-                              r.target.relative_error[k], r.target.target[k]);
-    j["target_warning"] = fmt::format("--max-time {:.6g} reached before the target errors ({}); the errors reported "
-                                      "are the achieved ones: raise --max-time",
-                                      r.production_end - r.production_start, missed.empty() ? "fewer than 4 blocks after equilibration" : missed);
-    std::cerr << "granmix sample: warning: " << j["target_warning"].get<std::string>() << '\n';
+  // Free cooling, a production still relaxing, a missed target (workflows/diagnostics.hpp).
+  const auto& model = sampler->simulation().model();
+  j["stationary"] = workflows::stationary(model);
+  for (const auto& d : workflows::run_diagnostics(r, model)) {
+    j[d.key] = d.message;
+    std::cerr << "granmix sample: warning: " << d.message << '\n';
   }
   j["provenance"] = run_record["provenance"];
 

@@ -8,7 +8,8 @@ granmix_add_library(workflows
   src/scan.cpp
   src/coexistence.cpp
   src/table_fits.cpp
-  src/analyze.cpp)
+  src/analyze.cpp
+  src/diagnostics.cpp)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "granmix/core/errors.hpp"
+#include "ceres_termination.hpp"
 #include "error_bars.hpp"
 
 namespace granmix::fitting {
@@ -117,7 +118,8 @@ bool ChiFitOptions::IsValid(std::string* error) const { return is_valid(*this, e
 std::string ChiFitSummary::BriefReport() const {
   std::ostringstream out;
   const char* names[3] = {"SS", "LS", "LL"};
-  out << "granmix chi fit (" << to_string(model.branch) << ", divergence " << model.divergence << "):";
+  out << "granmix chi fit (" << to_string(model.branch) << ", divergence " << model.divergence
+      << "): " << report_word(termination) << ";";
   for (int p = 0; p < 3; ++p) {
     const auto& f = model.pairs[p];
     if (!f.fitted) {
@@ -176,6 +178,10 @@ ChiFitSummary fit_chi_branch(const std::vector<ChiPoint>& data, const theory::Mi
     ceres::Solve(so, &problem, &summary);
     f.fitted = true;
     f.parameters = {params[0], params[1]};
+    if (const Termination t = detail::termination_of(summary); t != Termination::converged && s.converged()) {
+      s.termination = t;
+      s.warning += std::string(names[p]) + ": the fit stopped before converging (" + summary.message + "); ";
+    }
     f.chi2 = 2.0 * summary.final_cost;
     if (!std::isfinite(f.chi2) || !summary.IsSolutionUsable())
       throw NoSolution(std::string(names[p]) + ": the fit did not reach a usable solution (" + summary.message +

@@ -45,3 +45,10 @@ def _run(self):
 
 
 Sampler.run = _run  # noqa: F405
+
+# The exception classes come from the C++ module without docstrings: say what each means.
+ParameterError.__doc__ = "A parameter outside its allowed range; the message names it, its value and the range (a ValueError)."  # noqa: F405
+InputError.__doc__ = "A malformed input file; the message names the file, line and column (a ValueError)."  # noqa: F405
+FileError.__doc__ = "An output that could not be written (full disk, permissions); nothing partial is left (an OSError)."  # noqa: F405
+NoSolution.__doc__ = "No steady state, no convergence, or a run that cannot finish (a RuntimeError; also NoSteadyState)."  # noqa: F405
+SimulationError.__doc__ = "A sampler run that failed: overlapping disks, inelastic collapse, jamming (a NoSolution)."  # noqa: F405

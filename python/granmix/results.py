@@ -78,7 +78,9 @@ class SampleResult:
     chi_LL (collision route: what the theory consumes), chi_*_contact, Z, q4, q6, F_S1, psi6,
     kurtosis_S, kurtosis_L. Plain values: phi, N, collisions, collisions_per_second; ``series``
     (NumPy array, columns t, T_S, T_L, T, q4, F_S1, T_S_time_average, T_L_time_average),
-    ``profiles`` (dict of arrays along x), ``target`` (a TargetReport, or None for a fixed run).
+    ``profiles`` (dict of arrays along x), ``target`` (a TargetReport, or None for a fixed run),
+    ``stationary`` (False for free cooling) and ``warnings`` (summary.json's warning keys -> message;
+    empty when the run has nothing to say).
     """
 
     def __init__(self, raw):

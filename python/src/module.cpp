@@ -16,6 +16,7 @@
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/sampler.hpp"
 #include "granmix/theory/coexistence.hpp"
+#include "granmix/workflows/diagnostics.hpp"
 #include "granmix/theory/prediction.hpp"
 #include "granmix/theory/contact_values.hpp"
 #include "granmix/core/errors.hpp"
@@ -207,7 +208,9 @@ PYBIND11_MODULE(_granmix, m) {
            "a_i making the fourth-moment balances stationary at T, Eqs. (34), (36)")
       .def("time_derivative", &SonineBalance::time_derivative, py::arg("T"), py::arg("a"));
 
-  py::class_<SteadyStateSummary>(m, "SteadyStateSummary")
+  py::class_<SteadyStateSummary>(m, "SteadyStateSummary",
+                                 "How a steady-state solve of Eq. (14) ended: temperatures (energy units), "
+                                 "termination ('converged', 'no_convergence', 'failure'), iterations, residual")
       .def_property_readonly("converged", &SteadyStateSummary::converged)
       .def_property_readonly("termination", [](const SteadyStateSummary& s) { return to_string(s.termination); })
       .def_readonly("temperatures", &SteadyStateSummary::temperatures)
@@ -231,7 +234,8 @@ PYBIND11_MODULE(_granmix, m) {
       "Steady-state T_S, T_L of Eq. (14) (temperatures in epsilon). Raises NoSteadyState if none exists or the "
       "solver fails.");
 
-  py::class_<ContactValueModel, std::shared_ptr<ContactValueModel>>(m, "ContactValueModel")
+  py::class_<ContactValueModel, std::shared_ptr<ContactValueModel>>(
+      m, "ContactValueModel", "A chi_ij(phi) model (docs/kinetic-theory.md §4): evaluate(mixture, phi), validity()")
       .def("evaluate", &ContactValueModel::evaluate, py::arg("mixture"), py::arg("phi"), "chi_ij at phi (Eqs. 18-21)")
       .def("name", &ContactValueModel::name)
       .def("validity", &ContactValueModel::validity, "what the model describes and where it was validated")
@@ -253,7 +257,7 @@ PYBIND11_MODULE(_granmix, m) {
         },
         py::arg("branch"), py::arg("mixture"), py::arg("restitution") = Restitution::uniform(1.0),
         "the default chi model of a branch ('fluid' or 's1'), as granmix predict picks it");
-  py::class_<PhaseTemperatures>(m, "PhaseTemperatures")
+  py::class_<PhaseTemperatures>(m, "PhaseTemperatures", "T_S, T_L, T (energy units) of one phase at its phi and chi")
       .def_readonly("phi", &PhaseTemperatures::phi)
       .def_readonly("chi", &PhaseTemperatures::chi)
       .def_readonly("T_S", &PhaseTemperatures::T_S)
@@ -264,7 +268,9 @@ PYBIND11_MODULE(_granmix, m) {
         return "<granmix.PhaseTemperatures phi = " + format_number(p.phi) + ": T_S = " + format_number(p.T_S) +
                ", T_L = " + format_number(p.T_L) + ", T = " + format_number(p.T) + " (" + p.chi_model + ")>";
       });
-  py::class_<CoexistencePrediction>(m, "CoexistencePrediction")
+  py::class_<CoexistencePrediction>(m, "CoexistencePrediction",
+                                    "Theory-only coexistence (docs/coexistence.md §4): liquid, crystal, difference "
+                                    "= T_crystal - T_liquid, hotter")
       .def_readonly("liquid", &CoexistencePrediction::liquid)
       .def_readonly("crystal", &CoexistencePrediction::crystal)
       .def_readonly("difference", &CoexistencePrediction::difference)
@@ -350,7 +356,8 @@ PYBIND11_MODULE(_granmix, m) {
       "T_S, T_L at every phi of an array, what `granmix predict --phi-range` computes: chi from `chi` or the "
       "branch's default model ('fluid': lens, 's1': s1-cell), the Maxwellian steady state (Eq. 14), with "
       "sonine=True the first Sonine correction. Returns a Prediction (NumPy arrays T_S, T_L, T, chi_SS, ..., Z).");
-  py::class_<S1ClosePacking>(m, "S1ClosePacking")
+  py::class_<S1ClosePacking>(m, "S1ClosePacking",
+                             "Close packing of the S1 lattice (Eq. 29): area fraction, lattice constant, the pair that limits it")
       .def_readonly("area_fraction", &S1ClosePacking::area_fraction)
       .def_readonly("lattice_constant", &S1ClosePacking::lattice_constant)
       .def_readonly("limiting_pair", &S1ClosePacking::limiting_pair);
@@ -364,7 +371,7 @@ PYBIND11_MODULE(_granmix, m) {
   m.def("jenkins_mancini", [] { return std::shared_ptr<ContactValueModel>(make_jenkins_mancini_chi()); },
         "Jenkins-Mancini (1987) / SYL with Henderson, Eq. (20)");
   m.def("constant_chi", [](const ContactValues& c) { return std::shared_ptr<ContactValueModel>(make_constant_chi(c)); },
-        py::arg("chi"));
+        py::arg("chi"), "chi_ij fixed at these values at every phi (e.g. ContactValues(1, 1, 1): Boltzmann)");
   m.def(
       "table_chi",
       [](py::array_t<double> phi, py::array_t<double> SS, py::array_t<double> LS, py::array_t<double> LL) {
@@ -381,7 +388,9 @@ PYBIND11_MODULE(_granmix, m) {
       [](const std::string& path, const std::string& branch) {
         return std::shared_ptr<ContactValueModel>(make_table_chi(read_chi_table(path, branch), path));
       },
-      py::arg("path"), py::arg("branch") = "");
+      py::arg("path"), py::arg("branch") = "",
+      "chi_ij(phi) from a granmix chi table (scan/sample output; branch 'fluid' or 's1', '' = all rows), "
+      "linear between rows, Eq. (21); InputError names file, line and column of a bad value");
 
   m.def(
       "integrate_temperatures",
@@ -427,7 +436,8 @@ PYBIND11_MODULE(_granmix, m) {
         return s;
       },
       py::arg("balance"), "Steady state with the first Sonine correction, Eqs. (14), (34)-(35). Raises NoSteadyState.");
-  py::class_<SonineCoolingState>(m, "SonineCoolingState")
+  py::class_<SonineCoolingState>(m, "SonineCoolingState",
+                                 "Homogeneous cooling state with the first Sonine correction (Eqs. 36-37)")
       .def_readonly("T_ratio", &SonineCoolingState::temperature_ratio)
       .def_readonly("cumulants", &SonineCoolingState::cumulants, "(a2_S, a2_L)")
       .def_readonly("cooling_coefficient", &SonineCoolingState::cooling_coefficient)
@@ -523,7 +533,9 @@ PYBIND11_MODULE(_granmix, m) {
         return sim::make_slab(p, o, T, seed);
       },
       py::arg("model"), py::arg("N"), py::arg("phi"), py::arg("aspect") = 3.0, py::arg("a_x") = 0.0,
-      py::arg("a_y") = 0.0, py::arg("temperature") = 25.0, py::arg("seed") = 1);
+      py::arg("a_y") = 0.0, py::arg("temperature") = 25.0, py::arg("seed") = 1,
+      "Slab start for direct coexistence: an S1 crystal stripe (lattice a_x, a_y; 0: from phi = 0.86) in a "
+      "fluid, box aspect Lx/Ly (docs/coexistence.md §1); velocities Maxwellian at `temperature`");
   m.def(
       "make_hex_patches",
       [](const sim::ModelParameters& p, std::size_t N, double phi, double xs, double T, std::uint64_t seed) {
@@ -532,9 +544,12 @@ PYBIND11_MODULE(_granmix, m) {
         return sim::make_hex_patches(p, o, T, seed);
       },
       py::arg("model"), py::arg("N"), py::arg("phi"), py::arg("xs") = 0.5, py::arg("temperature") = 25.0,
-      py::arg("seed") = 1);
-  m.def("read_xyz", &sim::read_xyz, py::arg("path"), py::arg("model"));
-  m.def("write_xyz", &sim::write_xyz, py::arg("path"), py::arg("configuration"), py::arg("model"));
+      py::arg("seed") = 1, "Fluid start seeded with hexagonal patches of large disks (a start that may order)");
+  m.def("read_xyz", &sim::read_xyz, py::arg("path"), py::arg("model"),
+        "The last frame of an extended-XYZ file (granmix's or ASE's: species S/L or H/He, velo or momenta; "
+        "docs/sampler.md §8) as a Configuration (lengths in sigma_L)");
+  m.def("write_xyz", &sim::write_xyz, py::arg("path"), py::arg("configuration"), py::arg("model"),
+        "One extended-XYZ frame that ASE and OVITO read (17 digits: read back bit for bit), written atomically");
 
   py::class_<sim::Simulation>(m, "Simulation", "The EDMD engine (docs/sampler.md §2-4).")
       .def(py::init<const sim::ModelParameters&, const sim::Configuration&, std::uint64_t, double>(), py::arg("model"),
@@ -596,7 +611,7 @@ PYBIND11_MODULE(_granmix, m) {
            "target_error: a relative standard error for T_S, T_L, chi_SS, chi_LS, chi_LL, or a dict per key; the run "
            "then lasts from `time` to `max_time` (default 10 x time) as the stopping rule decides (docs/sampler.md §6a)");
 
-  py::class_<sim::Sampler>(m, "Sampler", "Compute object: Sampler(simulation, options).run() -> dict of averages.")
+  py::class_<sim::Sampler>(m, "Sampler", "Compute object: Sampler(simulation, options); run() returns a SampleResult (averages with errors, docs/sampler.md §6).")
       .def(py::init([](const sim::Simulation& s, const sim::SampleOptions& o) {
              return sim::Sampler(sim::Simulation::from_state(s.state()), o);
            }),
@@ -654,6 +669,12 @@ PYBIND11_MODULE(_granmix, m) {
               w(k, 6) = row.T_S_time_average, w(k, 7) = row.T_L_time_average;
             }
             d["series"] = series;  // columns t, T_S, T_L, T, q4, F_S1, T_S_time_average, T_L_time_average
+            // The CLI's summary.json warnings (workflows/diagnostics.hpp): key -> message.
+            const auto& model = s.simulation().model();
+            d["stationary"] = workflows::stationary(model);
+            py::dict warnings;
+            for (const auto& w : workflows::run_diagnostics(r, model)) warnings[py::str(w.key)] = w.message;
+            d["warnings"] = warnings;
             d["profiles"] = py::dict(py::arg("x") = r.profiles.x, py::arg("phi") = r.profiles.phi,
                                      py::arg("x_S") = r.profiles.x_S, py::arg("q4") = r.profiles.q4,
                                      py::arg("T_S") = r.profiles.T_S, py::arg("T_L") = r.profiles.T_L);
@@ -725,7 +746,9 @@ PYBIND11_MODULE(_granmix, m) {
                         py::arg("hotter") = c.hotter);
       },
       py::arg("fluid"), py::arg("s1"), py::arg("mixture"), py::arg("restitution"), py::arg("driving"),
-      py::arg("phi_liq"), py::arg("phi_sol"));
+      py::arg("phi_liq"), py::arg("phi_sol"),
+      "T of the fluid at phi_liq and the S1 crystal at phi_sol from the fitted branch models, with propagated "
+      "errors (docs/fitting.md §4): dict T_liquid, T_crystal, difference (crystal - liquid) with _err, hotter");
   m.def(
       "fit_temperatures",
       [](const std::vector<double>& phi, const std::vector<std::array<double, 3>>& chi, const std::vector<double>& T_S,

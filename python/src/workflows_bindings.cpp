@@ -287,7 +287,8 @@ void bind_workflows(py::module_& m) {
       .def_readonly("phi", &CoexistenceOptions::phi)
       .def_readonly("N", &CoexistenceOptions::N)
       .def_readonly("replicas", &CoexistenceOptions::replicas);
-  py::class_<CoexistenceReplica>(m, "CoexistenceReplica")
+  py::class_<CoexistenceReplica>(m, "CoexistenceReplica",
+                                 "One replica of a direct-coexistence run: its seed, outcome, phases and profile")
       .def_readonly("seed", &CoexistenceReplica::seed)
       .def_readonly("error", &CoexistenceReplica::error)
       .def_readonly("outcome", &CoexistenceReplica::outcome)
@@ -317,7 +318,8 @@ void bind_workflows(py::module_& m) {
       },
       py::arg("model"), py::arg("sampling"), py::arg("options"), py::arg("seed") = 1,
       "The replicas of `granmix coexist` (replica k: seed + k) and their averages.");
-  py::class_<CoexistenceScanPoint>(m, "CoexistenceScanPoint")
+  py::class_<CoexistenceScanPoint>(m, "CoexistenceScanPoint",
+                                   "One (alpha, T_b) point of run_coexistence_scan: its CoexistenceSummary")
       .def_readonly("index", &CoexistenceScanPoint::index)
       .def_readonly("alpha", &CoexistenceScanPoint::alpha)
       .def_readonly("Tb", &CoexistenceScanPoint::Tb);

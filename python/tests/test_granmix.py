@@ -80,6 +80,7 @@ def test_sampler_matches_the_cli_bit_for_bit(tmp_path):
     assert isinstance(r, g.SampleResult) and isinstance(r.T_S, g.Estimate)
     assert r.T_S.mean == j["T_S"] and r.T_L.error == j["T_L_err"] and r.chi_LS.mean == j["chi_LS"]
     assert r.Z.mean == j["Z"] and r.N == 200 and r.target is None and r.units("T_S") == "energy"
+    assert r.stationary is True and r.warnings == {k: j[k] for k in ("warning", "equilibration_warning") if k in j}
     assert "SampleResult" in repr(r) and "±" in repr(r.T_S) and float(r.T_S) == j["T_S"]
     with pytest.raises(AttributeError):
         r.T_S.mean = 0.0
@@ -386,3 +387,30 @@ def test_vectorised_predict_matches_the_cli_and_point_solves():
         g.predict(mix, np.ones((2, 2)) * 0.3)
     with pytest.raises(g.ParameterError, match="phi"):
         g.predict(mix, [0.3, 0.95])  # past the fluid model's range
+
+
+def test_every_public_name_is_documented():
+    # Each public class, function and exception says what it is (beyond pybind's signature line).
+    import inspect
+    missing = []
+    for name in (n for n in dir(g) if not n.startswith("_")):
+        obj = getattr(g, name)
+        if not (inspect.isclass(obj) or callable(obj)):
+            continue
+        doc = getattr(obj, "__doc__", None) or ""
+        text = [line for line in doc.splitlines()
+                if line.strip() and not line.strip().startswith(name + "(") and "->" not in line]
+        if not text:
+            missing.append(name)
+    assert not missing, f"public names without a docstring: {missing}"
+
+
+def test_run_diagnostics_match_the_cli(tmp_path):
+    # Free cooling has no steady state: the Python result says so with the CLI's own words.
+    m = g.ModelParameters(alpha=0.9, gamma=0.0, Tb=25.0)
+    c = g.make_fluid(m, 200, 0.3, temperature=25.0, seed=2)
+    r = g.Sampler(m, c, 2, g.SampleOptions(equilibrate=0.2, time=0.5, sample_interval=0.05, blocks=4)).run()
+    j = cli("sample", "--N", "200", "--phi", "0.3", "--alpha", "0.9", "--gamma", "0", "--seed", "2",
+            "--equilibrate", "0.2", "--time", "0.5", "--sample-interval", "0.05", "--blocks", "4")
+    assert r.stationary is False and j["stationary"] is False
+    assert r.warnings["warning"] == j["warning"] and "free cooling" in r.warnings["warning"]

@@ -62,6 +62,9 @@ cmp -s ref.xyz cut.xyz || { echo "FAIL: the resumed run's trajectory differs fro
 # Bad values are named.
 "$granmix" sample "${run[@]}" --trajectory t.xyz --trajectory-every 0.15 2> err.txt > /dev/null && failures=$((failures+1))
 grep -q "trajectory-every = 0.15 is outside the allowed range multiples of --sample-interval" err.txt || { echo "FAIL: $(cat err.txt)"; failures=$((failures+1)); }
+# A frame every 1e300 snapshots would overflow the int it is counted in: refused before the cast.
+"$granmix" sample "${run[@]}" --trajectory t.xyz --trajectory-every 1e300 2> err.txt > /dev/null && failures=$((failures+1))
+grep -q "at most 1e9 of them" err.txt || { echo "FAIL: $(cat err.txt)"; failures=$((failures+1)); }
 "$granmix" sample "${run[@]}" --trajectory t.dcd 2> err.txt > /dev/null && failures=$((failures+1))
 grep -q "trajectory = t.dcd" err.txt || { echo "FAIL: $(cat err.txt)"; failures=$((failures+1)); }
 echo "$failures failures"

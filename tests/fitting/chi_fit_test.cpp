@@ -42,6 +42,8 @@ TEST_CASE("fluid branch fit recovers the parameters within its errors (coverage)
   double reduced = 0;
   for (std::uint64_t seed = 1; seed <= 30; ++seed) {
     const ChiFitSummary s = fit_chi_branch(synthetic(truth, phis, 0.02, seed), theory::Mixture{}, {Branch::fluid, 0.84});
+    CHECK(s.converged());  // a linear least-squares problem: Ceres converges
+    CHECK_THAT(s.BriefReport(), Catch::Contains("CONVERGED"));
     for (int k = 0; k < 3; ++k)
       for (int j = 0; j < 2; ++j) {
         const double pull = (s.model.pairs[k].parameters[j] - c[k][j]) / s.model.pairs[k].error(j);

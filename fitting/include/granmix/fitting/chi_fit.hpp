@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "granmix/core/termination.hpp"
 #include "granmix/theory/contact_values.hpp"
 #include "granmix/theory/mixture.hpp"
 
@@ -66,9 +67,13 @@ struct ChiFitOptions {
 
 struct ChiFitSummary {
   ChiBranchModel model;
+  // converged when every fitted pair's solve did; else the first pair's that did not
+  // (granmix/core/termination.hpp; an unusable solve throws NoSolution instead).
+  Termination termination = Termination::converged;
   bool rejected = false;  // some pair's form is rejected by the data (PairFit::rejected)
   bool ill_conditioned = false;
   std::string warning;
+  bool converged() const { return termination == Termination::converged; }
   std::string BriefReport() const;
 };
 

@@ -1,0 +1,45 @@
+#include "granmix/workflows/diagnostics.hpp"
+
+#include <fmt/format.h>
+
+namespace granmix::workflows {
+
+bool stationary(const sim::ModelParameters& m) {
+  const bool dissipative = m.alpha[0] < 1 || m.alpha[1] < 1 || m.alpha[2] < 1;
+  return !(m.gamma == 0 && dissipative && m.delta == 0);
+}
+
+std::vector<RunDiagnostic> run_diagnostics(const sim::SampleResult& r, const sim::ModelParameters& model) {
+  std::vector<RunDiagnostic> out;
+  if (!stationary(model))
+    out.push_back({"warning",
+                   "free cooling (gamma = 0 with alpha < 1): T decays during the run, so the means and block errors "
+                   "describe a drifting run, not a steady state; see timeseries.csv (and granmix hcs for the "
+                   "homogeneous cooling state)"});
+  // The production should be stationary from its start: say so when the time series is not
+  // (a targeted run discards the transient it detects: nothing to warn about).
+  const auto& e = r.temperature_series[2];
+  if (!r.target.active && r.series.size() >= 20 && e.equilibration_index > r.series.size() / 10) {
+    const double t_eq = static_cast<double>(e.equilibration_index) * r.snapshot_interval;
+    out.push_back({"equilibration_warning",
+                   fmt::format("T was still relaxing for the first {:.3g} time units of production (detected, Chodera "
+                               "2016): the block averages include that transient; timeseries.T gives the mean after "
+                               "it; lengthen --equilibrate",
+                               t_eq)});
+  }
+  if (r.target.active && !r.target.reached) {
+    std::string missed;
+    for (int k = 0; k < 5; ++k)
+      if (r.target.target[k] > 0 && r.target.relative_error[k] > r.target.target[k])
+        missed += fmt::format("{}{} {:.3g} > {:.3g}", missed.empty() ? "" : ", ", sim::kTargetNames[k],
+                              r.target.relative_error[k], r.target.target[k]);
+    out.push_back({"target_warning",
+                   fmt::format("--max-time {:.6g} reached before the target errors ({}); the errors reported are the "
+                               "achieved ones: raise --max-time",
+                               r.production_end - r.production_start,
+                               missed.empty() ? "fewer than 4 blocks after equilibration" : missed)});
+  }
+  return out;
+}
+
+}  // namespace granmix::workflows
