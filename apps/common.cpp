@@ -492,8 +492,14 @@ std::optional<double> run_cap(const char* variable, double low, double high) {
 }
 }  // namespace
 
+namespace {
+bool g_caps_applied = false;  // provenance records run_caps only for a run the caps applied to
+}  // namespace
+
 void apply_run_caps(const std::string& command, std::size_t* N,
                     std::initializer_list<std::pair<const char*, double*>> times) {
+  for (const char* variable : {"GRANMIX_MAX_N", "GRANMIX_MAX_TIME"})
+    if (const char* text = std::getenv(variable); text && *text) g_caps_applied = true;
   if (const auto max_N = run_cap("GRANMIX_MAX_N", 2, 1e8); max_N && N && static_cast<double>(*N) > *max_N) {
     std::cerr << "granmix " << command << ": GRANMIX_MAX_N caps --N " << *N << " to " << *max_N << "\n";
     *N = static_cast<std::size_t>(*max_N);
@@ -513,8 +519,9 @@ nlohmann::json provenance(const std::string& command, const nlohmann::json& para
                       {"git_revision", granmix::git_revision()},
                       {"command", command},
                       {"parameters", parameters}};
-  for (const char* variable : {"GRANMIX_MAX_N", "GRANMIX_MAX_TIME"})
-    if (const char* text = std::getenv(variable); text && *text) p["run_caps"][variable] = text;
+  if (g_caps_applied)
+    for (const char* variable : {"GRANMIX_MAX_N", "GRANMIX_MAX_TIME"})
+      if (const char* text = std::getenv(variable); text && *text) p["run_caps"][variable] = text;
   return p;
 }
 

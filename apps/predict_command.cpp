@@ -153,6 +153,7 @@ int run_predict(PredictFlags f) {
   theory::PredictionOptions prediction_options;
   prediction_options.solver = options;
   prediction_options.sonine = f.sonine;
+  prediction_options.stop_at_first_failure = true;  // report the first failure, as before, and exit 3
   const theory::Prediction prediction =
       theory::predict_temperatures(mixture, restitution, driving, phis, *chi_model, prediction_options);
   if (!prediction.converged()) {

@@ -52,7 +52,8 @@ extern "C" void request_stop(int signal) {
 }
 
 int run_sample(SampleFlags f) {
-  if (f.resume.empty()) f.run.apply_caps("sample");
+  if (f.resume.empty())
+    f.run.apply_caps("sample", f.init == "fluid" || f.init == "s1" || f.init == "hex-patches" || f.init == "slab");
   if (f.format != "json" && f.format != "table") throw ParameterError("format", f.format, "{json, table}");
   nlohmann::json run_record;
   std::optional<sim::Sampler> sampler;

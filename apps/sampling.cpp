@@ -39,12 +39,14 @@ void RunFlags::add_to(CLI::App& app) {
   app.add_option("--max-time", max_time, "production limit of a targeted run (default 10 x --time)");
 }
 
-void RunFlags::apply_caps(const std::string& command) {
-  const double time_before = time;
-  apply_run_caps(command, &N, {{"--equilibrate", &equilibrate}, {"--time", &time}, {"--max-time", &max_time}});
-  // A targeted run's default limit is 10 x --time: keep it under the cap too.
+void RunFlags::apply_caps(const std::string& command, bool cap_N) {
+  // A targeted run's default limit is 10 x --time: made explicit first, so the cap covers it too.
   const bool targeted = target_error > 0.0 || !targets.empty();
-  if (targeted && time < time_before && max_time == 0.0) max_time = time;
+  const bool default_limit = targeted && max_time == 0.0;
+  if (default_limit) max_time = 10.0 * time;
+  apply_run_caps(command, cap_N ? &N : nullptr,
+                 {{"--equilibrate", &equilibrate}, {"--time", &time}, {"--max-time", &max_time}});
+  if (default_limit && max_time == 10.0 * time) max_time = 0.0;  // untouched: keep the default as given
 }
 
 std::array<double, 5> RunFlags::target_errors() const {

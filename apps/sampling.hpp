@@ -36,8 +36,9 @@ struct RunFlags {
   double max_time = 0.0;
 
   void add_to(CLI::App& app);
-  // The smoke-test caps GRANMIX_MAX_N / GRANMIX_MAX_TIME (apply_run_caps), before anything runs.
-  void apply_caps(const std::string& command);
+  // The smoke-test caps GRANMIX_MAX_N / GRANMIX_MAX_TIME (apply_run_caps), before anything runs;
+  // cap_N = false for a start read from a file (its N is the file's).
+  void apply_caps(const std::string& command, bool cap_N = true);
   sim::ModelParameters sim_model() const;  // throws ParameterError
   sim::SampleOptions sample_options() const;
   std::array<double, 5> target_errors() const;  // per sim::kTargetNames; throws ParameterError

@@ -178,8 +178,8 @@ ChiFitSummary fit_chi_branch(const std::vector<ChiPoint>& data, const theory::Mi
     ceres::Solve(so, &problem, &summary);
     f.fitted = true;
     f.parameters = {params[0], params[1]};
-    if (const Termination t = detail::termination_of(summary); t != Termination::converged && s.converged()) {
-      s.termination = t;
+    if (const Termination t = detail::termination_of(summary); t != Termination::converged) {
+      if (s.converged()) s.termination = t;  // the first pair that did not converge
       s.warning += std::string(names[p]) + ": the fit stopped before converging (" + summary.message + "); ";
     }
     f.chi2 = 2.0 * summary.final_cost;

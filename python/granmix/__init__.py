@@ -46,6 +46,18 @@ def _run(self):
 
 Sampler.run = _run  # noqa: F405
 
+
+def _item(self, key):
+    """Read an attribute by name, as the dict these functions returned before (``pf["phi_liq"]``)."""
+    try:
+        return getattr(self, key)
+    except AttributeError:
+        raise KeyError(key) from None
+
+
+ProfileFit.__getitem__ = _item  # noqa: F405
+TemperatureFitSummary.__getitem__ = _item  # noqa: F405
+
 # The exception classes come from the C++ module without docstrings: say what each means.
 ParameterError.__doc__ = "A parameter outside its allowed range; the message names it, its value and the range (a ValueError)."  # noqa: F405
 InputError.__doc__ = "A malformed input file; the message names the file, line and column (a ValueError)."  # noqa: F405

@@ -1,9 +1,9 @@
 """Result classes of the sampler's Python face (freud's style: read-only attributes with units).
 
 ``Sampler.run()`` returns a :class:`SampleResult`. Every average is an :class:`Estimate`
-(``.mean``, ``.error``: the standard error from the blocks, docs/sampler.md §6). The
-dict-style access of earlier versions (``r["T_S"]["mean"]``) still works and reads the same
-numbers.
+(``.mean``, ``.error``: the standard error from the blocks, docs/sampler.md §6). Both are
+read-only dicts, so the access of earlier versions (``r["T_S"]["mean"]``, iteration, ``json``
+of the averages, pickling) works unchanged and reads the same numbers.
 """
 
 _UNITS = {
@@ -17,61 +17,71 @@ _UNITS = {
 }
 
 
-class Estimate:
-    """A mean and its standard error. ``e.mean``, ``e.error``; ``e["mean"]`` as before."""
+def _read_only(self, *args, **kwargs):
+    raise TypeError(f"a {type(self).__name__} is read-only")
 
-    __slots__ = ("mean", "error")
+
+class _ReadOnlyDict(dict):
+    """A dict that cannot be changed (results are what the run measured), copyable and picklable."""
+
+    __slots__ = ()
+    __setitem__ = __delitem__ = update = pop = popitem = clear = setdefault = __ior__ = _read_only
+
+    def __reduce__(self):
+        return (type(self)._rebuild, (dict(self),))
+
+    def __copy__(self):
+        return self
+
+    def __deepcopy__(self, memo):
+        return self
+
+
+class Estimate(_ReadOnlyDict):
+    """A mean and its standard error: ``e.mean``, ``e.error``, and ``e["mean"]`` as before."""
+
+    __slots__ = ()
 
     def __init__(self, mean, error):
-        object.__setattr__(self, "mean", float(mean))
-        object.__setattr__(self, "error", float(error))
+        dict.__init__(self, mean=float(mean), error=float(error))
 
-    def __setattr__(self, name, value):
-        raise AttributeError("an Estimate is read-only")
+    @classmethod
+    def _rebuild(cls, d):
+        return cls(d["mean"], d["error"])
 
-    def __getitem__(self, key):
-        if key in ("mean", 0):
-            return self.mean
-        if key in ("error", 1):
-            return self.error
-        raise KeyError(key)
-
-    def __iter__(self):
-        return iter((self.mean, self.error))
+    mean = property(lambda self: dict.__getitem__(self, "mean"), doc="the mean")
+    error = property(lambda self: dict.__getitem__(self, "error"), doc="its standard error")
 
     def __float__(self):
         return self.mean
-
-    def __eq__(self, other):
-        return isinstance(other, Estimate) and (self.mean, self.error) == (other.mean, other.error)
 
     def __repr__(self):
         return f"{self.mean:.6g} ± {self.error:.2g}"
 
 
-class TargetReport:
+class TargetReport(_ReadOnlyDict):
     """What the stopping rule of a targeted run saw at its end (docs/sampler.md §6a)."""
 
-    def __init__(self, d):
-        self._d = d
+    __slots__ = ()
 
-    reached = property(lambda self: self._d["reached"], doc="every target met (else max_time ended the run)")
-    termination = property(lambda self: self._d["termination"], doc="'converged' or 'no_convergence' (max_time)")
-    equilibration_time = property(lambda self: self._d["equilibration_time"], doc="detected, from production start (time)")
-    blocks_used = property(lambda self: self._d["blocks_used"])
-    production_time = property(lambda self: self._d["production_time"], doc="time")
-    keys = property(lambda self: self._d["keys"],
-                    doc="per key: target, relative_error, correlation_time (time), effective_samples")
+    @classmethod
+    def _rebuild(cls, d):
+        return cls(d)
 
-    def __getitem__(self, key):
-        return self._d[key]
+    reached = property(lambda self: self["reached"], doc="every target met (else max_time ended the run)")
+    termination = property(lambda self: self["termination"], doc="'converged' or 'no_convergence' (max_time)")
+    equilibration_time = property(lambda self: self["equilibration_time"], doc="detected, from production start (time)")
+    blocks_used = property(lambda self: self["blocks_used"])
+    production_time = property(lambda self: self["production_time"], doc="time")
+    targets = property(lambda self: self["keys"],
+                       doc="per key: target, relative_error, correlation_time (time), effective_samples")
 
     def __repr__(self):
         return (f"<granmix.TargetReport reached={self.reached}, equilibration {self.equilibration_time:.4g}, "
                 f"production {self.production_time:.4g}>")
 
 
-class SampleResult:
+class SampleResult(_ReadOnlyDict):
     """The averages of one sampler run: the numbers of ``granmix sample``'s summary.json.
 
     Estimates (mean, error): T_S, T_L, T (time averages; energy), T_*_snapshot, chi_SS, chi_LS,
@@ -80,41 +90,41 @@ class SampleResult:
     (NumPy array, columns t, T_S, T_L, T, q4, F_S1, T_S_time_average, T_L_time_average),
     ``profiles`` (dict of arrays along x), ``target`` (a TargetReport, or None for a fixed run),
     ``stationary`` (False for free cooling) and ``warnings`` (summary.json's warning keys -> message;
-    empty when the run has nothing to say).
+    empty when the run has nothing to say). Also a read-only dict: ``r["T_S"]["mean"]``, ``r.items()``.
     """
 
+    __slots__ = ()
+
     def __init__(self, raw):
-        self._raw = dict(raw)
-        self._values = {}
-        for key, value in self._raw.items():
+        values = {}
+        for key, value in dict(raw).items():
             if isinstance(value, dict) and set(value) == {"mean", "error"}:
                 value = Estimate(value["mean"], value["error"])
-            elif key == "target":
+            elif key == "target" and not isinstance(value, TargetReport):
                 value = TargetReport(value)
-            self._values[key] = value
+            values[key] = value
+        dict.__init__(self, values)
+
+    @classmethod
+    def _rebuild(cls, d):
+        return cls(d)
 
     def __getattr__(self, name):
-        values = self.__dict__.get("_values", {})
-        if name in values:
-            return values[name]
+        if name in self:
+            return dict.__getitem__(self, name)
         if name == "target":
             return None
-        raise AttributeError(f"SampleResult has no {name!r}; it has {', '.join(sorted(values))}")
+        if name.startswith("__"):
+            raise AttributeError(name)
+        raise AttributeError(f"SampleResult has no {name!r}; it has {', '.join(sorted(self))}")
 
-    def __getitem__(self, key):
-        return self._values[key]
-
-    def __contains__(self, key):
-        return key in self._values
-
-    def keys(self):
-        return self._values.keys()
+    def __setattr__(self, name, value):
+        raise AttributeError("a SampleResult is read-only")
 
     def units(self, key):
         """The unit of an average (sigma_L = m_L = 1, energies in epsilon)."""
         return _UNITS.get(key, "")
 
     def __repr__(self):
-        v = self._values
-        return (f"<granmix.SampleResult phi = {v['phi']:.4g}, N = {v['N']}: T_S = {v['T_S']!r}, T_L = {v['T_L']!r}, "
-                f"chi_LL = {v['chi_LL']!r}, {v['collisions']} collisions>")
+        return (f"<granmix.SampleResult phi = {self['phi']:.4g}, N = {self['N']}: T_S = {self['T_S']!r}, "
+                f"T_L = {self['T_L']!r}, chi_LL = {self['chi_LL']!r}, {self['collisions']} collisions>")

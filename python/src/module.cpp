@@ -1,6 +1,8 @@
 // pybind11 bindings of granmix (docs: docs/kinetic-theory.md, docs/sampler.md,
 // docs/fitting.md). NumPy arrays of a Configuration view its memory (no copy).
 #include <pybind11/numpy.h>
+
+#include <cmath>
 #include <pybind11/pybind11.h>
 
 #include <mutex>
@@ -322,12 +324,13 @@ PYBIND11_MODULE(_granmix, m) {
         return per_point(p, [](const PredictedPoint& q) { return q.compressibility_factor; });
       }, "compressibility factor, Eq. 38")
       .def_property_readonly("a2_S", [](const Prediction& p) -> py::object {
-        if (p.points.empty() || !p.points[0].sonine) return py::none();
-        return per_point(p, [](const PredictedPoint& q) { return q.sonine ? q.sonine->cumulants[0] : 0.0; });
+        if (!p.sonine) return py::none();
+        // NaN where a point has no Sonine solve (its Maxwellian one did not converge: see termination)
+        return per_point(p, [](const PredictedPoint& q) { return q.sonine ? q.sonine->cumulants[0] : std::nan(""); });
       }, "Sonine cumulant of S (None without sonine=True)")
       .def_property_readonly("a2_L", [](const Prediction& p) -> py::object {
-        if (p.points.empty() || !p.points[0].sonine) return py::none();
-        return per_point(p, [](const PredictedPoint& q) { return q.sonine ? q.sonine->cumulants[1] : 0.0; });
+        if (!p.sonine) return py::none();
+        return per_point(p, [](const PredictedPoint& q) { return q.sonine ? q.sonine->cumulants[1] : std::nan(""); });
       })
       .def_readonly("points", &Prediction::points)
       .def_readonly("chi_model", &Prediction::chi_model)

@@ -84,8 +84,17 @@ def test_sampler_matches_the_cli_bit_for_bit(tmp_path):
     assert "SampleResult" in repr(r) and "±" in repr(r.T_S) and float(r.T_S) == j["T_S"]
     with pytest.raises(AttributeError):
         r.T_S.mean = 0.0
+    with pytest.raises(TypeError, match="read-only"):
+        r["T_S"] = 1.0
     with pytest.raises(AttributeError, match="no 'chi_XY'"):
         r.chi_XY
+    # still a dict for the code written against the old return value: iteration, JSON, pickling
+    import copy
+    import pickle
+    assert set(r) >= {"T_S", "chi_LL", "series"} and len(r) == len(list(r.items()))
+    assert json.loads(json.dumps(r["T_S"])) == {"mean": j["T_S"], "error": j["T_S_err"]}
+    again = pickle.loads(pickle.dumps(r))
+    assert isinstance(again, g.SampleResult) and again.T_L == r.T_L and copy.deepcopy(r) is r
 
 
 def test_targeted_sampler_matches_the_cli(tmp_path):
@@ -96,7 +105,7 @@ def test_targeted_sampler_matches_the_cli(tmp_path):
                            target_error={"T_S": 0.01, "T_L": 0.01, "chi_LL": 0.01}, max_time=40.0)
     r = g.Sampler(m, c, 4, opts).run()
     t = r["target"]
-    assert r.target.reached and r.target.termination == "converged" and r.target.keys["chi_LL"]["relative_error"] <= 0.01 and "TargetReport" in repr(r.target)
+    assert r.target.reached and r.target.termination == "converged" and r.target.targets["chi_LL"]["relative_error"] <= 0.01 and "TargetReport" in repr(r.target)
     assert t["reached"] and t["keys"]["chi_LL"]["relative_error"] <= 0.01 and t["keys"]["chi_SS"]["target"] == 0
     assert t["production_time"] >= 2.0
     with pytest.raises(g.ParameterError, match="target_error"):
@@ -214,6 +223,7 @@ def test_fits_match_the_cli(tmp_path):
     jp = cli("fit", "profile", "--profile", str(tmp_path / "p.csv"))
     assert close(pf.phi_sol, jp["phi_sol"], 1e-12) and pf.phi_liq == pytest.approx(0.826, abs=1e-6)
     assert pf.termination == jp["termination"] == "converged" and "CONVERGED" in repr(pf)
+    assert pf["phi_sol"] == pf.phi_sol and fit["parameters"]["alpha"] == fit.parameters["alpha"]  # old dict access
 
 
 def test_errors_are_python_exceptions_with_the_cli_messages():

@@ -26,6 +26,15 @@ for needle in ("GRANMIX_MAX_N caps --N 2000 to 300", "GRANMIX_MAX_TIME caps --ti
 print("\n".join("FAIL: " + b for b in bad) or "ok: caps applied, reported and recorded")
 sys.exit(1 if bad else 0)
 PY
+# A start read from a file keeps its own N (a cap there would contradict the file), and a
+# targeted run's default limit (10 x --time) is capped like an explicit --max-time.
+GRANMIX_MAX_N=100 GRANMIX_MAX_TIME=1.5 "$granmix" sample --init plain/final.xyz --time 1 --equilibrate 0.5 --blocks 4 \
+  --out fromfile > /dev/null 2> fromfile.err || { echo "FAIL: capped run from a file: $(cat fromfile.err)"; failures=$((failures+1)); }
+grep -q '"N": 300' fromfile/summary.json && ! grep -q "caps --N" fromfile.err ||
+  { echo "FAIL: the file start's N was capped"; failures=$((failures+1)); }
+GRANMIX_MAX_TIME=2 "$granmix" sample "${run[@]}" --N 300 --time 1 --target-error 0.0001 --out targeted > /dev/null 2> targeted.err
+grep -q "caps --max-time 10 to 2" targeted.err && grep -q '"production_time": 2' targeted/summary.json ||
+  { echo "FAIL: the default --max-time escaped the cap: $(cat targeted.err)"; failures=$((failures+1)); }
 GRANMIX_MAX_N=abc expect_error "error: GRANMIX_MAX_N = abc is outside the allowed range" sample --N 400 --time 1
 GRANMIX_MAX_TIME=-1 expect_error "GRANMIX_MAX_TIME = -1 is outside the allowed range" scan --phi 0.3 --N 300 --out s.csv
 GRANMIX_MAX_N=1 expect_error "GRANMIX_MAX_N = 1" dsmc --phi 0.1 --chi 1,1,1

@@ -62,6 +62,7 @@ Prediction predict_temperatures(const Mixture& mixture, const Restitution& resti
   Prediction out;
   out.chi_model = chi.name();
   out.chi_validity = chi.validity();
+  out.sonine = options.sonine;
   out.points.reserve(area_fractions.size());
   auto solver = make_steady_state_solver(options.solver.solver);
   std::string reason;
@@ -83,6 +84,7 @@ Prediction predict_temperatures(const Mixture& mixture, const Restitution& resti
       out.termination = p.termination();
     }
     out.points.push_back(std::move(p));
+    if (out.failed_point && options.stop_at_first_failure) break;
   }
   return out;
 }

@@ -21,6 +21,9 @@ namespace granmix::theory {
 struct PredictionOptions {
   SolverOptions solver;  // the Maxwellian solve (and the Sonine one's tolerances)
   bool sonine = false;   // add the first Sonine correction; T_S, T_L are then the Sonine values
+  // Stop after the first point without convergence (the CLI reports it and exits); false: solve
+  // every point and flag the failures.
+  bool stop_at_first_failure = false;
   void validate() const;  // throws ParameterError
   bool IsValid(std::string* error) const;
 };
@@ -49,6 +52,7 @@ struct Prediction {
   std::vector<PredictedPoint> points;  // in the order of the phi given
   std::string chi_model;               // ContactValueModel::name()
   std::string chi_validity;            // ContactValueModel::validity()
+  bool sonine = false;                 // PredictionOptions::sonine: points carry Sonine solves
   // converged when every point converged, else the first failure's (see failed_point).
   Termination termination = Termination::converged;
   std::optional<std::size_t> failed_point;  // index of the first point that did not converge
