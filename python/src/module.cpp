@@ -327,7 +327,7 @@ PYBIND11_MODULE(_granmix, m) {
         if (!p.sonine) return py::none();
         // NaN where a point has no Sonine solve (its Maxwellian one did not converge: see termination)
         return per_point(p, [](const PredictedPoint& q) { return q.sonine ? q.sonine->cumulants[0] : std::nan(""); });
-      }, "Sonine cumulant of S (None without sonine=True)")
+      }, "Sonine cumulant of S (None without sonine=True; NaN at a point whose solve failed: see termination)")
       .def_property_readonly("a2_L", [](const Prediction& p) -> py::object {
         if (!p.sonine) return py::none();
         return per_point(p, [](const PredictedPoint& q) { return q.sonine ? q.sonine->cumulants[1] : std::nan(""); });
