@@ -41,12 +41,10 @@ void RunFlags::add_to(CLI::App& app) {
 
 void RunFlags::apply_caps(const std::string& command, bool cap_N) {
   // A targeted run's default limit is 10 x --time: made explicit first, so the cap covers it too.
-  const bool targeted = target_error > 0.0 || !targets.empty();
-  const bool default_limit = targeted && max_time == 0.0;
-  if (default_limit) max_time = 10.0 * time;
+  // (sample_options and to_json read max_time > 0 as given, so the explicit value means the same.)
+  if ((target_error > 0.0 || !targets.empty()) && max_time == 0.0) max_time = 10.0 * time;
   apply_run_caps(command, cap_N ? &N : nullptr,
                  {{"--equilibrate", &equilibrate}, {"--time", &time}, {"--max-time", &max_time}});
-  if (default_limit && max_time == 10.0 * time) max_time = 0.0;  // untouched: keep the default as given
 }
 
 std::array<double, 5> RunFlags::target_errors() const {

@@ -27,6 +27,10 @@ class _ReadOnlyDict(dict):
     __slots__ = ()
     __setitem__ = __delitem__ = update = pop = popitem = clear = setdefault = __ior__ = _read_only
 
+    @classmethod
+    def _rebuild(cls, d):
+        return cls(d)
+
     def __reduce__(self):
         return (type(self)._rebuild, (dict(self),))
 
@@ -64,10 +68,6 @@ class TargetReport(_ReadOnlyDict):
 
     __slots__ = ()
 
-    @classmethod
-    def _rebuild(cls, d):
-        return cls(d)
-
     reached = property(lambda self: self["reached"], doc="every target met (else max_time ended the run)")
     termination = property(lambda self: self["termination"], doc="'converged' or 'no_convergence' (max_time)")
     equilibration_time = property(lambda self: self["equilibration_time"], doc="detected, from production start (time)")
@@ -104,10 +104,6 @@ class SampleResult(_ReadOnlyDict):
                 value = TargetReport(value)
             values[key] = value
         dict.__init__(self, values)
-
-    @classmethod
-    def _rebuild(cls, d):
-        return cls(d)
 
     def __getattr__(self, name):
         if name in self:
