@@ -130,7 +130,8 @@ add_executable(granmix_workflows_tests
   workflows/point_store_test.cpp
   workflows/scan_test.cpp
   workflows/coexistence_test.cpp
-  workflows/table_fits_test.cpp)
+  workflows/table_fits_test.cpp
+  workflows/diagnostics_test.cpp)
 target_link_libraries(granmix_workflows_tests PRIVATE granmix::workflows Catch2::Catch2WithMain)
 granmix_set_warnings(granmix_workflows_tests)
 catch_discover_tests(granmix_workflows_tests TEST_PREFIX "workflows/")

@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+
 namespace granmix::workflows {
 
 bool stationary(const sim::ModelParameters& m) {
@@ -17,15 +20,26 @@ std::vector<RunDiagnostic> run_diagnostics(const sim::SampleResult& r, const sim
                    "describe a drifting run, not a steady state; see timeseries.csv (and granmix hcs for the "
                    "homogeneous cooling state)"});
   // The production should be stationary from its start: say so when the time series is not
-  // (a targeted run discards the transient it detects: nothing to warn about).
-  const auto& e = r.temperature_series[2];
-  if (!r.target.active && r.series.size() >= 20 && e.equilibration_index > r.series.size() / 10) {
-    const double t_eq = static_cast<double>(e.equilibration_index) * r.snapshot_interval;
-    out.push_back({"equilibration_warning",
-                   fmt::format("T was still relaxing for the first {:.3g} time units of production (detected, Chodera "
-                               "2016): the block averages include that transient; timeseries.T gives the mean after "
-                               "it; lengthen --equilibrate",
-                               t_eq)});
+  // (a targeted run discards the transient it detects: nothing to warn about). Without a bath
+  // or losses T is a constant of the motion and its series is round-off, whose drift any
+  // detector calls a trend: then the species' temperatures, which do relax, are examined.
+  if (!r.target.active && r.series.size() >= 20) {
+    double lo = r.series.front().T, hi = lo;
+    for (const auto& row : r.series) lo = std::min(lo, row.T), hi = std::max(hi, row.T);
+    const bool conserved = hi - lo <= 1e-9 * std::abs(hi);
+    int which = 2;  // T_S, T_L, T
+    if (conserved)
+      which = r.temperature_series[0].equilibration_index >= r.temperature_series[1].equilibration_index ? 0 : 1;
+    const auto& e = r.temperature_series[which];
+    if (e.equilibration_index > r.series.size() / 10) {
+      const double t_eq = static_cast<double>(e.equilibration_index) * r.snapshot_interval;
+      const char* names[3] = {"T_S", "T_L", "T"};
+      out.push_back({"equilibration_warning",
+                     fmt::format("{} was still relaxing for the first {:.3g} time units of production (detected, "
+                                 "Chodera 2016): the block averages include that transient; timeseries.{} gives "
+                                 "the mean after it; lengthen --equilibrate",
+                                 names[which], t_eq, names[which])});
+    }
   }
   if (r.target.active && !r.target.reached) {
     std::string missed;
