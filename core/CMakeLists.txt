@@ -9,3 +9,5 @@ granmix_add_library(core
   src/termination.cpp
   ${GRANMIX_BUILD_INFO_CPP})
 add_dependencies(granmix_core granmix_build_info)
+# GSL's FFT: the autocorrelation of long time series (statistics.cpp).
+target_link_libraries(granmix_core PRIVATE GSL::gsl)

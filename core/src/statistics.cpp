@@ -1,7 +1,11 @@
 #include "granmix/core/statistics.hpp"
 
+#include <gsl/gsl_fft_halfcomplex.h>
+#include <gsl/gsl_fft_real.h>
+
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace granmix {
 
@@ -22,6 +26,31 @@ Estimate mean_and_standard_error(const std::vector<double>& values) {
 
 namespace granmix {
 
+namespace {
+// Sum_k y_k y_{k+t} for t = 0 .. n-1 of y = x[start:] - mean: by FFT (zero-padded to a power
+// of two >= 2n, so the circular correlation is the linear one), O(n log n). The direct sum is
+// O(n^2) on a trending series, whose autocorrelation stays positive for ~n/2 lags: hours at
+// 1e6 snapshots, paid at the end of every run and at every block of a targeted one.
+std::vector<double> autocovariance_sums(const std::vector<double>& x, std::size_t start, double mean) {
+  const std::size_t n = x.size() - start;
+  std::size_t size = 1;
+  while (size < 2 * n) size <<= 1;
+  std::vector<double> data(size, 0.0);
+  for (std::size_t k = 0; k < n; ++k) data[k] = x[start + k] - mean;
+  gsl_fft_real_radix2_transform(data.data(), 1, size);
+  // Half-complex layout: data[0], data[size/2] real; data[i], data[size-i] = Re, Im of bin i.
+  data[0] *= data[0];
+  data[size / 2] *= data[size / 2];
+  for (std::size_t i = 1; i < size / 2; ++i) {
+    data[i] = data[i] * data[i] + data[size - i] * data[size - i];
+    data[size - i] = 0.0;
+  }
+  gsl_fft_halfcomplex_radix2_inverse(data.data(), 1, size);  // includes the 1/size
+  data.resize(n);
+  return data;
+}
+}  // namespace
+
 double statistical_inefficiency(const std::vector<double>& x, std::size_t start) {
   if (start >= x.size() || x.size() - start < 3) return 1.0;
   const std::size_t n = x.size() - start;
@@ -32,11 +61,10 @@ double statistical_inefficiency(const std::vector<double>& x, std::size_t start)
   for (std::size_t k = start; k < x.size(); ++k) var += (x[k] - mean) * (x[k] - mean);
   var /= static_cast<double>(n);
   if (!(var > 0.0)) return 1.0;
+  const std::vector<double> sums = autocovariance_sums(x, start, mean);
   double g = 1.0;
   for (std::size_t t = 1; t < n - 1; ++t) {
-    double c = 0.0;
-    for (std::size_t k = start; k + t < x.size(); ++k) c += (x[k] - mean) * (x[k + t] - mean);
-    c /= static_cast<double>(n - t) * var;
+    const double c = sums[t] / (static_cast<double>(n - t) * var);
     if (c <= 0.0) break;  // first zero crossing: the rest is noise (Chodera et al. 2007)
     g += 2.0 * c * (1.0 - static_cast<double>(t) / static_cast<double>(n));
   }

@@ -1,6 +1,7 @@
 // Tests of core/src/statistics.cpp: mean and standard error.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
@@ -45,6 +46,41 @@ TEST_CASE("statistical inefficiency of AR(1) series and white noise", "[statisti
   const double g_white = granmix::statistical_inefficiency(ar1(20000, 0.0, 3));
   CHECK(g_white >= 1.0);
   CHECK(g_white < 1.1);
+}
+
+namespace {
+// The O(n^2) definition, summed directly: the reference for the FFT path of the library.
+double direct_statistical_inefficiency(const std::vector<double>& x, std::size_t start) {
+  const std::size_t n = x.size() - start;
+  double mean = 0, var = 0;
+  for (std::size_t k = start; k < x.size(); ++k) mean += x[k] / static_cast<double>(n);
+  for (std::size_t k = start; k < x.size(); ++k) var += (x[k] - mean) * (x[k] - mean) / static_cast<double>(n);
+  double g = 1;
+  for (std::size_t t = 1; t < n - 1; ++t) {
+    double c = 0;
+    for (std::size_t k = start; k + t < x.size(); ++k) c += (x[k] - mean) * (x[k + t] - mean);
+    c /= static_cast<double>(n - t) * var;
+    if (c <= 0) break;
+    g += 2 * c * (1 - static_cast<double>(t) / static_cast<double>(n));
+  }
+  return std::max(1.0, g);
+}
+}  // namespace
+
+TEST_CASE("statistical inefficiency: the FFT path equals the direct sum", "[statistics][timeseries]") {
+  // Stationary, correlated, and trending (a cooling run: positive autocorrelation to ~n/2 lags,
+  // the case whose direct sum is O(n^2)); odd and power-of-two lengths; from several starts.
+  for (std::size_t n : {1000, 1024, 3001}) {
+    std::vector<double> trend = ar1(n, 0.3, 7, 0.0);
+    for (std::size_t k = 0; k < n; ++k) trend[k] += 10.0 / (1.0 + 0.01 * static_cast<double>(k));
+    for (const auto& x : {ar1(n, 0.0, 1), ar1(n, 0.9, 2), trend})
+      for (std::size_t start : {std::size_t{0}, n / 3}) {
+        INFO("n = " << n << ", start = " << start);
+        CHECK(granmix::statistical_inefficiency(x, start) ==
+              Approx(direct_statistical_inefficiency(x, start)).epsilon(1e-9));
+      }
+  }
+  CHECK(direct_statistical_inefficiency(ar1(1000, 0.0, 1), 0) < 1.2);  // the reference is not degenerate
 }
 
 TEST_CASE("equilibration detection discards a transient and reports honest errors", "[statistics][timeseries]") {
