@@ -525,13 +525,6 @@ nlohmann::json provenance(const std::string& command, const nlohmann::json& para
   return p;
 }
 
-nlohmann::json per_ordered_pair(const std::array<Estimate, 4>& values) {
-  const char* names[4] = {"SS", "SL", "LS", "LL"};
-  nlohmann::json j = nlohmann::json::object();
-  for (int k = 0; k < 4; ++k) j[names[k]] = {{"mean", values[k].mean}, {"error", values[k].error}};
-  return j;
-}
-
 void write_output(const std::string& path, const std::string& text) {
   if (path.empty()) {
     std::cout << text << std::flush;

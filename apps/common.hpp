@@ -16,6 +16,7 @@
 #include "granmix/theory/contact_values.hpp"
 #include "granmix/theory/mixture.hpp"
 #include "granmix/workflows/chi_table.hpp"
+#include "granmix/workflows/sample_summary.hpp"
 
 namespace granmix::cli {
 
@@ -130,9 +131,7 @@ nlohmann::json provenance(const std::string& command, const nlohmann::json& para
 // lowers is named on stderr; the provenance carries the caps. Throws ParameterError naming
 // the variable when it is not a number in range.
 void apply_run_caps(const std::string& command, std::size_t* N, std::initializer_list<std::pair<const char*, double*>> times);
-// Per ordered pair ij, {"SS": {mean, error}, "SL": ..., "LS": ..., "LL": ...}: the one shape of
-// collision_frequency and energy_loss_per_collision in sample's and dsmc's JSON.
-nlohmann::json per_ordered_pair(const std::array<Estimate, 4>& values);
+using workflows::per_ordered_pair;  // workflows/sample_summary.hpp
 
 // j.dump(indent), refusing a JSON with a non-finite number anywhere (nlohmann writes NaN
 // as null): throws std::runtime_error naming the key, so no such file is ever written.

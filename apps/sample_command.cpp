@@ -185,22 +185,17 @@ int run_sample(SampleFlags f) {
     validation = {{"overlapping_pairs", 0}, {"pairs_checked", n * (n - 1) / 2}, {"relative_tolerance", 1e-9}};
   }
 
-  nlohmann::json j = summary_json(r);
+  // Averages, time-series statistics, warnings (workflows/sample_summary.hpp).
+  nlohmann::json j = workflows::sample_summary(r, sampler->simulation().model());
   if (f.validate) j["validation"] = validation;
-  // Free cooling, a production still relaxing, a missed target (workflows/diagnostics.hpp).
-  const auto& model = sampler->simulation().model();
-  j["stationary"] = workflows::stationary(model);
-  for (const auto& d : workflows::run_diagnostics(r, model)) {
-    j[d.key] = d.message;
-    std::cerr << "granmix sample: warning: " << d.message << '\n';
-  }
+  for (const char* key : {"warning", "equilibration_warning", "target_warning"})
+    if (j.contains(key)) std::cerr << "granmix sample: warning: " << j[key].get<std::string>() << '\n';
   j["provenance"] = run_record["provenance"];
 
   const std::string branch = branch_of(run_record.value("init", std::string("fluid")));
   const std::string chi_rows =
       chi_table_preamble(run_record["provenance"]) + chi_table_header() + chi_table_row(branch, r);
   if (!out_dir.empty()) {
-    write_text(out_dir / "summary.json", checked_dump(j, 2) + "\n");
     write_text(out_dir / "chi_table.csv", chi_rows);
     std::ostringstream ts;
     ts << "t,T_S,T_L,T,q4,F_S1,T_S_time_average,T_L_time_average\n";
@@ -215,6 +210,9 @@ int run_sample(SampleFlags f) {
                         r.profiles.T_S[k], r.profiles.T_L[k]);
     write_text(out_dir / "profiles.csv", pr.str());
     sim::write_xyz((out_dir / "final.xyz").string(), sampler->simulation().configuration(), sampler->simulation().model());
+    // Last: summary.json's presence means every file of the run is written (a kill before it
+    // leaves the checkpoint to resume from; tests/cli/kill_resume_test.sh).
+    write_text(out_dir / "summary.json", checked_dump(j, 2) + "\n");
   }
   if (f.format == "json") {
     write_output("", checked_dump(j, 2) + "\n");

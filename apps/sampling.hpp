@@ -47,11 +47,6 @@ struct RunFlags {
   nlohmann::json to_json() const;
 };
 
-// The JSON summary of a run (every average with <key>_err).
-nlohmann::json summary_json(const sim::SampleResult& r);
-
-// Version of summary.json (docs/sampler.md §5): 2 = chi_ij is the collision route.
-inline constexpr int kSummaryFormatVersion = 2;
 
 // The chi-table format: granmix::workflows chi_table.hpp (chi_table_header, chi_table_row).
 using workflows::branch_of;

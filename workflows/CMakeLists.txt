@@ -9,10 +9,12 @@ granmix_add_library(workflows
   src/coexistence.cpp
   src/table_fits.cpp
   src/analyze.cpp
-  src/diagnostics.cpp)
+  src/diagnostics.cpp
+  src/sample_summary.cpp)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
 target_link_libraries(granmix_workflows
   PUBLIC granmix_sim granmix_fitting granmix_theory granmix_core
-  PRIVATE nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
+  PUBLIC nlohmann_json::nlohmann_json  # sample_summary.hpp returns a JSON
+  PRIVATE fmt::fmt Threads::Threads)

@@ -13,7 +13,9 @@ _UNITS = {
     "chi_LL": "1 (collision route, Eq. S4)", "chi_SS_contact": "1 (g_ij at contact)",
     "chi_LS_contact": "1 (g_ij at contact)", "chi_LL_contact": "1 (g_ij at contact)",
     "Z": "1 (p / n T)", "q4": "1", "q6": "1", "F_S1": "1", "psi6": "1",
-    "kurtosis_S": "1", "kurtosis_L": "1",
+    "kurtosis_S": "1", "kurtosis_L": "1", "a2_S": "1", "a2_L": "1",
+    "chi_SS_route_difference": "1", "chi_LS_route_difference": "1", "chi_LL_route_difference": "1",
+    "collision_frequency": "1 / time", "energy_loss_per_collision": "energy",
 }
 
 
@@ -84,13 +86,19 @@ class TargetReport(_ReadOnlyDict):
 class SampleResult(_ReadOnlyDict):
     """The averages of one sampler run: the numbers of ``granmix sample``'s summary.json.
 
-    Estimates (mean, error): T_S, T_L, T (time averages; energy), T_*_snapshot, chi_SS, chi_LS,
-    chi_LL (collision route: what the theory consumes), chi_*_contact, Z, q4, q6, F_S1, psi6,
-    kurtosis_S, kurtosis_L. Plain values: phi, N, collisions, collisions_per_second; ``series``
-    (NumPy array, columns t, T_S, T_L, T, q4, F_S1, T_S_time_average, T_L_time_average),
-    ``profiles`` (dict of arrays along x), ``target`` (a TargetReport, or None for a fixed run),
-    ``stationary`` (False for free cooling) and ``warnings`` (summary.json's warning keys -> message;
-    empty when the run has nothing to say). Also a read-only dict: ``r["T_S"]["mean"]``, ``r.items()``.
+    Built by the function that writes summary.json (workflows::sample_summary), so every key of
+    that file is here with the same number; ``<key>`` with ``<key>_err`` there is one
+    :class:`Estimate` here. Estimates (mean, error): T_S, T_L, T (time averages; energy),
+    T_*_snapshot, chi_SS, chi_LS, chi_LL (collision route: what the theory consumes),
+    chi_*_contact, chi_*_route_difference, Z, q4, q6, F_S1, psi6, kurtosis_S, kurtosis_L, a2_S,
+    a2_L. Per ordered pair (dicts SS, SL, LS, LL of mean, error): collision_frequency,
+    energy_loss_per_collision. Plain values: phi, N, N_S, N_L, Lx, Ly, collisions,
+    collisions_per_second, blocks, ``timeseries`` (per temperature: equilibration_time,
+    correlation_time, effective_samples, ...); ``series`` (NumPy array, columns t, T_S, T_L, T, q4,
+    F_S1, T_S_time_average, T_L_time_average), ``profiles`` (dict of arrays along x), ``target`` (a
+    TargetReport, or None for a fixed run), ``stationary`` (False for free cooling) and
+    ``warnings`` (summary.json's warning keys -> message; empty when the run has nothing to say).
+    Also a read-only dict: ``r["T_S"]["mean"]``, ``r.items()``.
     """
 
     __slots__ = ()

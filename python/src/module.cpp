@@ -19,6 +19,7 @@
 #include "granmix/sim/sampler.hpp"
 #include "granmix/theory/coexistence.hpp"
 #include "granmix/workflows/diagnostics.hpp"
+#include "granmix/workflows/sample_summary.hpp"
 #include "granmix/theory/prediction.hpp"
 #include "granmix/theory/contact_values.hpp"
 #include "granmix/core/errors.hpp"
@@ -82,7 +83,6 @@ py::array_t<double> per_point(const granmix::theory::Prediction& p, F value) {
   return out;
 }
 
-py::dict estimate(const sim::Estimate& e) { return py::dict(py::arg("mean") = e.mean, py::arg("error") = e.error); }
 
 }  // namespace
 
@@ -634,36 +634,20 @@ PYBIND11_MODULE(_granmix, m) {
               py::gil_scoped_release release;
               r = s.run();
             }
+            // summary.json's numbers, built by the one function the CLI uses
+            // (workflows/sample_summary.hpp): <key> and <key>_err become {mean, error}.
+            const nlohmann::json j = workflows::sample_summary(r, s.simulation().model());
+            const py::dict flat = py::module_::import("json").attr("loads")(j.dump());
             py::dict d;
-            d["T_S"] = estimate(r.T_S), d["T_L"] = estimate(r.T_L), d["T"] = estimate(r.T);  // time averages
-            d["T_S_snapshot"] = estimate(r.T_snapshot[0]), d["T_L_snapshot"] = estimate(r.T_snapshot[1]);
-            d["T_snapshot"] = estimate(r.T_snapshot[2]);
-            if (r.target.active) {
-              py::dict keys;
-              for (int k = 0; k < 5; ++k)
-                keys[sim::kTargetNames[k]] = py::dict(
-                    py::arg("target") = r.target.target[k], py::arg("relative_error") = r.target.relative_error[k],
-                    py::arg("correlation_time") = r.target.correlation_time[k],
-                    py::arg("effective_samples") = r.target.effective_samples[k]);
-              d["target"] = py::dict(py::arg("reached") = r.target.reached,
-                                     py::arg("termination") = to_string(r.target.reached ? Termination::converged
-                                                                                         : Termination::no_convergence),
-                                     py::arg("equilibration_time") = r.target.equilibration_time,
-                                     py::arg("blocks_used") = r.target.blocks_used,
-                                     py::arg("production_time") = r.production_end - r.production_start,
-                                     py::arg("keys") = keys);
+            for (auto item : flat) {
+              const std::string key = py::str(item.first);
+              if (key.size() > 4 && key.compare(key.size() - 4, 4, "_err") == 0 && j.contains(key.substr(0, key.size() - 4)))
+                continue;
+              if (j.contains(key + "_err") && j[key].is_number() && j[key + "_err"].is_number())
+                d[py::str(key)] = py::dict(py::arg("mean") = item.second, py::arg("error") = flat[py::str(key + "_err")]);
+              else
+                d[py::str(key)] = item.second;
             }
-            const char* pairs[3] = {"SS", "LS", "LL"};
-            for (int p = 0; p < 3; ++p) {
-              // chi_ij: collision route (what the theory consumes); chi_ij_contact: g_ij(sigma_ij+).
-              d[py::str(std::string("chi_") + pairs[p])] = estimate(r.chi[p]);
-              d[py::str(std::string("chi_") + pairs[p] + "_contact")] = estimate(r.chi_contact[p]);
-            }
-            d["Z"] = estimate(r.Z), d["q4"] = estimate(r.q4), d["q6"] = estimate(r.q6), d["F_S1"] = estimate(r.F_S1);
-            d["psi6"] = estimate(r.psi6);
-            d["kurtosis_S"] = estimate(r.kurtosis[0]), d["kurtosis_L"] = estimate(r.kurtosis[1]);
-            d["phi"] = r.phi, d["N"] = r.N, d["collisions"] = r.collisions;
-            d["collisions_per_second"] = r.collisions_per_second;
             py::array_t<double> series({static_cast<py::ssize_t>(r.series.size()), py::ssize_t{8}});
             auto w = series.mutable_unchecked<2>();
             for (size_t k = 0; k < r.series.size(); ++k) {
@@ -672,11 +656,10 @@ PYBIND11_MODULE(_granmix, m) {
               w(k, 6) = row.T_S_time_average, w(k, 7) = row.T_L_time_average;
             }
             d["series"] = series;  // columns t, T_S, T_L, T, q4, F_S1, T_S_time_average, T_L_time_average
-            // The CLI's summary.json warnings (workflows/diagnostics.hpp): key -> message.
-            const auto& model = s.simulation().model();
-            d["stationary"] = workflows::stationary(model);
+            // The same warnings, also gathered as key -> message.
             py::dict warnings;
-            for (const auto& w : workflows::run_diagnostics(r, model)) warnings[py::str(w.key)] = w.message;
+            for (const char* key : {"warning", "equilibration_warning", "target_warning"})
+              if (j.contains(key)) warnings[key] = j[key].get<std::string>();
             d["warnings"] = warnings;
             d["profiles"] = py::dict(py::arg("x") = r.profiles.x, py::arg("phi") = r.profiles.phi,
                                      py::arg("x_S") = r.profiles.x_S, py::arg("q4") = r.profiles.q4,

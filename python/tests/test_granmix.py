@@ -97,6 +97,27 @@ def test_sampler_matches_the_cli_bit_for_bit(tmp_path):
     assert isinstance(again, g.SampleResult) and again.T_L == r.T_L and copy.deepcopy(r) is r
 
 
+def test_sample_result_has_every_number_of_summary_json(tmp_path):
+    # One record for both faces (workflows::sample_summary): each summary.json key is in the
+    # Python result with the same value (<key>, <key>_err -> an Estimate).
+    m = g.ModelParameters(alpha=0.9, Tb=25.0)
+    c = g.make_s1_crystal(m, 200, 0.86, temperature=25.0, seed=4)
+    r = g.Sampler(m, c, 4, g.SampleOptions(equilibrate=0.5, time=2.0, sample_interval=0.1, blocks=4)).run()
+    j = cli("sample", "--N", "200", "--phi", "0.86", "--init", "s1", "--alpha", "0.9", "--Tb", "25", "--seed", "4", "--equilibrate", "0.5",
+            "--time", "2", "--sample-interval", "0.1", "--blocks", "4")
+    cli_only = {"provenance", "production_wall_seconds", "collisions_per_second"}  # the run's own, not physics
+    for key, value in j.items():
+        if key in cli_only or (key.endswith("_err") and key[:-4] in j):
+            continue
+        assert key in r, key
+        if key + "_err" in j:
+            assert (r[key].mean, r[key].error) == (value, j[key + "_err"]), key
+        else:
+            assert r[key] == value, key
+    assert r.a2_S.mean == j["a2_S"] and r.collision_frequency["LS"]["mean"] == j["collision_frequency"]["LS"]["mean"]
+    assert r.timeseries["T"]["correlation_time"] == j["timeseries"]["T"]["correlation_time"]
+
+
 def test_targeted_sampler_matches_the_cli(tmp_path):
     # docs/sampler.md §6a: the same stopping rule and the same numbers as `granmix sample --target`.
     m = g.ModelParameters(alpha=0.94, Tb=34.175)

@@ -1,0 +1,96 @@
+#include "granmix/workflows/sample_summary.hpp"
+
+#include "granmix/core/termination.hpp"
+#include "granmix/workflows/diagnostics.hpp"
+
+namespace granmix::workflows {
+
+nlohmann::json per_ordered_pair(const std::array<Estimate, 4>& values) {
+  const char* names[4] = {"SS", "SL", "LS", "LL"};
+  nlohmann::json j = nlohmann::json::object();
+  for (int k = 0; k < 4; ++k) j[names[k]] = {{"mean", values[k].mean}, {"error", values[k].error}};
+  return j;
+}
+
+nlohmann::json sample_summary(const sim::SampleResult& r, const sim::ModelParameters& model) {
+  nlohmann::json j;
+  // Format 2: chi_ij is the collision route (what the theory consumes), chi_ij_contact the
+  // contact route (docs/sampler.md §5). Format 1 used chi_ij for the contact route.
+  j["format"] = "granmix-sample-summary";
+  j["format_version"] = kSummaryFormatVersion;
+  auto put = [&j](const std::string& key, const sim::Estimate& e) {
+    j[key] = e.mean;
+    j[key + "_err"] = e.error;
+  };
+  put("T_S", r.T_S);
+  put("T_L", r.T_L);
+  put("T", r.T);
+  // The snapshot-only estimates of the same temperatures (T_i above are exact time averages).
+  put("T_S_snapshot", r.T_snapshot[0]);
+  put("T_L_snapshot", r.T_snapshot[1]);
+  put("T_snapshot", r.T_snapshot[2]);
+  const char* pairs[3] = {"SS", "LS", "LL"};
+  for (int p = 0; p < 3; ++p) {
+    put(std::string("chi_") + pairs[p], r.chi[p]);
+    put(std::string("chi_") + pairs[p] + "_contact", r.chi_contact[p]);
+    put(std::string("chi_") + pairs[p] + "_route_difference", r.chi_difference[p]);
+  }
+  put("Z", r.Z);
+  put("q4", r.q4);
+  put("q6", r.q6);
+  put("psi6", r.psi6);
+  put("F_S1", r.F_S1);
+  put("kurtosis_S", r.kurtosis[0]);
+  put("kurtosis_L", r.kurtosis[1]);
+  put("a2_S", r.a2[0]);
+  put("a2_L", r.a2[1]);
+  // Same shape as `granmix dsmc`: per ordered pair, {mean, error}.
+  j["collision_frequency"] = per_ordered_pair(r.collision_frequency);
+  j["energy_loss_per_collision"] = per_ordered_pair(r.energy_loss_per_collision);
+  // Time-series statistics of the production snapshots (core/statistics.hpp; docs/sampler.md §6):
+  // where the series becomes stationary, its correlation time and effective sample size.
+  const char* names[3] = {"T_S", "T_L", "T"};
+  for (int k = 0; k < 3; ++k) {
+    const auto& e = r.temperature_series[k];
+    j["timeseries"][names[k]] = {
+        {"equilibration_time", static_cast<double>(e.equilibration_index) * r.snapshot_interval},
+        {"correlation_time", 0.5 * (e.statistical_inefficiency - 1.0) * r.snapshot_interval},
+        {"statistical_inefficiency", e.statistical_inefficiency},
+        {"effective_samples", e.effective_samples},
+        {"mean", e.mean.mean},
+        {"error", e.mean.error}};
+  }
+  if (r.target.active) {
+    // The stopping rule's verdict (docs/sampler.md §6a), per targeted key.
+    nlohmann::json t = {{"reached", r.target.reached},
+                        // one vocabulary with every Summary (core/termination.hpp): the limit, not a failure
+                        {"termination", to_string(r.target.reached ? Termination::converged : Termination::no_convergence)},
+                        {"equilibration_time", r.target.equilibration_time},
+                        {"blocks_used", r.target.blocks_used},
+                        {"production_time", r.production_end - r.production_start}};
+    for (int k = 0; k < 5; ++k)
+      t["keys"][sim::kTargetNames[k]] = {{"target", r.target.target[k]},
+                                         {"relative_error", r.target.relative_error[k]},
+                                         {"correlation_time", r.target.correlation_time[k]},
+                                         {"effective_samples", r.target.effective_samples[k]}};
+    j["target"] = t;
+  }
+  j["phi"] = r.phi;
+  j["N"] = r.N;
+  j["N_S"] = r.N_S;
+  j["N_L"] = r.N_L;
+  j["Lx"] = r.Lx;
+  j["Ly"] = r.Ly;
+  j["collisions"] = r.collisions;
+  j["guarded_elastic_collisions"] = r.guarded_elastic;
+  j["collisions_per_second"] = r.collisions_per_second;
+  j["production_wall_seconds"] = r.wall_seconds;
+  j["blocks"] = r.blocks;
+  j["samples_per_block"] = r.samples_per_block;
+  // Free cooling, a production still relaxing, a missed target.
+  j["stationary"] = stationary(model);
+  for (const auto& d : run_diagnostics(r, model)) j[d.key] = d.message;
+  return j;
+}
+
+}  // namespace granmix::workflows
