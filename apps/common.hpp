@@ -16,7 +16,7 @@
 #include "granmix/theory/contact_values.hpp"
 #include "granmix/theory/mixture.hpp"
 #include "granmix/workflows/chi_table.hpp"
-#include "granmix/workflows/sample_summary.hpp"
+#include "granmix/workflows/records.hpp"
 
 namespace granmix::cli {
 
@@ -131,7 +131,7 @@ nlohmann::json provenance(const std::string& command, const nlohmann::json& para
 // lowers is named on stderr; the provenance carries the caps. Throws ParameterError naming
 // the variable when it is not a number in range.
 void apply_run_caps(const std::string& command, std::size_t* N, std::initializer_list<std::pair<const char*, double*>> times);
-using workflows::per_ordered_pair;  // workflows/sample_summary.hpp
+using workflows::per_ordered_pair;  // workflows/records.hpp
 
 // j.dump(indent), refusing a JSON with a non-finite number anywhere (nlohmann writes NaN
 // as null): throws std::runtime_error naming the key, so no such file is ever written.

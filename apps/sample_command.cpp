@@ -185,7 +185,7 @@ int run_sample(SampleFlags f) {
     validation = {{"overlapping_pairs", 0}, {"pairs_checked", n * (n - 1) / 2}, {"relative_tolerance", 1e-9}};
   }
 
-  // Averages, time-series statistics, warnings (workflows/sample_summary.hpp).
+  // Averages, time-series statistics, warnings (workflows/records.hpp).
   nlohmann::json j = workflows::sample_summary(r, sampler->simulation().model());
   if (f.validate) j["validation"] = validation;
   for (const char* key : {"warning", "equilibration_warning", "target_warning"})

@@ -10,7 +10,7 @@ granmix_add_library(workflows
   src/table_fits.cpp
   src/analyze.cpp
   src/diagnostics.cpp
-  src/sample_summary.cpp)
+  src/records.cpp)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)

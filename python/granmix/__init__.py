@@ -34,7 +34,7 @@ except ImportError as _error:
 from ._granmix import *  # noqa: E402,F401,F403
 from ._granmix import __version__, git_revision  # noqa: E402,F401
 
-from .results import Estimate, SampleResult, TargetReport  # noqa: E402
+from .results import DsmcResult, Estimate, SampleResult, TargetReport  # noqa: E402
 
 _sampler_run = Sampler.run  # noqa: F405
 
@@ -45,6 +45,16 @@ def _run(self):
 
 
 Sampler.run = _run  # noqa: F405
+
+_dsmc_run = Dsmc.run  # noqa: F405
+
+
+def _run_dsmc(self):
+    """Runs the DSMC to the end; returns a DsmcResult (attributes; r["T_S"]["mean"] works too)."""
+    return DsmcResult(_dsmc_run(self))
+
+
+Dsmc.run = _run_dsmc  # noqa: F405
 
 
 def _item(self, key):

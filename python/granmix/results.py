@@ -15,7 +15,7 @@ _UNITS = {
     "Z": "1 (p / n T)", "q4": "1", "q6": "1", "F_S1": "1", "psi6": "1",
     "kurtosis_S": "1", "kurtosis_L": "1", "a2_S": "1", "a2_L": "1",
     "chi_SS_route_difference": "1", "chi_LS_route_difference": "1", "chi_LL_route_difference": "1",
-    "collision_frequency": "1 / time", "energy_loss_per_collision": "energy",
+    "collision_frequency": "1 / time", "energy_loss_per_collision": "energy", "T_ratio": "1",
 }
 
 
@@ -132,3 +132,36 @@ class SampleResult(_ReadOnlyDict):
     def __repr__(self):
         return (f"<granmix.SampleResult phi = {self['phi']:.4g}, N = {self['N']}: T_S = {self['T_S']!r}, "
                 f"T_L = {self['T_L']!r}, chi_LL = {self['chi_LL']!r}, {self['collisions']} collisions>")
+
+
+class DsmcResult(_ReadOnlyDict):
+    """The averages of one DSMC run (docs/dsmc.md §4): the numbers of ``granmix dsmc``'s summary.json.
+
+    Estimates (mean, error): T_S, T_L, T (energy), T_ratio, a2_S, a2_L. Per ordered pair (dicts
+    SS, SL, LS, LL of mean, error): collision_frequency, energy_loss_per_collision. Plain values:
+    N_S, N_L, time_step, steps, collisions, collisions_per_second. A read-only dict as well.
+    """
+
+    __slots__ = ()
+
+    def __init__(self, raw):
+        dict.__init__(self, {k: Estimate(v["mean"], v["error"]) if isinstance(v, dict) and set(v) == {"mean", "error"}
+                             else v for k, v in dict(raw).items()})
+
+    def __getattr__(self, name):
+        if name in self:
+            return dict.__getitem__(self, name)
+        if name.startswith("__"):
+            raise AttributeError(name)
+        raise AttributeError(f"DsmcResult has no {name!r}; it has {', '.join(sorted(self))}")
+
+    def __setattr__(self, name, value):
+        raise AttributeError("a DsmcResult is read-only")
+
+    def units(self, key):
+        """The unit of an average (sigma_L = m_L = 1, energies in epsilon)."""
+        return _UNITS.get(key, "")
+
+    def __repr__(self):
+        return (f"<granmix.DsmcResult T_S = {self['T_S']!r}, T_L = {self['T_L']!r}, a2_S = {self['a2_S']!r}, "
+                f"a2_L = {self['a2_L']!r}, {self['collisions']} collisions>")

@@ -15,11 +15,12 @@
 #include "granmix/fitting/chi_fit.hpp"
 #include "granmix/fitting/profile_fit.hpp"
 #include "granmix/fitting/temperature.hpp"
+#include "granmix/sim/dsmc.hpp"
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/sampler.hpp"
 #include "granmix/theory/coexistence.hpp"
 #include "granmix/workflows/diagnostics.hpp"
-#include "granmix/workflows/sample_summary.hpp"
+#include "granmix/workflows/records.hpp"
 #include "granmix/theory/prediction.hpp"
 #include "granmix/theory/contact_values.hpp"
 #include "granmix/core/errors.hpp"
@@ -59,6 +60,23 @@ class ExclusiveUse {
   }
   const void* object_;
 };
+// A summary.json record (workflows/records.hpp) as Python values: <key> with <key>_err
+// becomes {mean, error} (results.py makes it an Estimate); everything else as it is.
+py::dict summary_dict(const nlohmann::json& j) {
+  const py::dict flat = py::module_::import("json").attr("loads")(j.dump());
+  py::dict d;
+  for (auto item : flat) {
+    const std::string key = py::str(item.first);
+    if (key.size() > 4 && key.compare(key.size() - 4, 4, "_err") == 0 && j.contains(key.substr(0, key.size() - 4)))
+      continue;
+    if (j.contains(key + "_err") && j[key].is_number() && j[key + "_err"].is_number())
+      d[py::str(key)] = py::dict(py::arg("mean") = item.second, py::arg("error") = flat[py::str(key + "_err")]);
+    else
+      d[py::str(key)] = item.second;
+  }
+  return d;
+}
+
 }  // namespace
 
 namespace {
@@ -635,19 +653,9 @@ PYBIND11_MODULE(_granmix, m) {
               r = s.run();
             }
             // summary.json's numbers, built by the one function the CLI uses
-            // (workflows/sample_summary.hpp): <key> and <key>_err become {mean, error}.
+            // (workflows/records.hpp): <key> and <key>_err become {mean, error}.
             const nlohmann::json j = workflows::sample_summary(r, s.simulation().model());
-            const py::dict flat = py::module_::import("json").attr("loads")(j.dump());
-            py::dict d;
-            for (auto item : flat) {
-              const std::string key = py::str(item.first);
-              if (key.size() > 4 && key.compare(key.size() - 4, 4, "_err") == 0 && j.contains(key.substr(0, key.size() - 4)))
-                continue;
-              if (j.contains(key + "_err") && j[key].is_number() && j[key + "_err"].is_number())
-                d[py::str(key)] = py::dict(py::arg("mean") = item.second, py::arg("error") = flat[py::str(key + "_err")]);
-              else
-                d[py::str(key)] = item.second;
-            }
+            py::dict d = summary_dict(j);
             py::array_t<double> series({static_cast<py::ssize_t>(r.series.size()), py::ssize_t{8}});
             auto w = series.mutable_unchecked<2>();
             for (size_t k = 0; k < r.series.size(); ++k) {
@@ -667,6 +675,58 @@ PYBIND11_MODULE(_granmix, m) {
             return d;
           })
       .def("simulation", &sim::Sampler::simulation, py::return_value_policy::reference_internal);
+  // ---- DSMC (docs/dsmc.md): the homogeneous Boltzmann/Enskog equation without positions ----
+  py::class_<sim::DsmcOptions>(m, "DsmcOptions", "A DSMC run (docs/dsmc.md): the model, the Enskog factors chi_ij, run lengths.")
+      .def(py::init([](const Mixture& mixture, const Restitution& restitution, const std::string& driving, double gamma,
+                       double Tb, double phi, py::object chi, double delta, std::uint64_t N, double dt_factor,
+                       double equilibrate, double time, int blocks, int sample_every, std::uint64_t seed) {
+             sim::DsmcOptions o;
+             o.mixture = mixture, o.restitution = restitution, o.driving = sim::parse_dsmc_driving(driving);
+             o.gamma = gamma, o.bath_temperature = Tb, o.area_fraction = phi, o.delta = delta;
+             if (py::isinstance<ContactValues>(chi)) {
+               const auto c = chi.cast<ContactValues>();
+               o.chi = {c.SS, c.LS, c.LL};
+             } else {
+               o.chi = chi.cast<std::array<double, 3>>();
+             }
+             o.particles = N, o.time_step_factor = dt_factor, o.equilibrate = equilibrate, o.time = time;
+             o.blocks = blocks, o.sample_every = sample_every, o.seed = seed;
+             o.validate();  // ParameterError (ValueError) naming the option, as the CLI's flag
+             return o;
+           }),
+           py::arg("mixture") = Mixture{}, py::arg("restitution") = Restitution::uniform(0.94),
+           py::arg("driving") = "langevin", py::arg("gamma") = 1.0, py::arg("Tb") = 25.0, py::arg("phi") = 0.1,
+           py::arg("chi") = py::make_tuple(1.0, 1.0, 1.0), py::arg("delta") = 0.0, py::arg("N") = 20000,
+           py::arg("dt_factor") = 0.1, py::arg("equilibrate") = 10.0, py::arg("time") = 50.0, py::arg("blocks") = 20,
+           py::arg("sample_every") = 5, py::arg("seed") = 1,
+           "driving: langevin | white-noise | cooling; chi: (SS, LS, LL) or a ContactValues (a chi model's "
+           "evaluate(mixture, phi)); the same run as `granmix dsmc` with these flags (bit for bit)")
+      .def_readonly("chi", &sim::DsmcOptions::chi)
+      .def_readonly("seed", &sim::DsmcOptions::seed)
+      .def_readonly("particles", &sim::DsmcOptions::particles)
+      .def("parameters", [](const sim::DsmcOptions& o) { return summary_dict(workflows::dsmc_parameters(o)); },
+           "every option as `granmix dsmc` records it in its provenance");
+  py::class_<sim::Dsmc>(m, "Dsmc", "Compute object: Dsmc(options); run() returns a DsmcResult (docs/dsmc.md §4).")
+      .def(py::init<const sim::DsmcOptions&>(), py::arg("options"))
+      .def_static("resume", &sim::Dsmc::resume, py::arg("checkpoint_path"), "continues a checkpointed run bit for bit")
+      .def("set_checkpoint", &sim::Dsmc::set_checkpoint, py::arg("path"), py::arg("every_steps"),
+           "checkpoint atomically to `path` every `every_steps` steps (0: never)")
+      .def("options", &sim::Dsmc::options)
+      .def("time_step", &sim::Dsmc::time_step)
+      .def("total_steps", &sim::Dsmc::total_steps)
+      .def(
+          "run",
+          [](sim::Dsmc& engine) {
+            sim::DsmcResult r;
+            {
+              const ExclusiveUse busy(&engine, "Dsmc.run()");
+              py::gil_scoped_release release;
+              r = engine.run();
+            }
+            return summary_dict(workflows::dsmc_summary(r));  // granmix dsmc's summary.json numbers
+          },
+          "runs to the end; the numbers of `granmix dsmc`'s summary.json (results.py wraps them in a DsmcResult)");
+
   m.def(
       "bond_order",
       [](const sim::Configuration& c, double rc) {

@@ -445,3 +445,27 @@ def test_run_diagnostics_match_the_cli(tmp_path):
             "--equilibrate", "0.2", "--time", "0.5", "--sample-interval", "0.05", "--blocks", "4")
     assert r.stationary is False and j["stationary"] is False
     assert r.warnings["warning"] == j["warning"] and "free cooling" in r.warnings["warning"]
+
+
+def test_dsmc_matches_the_cli_bit_for_bit(tmp_path):
+    # The DSMC's Python face runs the CLI's engine and reports its summary.json numbers.
+    mix = g.Mixture(q=0.476, xs=0.5)
+    o = g.DsmcOptions(mixture=mix, restitution=g.Restitution(0.9), Tb=25.0, phi=0.2, chi=(1.3, 1.4, 1.5),
+                      N=2000, equilibrate=2.0, time=5.0, blocks=5, seed=7)
+    r = g.Dsmc(o).run()
+    j = cli("dsmc", "--alpha", "0.9", "--Tb", "25", "--phi", "0.2", "--chi", "1.3,1.4,1.5", "--N", "2000",
+            "--equilibrate", "2", "--time", "5", "--blocks", "5", "--seed", "7")
+    assert isinstance(r, g.DsmcResult) and isinstance(r.T_S, g.Estimate)
+    for key, value in j.items():
+        if key in ("provenance", "collisions_per_second") or (key.endswith("_err") and key[:-4] in j):
+            continue
+        if key + "_err" in j:
+            assert (r[key].mean, r[key].error) == (value, j[key + "_err"]), key
+        else:
+            assert r[key] == value, key
+    params = o.parameters()
+    for key, value in params.items():
+        assert j["provenance"]["parameters"][key] == value, key
+    assert "DsmcResult" in repr(r) and r.units("T_S") == "energy"
+    with pytest.raises(ValueError, match="phi"):
+        g.DsmcOptions(phi=1.5)

@@ -1,4 +1,4 @@
-#include "granmix/workflows/sample_summary.hpp"
+#include "granmix/workflows/records.hpp"
 
 #include "granmix/core/termination.hpp"
 #include "granmix/workflows/diagnostics.hpp"
@@ -90,6 +90,51 @@ nlohmann::json sample_summary(const sim::SampleResult& r, const sim::ModelParame
   // Free cooling, a production still relaxing, a missed target.
   j["stationary"] = stationary(model);
   for (const auto& d : run_diagnostics(r, model)) j[d.key] = d.message;
+  return j;
+}
+
+nlohmann::json dsmc_summary(const sim::DsmcResult& r) {
+  nlohmann::json j = {{"T_S", r.T_S.mean},   {"T_S_err", r.T_S.error},   {"T_L", r.T_L.mean},
+                      {"T_L_err", r.T_L.error}, {"T", r.T.mean},           {"T_err", r.T.error},
+                      {"T_ratio", r.T_ratio.mean}, {"T_ratio_err", r.T_ratio.error},
+                      {"a2_S", r.a2_S.mean}, {"a2_S_err", r.a2_S.error}, {"a2_L", r.a2_L.mean},
+                      {"a2_L_err", r.a2_L.error}};
+  j["collision_frequency"] = per_ordered_pair(r.collision_frequency);
+  j["energy_loss_per_collision"] = per_ordered_pair(r.energy_loss_per_collision);
+  j["N_S"] = r.N_S;
+  j["N_L"] = r.N_L;
+  j["time_step"] = r.time_step;
+  j["steps"] = r.steps;
+  j["collisions"] = r.collisions;
+  j["collisions_per_second"] = r.collisions_per_second;
+  return j;
+}
+
+nlohmann::json dsmc_parameters(const sim::DsmcOptions& o) {
+  const Mixture& m = o.mixture;
+  nlohmann::json j = {{"q", m.size_ratio},
+                      {"xs", m.small_fraction},
+                      {"mass_ratio", m.mass(kSmall)},
+                      {"sigma_ls", m.contact_distance(kSmall, kLarge)},
+                      {"contact_rule", to_string(m.contact_rule)},
+                      {"alpha_SS", o.restitution.SS},
+                      {"alpha_LS", o.restitution.LS},
+                      {"alpha_LL", o.restitution.LL},
+                      {"driving", o.delta > 0.0 ? std::string("delta") : sim::to_string(o.driving)},
+                      {"delta", o.delta},
+                      {"gamma", o.gamma},
+                      {"Tb", o.bath_temperature},
+                      {"phi", o.area_fraction},
+                      {"chi_SS", o.chi[0]},
+                      {"chi_LS", o.chi[1]},
+                      {"chi_LL", o.chi[2]},
+                      {"N", o.particles},
+                      {"dt_factor", o.time_step_factor},
+                      {"equilibrate", o.equilibrate},
+                      {"time", o.time},
+                      {"blocks", o.blocks},
+                      {"sample_every", o.sample_every},
+                      {"seed", o.seed}};
   return j;
 }
 

@@ -1,8 +1,10 @@
 #pragma once
-// The record of one sampler run: the numbers of `granmix sample`'s summary.json and of
-// Python's SampleResult, built in one place so the two never drift apart (docs/sampler.md §5).
+// What a run reports: the records of `granmix sample`'s and `granmix dsmc`'s summary.json and
+// of Python's SampleResult and DsmcResult, built in one place so the CLI and Python never
+// drift apart (docs/sampler.md §5, docs/dsmc.md).
 #include <nlohmann/json.hpp>
 
+#include "granmix/sim/dsmc.hpp"
 #include "granmix/sim/model.hpp"
 #include "granmix/sim/sampler.hpp"
 
@@ -16,6 +18,12 @@ inline constexpr int kSummaryFormatVersion = 2;
 // time-series statistics, a targeted run's report, `stationary` and the warnings of
 // run_diagnostics (diagnostics.hpp) under their keys. Callers add provenance (and validation).
 nlohmann::json sample_summary(const sim::SampleResult& result, const sim::ModelParameters& model);
+
+// A DSMC run (docs/dsmc.md §4): T_S, T_L, T, T_ratio, a2_S, a2_L as <key>, <key>_err, the
+// per-pair rates, N_S, N_L, time_step, steps, collisions, collisions_per_second.
+nlohmann::json dsmc_summary(const sim::DsmcResult& result);
+// Every option of a DSMC run (its provenance parameters), the mixture spelled out.
+nlohmann::json dsmc_parameters(const sim::DsmcOptions& options);
 
 // Per ordered pair ij, {"SS": {mean, error}, "SL": ..., "LS": ..., "LL": ...}: the one shape of
 // collision_frequency and energy_loss_per_collision in sample's and dsmc's JSON.
