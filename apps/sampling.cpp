@@ -79,10 +79,6 @@ sim::ModelParameters RunFlags::sim_model() const {
   if (model.driving != "langevin" && model.driving != "delta")
     throw ParameterError("driving", model.driving, "{langevin, delta} for the sampler");
   m.delta = model.driving_model().delta;
-  if (m.delta > 0 && m.gamma == 0 && r.SS == 1 && r.LS == 1 && r.LL == 1)
-    throw ParameterError("delta", m.delta,
-                         "(0 with alpha = 1 and gamma = 0: every collision injects energy and nothing removes it, the "
-                         "temperatures grow without bound; give some alpha < 1 or a bath)");
   m.validate();
   if (N < 2) throw ParameterError("N", static_cast<double>(N), "[2, inf)");
   if (!(time > 0)) throw ParameterError("time", time, "(0, inf)");
@@ -93,10 +89,7 @@ sim::ModelParameters RunFlags::sim_model() const {
   // dt: the bath's kick interval. Below 1e-6 the kick count per particle is absurd (a
   // denormal dt never ends); gamma dt > 0.01 biases T (docs/sampler.md §3).
   if (!(dt >= 1e-6)) throw ParameterError("dt", dt, "[1e-6, inf)");
-  if (model.gamma * dt > 0.01 && !allow_large_dt)
-    throw ParameterError("dt", dt, "(0, 0.01/gamma] = (0, " + format_number(0.01 / model.gamma) +
-                                       "]: gamma dt beyond 0.01 biases the bath (docs/sampler.md §3); "
-                                       "pass --allow-large-dt to run anyway");
+  m.check_bath_interval(allow_large_dt);
   for (auto [name, v] : {std::pair<const char*, double>{"time", time}, {"equilibrate", equilibrate},
                          {"sample-interval", sample_interval}, {"profile-bin", profile_bin}})
     if (!std::isfinite(v)) throw ParameterError(name, v, "(finite numbers only)");

@@ -472,28 +472,40 @@ PYBIND11_MODULE(_granmix, m) {
 
   // ---- sampler ----
   py::class_<sim::ModelParameters>(m, "ModelParameters", "The sampled model (docs/sampler.md §1).")
-      .def(py::init([](double q, std::optional<double> mass_ratio, std::optional<double> sigma_ls, bool additive, double alpha,
-                       double gamma, double Tb, double dt, double elastic_threshold) {
+      .def(py::init([](double q, std::optional<double> mass_ratio, std::optional<double> sigma_ls, bool additive,
+                       py::object alpha, double gamma, double Tb, double dt, double elastic_threshold, double delta,
+                       bool allow_large_dt) {
              sim::ModelParameters p;
              p.size_ratio = q;
              p.mass_ratio = mass_ratio;
              p.sigma_LS = sigma_ls;
              p.additive = additive;
-             p.alpha = {alpha, alpha, alpha};
+             if (py::isinstance<py::float_>(alpha) || py::isinstance<py::int_>(alpha)) {
+               const double a = alpha.cast<double>();
+               p.alpha = {a, a, a};
+             } else {
+               p.alpha = alpha.cast<std::array<double, 3>>();  // (SS, LS, LL)
+             }
              p.gamma = gamma;
              p.bath_temperature = Tb;
              p.bath_interval = dt;
              p.elastic_threshold = elastic_threshold;
+             p.delta = delta;
              p.validate();
+             p.check_bath_interval(allow_large_dt);  // the CLI's --allow-large-dt
              return p;
            }),
            py::arg("q") = 0.476, py::arg("mass_ratio") = py::none(), py::arg("sigma_ls") = py::none(),
            py::arg("additive") = false, py::arg("alpha") = 0.94, py::arg("gamma") = 1.0, py::arg("Tb") = 25.0,
-           py::arg("dt") = 0.01, py::arg("elastic_threshold") = 1e-7)
+           py::arg("dt") = 0.01, py::arg("elastic_threshold") = 1e-7, py::arg("delta") = 0.0,
+           py::arg("allow_large_dt") = false,
+           "alpha: one restitution or (SS, LS, LL); delta: the Delta model (docs/kinetic-theory.md Eq. 40); "
+           "gamma dt > 0.01 biases the bath and is refused unless allow_large_dt (docs/sampler.md §3)")
       .def_readwrite("alpha", &sim::ModelParameters::alpha)
       .def_readwrite("gamma", &sim::ModelParameters::gamma)
       .def_readwrite("bath_temperature", &sim::ModelParameters::bath_temperature)
       .def_readwrite("bath_interval", &sim::ModelParameters::bath_interval)
+      .def_readwrite("delta", &sim::ModelParameters::delta)
       .def("mass", &sim::ModelParameters::mass)
       .def("diameter", &sim::ModelParameters::diameter)
       .def("contact_distance", &sim::ModelParameters::contact_distance);

@@ -185,7 +185,7 @@ def test_list_shell_is_a_speed_knob_not_physics():
 
 
 def test_sampler_checkpoint_resume_and_chi_table_file(tmp_path):
-    m = g.ModelParameters(alpha=0.9, Tb=10.0, dt=0.02)
+    m = g.ModelParameters(alpha=0.9, Tb=10.0, dt=0.02, allow_large_dt=True)  # a coarse bath: only the resume is tested
     c = g.make_fluid(m, 300, 0.5, temperature=10.0, seed=8)
     ckpt = str(tmp_path / "run.ckpt")
     opts = g.SampleOptions(equilibrate=0.5, time=2.0, sample_interval=0.1, blocks=4, checkpoint_every=0.8,
@@ -469,3 +469,18 @@ def test_dsmc_matches_the_cli_bit_for_bit(tmp_path):
     assert "DsmcResult" in repr(r) and r.units("T_S") == "energy"
     with pytest.raises(ValueError, match="phi"):
         g.DsmcOptions(phi=1.5)
+
+
+def test_model_parameters_refuse_what_the_cli_refuses():
+    # The physics checks live in sim::ModelParameters, not in the CLI: Python gets the same ones.
+    with pytest.raises(ValueError, match=r"dt = 0\.5.*biases the bath"):
+        g.ModelParameters(gamma=1.0, dt=0.5)
+    assert g.ModelParameters(gamma=1.0, dt=0.5, allow_large_dt=True).bath_interval == 0.5
+    assert g.ModelParameters(alpha=1.0, gamma=1.0, dt=0.5).bath_interval == 0.5  # elastic: exact for any dt
+    with pytest.raises(ValueError, match="delta = 0.1.*grow without bound"):
+        g.ModelParameters(alpha=1.0, gamma=0.0, delta=0.1)
+    m = g.ModelParameters(alpha=(0.9, 0.8, 0.7), gamma=0.0, delta=0.1)  # a Delta-driven gas: fine
+    assert m.alpha == [0.9, 0.8, 0.7] and m.delta == 0.1
+    for flags in (["--dt", "0.5"], ["--alpha", "1", "--gamma", "0", "--driving", "delta", "--delta", "0.1"]):
+        p = subprocess.run([CLI, "sample", "--N", "10", *flags], capture_output=True, text=True)
+        assert p.returncode == 2 and ("biases the bath" in p.stderr or "grow without bound" in p.stderr), p.stderr

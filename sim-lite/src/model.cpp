@@ -30,6 +30,22 @@ void ModelParameters::validate() const {
     throw ParameterError("Tb", bath_temperature, "[1e-100, 1e100] for the sampler (units of epsilon)");
   require_parameter(bath_interval > 0, "dt", bath_interval, "(0, inf)");
   require_parameter(elastic_threshold >= 0 && elastic_threshold < 1, "elastic-threshold", elastic_threshold, "[0, 1)");
+  if (delta > 0 && gamma == 0 && alpha[0] == 1 && alpha[1] == 1 && alpha[2] == 1)
+    throw ParameterError("delta", delta,
+                         "(0 with alpha = 1 and gamma = 0: every collision injects energy and nothing removes it, the "
+                         "temperatures grow without bound; give some alpha < 1 or a bath)");
+}
+
+void ModelParameters::check_bath_interval(bool allow_large) const {
+  // The kicks discretise the bath: splitting them from dissipative collisions biases T by
+  // O(gamma dt) (docs/sampler.md §3). Elastic collisions conserve what the bath equilibrates:
+  // T_S = T_L = T_b for any dt, so nothing to refuse there.
+  const bool dissipative = alpha[0] < 1 || alpha[1] < 1 || alpha[2] < 1 || delta > 0;
+  if (dissipative && gamma * bath_interval > 0.01 && !allow_large)
+    throw ParameterError("dt", bath_interval,
+                         "(0, 0.01/gamma] = (0, " + format_number(0.01 / gamma) +
+                             "]: gamma dt beyond 0.01 biases the bath (docs/sampler.md §3); pass --allow-large-dt "
+                             "(Python: allow_large_dt=True) to run anyway");
 }
 
 double ModelParameters::max_contact_distance() const {

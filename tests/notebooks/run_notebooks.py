@@ -39,6 +39,15 @@ def render(book, name, figure_paths):
     return stem + ".md", "\n".join(lines) + "\n"
 os.makedirs(figures, exist_ok=True)
 os.environ["GRANMIX_FIGURES"] = figures
+# Byte-stable figures: matplotlib writes no date into SVG/PDF under SOURCE_DATE_EPOCH and
+# derives the SVG's element ids from svg.hashsalt instead of a random UUID, so a re-rendering
+# changes a figure's file only when the figure changes.
+os.environ["SOURCE_DATE_EPOCH"] = "0"
+mplconfig = os.path.join(figures, ".mplconfig")
+os.makedirs(mplconfig, exist_ok=True)
+with open(os.path.join(mplconfig, "matplotlibrc"), "w") as rc:
+    rc.write("svg.hashsalt : granmix\n")
+os.environ["MPLCONFIGDIR"] = mplconfig
 # The kernels run in the figure directory: a relative PYTHONPATH (build/python) must not break them.
 os.environ["PYTHONPATH"] = os.pathsep.join(os.path.abspath(p) for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p)
 # Every file granmix writes from the notebooks is listed (core/src/files.cpp's test hook) and

@@ -44,6 +44,11 @@ struct ModelParameters {
   // The shared part (q, mass ratio, sigma_LS, alpha, gamma, T_b) is validated by
   // granmix::Mixture / Restitution / Driving; the rest here. Throws ParameterError.
   void validate() const;
+  // gamma dt <= 0.01 when the collisions dissipate (some alpha < 1, or Delta > 0): there the
+  // kicks' bias on T is negligible (docs/sampler.md §3); at alpha = 1 any dt is exact. Throws
+  // ParameterError naming dt unless `allow_large`. Not part of validate(): a checkpoint of a
+  // run that was allowed a large dt must still restore.
+  void check_bath_interval(bool allow_large = false) const;
   granmix::Mixture mixture() const;  // x_S is the configuration's, not the model's: 0.5 here
   granmix::Restitution restitution() const { return {alpha[0], alpha[1], alpha[2]}; }
   granmix::Driving driving() const { return {granmix::DrivingModel::langevin, gamma, bath_temperature, delta}; }
