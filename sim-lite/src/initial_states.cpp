@@ -128,6 +128,7 @@ Configuration make_fluid(const ModelParameters& model, const FluidOptions& o, do
   ModelParameters grow = model;
   grow.alpha = {1.0, 1.0, 1.0};
   grow.gamma = 0.0;
+  grow.delta = 0.0;  // the growth is elastic: no Delta injection either
   grow.bath_temperature = 1.0;
   Simulation sim(grow, c, seed, scale0);
   sim.set_collision_rate_limit(1e5);
