@@ -55,6 +55,7 @@ void DsmcOptions::validate() const {
   for (int p = 0; p < 3; ++p)
     require_parameter(std::isfinite(chi[p]) && chi[p] >= 0.0 && chi[p] <= 1e6, names[p], chi[p], "[0, 1e6]");
   require_parameter(particles >= 2 && particles <= 100000000ULL, "N", static_cast<double>(particles), "[2, 1e8]");
+  granmix::species_counts(mixture.small_fraction, particles);  // both species present
   require_parameter(std::isfinite(time_step_factor) && time_step_factor > 0.0 && time_step_factor <= 0.5, "dt-factor",
                     time_step_factor, "(0, 0.5]");
   require_parameter(std::isfinite(equilibrate) && equilibrate >= 0.0 && equilibrate <= 1e9, "equilibrate", equilibrate,
@@ -135,7 +136,7 @@ struct Dsmc::State {
   void setup() {
     const Mixture& m = options.mixture;
     const std::uint64_t total = options.particles;
-    N[0] = static_cast<std::uint64_t>(std::llround(m.small_fraction * static_cast<double>(total)));
+    N[0] = granmix::species_counts(m.small_fraction, total)[kSmall];
     N[1] = total - N[0];
     for (int s = 0; s < 2; ++s) mass[s] = m.mass(s);
     const double n = m.number_density(options.area_fraction);

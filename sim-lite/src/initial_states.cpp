@@ -63,12 +63,11 @@ Configuration make_fluid(const ModelParameters& model, const FluidOptions& o, do
                          std::uint64_t seed) {
   model.validate();
   check_count(o.N);
-  if (!(o.small_fraction >= 0 && o.small_fraction <= 1)) throw ParameterError("xs", o.small_fraction, "[0, 1]");
   if (!(o.aspect > 0)) throw ParameterError("aspect", o.aspect, "(0, inf)");
   // The densest binary disk fluid reachable by compression is ~0.82-0.84 (jamming).
   if (!(o.area_fraction > 0 && o.area_fraction <= 0.82))
     throw ParameterError("phi", o.area_fraction, "(0, 0.82] for --init fluid (random close packing ~0.84)");
-  const size_t NS = static_cast<size_t>(std::llround(o.small_fraction * static_cast<double>(o.N)));
+  const size_t NS = granmix::species_counts(o.small_fraction, o.N)[kSmall];
   Configuration c;
   const double area = static_cast<double>(o.N) * mean_disk_area(model, static_cast<double>(NS) / o.N) / o.area_fraction;
   c.Ly = std::sqrt(area / o.aspect);
@@ -256,7 +255,7 @@ Configuration make_hex_patches(const ModelParameters& model, const FluidOptions&
                                std::uint64_t seed) {
   model.validate();
   check_count(o.N);
-  const size_t NS = static_cast<size_t>(std::llround(o.small_fraction * static_cast<double>(o.N)));
+  const size_t NS = granmix::species_counts(o.small_fraction, o.N)[kSmall];
   const size_t NL = o.N - NS;
   const double area = static_cast<double>(o.N) * mean_disk_area(model, static_cast<double>(NS) / o.N) / o.area_fraction;
   Configuration c;

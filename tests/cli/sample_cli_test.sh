@@ -14,6 +14,12 @@ expect_error "--Tb = 0" "${s[@]}" --N 200 --phi 0.3 --Tb 0
 expect_error "--dt = 0 is outside the allowed range (0, inf)" "${s[@]}" --N 200 --phi 0.3 --dt 0
 expect_error "--init = crystal" "${s[@]}" --N 200 --phi 0.3 --init crystal
 expect_error "--xs = 0.3 is outside the allowed range {0.5} for --init s1" "${s[@]}" --N 200 --phi 0.8 --init s1 --xs 0.3
+# A species without disks would be reported as T = 0, chi = 0: refused, naming the range.
+expect_error "--xs = 0 is outside the allowed range [0.0025, 0.9975) for N = 200: round(x_S N) leaves no small disk" "${s[@]}" --N 200 --phi 0.3 --xs 0
+expect_error "--xs = 0.999 is outside the allowed range [0.0025, 0.9975) for N = 200: round(x_S N) leaves no large disk" "${s[@]}" --N 200 --phi 0.3 --xs 0.999
+expect_error "--xs = 1 is outside the allowed range [2.5e-05, 0.999975) for N = 20000" dsmc --xs 1 --chi 1,1,1
+"$granmix" "${s[@]}" --N 200 --phi 0.3 --xs 0.005 > "$tmp/tracer.json" || { echo "FAIL: a one-tracer run (N_S = 1)"; failures=$((failures+1)); }
+grep -q '"N_S": 1,' "$tmp/tracer.json" || { echo "FAIL: the tracer run has N_S = 1"; failures=$((failures+1)); }
 expect_error "--format = xml" "${s[@]}" --N 200 --phi 0.3 --format xml
 expect_error "--blocks" "${s[@]}" --N 200 --phi 0.3 --blocks 1
 printf 'phi = 0.3\nN = 200\ntemperature = 3\n' > "$tmp/bad.toml"

@@ -97,3 +97,13 @@ TEST_CASE("S1 geometry: one L and one S per cell, close packing where a pair tou
   m.size_ratio = 0.5;  // sqrt(2) sqrt(1/2) = 1: both at once
   CHECK(s1_close_packing(m).limiting_pair == "LL+LS");
 }
+
+TEST_CASE("species_counts: round(x_S N), and both species present", "[core][model]") {
+  CHECK(granmix::species_counts(0.5, 200) == std::array<std::size_t, 2>{100, 100});
+  CHECK(granmix::species_counts(0.0025, 200)[0] == 1);  // a single tracer
+  CHECK_THROWS_WITH(granmix::species_counts(0.0, 200), Catch::Contains("xs = 0") && Catch::Contains("[0.0025, 0.9975)") &&
+                                                           Catch::Contains("no small disk"));
+  CHECK_THROWS_WITH(granmix::species_counts(1.0, 200), Catch::Contains("no large disk"));
+  CHECK_THROWS_AS(granmix::species_counts(0.002, 200), granmix::ParameterError);  // round(0.4) = 0
+  CHECK_THROWS_AS(granmix::species_counts(1.5, 200), granmix::ParameterError);
+}

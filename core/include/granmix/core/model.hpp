@@ -3,6 +3,8 @@
 // binary mixture of inelastic hard disks, small (S) and large (L), driven by a bath.
 // Units: sigma_L = m_L = 1 and an energy unit epsilon (temperatures are energies, k_B = 1).
 // Validated here once; theory and sim-lite add only what is their own.
+#include <array>
+#include <cstddef>
 #include <optional>
 #include <string>
 
@@ -86,5 +88,11 @@ struct S1ClosePacking {
   std::string limiting_pair;    // "LL", "LS" or "LL+LS" (both touch)
 };
 S1ClosePacking s1_close_packing(const Mixture& mixture);
+
+// The particle numbers of a simulation of N disks: N_S = round(x_S N), N_L = N - N_S (the
+// sampler's and the DSMC's rule). Throws ParameterError naming xs when a species would have
+// no particle: its T_i and chi_ij could not be measured, and a 0 would read as a result.
+// (The theory's x_S -> 0 is the tracer limit; a simulation of it needs N_S >= 1.)
+std::array<std::size_t, 2> species_counts(double small_fraction, std::size_t N);
 
 }  // namespace granmix
