@@ -2,6 +2,7 @@
 // (docs/kinetic-theory.md Eq. 14) over one phi or a phi range.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -56,6 +57,7 @@ nlohmann::json row_json(const theory::PredictedPoint& p) {
                       {"collision_frequency", freq},
                       {"energy_loss_per_collision", loss},
                       {"cooling_rate", {{"S", p.cooling_rate[0]}, {"L", p.cooling_rate[1]}}}};
+  if (!p.chi_warning.empty()) j["chi_warning"] = p.chi_warning;
   if (p.sonine) {
     const auto& z = *p.sonine;
     j.update({{"a2_S", z.cumulants[0]},
@@ -72,8 +74,27 @@ nlohmann::json row_json(const theory::PredictedPoint& p) {
 }
 
 nlohmann::json phase_json(const theory::PhaseTemperatures& p) {
-  return {{"phi", p.phi},       {"T_S", p.T_S},       {"T_L", p.T_L},       {"T", p.T},
-          {"chi_SS", p.chi.SS}, {"chi_LS", p.chi.LS}, {"chi_LL", p.chi.LL}, {"chi_model", p.chi_model}};
+  nlohmann::json j = {{"phi", p.phi},       {"T_S", p.T_S},       {"T_L", p.T_L},       {"T", p.T},
+                      {"chi_SS", p.chi.SS}, {"chi_LS", p.chi.LS}, {"chi_LL", p.chi.LL}, {"chi_model", p.chi_model}};
+  if (!p.chi_warning.empty()) j["chi_warning"] = p.chi_warning;
+  return j;
+}
+
+// Says loudly where a chi model is used outside what it was validated for: one stderr line per
+// distinct caveat, naming the model and the phi it concerns (ContactValueModel::caveat).
+void warn_chi_caveats(const std::string& model, const std::vector<std::pair<double, std::string>>& caveats) {
+  std::vector<std::pair<std::string, std::vector<double>>> groups;
+  for (const auto& [phi, text] : caveats) {
+    if (text.empty()) continue;
+    auto g = std::find_if(groups.begin(), groups.end(), [&](const auto& x) { return x.first == text; });
+    if (g == groups.end()) groups.push_back({text, {phi}});
+    else g->second.push_back(phi);
+  }
+  for (const auto& [text, phis] : groups) {
+    std::string where = fmt::format("phi = {:.6g}", phis.front());
+    if (phis.size() > 1) where += fmt::format(" .. {:.6g} ({} points)", phis.back(), phis.size());
+    std::cerr << "granmix predict: warning: chi model '" << model << "' at " << where << ": " << text << '\n';
+  }
 }
 
 // predict --coexistence PHI_LIQ,PHI_SOL: the fluid model at phi_liq, the S1 model at
@@ -98,6 +119,8 @@ int run_coexistence(const PredictFlags& f, const theory::Mixture& mixture, const
     s1 = source.make_model(&s1_name, mixture, restitution);
   }
   const auto c = theory::predict_coexistence(mixture, restitution, driving, v[0], v[1], *fluid, *s1, options);
+  warn_chi_caveats(c.liquid.chi_model, {{c.liquid.phi, c.liquid.chi_warning}});
+  warn_chi_caveats(c.crystal.chi_model, {{c.crystal.phi, c.crystal.chi_warning}});
   nlohmann::json parameters = f.model.to_json();
   f.chi.record(parameters);
   parameters["coexistence"] = f.coexistence;
@@ -175,10 +198,10 @@ int run_predict(PredictFlags f) {
   if (model_from_table) parameters["model_from_table"] = f.chi.chi_table;
   parameters["chi_model"] = chi_model->name();
   if (!chi_model->validity().empty()) parameters["chi_validity"] = chi_model->validity();
-  if (chi_description == "jenkins-mancini" && mixture.contact_rule != theory::ContactRule::additive) {
-    parameters["chi_warning"] = "jenkins-mancini is a model of additive mixtures, evaluated with additive sigma_ij; "
-                                "use --chi-model lens for this non-additive mixture";
-    std::cerr << "granmix predict: warning: " << parameters["chi_warning"].get<std::string>() << '\n';
+  {
+    std::vector<std::pair<double, std::string>> caveats;
+    for (const auto& r : rows) caveats.emplace_back(r.phi, r.chi_warning);
+    warn_chi_caveats(chi_model->name(), caveats);
   }
   const nlohmann::json prov = provenance("predict", parameters);
 

@@ -196,7 +196,10 @@ int run_sample(SampleFlags f) {
   const std::string chi_rows =
       chi_table_preamble(run_record["provenance"]) + chi_table_header() + chi_table_row(branch, r);
   if (!out_dir.empty()) {
-    write_text(out_dir / "chi_table.csv", chi_rows);
+    // A chi table feeds the binary theory: a one-component run has no row for it.
+    if (r.N_S > 0 && r.N_L > 0) write_text(out_dir / "chi_table.csv", chi_rows);
+    else std::cerr << "granmix sample: note: one component (x_S = " << (r.N_S == 0 ? "0" : "1")
+                   << "): no chi_table.csv (its chi_ij of the absent species do not exist)\n";
     std::ostringstream ts;
     ts << "t,T_S,T_L,T,q4,F_S1,T_S_time_average,T_L_time_average\n";
     for (const auto& row : r.series)

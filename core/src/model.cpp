@@ -111,12 +111,13 @@ S1ClosePacking s1_close_packing(const Mixture& m) {
 std::array<std::size_t, 2> species_counts(double small_fraction, std::size_t N) {
   if (!(small_fraction >= 0 && small_fraction <= 1)) throw ParameterError("xs", small_fraction, "[0, 1]");
   const auto NS = static_cast<std::size_t>(std::llround(small_fraction * static_cast<double>(N)));
-  if (N >= 2 && (NS == 0 || NS >= N)) {
+  // x_S = 0 or 1 exactly: one component, asked for. Otherwise a mixture was asked for.
+  if (N >= 2 && small_fraction > 0 && small_fraction < 1 && (NS == 0 || NS >= N)) {
     const double n = static_cast<double>(N);
     throw ParameterError("xs", small_fraction,
-                         "[" + format_number(0.5 / n) + ", " + format_number(1 - 0.5 / n) + ") for N = " +
+                         "{0, 1} (one component) or [" + format_number(0.5 / n) + ", " + format_number(1 - 0.5 / n) + ") for N = " +
                              format_number(n) + ": round(x_S N) leaves no " + (NS == 0 ? "small" : "large") +
-                             " disk, whose T and chi would read as 0 (a tracer needs N_S >= 1; one component: q = 1)");
+                             " disk (a tracer needs N_S >= 1)");
   }
   return {NS, N - NS};
 }

@@ -284,6 +284,8 @@ PYBIND11_MODULE(_granmix, m) {
       .def_readonly("T_L", &PhaseTemperatures::T_L)
       .def_readonly("T", &PhaseTemperatures::T)
       .def_readonly("chi_model", &PhaseTemperatures::chi_model)
+      .def_readonly("chi_warning", &PhaseTemperatures::chi_warning,
+                    "where the chi model was not validated for this phase's phi and mixture (\"\" where it was)")
       .def("__repr__", [](const PhaseTemperatures& p) {
         return "<granmix.PhaseTemperatures phi = " + format_number(p.phi) + ": T_S = " + format_number(p.T_S) +
                ", T_L = " + format_number(p.T_L) + ", T = " + format_number(p.T) + " (" + p.chi_model + ")>";
@@ -311,6 +313,8 @@ PYBIND11_MODULE(_granmix, m) {
   py::class_<PredictedPoint>(m, "PredictedPoint", "one area fraction of a Prediction")
       .def_readonly("phi", &PredictedPoint::phi)
       .def_readonly("chi", &PredictedPoint::chi, "chi_ij used (collision route, dimensionless)")
+      .def_readonly("chi_warning", &PredictedPoint::chi_warning,
+                    "where the chi model was not validated for this phi and mixture (\"\" where it was)")
       .def_readonly("maxwellian", &PredictedPoint::maxwellian, "the zeroth-order solve (Eq. 14)")
       .def_readonly("sonine", &PredictedPoint::sonine, "the Sonine solve (Eqs. 34-35), or None")
       .def_property_readonly("T_S", &PredictedPoint::T_S, "T_S (energy units; Sonine's when computed)")
@@ -327,6 +331,14 @@ PYBIND11_MODULE(_granmix, m) {
   py::class_<Prediction>(m, "Prediction",
                          "T_S, T_L over area fractions (granmix.predict): NumPy arrays, one entry per phi given")
       .def_property_readonly("phi", [](const Prediction& p) { return per_point(p, [](const PredictedPoint& q) { return q.phi; }); })
+      .def_property_readonly(
+          "chi_warnings",
+          [](const Prediction& p) {
+            std::vector<std::string> w;
+            for (const auto& q : p.points) w.push_back(q.chi_warning);
+            return w;
+          },
+          "per point, where the chi model was not validated (\"\" where it was); granmix predict prints them")
       .def_property_readonly("T_S", [](const Prediction& p) { return per_point(p, [](const PredictedPoint& q) { return q.T_S(); }); },
                              "energy units (Sonine's with sonine=True)")
       .def_property_readonly("T_L", [](const Prediction& p) { return per_point(p, [](const PredictedPoint& q) { return q.T_L(); }); })

@@ -484,3 +484,12 @@ def test_model_parameters_refuse_what_the_cli_refuses():
     for flags in (["--dt", "0.5"], ["--alpha", "1", "--gamma", "0", "--driving", "delta", "--delta", "0.1"]):
         p = subprocess.run([CLI, "sample", "--N", "10", *flags], capture_output=True, text=True)
         assert p.returncode == 2 and ("biases the bath" in p.stderr or "grow without bound" in p.stderr), p.stderr
+
+
+def test_prediction_says_where_the_chi_model_was_not_validated():
+    mix = g.Mixture(q=0.476, xs=0.5)
+    p = g.predict(mix, [0.5, 0.8], g.Restitution(0.94), g.Driving(gamma=1, Tb=25))
+    assert p.chi_warnings[0] == "" and "phi > 0.65" in p.chi_warnings[1]
+    assert p.points[1].chi_warning == p.chi_warnings[1] and "1 point(s)" in repr(p)
+    c = g.predict_coexistence(mix, g.Restitution(0.94), g.Driving(gamma=1, Tb=34.175), 0.8125, 0.857)
+    assert "phi > 0.65" in c.liquid.chi_warning and c.crystal.chi_warning == ""

@@ -380,16 +380,6 @@ Sampler::Sampler(Sampler&&) noexcept = default;
 Sampler::Sampler(Simulation simulation, const SampleOptions& options)
     : state_(std::make_unique<State>(std::move(simulation), options)) {
   options.validate();
-  {
-    // A binary-mixture sampler: a species without particles has no T_i or chi_ij to measure,
-    // and a 0 would read as a result (core/model.hpp, species_counts).
-    const Configuration& c = state_->sim.configuration();
-    const std::size_t NS = c.count(kSmall), N = c.size();
-    if (NS == 0 || NS == N)
-      throw ParameterError("xs", static_cast<double>(NS) / static_cast<double>(N),
-                           "(0, 1) for the sampler: the configuration has no " + std::string(NS == 0 ? "small" : "large") +
-                               " disks, whose T and chi would read as 0 (one component: q = 1 with both labels)");
-  }
   // A derived bound (docs/sampler.md §4): the run must end. Every disk crosses about one
   // diameter per thermal time, so N (equilibrate + time) sqrt(T/m_L) / sigma_L is a lower
   // bound on its events; more than 1e13 (weeks at 1e7 events/s) is a mistake in the units.

@@ -70,5 +70,19 @@ tmp=$(mktemp -d)
 [ "$(ls "$tmp" | wc -l)" -eq 1 ] || { echo "FAIL: temporary files left in $tmp"; failures=$((failures+1)); }
 rm -rf "$tmp"
 
+# A chi model used beyond its validation says so: on stderr (once per caveat) and per point.
+warn_dir=$(mktemp -d)
+"$granmix" predict --phi-range 0.5:0.8:4 > "$warn_dir/out.json" 2> "$warn_dir/err.txt" || failures=$((failures+1))
+grep -q "warning: chi model 'lens' at phi = 0.7 .. 0.8 (2 points): phi > 0.65" "$warn_dir/err.txt" ||
+  { echo "FAIL: no lens warning beyond 0.65: $(cat "$warn_dir/err.txt")"; failures=$((failures+1)); }
+/usr/bin/python3 -c "
+import json, sys
+rows = json.load(open(sys.argv[1]))
+sys.exit(0 if [('chi_warning' in r) for r in rows] == [False, False, True, True] else 1)" "$warn_dir/out.json" ||
+  { echo "FAIL: chi_warning on the points beyond 0.65 only"; failures=$((failures+1)); }
+"$granmix" predict --phi 0.5 > /dev/null 2> "$warn_dir/err.txt"
+[ ! -s "$warn_dir/err.txt" ] || { echo "FAIL: a warning inside the validated range: $(cat "$warn_dir/err.txt")"; failures=$((failures+1)); }
+rm -rf "$warn_dir"
+
 echo "$failures failures"
 [ "$failures" -eq 0 ]

@@ -14,12 +14,25 @@ expect_error "--Tb = 0" "${s[@]}" --N 200 --phi 0.3 --Tb 0
 expect_error "--dt = 0 is outside the allowed range (0, inf)" "${s[@]}" --N 200 --phi 0.3 --dt 0
 expect_error "--init = crystal" "${s[@]}" --N 200 --phi 0.3 --init crystal
 expect_error "--xs = 0.3 is outside the allowed range {0.5} for --init s1" "${s[@]}" --N 200 --phi 0.8 --init s1 --xs 0.3
-# A species without disks would be reported as T = 0, chi = 0: refused, naming the range.
-expect_error "--xs = 0 is outside the allowed range [0.0025, 0.9975) for N = 200: round(x_S N) leaves no small disk" "${s[@]}" --N 200 --phi 0.3 --xs 0
-expect_error "--xs = 0.999 is outside the allowed range [0.0025, 0.9975) for N = 200: round(x_S N) leaves no large disk" "${s[@]}" --N 200 --phi 0.3 --xs 0.999
-expect_error "--xs = 1 is outside the allowed range [2.5e-05, 0.999975) for N = 20000" dsmc --xs 1 --chi 1,1,1
+# x_S = 0 or 1 is one component: the absent species' numbers are left out, not reported as 0;
+# an x_S that rounds a species away (x_S N < 1/2) asked for a mixture and is refused.
+expect_error "--xs = 0.001 is outside the allowed range {0, 1} (one component) or [0.0025, 0.9975) for N = 200: round(x_S N) leaves no small disk" "${s[@]}" --N 200 --phi 0.3 --xs 0.001
+expect_error "--xs = 0.999 is outside the allowed range {0, 1} (one component) or [0.0025, 0.9975) for N = 200: round(x_S N) leaves no large disk" "${s[@]}" --N 200 --phi 0.3 --xs 0.999
+expect_error "--xs = 0.99999 is outside the allowed range {0, 1} (one component) or [2.5e-05, 0.999975) for N = 20000" dsmc --xs 0.99999 --chi 1,1,1
+expect_error "--xs = 0 is outside the allowed range (0, 1) for a scan" scan --xs 0 --phi 0.3 --N 200 --out "$tmp/one.csv"
 "$granmix" "${s[@]}" --N 200 --phi 0.3 --xs 0.005 > "$tmp/tracer.json" || { echo "FAIL: a one-tracer run (N_S = 1)"; failures=$((failures+1)); }
 grep -q '"N_S": 1,' "$tmp/tracer.json" || { echo "FAIL: the tracer run has N_S = 1"; failures=$((failures+1)); }
+"$granmix" "${s[@]}" --N 200 --phi 0.3 --xs 0 --out "$tmp/one" > "$tmp/one.json" 2> "$tmp/one.err" || { echo "FAIL: a one-component run"; failures=$((failures+1)); }
+/usr/bin/python3 - "$tmp/one.json" <<'PY' || { echo "FAIL: the one-component summary"; failures=$((failures+1)); }
+import json, sys
+j = json.load(open(sys.argv[1]))
+absent = [k for k in j if k.startswith(("T_S", "chi_SS", "chi_LS", "a2_S", "kurtosis_S"))]
+ok = (j["absent_species"] == "S" and not absent and "T_L" in j and "chi_LL" in j and
+      set(j["collision_frequency"]) == {"LL"} and "T_S" not in j["timeseries"])
+print("" if ok else f"one-component summary: absent keys {absent}, {j.get('absent_species')}")
+sys.exit(0 if ok else 1)
+PY
+[ ! -e "$tmp/one/chi_table.csv" ] && grep -q "no chi_table.csv" "$tmp/one.err" || { echo "FAIL: a one-component run wrote a chi table"; failures=$((failures+1)); }
 expect_error "--format = xml" "${s[@]}" --N 200 --phi 0.3 --format xml
 expect_error "--blocks" "${s[@]}" --N 200 --phi 0.3 --blocks 1
 printf 'phi = 0.3\nN = 200\ntemperature = 3\n' > "$tmp/bad.toml"

@@ -101,9 +101,11 @@ TEST_CASE("S1 geometry: one L and one S per cell, close packing where a pair tou
 TEST_CASE("species_counts: round(x_S N), and both species present", "[core][model]") {
   CHECK(granmix::species_counts(0.5, 200) == std::array<std::size_t, 2>{100, 100});
   CHECK(granmix::species_counts(0.0025, 200)[0] == 1);  // a single tracer
-  CHECK_THROWS_WITH(granmix::species_counts(0.0, 200), Catch::Contains("xs = 0") && Catch::Contains("[0.0025, 0.9975)") &&
-                                                           Catch::Contains("no small disk"));
-  CHECK_THROWS_WITH(granmix::species_counts(1.0, 200), Catch::Contains("no large disk"));
+  CHECK(granmix::species_counts(0.0, 200) == std::array<std::size_t, 2>{0, 200});  // one component, asked for
+  CHECK(granmix::species_counts(1.0, 200) == std::array<std::size_t, 2>{200, 0});
+  CHECK_THROWS_WITH(granmix::species_counts(0.001, 200), Catch::Contains("xs = 0.001") &&
+                                                            Catch::Contains("[0.0025, 0.9975)") && Catch::Contains("no small disk"));
+  CHECK_THROWS_WITH(granmix::species_counts(0.999, 200), Catch::Contains("no large disk"));
   CHECK_THROWS_AS(granmix::species_counts(0.002, 200), granmix::ParameterError);  // round(0.4) = 0
   CHECK_THROWS_AS(granmix::species_counts(1.5, 200), granmix::ParameterError);
 }

@@ -128,6 +128,9 @@ TEST_CASE("fluid chi models against the alpha = 1 reference table", "[chi][refer
         tolerance = tol;
         break;
       }
+    // The model's own caveat agrees with its claim: silent where the claim holds, speaking beyond.
+    INFO(claim.model << " " << p.name << " phi = " << p.phi << ": caveat '" << model->caveat(p.mixture, p.phi) << "'");
+    CHECK(model->caveat(p.mixture, p.phi).empty() == (tolerance >= 0));
     if (tolerance < 0) continue;
     const ContactValues v = model->evaluate(p.mixture, p.phi);
     const double predicted[3] = {v.SS, v.LS, v.LL};
@@ -210,4 +213,22 @@ TEST_CASE("S1 cell model's inelastic factor against held-out runs at the seed's 
     CHECK(std::abs(v.LS / r.at("chi_LS") - 1) < 0.03);
     CHECK(std::abs(v.LL / r.at("chi_LL") - 1) < 0.03);
   }
+}
+
+TEST_CASE("chi models name what lies outside their validation", "[chi][caveat]") {
+  Mixture seed;  // q = 0.476, x_S = 0.5, sigma_LS = sqrt(q)
+  const auto lens = make_chi_model("lens");
+  CHECK(lens->caveat(seed, 0.5).empty());
+  CHECK_THAT(lens->caveat(seed, 0.8), Catch::Contains("phi > 0.65") && Catch::Contains("25 % at 0.8"));
+  Mixture small = seed;
+  small.size_ratio = 0.2;
+  CHECK_THAT(lens->caveat(small, 0.3), Catch::Contains("q = 0.2 < 0.3"));
+  CHECK_THAT(make_chi_model("jenkins-mancini")->caveat(seed, 0.3), Catch::Contains("additive"));
+  CHECK_THAT(make_chi_model("henderson")->caveat(seed, 0.3), Catch::Contains("one-component"));
+  const auto s1 = make_s1_cell_chi(Restitution::uniform(0.94));
+  CHECK(s1->caveat(seed, 0.88).empty());
+  Mixture other = seed;
+  other.size_ratio = 0.4;
+  CHECK_THAT(s1->caveat(other, 0.88), Catch::Contains("q = 0.476 only"));
+  CHECK_THAT(make_s1_cell_chi(Restitution::uniform(0.7))->caveat(seed, 0.88), Catch::Contains("alpha = 0.7 < 0.85"));
 }

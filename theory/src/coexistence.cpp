@@ -13,6 +13,7 @@ PhaseTemperatures phase_temperatures(const Mixture& mixture, const Restitution& 
   PhaseTemperatures p;
   p.phi = phi;
   p.chi = model.evaluate(mixture, phi);
+  p.chi_warning = model.caveat(mixture, phi);
   p.chi_model = model.name();
   const EnergyBalance balance(mixture, phi, restitution, driving, p.chi);
   std::string reason;

@@ -105,6 +105,23 @@ class ConstantChi final : public ContactValueModel {
   ContactValues values_;
 };
 
+// The mixtures of the alpha = 1 reference table (tests/data/reference_chi): q in [0.3, 1],
+// x_S in [0.25, 0.75], sigma_LS between sqrt(q) and (1 + q)/2. "" inside, else what is outside.
+std::string outside_reference_mixtures(const Mixture& m) {
+  const double q = m.size_ratio, s = m.contact_distance(kSmall, kLarge);
+  std::string out;
+  auto add = [&out](const std::string& what) { out += (out.empty() ? "" : ", ") + what; };
+  if (q < 0.3 - 1e-12) add("q = " + format_number(q) + " < 0.3");
+  if (m.small_fraction < 0.25 - 1e-12 || m.small_fraction > 0.75 + 1e-12)
+    add("x_S = " + format_number(m.small_fraction) + " outside [0.25, 0.75]");
+  if (s < std::sqrt(q) - 1e-12 || s > (1 + q) / 2 + 1e-12)
+    add("sigma_LS = " + format_number(s) + " outside [sqrt(q), (1 + q)/2]");
+  return out.empty() ? "" : "a mixture unlike the checked ones (" + out + ")";
+}
+std::string join_caveats(const std::string& a, const std::string& b) {
+  return a.empty() ? b : b.empty() ? a : a + "; " + b;
+}
+
 double henderson(double phi) { return (1.0 - 7.0 * phi / 16.0) / ((1.0 - phi) * (1.0 - phi)); }
 
 // Eq. (27): the lens fluid model. chi_ij = B_ij(phi) exp[e_ij phi^2/(1-phi)^p - h phi^3/(1-phi)^r],
@@ -119,6 +136,13 @@ class LensFluidChi final : public ContactValueModel {
            "3.5 % to 0.6, 5 % to 0.65; up to 9 % at 0.7 and 25 % at 0.8 (docs/kinetic-theory.md §4a)";
   }
   double max_area_fraction(const Mixture&) const override { return kFluidLimit; }
+  std::string caveat(const Mixture& m, double phi) const override {
+    const std::string far = phi > 0.65 + 1e-12 ? "phi > 0.65, beyond where it was checked within 5 % (it is up to 9 % "
+                                                 "off at 0.7 and 25 % at 0.8; measure chi there: granmix scan)"
+                                               : "";
+    const std::string other = outside_reference_mixtures(m);
+    return join_caveats(far, other.empty() ? "" : other + ": exact to second order, the higher orders untested");
+  }
 
  protected:
   ContactValues evaluate_unchecked(const Mixture& m, double phi) const override {
@@ -159,6 +183,14 @@ class HendersonChi final : public ContactValueModel {
            "2.5 % to 0.65 (the fluid orders above ~0.70)";
   }
   double max_area_fraction(const Mixture&) const override { return kFluidLimit; }
+  std::string caveat(const Mixture& m, double phi) const override {
+    return join_caveats(m.size_ratio < 1 ? "a one-component model applied to a mixture (q = " + format_number(m.size_ratio) +
+                                               "): chi_SS = chi_LS = chi_LL; use the default model (lens)"
+                                         : "",
+                        phi > 0.65 + 1e-12 ? "phi > 0.65, beyond where it was checked (one-component disks order "
+                                             "above ~0.70)"
+                                           : "");
+  }
 
  protected:
   ContactValues evaluate_unchecked(const Mixture&, double phi) const override {
@@ -175,6 +207,15 @@ class JenkinsManciniChi final : public ContactValueModel {
            "for phi <= 0.5 and 4 % to 0.7 (additive and one-component mixtures)";
   }
   double max_area_fraction(const Mixture&) const override { return kFluidLimit; }
+  std::string caveat(const Mixture& m, double phi) const override {
+    std::string c;
+    if (m.contact_rule != ContactRule::additive && m.size_ratio < 1)
+      c = "a model of additive mixtures, evaluated with additive sigma_ij for this non-additive one (13 % too "
+          "steep in chi_SS at first order; use --chi-model lens)";
+    else if (const std::string other = outside_reference_mixtures(m); !other.empty())
+      c = other;
+    return join_caveats(c, phi > 0.7 + 1e-12 ? "phi > 0.7, beyond where it was checked within 4 %" : "");
+  }
 
  protected:
   ContactValues evaluate_unchecked(const Mixture& m, double phi) const override {
@@ -212,6 +253,18 @@ class S1CellChi final : public ContactValueModel {
   }
   double min_area_fraction(const Mixture&) const override { return kS1MinPhi; }
   double max_area_fraction(const Mixture& m) const override { return s1_close_packing(m).area_fraction; }
+  std::string caveat(const Mixture& m, double phi) const override {
+    std::string c;
+    if (std::abs(m.size_ratio - 0.476) > 1e-9) c = "its prefactor was fitted and checked at q = 0.476 only";
+    if (std::abs(m.contact_distance(kSmall, kLarge) - std::sqrt(m.size_ratio)) > 1e-12)
+      c = join_caveats(c, "checked with sigma_LS = sqrt(q) only");
+    if (phi > 0.93 + 1e-12) c = join_caveats(c, "phi > 0.93, beyond the densest crystal checked");
+    const double alpha_min = std::min(restitution_.LS, restitution_.LL);
+    if (alpha_min < 0.85 - 1e-12)
+      c = join_caveats(c, "alpha = " + format_number(alpha_min) + " < 0.85, below the runs its inelastic factor was "
+                              "fitted to");
+    return c;
+  }
 
  protected:
   bool includes_min() const override { return true; }

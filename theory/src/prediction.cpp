@@ -29,6 +29,8 @@ std::string Prediction::BriefReport() const {
   out << "granmix prediction: " << report_word(termination) << ", " << points.size() << " points, chi model "
       << chi_model;
   if (failed_point) out << "; first failure " << points[*failed_point].BriefReport();
+  const auto warned = std::count_if(points.begin(), points.end(), [](const PredictedPoint& p) { return !p.chi_warning.empty(); });
+  if (warned > 0) out << "; " << warned << " point(s) where the chi model was not validated (chi_warning)";
   return out.str();
 }
 
@@ -70,6 +72,7 @@ Prediction predict_temperatures(const Mixture& mixture, const Restitution& resti
     PredictedPoint p;
     p.phi = phi;
     p.chi = chi.evaluate(mixture, phi);
+    p.chi_warning = chi.caveat(mixture, phi);
     const EnergyBalance balance(mixture, phi, restitution, driving, p.chi);
     if (!balance.has_steady_state(&reason)) throw NoSolution(reason);
     p.maxwellian = solver->solve(balance, options.solver);

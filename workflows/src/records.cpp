@@ -5,6 +5,29 @@
 
 namespace granmix::workflows {
 
+namespace {
+// A one-component run (x_S = 0 or 1, core::species_counts) has nothing to say about the absent
+// species: its T, chi, moments and pair rates are dropped rather than reported as 0 (q4, q6 and
+// F_S1, large-disk order parameters, go with the large disks), and `absent_species` names it.
+void drop_absent_species(nlohmann::json& j, std::uint64_t N_S, std::uint64_t N_L) {
+  if (N_S > 0 && N_L > 0) return;
+  const char species = N_S == 0 ? 'S' : 'L';
+  const std::string X(1, species);
+  auto about_absent = [&](const std::string& key) {
+    if (key.rfind("T_" + X, 0) == 0 || key == "T_ratio" || key == "T_ratio_err" || key.rfind("kurtosis_" + X, 0) == 0 || key.rfind("a2_" + X, 0) == 0) return true;
+    if (key.rfind("chi_", 0) == 0 && key.size() >= 6 && (key[4] == species || key[5] == species)) return true;
+    return species == 'L' && (key.rfind("q4", 0) == 0 || key.rfind("q6", 0) == 0 || key.rfind("F_S1", 0) == 0);
+  };
+  for (auto it = j.begin(); it != j.end();) it = about_absent(it.key()) ? j.erase(it) : std::next(it);
+  for (const char* rates : {"collision_frequency", "energy_loss_per_collision"})
+    if (j.contains(rates))
+      for (const char* pair : {"SS", "SL", "LS", "LL"})
+        if (std::string(pair).find(species) != std::string::npos) j[rates].erase(pair);
+  if (j.contains("timeseries")) j["timeseries"].erase("T_" + X);
+  j["absent_species"] = X;
+}
+}  // namespace
+
 nlohmann::json per_ordered_pair(const std::array<Estimate, 4>& values) {
   const char* names[4] = {"SS", "SL", "LS", "LL"};
   nlohmann::json j = nlohmann::json::object();
@@ -87,6 +110,7 @@ nlohmann::json sample_summary(const sim::SampleResult& r, const sim::ModelParame
   j["production_wall_seconds"] = r.wall_seconds;
   j["blocks"] = r.blocks;
   j["samples_per_block"] = r.samples_per_block;
+  drop_absent_species(j, r.N_S, r.N_L);
   // Free cooling, a production still relaxing, a missed target.
   j["stationary"] = stationary(model);
   for (const auto& d : run_diagnostics(r, model)) j[d.key] = d.message;
@@ -107,6 +131,7 @@ nlohmann::json dsmc_summary(const sim::DsmcResult& r) {
   j["steps"] = r.steps;
   j["collisions"] = r.collisions;
   j["collisions_per_second"] = r.collisions_per_second;
+  drop_absent_species(j, r.N_S, r.N_L);
   return j;
 }
 

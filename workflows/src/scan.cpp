@@ -59,6 +59,10 @@ ScanSummary run_scan(const ScanSetup& setup, const std::vector<ScanPoint>& point
   options.validate();
   setup.model.validate();
   setup.sampling.validate();
+  // A scan's rows are chi tables for the binary theory: both species must be there.
+  if (!(setup.start.small_fraction > 0 && setup.start.small_fraction < 1))
+    throw ParameterError("xs", setup.start.small_fraction, "(0, 1) for a scan: its rows are chi_ij of both species");
+  granmix::species_counts(setup.start.small_fraction, setup.start.N);
   const auto identity = nlohmann::json::parse(setup.identity);  // a bad identity fails here, not in a worker
   (void)identity;
   ScanSummary summary;

@@ -90,8 +90,8 @@ struct S1ClosePacking {
 S1ClosePacking s1_close_packing(const Mixture& mixture);
 
 // The particle numbers of a simulation of N disks: N_S = round(x_S N), N_L = N - N_S (the
-// sampler's and the DSMC's rule). Throws ParameterError naming xs when a species would have
-// no particle: its T_i and chi_ij could not be measured, and a 0 would read as a result.
+// sampler's and the DSMC's rule). x_S = 0 or 1 exactly is one component; any other x_S asks
+// for a mixture, so a species rounded away (x_S N < 1/2) is a ParameterError naming xs.
 // (The theory's x_S -> 0 is the tracer limit; a simulation of it needs N_S >= 1.)
 std::array<std::size_t, 2> species_counts(double small_fraction, std::size_t N);
 

@@ -15,6 +15,7 @@ struct PhaseTemperatures {
   ContactValues chi;
   double T_S = 0, T_L = 0, T = 0;  // T = x_S T_S + x_L T_L
   std::string chi_model;           // name of the model that gave chi
+  std::string chi_warning;         // ContactValueModel::caveat there ("" where it was validated)
 };
 
 struct CoexistencePrediction {

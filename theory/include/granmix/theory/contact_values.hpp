@@ -24,6 +24,11 @@ class ContactValueModel {
   virtual std::string validity() const { return ""; }
   // Throws ParameterError if the model does not describe this mixture.
   virtual void check_mixture(const Mixture&) const {}
+  // Why chi_ij at (mixture, phi) is less certain than validity() states: "" where the model was
+  // validated (inside its evaluable range), else what lies outside (phi beyond the checked
+  // range, a mixture unlike the checked ones) and how far off it was found. The callers say it
+  // loudly (granmix predict: stderr and chi_warning; Python: PredictedPoint.chi_warning).
+  virtual std::string caveat(const Mixture&, double) const { return ""; }
 
  protected:
   virtual ContactValues evaluate_unchecked(const Mixture& mixture, double area_fraction) const = 0;

@@ -31,6 +31,7 @@ struct PredictionOptions {
 struct PredictedPoint {
   double phi = 0.0;
   ContactValues chi{};
+  std::string chi_warning;  // ContactValueModel::caveat at phi ("" where the model was validated)
   SteadyStateSummary maxwellian;         // the zeroth order (Eq. 14)
   std::optional<SonineSummary> sonine;   // with PredictionOptions::sonine
   // At the predicted temperatures (Sonine's with sonine): by ordered pair [i][j].
