@@ -107,5 +107,12 @@ sys.exit(0 if ok else 1)" || { echo "FAIL: the pipeline's alpha"; failures=$((fa
 printf '2\nLattice="5 0 0 0 5 0 0 0 1" Properties=species:S:1:pos:R:3\nH 1 1 0\n' > torn.xyz
 "$granmix" analyze torn.xyz 2> err.txt > /dev/null && failures=$((failures+1))
 grep -q "torn.xyz: frame 0, line 4" err.txt || { echo "FAIL: $(cat err.txt)"; failures=$((failures+1)); }
+# Frames of one species (a one-component run, or a type map that sent every disk to L) have no
+# T_S or chi_SS to report: refused, naming what the frames hold and the flag that maps types.
+"$granmix" sample --xs 0 --N 100 --phi 0.3 --time 1 --equilibrate 0 --sample-interval 0.1 --out one \
+  --trajectory one/t.xyz --trajectory-every 0.1 > /dev/null 2>&1 || { echo "FAIL: one-component sample"; failures=$((failures+1)); }
+"$granmix" analyze one/t.xyz --blocks 2 2> err.txt > /dev/null; rc=$?
+[ "$rc" -eq 2 ] && grep -q "100 disks, all large (L).*--species" err.txt ||
+  { echo "FAIL: one-species frames: rc $rc, $(cat err.txt)"; failures=$((failures+1)); }
 echo "$failures failures"
 [ "$failures" -eq 0 ]

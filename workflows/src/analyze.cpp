@@ -35,6 +35,13 @@ TrajectoryAnalysis analyze_frames(std::size_t count, const std::function<const s
   // A copy (the source may reuse its storage), read first: a streamed file's own errors (a tilted
   // box, an unmapped type) come before a complaint about the number of frames.
   const sim::Configuration first = frame(o.skip);
+  // The table is a chi table for the binary theory: a species without disks has no T_i or
+  // chi_ij, and a 0 would read as a measurement (often a type map that sent every disk to one).
+  if (first.count(kSmall) == 0 || first.count(kLarge) == 0)
+    throw InputError("the frames hold " + std::to_string(first.size()) + " disks, all " +
+                     (first.count(kSmall) == 0 ? "large (L)" : "small (S)") +
+                     ": granmix analyze measures T_i and chi_ij of both species of a binary mixture; map the "
+                     "trajectory's types to S and L with --species (e.g. --species A=S,B=L)");
   const std::size_t n = count - o.skip;
   if (n < static_cast<std::size_t>(o.blocks))
     throw InputError(std::to_string(n) + " frames are fewer than the " + std::to_string(o.blocks) +
