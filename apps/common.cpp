@@ -184,6 +184,14 @@ void ChiSourceFlags::add_to(CLI::App& app) {
                "let model flags differ from the model a granmix chi table was made with");
 }
 
+void note_melted_rows(const std::string& table, const std::vector<double>& melted) {
+  if (melted.empty()) return;
+  std::string phis;
+  for (double phi : melted) phis += (phis.empty() ? "" : ", ") + format_number(phi);
+  std::cerr << "granmix: note: " << table << ": s1 rows at phi = " << phis << " have F_S1 < " << theory::kMeltedFS1
+            << " (the crystal melted during the run): left out of the s1 contact values\n";
+}
+
 std::unique_ptr<theory::ContactValueModel> ChiSourceFlags::make_model(std::string* description,
                                                                       const theory::Mixture& mixture,
                                                                       const theory::Restitution& restitution) const {
@@ -199,7 +207,10 @@ std::unique_ptr<theory::ContactValueModel> ChiSourceFlags::make_model(std::strin
   }
   if (!chi_table.empty()) {
     *description = "table";
-    return theory::make_table_chi(theory::read_chi_table(chi_table, branch), chi_table);
+    std::vector<double> melted;
+    auto rows = theory::read_chi_table(chi_table, branch, &melted);
+    note_melted_rows(chi_table, melted);
+    return theory::make_table_chi(std::move(rows), chi_table);
   }
   if (!chi_model.empty()) {
     auto model = theory::make_chi_model(chi_model, restitution);

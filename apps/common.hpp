@@ -79,6 +79,9 @@ struct ChiSourceFlags {
   void record(nlohmann::json& parameters) const;
 };
 
+// The note for S1 rows of a chi table left out because their crystal melted (read_chi_table).
+void note_melted_rows(const std::string& table, const std::vector<double>& melted);
+
 // Chi tables written by granmix (sample, scan) start with one line
 // "# granmix-chi-table <version> <provenance JSON>" carrying the run's model
 // (docs/fitting.md §1). Version 2: chi_ij = collision route, chi_ij_contact = contact route.

@@ -109,7 +109,9 @@ int run_coexistence(const PredictFlags& f, const theory::Mixture& mixture, const
   std::string fluid_name, s1_name;
   if (!f.chi.chi_table.empty()) {
     fluid = theory::make_table_chi(theory::read_chi_table(f.chi.chi_table, "fluid"), f.chi.chi_table + " (fluid)");
-    s1 = theory::make_table_chi(theory::read_chi_table(f.chi.chi_table, "s1"), f.chi.chi_table + " (s1)");
+    std::vector<double> melted;
+    s1 = theory::make_table_chi(theory::read_chi_table(f.chi.chi_table, "s1", &melted), f.chi.chi_table + " (s1)");
+    note_melted_rows(f.chi.chi_table, melted);
   } else {
     if (!f.chi.chi_model.empty())
       throw ParameterError("chi-model", f.chi.chi_model, "(not with --coexistence: each phase uses its default model)");

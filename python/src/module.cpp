@@ -419,7 +419,16 @@ PYBIND11_MODULE(_granmix, m) {
   m.def(
       "read_chi_table",
       [](const std::string& path, const std::string& branch) {
-        return std::shared_ptr<ContactValueModel>(make_table_chi(read_chi_table(path, branch), path));
+        std::vector<double> melted;
+        auto rows = read_chi_table(path, branch, &melted);
+        if (!melted.empty()) {  // the CLI's note, as a Python warning
+          std::string phis;
+          for (double phi : melted) phis += (phis.empty() ? "" : ", ") + granmix::format_number(phi);
+          const std::string text = path + ": s1 rows at phi = " + phis + " have F_S1 < 0.5 (the crystal melted "
+                                   "during the run): left out of the s1 contact values";
+          if (PyErr_WarnEx(PyExc_UserWarning, text.c_str(), 1) != 0) throw py::error_already_set();
+        }
+        return std::shared_ptr<ContactValueModel>(make_table_chi(std::move(rows), path));
       },
       py::arg("path"), py::arg("branch") = "",
       "chi_ij(phi) from a granmix chi table (scan/sample output; branch 'fluid' or 's1', '' = all rows), "

@@ -148,3 +148,28 @@ TEST_CASE("mutated chi tables are read or refused, never a crash", "[chi][table]
   CHECK(refused > 0);
   CHECK(read > 0);
 }
+
+TEST_CASE("chi tables: S1 rows whose crystal melted are left out, and named", "[chi][table]") {
+  // A scan's S1 start below the crystal's stability melts: F_S1 ~ 0 and fluid-like chi_SS > 0.
+  const std::string path = (std::filesystem::temp_directory_path() / "granmix_melted_s1.csv").string();
+  {
+    std::ofstream out(path);
+    out << "branch,phi,chi_SS,chi_LS,chi_LL,F_S1\n"
+        << "fluid,0.5,2.2,2.8,2.9,0.01\n"
+        << "s1,0.5,2.1,2.7,2.8,0.003\n"  // melted
+        << "s1,0.86,0,8.1,9.2,0.99\n"
+        << "s1,0.9,0,12.5,15.0,0.995\n";
+  }
+  std::vector<double> melted;
+  const auto s1 = read_chi_table(path, "s1", &melted);
+  REQUIRE(s1.size() == 2);
+  CHECK(s1[0].phi == 0.86);
+  CHECK(melted == std::vector<double>{0.5});
+  CHECK(read_chi_table(path, "fluid").size() == 1);  // fluid rows keep any F_S1
+  {
+    std::ofstream out(path);
+    out << "branch,phi,chi_SS,chi_LS,chi_LL,F_S1\ns1,0.5,2.1,2.7,2.8,0.003\n";
+  }
+  CHECK_THROWS_WITH(read_chi_table(path, "s1"), Catch::Contains("every s1 row melted") && Catch::Contains("phi = 0.5"));
+  std::filesystem::remove(path);
+}

@@ -386,7 +386,7 @@ std::unique_ptr<ContactValueModel> make_chi_model(const std::string& name, const
   throw ParameterError("chi-model", name, "{lens, henderson, jenkins-mancini, s1-cell}");
 }
 
-std::vector<ChiTableRow> read_chi_table(const std::string& path, const std::string& branch) {
+std::vector<ChiTableRow> read_chi_table(const std::string& path, const std::string& branch, std::vector<double>* melted) {
   const CsvTable table = CsvTable::read(path, "chi table");
   const char* required[] = {"phi", "chi_SS", "chi_LS", "chi_LL"};
   size_t index[4];
@@ -399,6 +399,8 @@ std::vector<ChiTableRow> read_chi_table(const std::string& path, const std::stri
   }
   const auto branch_column = table.column("branch");
   const bool has_branch = branch_column.has_value();
+  const auto order_column = table.column("F_S1");
+  std::vector<double> melted_phi;
   std::vector<ChiTableRow> rows;
   std::map<std::string, int> branches_seen;
   for (const CsvRow& row : table.rows()) {
@@ -411,6 +413,10 @@ std::vector<ChiTableRow> read_chi_table(const std::string& path, const std::stri
     for (int k = 0; k < 4; ++k) values[k] = table.number(row, index[k]);
     if (!(values[0] > 0.0 && values[0] < 1.0))
       throw InputError(table.where(row, index[0]) + " = " + format_number(values[0]) + " is outside (0, 1)");
+    if (has_branch && order_column && row.fields[*branch_column] == "s1" && table.number(row, *order_column) < kMeltedFS1) {
+      melted_phi.push_back(values[0]);
+      continue;
+    }
     for (int k = 1; k < 4; ++k)
       if (values[k] < 0.0)
         throw InputError(table.where(row, index[k]) + " = " + format_number(values[k]) +
@@ -422,8 +428,15 @@ std::vector<ChiTableRow> read_chi_table(const std::string& path, const std::stri
     for (auto& [b, n] : branches_seen) names += (names.empty() ? "" : ", ") + b;
     throw InputError(path + ": the table holds several branches (" + names + "); choose one with --branch");
   }
+  if (has_branch && !branch.empty() && rows.empty() && !melted_phi.empty()) {
+    std::string phis;
+    for (double phi : melted_phi) phis += (phis.empty() ? "" : ", ") + format_number(phi);
+    throw InputError(path + ": every " + branch + " row melted during its run (F_S1 < " + format_number(kMeltedFS1) +
+                     " at phi = " + phis + "): no crystal contact values in it");
+  }
   if (has_branch && !branch.empty() && rows.empty())
     throw InputError(path + ": no rows with branch '" + branch + "'");
+  if (melted) melted->insert(melted->end(), melted_phi.begin(), melted_phi.end());
   if (!has_branch && !branch.empty())
     throw InputError(path + ": --branch " + branch + " given but the table has no 'branch' column");
   return rows;

@@ -84,9 +84,15 @@ std::vector<double> table_area_fractions(const ContactValueModel& model);
 // Reads a CSV table with a header naming at least the columns phi, chi_SS,
 // chi_LS, chi_LL (any order; other columns ignored, e.g. the `_err` columns a
 // scan writes). If a `branch` column exists, only rows whose branch equals
-// `branch` are kept; `branch` must be given when the table holds several.
-// Throws InputError naming the file, line and column.
-std::vector<ChiTableRow> read_chi_table(const std::string& path, const std::string& branch = "");
+// `branch` are kept; `branch` must be given when the table holds several. S1 rows whose
+// crystal melted during their run (an F_S1 column below kMeltedFS1: fluid points labelled by
+// their start) are left out, their phi appended to *melted; an S1 branch with no crystal left
+// is an InputError. Throws InputError naming the file, line and column.
+std::vector<ChiTableRow> read_chi_table(const std::string& path, const std::string& branch = "",
+                                        std::vector<double>* melted = nullptr);
+
+// An S1 row with F_S1 below this is a crystal that melted during its run (docs/fitting.md §2).
+inline constexpr double kMeltedFS1 = 0.5;
 
 // Fluid contact values of non-additive (and additive) binary disks, exact to first
 // order in phi (Eq. 26), higher orders by Eq. (27); validated against the sampler's

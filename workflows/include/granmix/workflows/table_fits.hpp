@@ -11,6 +11,7 @@
 #include "granmix/fitting/chi_fit.hpp"
 #include "granmix/fitting/scan_table.hpp"
 #include "granmix/fitting/temperature.hpp"
+#include "granmix/theory/contact_values.hpp"
 #include "granmix/theory/mixture.hpp"
 
 namespace granmix::workflows {
@@ -28,8 +29,8 @@ class ColumnMap {
 };
 
 // An S1 row with F_S1 below this is a crystal that melted during its run: a fluid point
-// mislabelled by its start (docs/fitting.md §2).
-inline constexpr double kMeltedFS1 = 0.5;
+// mislabelled by its start (docs/fitting.md §2). One threshold with the theory's table reader.
+using theory::kMeltedFS1;
 
 struct BranchRows {
   std::vector<fitting::TableRow> rows;
