@@ -132,14 +132,20 @@ int run_scan(ScanFlags f) {
   std::string table = chi_table_preamble(provenance("scan", parameters)) + chi_table_header();
   parameters["ranks"] = ranks;
   std::size_t missed = 0;
+  std::string melted;
   for (const auto& r : results) {
     if (r.ok) table += r.row, ++ok, missed += workflows::chi_table_row_missed_target(r.row);
     else ++bad;
+    if (const auto phi = r.ok ? workflows::chi_table_row_melted_s1(r.row) : std::nullopt)
+      melted += (melted.empty() ? "" : ", ") + format_number(*phi);
   }
   write_output(f.out, table);
   write_output(f.out + ".provenance.json", checked_dump(provenance("scan", parameters), 2) + "\n");
   std::cerr << fmt::format("scan: wrote {} ({} of {} points{})\n", f.out, ok, points.size(),
                            bad ? fmt::format(", {} failed: see above or {}", bad, options.work_dir) : "");
+  if (!melted.empty())
+    std::cerr << "scan: note: the S1 crystal melted at phi = " << melted << " (F_S1 < " << theory::kMeltedFS1
+              << "): those s1 rows are fluid states; predict, fit and the Python table readers leave them out\n";
   if (missed)
     std::cerr << fmt::format("scan: warning: {} of {} points reached --max-time before their --target-error "
                              "(column target_missed = 1; their errors are the achieved ones): raise --max-time\n",

@@ -16,8 +16,10 @@ grep -q '^fluid,0.3,' serial.csv && grep -q '^s1,0.6,' serial.csv || { echo "FAI
 for col in branch phi T_S T_S_err T_L T_L_err T T_err chi_SS chi_SS_err chi_LS chi_LS_err chi_LL chi_LL_err q4 q4_err F_S1 F_S1_err; do
   grep -v '^#' serial.csv | head -1 | tr , '\n' | grep -qx "$col" || { echo "FAIL: column $col missing"; failures=$((failures+1)); }
 done
-# The table feeds predict for each branch.
-"$granmix" predict --chi-table serial.csv --branch s1 --format csv > /dev/null || { echo "FAIL: predict from scan"; failures=$((failures+1)); }
+# The table feeds predict: its fluid rows; its s1 rows (S1 starts at 0.3 and 0.6) melted, so
+# they are no crystal and predict says so rather than using them.
+"$granmix" predict --chi-table serial.csv --branch fluid --phi 0.45 --format csv > /dev/null || { echo "FAIL: predict from scan"; failures=$((failures+1)); }
+expect_error "every s1 row melted during its run (F_S1 < 0.5 at phi = 0.3, 0.6)" predict --chi-table serial.csv --branch s1 --format csv
 
 # Resume: everything finished -> all skipped, same table; one point lost -> only it reruns.
 "$granmix" "${args[@]}" --out serial.csv 2> again.log
@@ -51,6 +53,12 @@ if command -v mpirun >/dev/null 2>&1 && "$granmix" --mpi-support 2>/dev/null | g
 else
   echo "FAIL: this build has no MPI support (scripts/setup.sh installs OpenMPI)"; failures=$((failures+1))
 fi
+
+# An S1 start far below the crystal's stability melts: the scan says so, and predict leaves the row out.
+"$granmix" scan --phi 0.3 --branch s1 --N 200 --time 0.5 --equilibrate 0.5 --out melted.csv > /dev/null 2> melted.err ||
+  { echo "FAIL: s1 scan at 0.3"; failures=$((failures+1)); }
+grep -q "scan: note: the S1 crystal melted at phi = 0.3" melted.err || { echo "FAIL: no melting note: $(cat melted.err)"; failures=$((failures+1)); }
+expect_error "every s1 row melted during its run" predict --chi-table melted.csv --branch s1 --phi 0.3
 
 echo "$failures failures"
 [ "$failures" -eq 0 ]

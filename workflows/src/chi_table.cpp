@@ -2,6 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <sstream>
+#include <vector>
+
+#include "granmix/theory/contact_values.hpp"
+
 #include "granmix/core/csv.hpp"
 
 namespace granmix::workflows {
@@ -40,6 +46,19 @@ std::string chi_table_row(const std::string& branch, const sim::SampleResult& r)
 bool chi_table_row_missed_target(const std::string& row) {
   const auto end = row.find_last_not_of("\r\n");
   return end != std::string::npos && row[end] == '1' && end > 0 && row[end - 1] == ',';
+}
+
+std::optional<double> chi_table_row_melted_s1(const std::string& row) {
+  if (row.rfind("s1,", 0) != 0) return std::nullopt;
+  const auto& columns = chi_table_columns();
+  const auto F = std::find(columns.begin(), columns.end(), "F_S1") - columns.begin();
+  std::vector<std::string> fields;
+  std::string field;
+  for (std::istringstream in(row.substr(0, row.find_last_not_of("\r\n") + 1)); std::getline(in, field, ',');)
+    fields.push_back(field);
+  if (static_cast<std::size_t>(F) >= fields.size() || fields.size() < 2) return std::nullopt;
+  if (std::stod(fields[static_cast<std::size_t>(F)]) >= theory::kMeltedFS1) return std::nullopt;
+  return std::stod(fields[1]);
 }
 
 }  // namespace granmix::workflows
