@@ -3,6 +3,7 @@
 // or T_b) with T(phi) curves and bands, and tanh fits of coexistence profiles.
 #include <fmt/format.h>
 
+#include <map>
 #include <sstream>
 
 #include "commands.hpp"
@@ -175,6 +176,18 @@ int run_fit_temperature(FitFlags f) {
   } else {
     compared = fitting::compare_temperatures(points, mixture, restitution, driving, chi);
   }
+  // Where the theory's chi model was not validated, say so (points' chi_warning, stderr once each).
+  std::vector<std::string> caveats(compared.size());
+  if (!measured_chi) {
+    caveats = workflows::theory_chi_caveats(f.chi_model, mixture, points, r_used);
+    std::map<std::string, std::vector<double>> groups;
+    for (std::size_t k = 0; k < caveats.size() && k < points.size(); ++k)
+      if (!caveats[k].empty()) groups[caveats[k]].push_back(points[k].phi);
+    for (const auto& [text, phis] : groups)
+      std::cerr << fmt::format("granmix fit temperature: warning: the chi model at phi = {:.6g}{}: {}\n", phis.front(),
+                               phis.size() > 1 ? fmt::format(" .. {:.6g} ({} points)", phis.back(), phis.size()) : "",
+                               text);
+  }
   nlohmann::json pts = nlohmann::json::array();
   // The table's chi errors, row for row (measured_points keeps the table's order), for the plots' error bars.
   const bool chi_errors = measured_chi && t.has_column(col("chi_SS_err")) && t.has_column(col("chi_LS_err")) &&
@@ -189,6 +202,7 @@ int run_fit_temperature(FitFlags f) {
                         // the measured T's error on the same scale: (T_err / T_theory)
                         {"relative_error_err", c.measured.T_err / c.T_theory}, {"chi_SS", c.measured.chi.SS},
                         {"chi_LS", c.measured.chi.LS}, {"chi_LL", c.measured.chi.LL}};
+    if (k < caveats.size() && !caveats[k].empty()) p["chi_warning"] = caveats[k];
     if (chi_errors && rows.size() == compared.size())
       for (const char* pair : {"chi_SS", "chi_LS", "chi_LL"})
         p[std::string(pair) + "_err"] = t.value(rows[k], col(std::string(pair) + "_err"), /*allow_zero_error=*/true);

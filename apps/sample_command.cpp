@@ -193,6 +193,13 @@ int run_sample(SampleFlags f) {
   j["provenance"] = run_record["provenance"];
 
   const std::string branch = branch_of(run_record.value("init", std::string("fluid")));
+  if (branch == "s1" && r.F_S1.mean < theory::kMeltedFS1) {
+    // Its chi_table row says s1 (the start); predict and the fits leave such rows out.
+    j["melted_warning"] = fmt::format("the S1 start melted (F_S1 = {:.3g} < {}): this is a fluid state, not the "
+                                      "crystal; its chi_table.csv row is left out of s1 contact values",
+                                      r.F_S1.mean, theory::kMeltedFS1);
+    std::cerr << "granmix sample: warning: " << j["melted_warning"].get<std::string>() << '\n';
+  }
   const std::string chi_rows =
       chi_table_preamble(run_record["provenance"]) + chi_table_header() + chi_table_row(branch, r);
   if (!out_dir.empty()) {

@@ -22,6 +22,15 @@ PY
 grep -q "missing column 'chi_SS'" err.txt || { echo "FAIL: no message naming chi_SS: $(cat err.txt)"; failures=$((failures+1)); }
 "$granmix" fit temperature --table T_only.csv --chi-model lens --free alpha --alpha 0.8 --Tb 25 > model.json 2> model.err || { echo "FAIL: --chi-model fit: $(cat model.err)"; failures=$((failures+1)); }
 "$granmix" fit temperature --table full.csv --free alpha --alpha 0.8 --override-table-model > measured.json 2>/dev/null || { echo "FAIL: measured-chi fit"; failures=$((failures+1)); }
+# Inside lens's validated range (phi <= 0.4 here) the fit is silent about chi; a T-only row at
+# phi = 0.75 (beyond 0.65) gets its chi_warning and one warning line.
+grep -q "chi model" model.err && { echo "FAIL: a chi warning inside the validated range: $(cat model.err)"; failures=$((failures+1)); }
+{ cat T_only.csv; tail -1 T_only.csv | awk -F, 'BEGIN{OFS=","} {$2="0.75"; print}'; } > T_dense.csv
+"$granmix" fit temperature --table T_dense.csv --chi-model lens --Tb 25 --alpha 0.9 > dense.json 2> dense.err || { echo "FAIL: dense fit: $(cat dense.err)"; failures=$((failures+1)); }
+grep -q "warning: the chi model at phi = 0.75: phi > 0.65" dense.err || { echo "FAIL: no chi warning at 0.75: $(cat dense.err)"; failures=$((failures+1)); }
+/usr/bin/python3 -c "
+import json; p = json.load(open('dense.json'))['points']
+assert [('chi_warning' in x) for x in p] == [False] * 4 + [True], p" || { echo "FAIL: chi_warning on the 0.75 point only"; failures=$((failures+1)); }
 "$granmix" fit temperature --table T_only.csv --chi-model glass --free alpha --Tb 25 2> bad.txt >/dev/null && { echo "FAIL: unknown model accepted"; failures=$((failures+1)); }
 grep -q "chi-model = glass" bad.txt || { echo "FAIL: unknown model not named: $(cat bad.txt)"; failures=$((failures+1)); }
 /usr/bin/python3 - <<'PY' || failures=$((failures+1))

@@ -33,6 +33,9 @@ print("" if ok else f"one-component summary: absent keys {absent}, {j.get('absen
 sys.exit(0 if ok else 1)
 PY
 [ ! -e "$tmp/one/chi_table.csv" ] && grep -q "no chi_table.csv" "$tmp/one.err" || { echo "FAIL: a one-component run wrote a chi table"; failures=$((failures+1)); }
+"$granmix" "${s[@]}" --N 200 --phi 0.5 --init s1 > "$tmp/melt.json" 2> "$tmp/melt.err" || { echo "FAIL: s1 start at 0.5"; failures=$((failures+1)); }
+grep -q "warning: the S1 start melted" "$tmp/melt.err" && grep -q '"melted_warning"' "$tmp/melt.json" ||
+  { echo "FAIL: no melted warning for an S1 start at phi = 0.5"; failures=$((failures+1)); }
 expect_error "--format = xml" "${s[@]}" --N 200 --phi 0.3 --format xml
 expect_error "--blocks" "${s[@]}" --N 200 --phi 0.3 --blocks 1
 printf 'phi = 0.3\nN = 200\ntemperature = 3\n' > "$tmp/bad.toml"

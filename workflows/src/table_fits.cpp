@@ -174,4 +174,18 @@ fitting::ChiProvider theory_chi(const std::string& model, const theory::Mixture&
   };
 }
 
+std::vector<std::string> theory_chi_caveats(const std::string& model, const theory::Mixture& mixture,
+                                            const std::vector<fitting::MeasuredPoint>& points,
+                                            const theory::Restitution& r) {
+  const std::string name = model == "default" ? "" : model;
+  std::vector<std::string> out;
+  for (const auto& p : points) {
+    const theory::Phase phase = p.branch == "s1" ? theory::Phase::s1 : theory::Phase::fluid;
+    const bool named_applies = !name.empty() && (name == "s1-cell") == (phase == theory::Phase::s1);
+    const auto m = named_applies ? theory::make_chi_model(name, r) : theory::make_default_chi(phase, mixture, r);
+    out.push_back(m->caveat(mixture, p.phi));
+  }
+  return out;
+}
+
 }  // namespace granmix::workflows

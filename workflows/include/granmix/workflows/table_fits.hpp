@@ -54,6 +54,11 @@ std::vector<fitting::MeasuredPoint> measured_points(const fitting::ScanTable& ta
 // re-evaluated at each trial restitution (s1-cell depends on alpha). Throws ParameterError for
 // an unknown model, and (when called) for a phi outside the model's range.
 fitting::ChiProvider theory_chi(const std::string& model, const theory::Mixture& mixture);
+// Per point, the caveat (ContactValueModel::caveat) of the model theory_chi(model, ...) uses
+// there at restitution r: "" where that model was validated.
+std::vector<std::string> theory_chi_caveats(const std::string& model, const theory::Mixture& mixture,
+                                            const std::vector<fitting::MeasuredPoint>& points,
+                                            const theory::Restitution& r);
 
 struct BranchCurve {
   std::string branch;
