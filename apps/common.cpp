@@ -184,6 +184,15 @@ void ChiSourceFlags::add_to(CLI::App& app) {
                "let model flags differ from the model a granmix chi table was made with");
 }
 
+std::string warn_chi_caveat(const std::string& command, const theory::ContactValueModel& model,
+                            const theory::Mixture& mixture, double phi) {
+  const std::string c = model.caveat(mixture, phi);
+  if (!c.empty())
+    std::cerr << "granmix " << command << ": warning: chi model '" << model.name() << "' at phi = " << format_number(phi)
+              << ": " << c << '\n';
+  return c;
+}
+
 void note_melted_rows(const std::string& table, const std::vector<double>& melted) {
   if (melted.empty()) return;
   std::string phis;

@@ -79,6 +79,11 @@ struct ChiSourceFlags {
   void record(nlohmann::json& parameters) const;
 };
 
+// `granmix COMMAND: warning: chi model 'NAME' at phi = X: CAVEAT` on stderr when the model was
+// not validated there (ContactValueModel::caveat); returns the caveat ("" when silent).
+std::string warn_chi_caveat(const std::string& command, const theory::ContactValueModel& model,
+                            const theory::Mixture& mixture, double phi);
+
 // The note for S1 rows of a chi table left out because their crystal melted (read_chi_table).
 void note_melted_rows(const std::string& table, const std::vector<double>& melted);
 

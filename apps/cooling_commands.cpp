@@ -36,6 +36,7 @@ int run_hcs(const CoolingFlags& f) {
   std::string chi_description;
   const auto chi_model = f.chi.make_model(&chi_description, mixture, f.model.restitution());
   const theory::ContactValues chi = chi_model->evaluate(mixture, f.phi);
+  const std::string caveat = warn_chi_caveat("hcs", *chi_model, mixture, f.phi);
   theory::Driving none = f.model.driving_model();
   none.gamma = 0.0;
   const theory::EnergyBalance balance(mixture, f.phi, f.model.restitution(), none, chi);
@@ -45,6 +46,7 @@ int run_hcs(const CoolingFlags& f) {
   f.chi.record(parameters);
   parameters["chi_model"] = chi_model->name();
   parameters["chi_validity"] = chi_model->validity();
+  if (!caveat.empty()) parameters["chi_warning"] = caveat;
   nlohmann::json j = {{"phi", f.phi},
                       {"T_ratio", state.temperature_ratio},
                       {"cooling_coefficient", state.cooling_coefficient},
@@ -74,6 +76,7 @@ int run_relax(const CoolingFlags& f) {
   std::string chi_description;
   const auto chi_model = f.chi.make_model(&chi_description, mixture, f.model.restitution());
   const theory::ContactValues chi = chi_model->evaluate(mixture, f.phi);
+  warn_chi_caveat("relax", *chi_model, mixture, f.phi);
   const theory::Driving after = f.model.driving_model();
   theory::Driving before = after;
   if (f.from_Tb) before.bath_temperature = *f.from_Tb;

@@ -68,6 +68,7 @@ int run_dsmc(const DsmcFlags& f) {
     // Enskog factors: the same sources as predict (default: the phase's default model at phi).
     const auto chi_model = f.chi.make_model(&chi_description, o.mixture, o.restitution);
     const theory::ContactValues chi = chi_model->evaluate(o.mixture, f.phi);
+    warn_chi_caveat("dsmc", *chi_model, o.mixture, f.phi);
     o.chi = {chi.SS, chi.LS, chi.LL};
     o.particles = f.N;
     o.time_step_factor = f.dt_factor;

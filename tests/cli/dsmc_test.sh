@@ -48,5 +48,11 @@ for i in ("S", "L"):
 if not ("a2_S" in hcs and hcs["theory"] == "sonine" and "maxwellian" in hcs): print("FAIL: hcs --sonine keys"); ok = False
 sys.exit(0 if ok else 1)
 PY
+# The Enskog factors' model says where it was not validated (hcs, relax, dsmc like predict).
+"$granmix" hcs --phi 0.75 > hcs_dense.json 2> hcs_dense.err || { echo "FAIL: hcs at 0.75"; failures=$((failures+1)); }
+grep -q "granmix hcs: warning: chi model 'lens' at phi = 0.75: phi > 0.65" hcs_dense.err && grep -q '"chi_warning"' hcs_dense.json ||
+  { echo "FAIL: hcs chi warning: $(cat hcs_dense.err)"; failures=$((failures+1)); }
+"$granmix" hcs --phi 0.5 2> hcs_ok.err > /dev/null
+[ ! -s hcs_ok.err ] || { echo "FAIL: hcs warned inside the validated range: $(cat hcs_ok.err)"; failures=$((failures+1)); }
 [ "$failures" -eq 0 ] && echo "dsmc CLI: all checks passed"
 exit "$failures"
