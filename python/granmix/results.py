@@ -130,8 +130,9 @@ class SampleResult(_ReadOnlyDict):
         return _UNITS.get(key, "")
 
     def __repr__(self):
-        return (f"<granmix.SampleResult phi = {self['phi']:.4g}, N = {self['N']}: T_S = {self['T_S']!r}, "
-                f"T_L = {self['T_L']!r}, chi_LL = {self['chi_LL']!r}, {self['collisions']} collisions>")
+        shown = ", ".join(f"{k} = {self[k]!r}" for k in ("T_S", "T_L", "chi_LL") if k in self)  # one component: fewer
+        return (f"<granmix.SampleResult phi = {self['phi']:.4g}, N = {self['N']}: {shown}, "
+                f"{self['collisions']} collisions>")
 
 
 class DsmcResult(_ReadOnlyDict):
@@ -163,5 +164,5 @@ class DsmcResult(_ReadOnlyDict):
         return _UNITS.get(key, "")
 
     def __repr__(self):
-        return (f"<granmix.DsmcResult T_S = {self['T_S']!r}, T_L = {self['T_L']!r}, a2_S = {self['a2_S']!r}, "
-                f"a2_L = {self['a2_L']!r}, {self['collisions']} collisions>")
+        shown = ", ".join(f"{k} = {self[k]!r}" for k in ("T_S", "T_L", "a2_S", "a2_L") if k in self)
+        return f"<granmix.DsmcResult {shown}, {self['collisions']} collisions>"

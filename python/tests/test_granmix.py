@@ -493,3 +493,16 @@ def test_prediction_says_where_the_chi_model_was_not_validated():
     assert p.points[1].chi_warning == p.chi_warnings[1] and "1 point(s)" in repr(p)
     c = g.predict_coexistence(mix, g.Restitution(0.94), g.Driving(gamma=1, Tb=34.175), 0.8125, 0.857)
     assert "phi > 0.65" in c.liquid.chi_warning and c.crystal.chi_warning == ""
+
+
+def test_one_component_results_leave_out_the_absent_species():
+    # x_S = 0: no small disks, so no T_S or chi_SS (not a 0 that reads as a measurement).
+    m = g.ModelParameters(alpha=0.9, Tb=25.0)
+    c = g.make_fluid(m, 200, 0.4, xs=0.0, temperature=25.0, seed=2)
+    r = g.Sampler(m, c, 2, g.SampleOptions(equilibrate=0.2, time=1.0, sample_interval=0.1, blocks=4)).run()
+    assert r.absent_species == "S" and "T_S" not in r and "chi_LS" not in r and r.T_L.mean > 0
+    assert "T_L" in repr(r) and "T_S" not in repr(r)
+    with pytest.raises(ValueError, match="no small disk"):
+        g.make_fluid(m, 200, 0.4, xs=0.001, temperature=25.0, seed=2)
+    d = g.Dsmc(g.DsmcOptions(mixture=g.Mixture(q=0.476, xs=1.0), phi=0.1, N=500, equilibrate=1, time=2)).run()
+    assert d.absent_species == "L" and "T_L" not in d and "T_ratio" not in d and "a2_S" in repr(d)
