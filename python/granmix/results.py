@@ -83,7 +83,39 @@ class TargetReport(_ReadOnlyDict):
                 f"production {self.production_time:.4g}>")
 
 
-class SampleResult(_ReadOnlyDict):
+class _Record(_ReadOnlyDict):
+    """A run's record: summary.json's numbers, {mean, error} pairs as Estimates, read-only attributes."""
+
+    __slots__ = ()
+    _absent_attributes = ()  # names that read as None when the record lacks them
+
+    def __init__(self, raw):
+        dict.__init__(self, {k: self._wrap(k, v) for k, v in dict(raw).items()})
+
+    @staticmethod
+    def _wrap(key, value):
+        if isinstance(value, dict) and set(value) == {"mean", "error"}:
+            return Estimate(value["mean"], value["error"])
+        return value
+
+    def __getattr__(self, name):
+        if name in self:
+            return dict.__getitem__(self, name)
+        if name in self._absent_attributes:
+            return None
+        if name.startswith("__"):
+            raise AttributeError(name)
+        raise AttributeError(f"{type(self).__name__} has no {name!r}; it has {', '.join(sorted(self))}")
+
+    def __setattr__(self, name, value):
+        raise AttributeError(f"a {type(self).__name__} is read-only")
+
+    def units(self, key):
+        """The unit of an average (sigma_L = m_L = 1, energies in epsilon)."""
+        return _UNITS.get(key, "")
+
+
+class SampleResult(_Record):
     """The averages of one sampler run: the numbers of ``granmix sample``'s summary.json.
 
     Built by the function that writes summary.json (workflows::sample_summary), so every key of
@@ -103,31 +135,13 @@ class SampleResult(_ReadOnlyDict):
 
     __slots__ = ()
 
-    def __init__(self, raw):
-        values = {}
-        for key, value in dict(raw).items():
-            if isinstance(value, dict) and set(value) == {"mean", "error"}:
-                value = Estimate(value["mean"], value["error"])
-            elif key == "target" and not isinstance(value, TargetReport):
-                value = TargetReport(value)
-            values[key] = value
-        dict.__init__(self, values)
+    _absent_attributes = ("target",)  # a fixed run has no target report
 
-    def __getattr__(self, name):
-        if name in self:
-            return dict.__getitem__(self, name)
-        if name == "target":
-            return None
-        if name.startswith("__"):
-            raise AttributeError(name)
-        raise AttributeError(f"SampleResult has no {name!r}; it has {', '.join(sorted(self))}")
-
-    def __setattr__(self, name, value):
-        raise AttributeError("a SampleResult is read-only")
-
-    def units(self, key):
-        """The unit of an average (sigma_L = m_L = 1, energies in epsilon)."""
-        return _UNITS.get(key, "")
+    @staticmethod
+    def _wrap(key, value):
+        if key == "target" and not isinstance(value, TargetReport):
+            return TargetReport(value)
+        return _Record._wrap(key, value)
 
     def __repr__(self):
         shown = ", ".join(f"{k} = {self[k]!r}" for k in ("T_S", "T_L", "chi_LL") if k in self)  # one component: fewer
@@ -135,7 +149,7 @@ class SampleResult(_ReadOnlyDict):
                 f"{self['collisions']} collisions>")
 
 
-class DsmcResult(_ReadOnlyDict):
+class DsmcResult(_Record):
     """The averages of one DSMC run (docs/dsmc.md §4): the numbers of ``granmix dsmc``'s summary.json.
 
     Estimates (mean, error): T_S, T_L, T (energy), T_ratio, a2_S, a2_L. Per ordered pair (dicts
@@ -144,24 +158,6 @@ class DsmcResult(_ReadOnlyDict):
     """
 
     __slots__ = ()
-
-    def __init__(self, raw):
-        dict.__init__(self, {k: Estimate(v["mean"], v["error"]) if isinstance(v, dict) and set(v) == {"mean", "error"}
-                             else v for k, v in dict(raw).items()})
-
-    def __getattr__(self, name):
-        if name in self:
-            return dict.__getitem__(self, name)
-        if name.startswith("__"):
-            raise AttributeError(name)
-        raise AttributeError(f"DsmcResult has no {name!r}; it has {', '.join(sorted(self))}")
-
-    def __setattr__(self, name, value):
-        raise AttributeError("a DsmcResult is read-only")
-
-    def units(self, key):
-        """The unit of an average (sigma_L = m_L = 1, energies in epsilon)."""
-        return _UNITS.get(key, "")
 
     def __repr__(self):
         shown = ", ".join(f"{k} = {self[k]!r}" for k in ("T_S", "T_L", "a2_S", "a2_L") if k in self)

@@ -45,28 +45,19 @@ nlohmann::json sample_summary(const sim::SampleResult& r, const sim::ModelParame
     j[key] = e.mean;
     j[key + "_err"] = e.error;
   };
-  put("T_S", r.T_S);
-  put("T_L", r.T_L);
-  put("T", r.T);
-  // The snapshot-only estimates of the same temperatures (T_i above are exact time averages).
-  put("T_S_snapshot", r.T_snapshot[0]);
-  put("T_L_snapshot", r.T_snapshot[1]);
-  put("T_snapshot", r.T_snapshot[2]);
+  // T_i: exact time averages; T_*_snapshot: the same temperatures from the snapshots alone.
+  const std::pair<const char*, const sim::Estimate*> averages[] = {
+      {"T_S", &r.T_S}, {"T_L", &r.T_L}, {"T", &r.T}, {"T_S_snapshot", &r.T_snapshot[0]},
+      {"T_L_snapshot", &r.T_snapshot[1]}, {"T_snapshot", &r.T_snapshot[2]}, {"Z", &r.Z}, {"q4", &r.q4},
+      {"q6", &r.q6}, {"psi6", &r.psi6}, {"F_S1", &r.F_S1}, {"kurtosis_S", &r.kurtosis[0]},
+      {"kurtosis_L", &r.kurtosis[1]}, {"a2_S", &r.a2[0]}, {"a2_L", &r.a2[1]}};
+  for (const auto& [key, e] : averages) put(key, *e);
   const char* pairs[3] = {"SS", "LS", "LL"};
   for (int p = 0; p < 3; ++p) {
     put(std::string("chi_") + pairs[p], r.chi[p]);
     put(std::string("chi_") + pairs[p] + "_contact", r.chi_contact[p]);
     put(std::string("chi_") + pairs[p] + "_route_difference", r.chi_difference[p]);
   }
-  put("Z", r.Z);
-  put("q4", r.q4);
-  put("q6", r.q6);
-  put("psi6", r.psi6);
-  put("F_S1", r.F_S1);
-  put("kurtosis_S", r.kurtosis[0]);
-  put("kurtosis_L", r.kurtosis[1]);
-  put("a2_S", r.a2[0]);
-  put("a2_L", r.a2[1]);
   // Same shape as `granmix dsmc`: per ordered pair, {mean, error}.
   j["collision_frequency"] = per_ordered_pair(r.collision_frequency);
   j["energy_loss_per_collision"] = per_ordered_pair(r.energy_loss_per_collision);
@@ -98,18 +89,10 @@ nlohmann::json sample_summary(const sim::SampleResult& r, const sim::ModelParame
                                          {"effective_samples", r.target.effective_samples[k]}};
     j["target"] = t;
   }
-  j["phi"] = r.phi;
-  j["N"] = r.N;
-  j["N_S"] = r.N_S;
-  j["N_L"] = r.N_L;
-  j["Lx"] = r.Lx;
-  j["Ly"] = r.Ly;
-  j["collisions"] = r.collisions;
-  j["guarded_elastic_collisions"] = r.guarded_elastic;
-  j["collisions_per_second"] = r.collisions_per_second;
-  j["production_wall_seconds"] = r.wall_seconds;
-  j["blocks"] = r.blocks;
-  j["samples_per_block"] = r.samples_per_block;
+  j.update({{"phi", r.phi}, {"N", r.N}, {"N_S", r.N_S}, {"N_L", r.N_L}, {"Lx", r.Lx}, {"Ly", r.Ly},
+            {"collisions", r.collisions}, {"guarded_elastic_collisions", r.guarded_elastic},
+            {"collisions_per_second", r.collisions_per_second}, {"production_wall_seconds", r.wall_seconds},
+            {"blocks", r.blocks}, {"samples_per_block", r.samples_per_block}});
   drop_absent_species(j, r.N_S, r.N_L);
   // Free cooling, a production still relaxing, a missed target.
   j["stationary"] = stationary(model);
@@ -125,12 +108,8 @@ nlohmann::json dsmc_summary(const sim::DsmcResult& r) {
                       {"a2_L_err", r.a2_L.error}};
   j["collision_frequency"] = per_ordered_pair(r.collision_frequency);
   j["energy_loss_per_collision"] = per_ordered_pair(r.energy_loss_per_collision);
-  j["N_S"] = r.N_S;
-  j["N_L"] = r.N_L;
-  j["time_step"] = r.time_step;
-  j["steps"] = r.steps;
-  j["collisions"] = r.collisions;
-  j["collisions_per_second"] = r.collisions_per_second;
+  j.update({{"N_S", r.N_S}, {"N_L", r.N_L}, {"time_step", r.time_step}, {"steps", r.steps},
+            {"collisions", r.collisions}, {"collisions_per_second", r.collisions_per_second}});
   drop_absent_species(j, r.N_S, r.N_L);
   return j;
 }
