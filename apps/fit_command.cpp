@@ -252,8 +252,13 @@ int run_fit_temperature(FitFlags f) {
       if (!e.from_fit)
         std::cerr << "granmix fit temperature: note: " << name << " at " << e.reason << ": using the theory's "
                   << e.chi_model << " chi model there, not the fitted one\n";
-      return nlohmann::json{{"phi", e.phi}, {"T", e.T}, {"T_err", e.T_err}, {"T_S", e.T_S}, {"T_L", e.T_L},
-                            {"chi_source", e.chi_source}};
+      if (!e.chi_warning.empty())
+        std::cerr << "granmix fit temperature: warning: " << name << ": chi model '" << e.chi_model << "' at phi = "
+                  << format_number(e.phi) << ": " << e.chi_warning << '\n';
+      nlohmann::json j{{"phi", e.phi}, {"T", e.T}, {"T_err", e.T_err}, {"T_S", e.T_S}, {"T_L", e.T_L},
+                       {"chi_source", e.chi_source}};
+      if (!e.chi_warning.empty()) j["chi_warning"] = e.chi_warning;
+      return j;
     };
     j["coexistence"] = {{"phi_liq", c.liquid.phi}, {"phi_sol", c.crystal.phi}, {"liquid", phase_json(c.liquid, "liquid")},
                         {"crystal", phase_json(c.crystal, "crystal")}, {"difference", c.difference},

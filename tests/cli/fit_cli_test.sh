@@ -55,6 +55,9 @@ if not c["liquid"]["chi_source"].startswith("fitted fluid"): print("FAIL: inside
 o = json.load(open("outside.json"))["coexistence"]
 if not o["liquid"]["chi_source"].startswith("lens (phi = 0.83 outside"): print("FAIL: outside the data", o["liquid"]); bad += 1
 if not o["crystal"]["chi_source"].startswith("fitted s1"): print("FAIL: crystal inside its data", o["crystal"]); bad += 1
+# Outside the data the theory's lens model stands in, beyond where it was validated: it says so.
+if "phi > 0.65" not in o["liquid"].get("chi_warning", ""): print("FAIL: no chi_warning on the lens stand-in", o["liquid"]); bad += 1
+if "chi_warning" in o["crystal"]: print("FAIL: a chi_warning on the fitted crystal", o["crystal"]); bad += 1
 if not (o["liquid"]["T"] > 0 and o["crystal"]["T"] > 0): print("FAIL: temperatures", o); bad += 1
 a = json.load(open("alpha.json"))["fit"]["parameters"]["alpha"]
 if not (abs(a["value"] - 0.94) < 0.01 and a["error"] > 0): print("FAIL: alpha fit", a); bad += 1

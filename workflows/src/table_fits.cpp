@@ -141,6 +141,7 @@ TableCoexistence coexistence_from_curves(const std::vector<BranchCurve>& curves,
                                               c->phi_max);
     e.chi_source = model->name() + " (" + why + ")";
     e.chi_model = model->name();
+    e.chi_warning = p.chi_warning;
     e.reason = why;
   }
   out.difference = out.crystal.T - out.liquid.T;

@@ -80,6 +80,7 @@ struct PhaseEstimate {
   std::string chi_source;  // which chi and why
   std::string chi_model;   // the theory model's name when !from_fit
   std::string reason;      // why not the fit (no rows of the branch, phi outside its data)
+  std::string chi_warning; // the theory model's caveat at phi when !from_fit ("" where validated)
 };
 struct TableCoexistence {
   PhaseEstimate liquid, crystal;
