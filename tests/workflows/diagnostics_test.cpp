@@ -13,9 +13,11 @@ namespace {
 bool has(const std::vector<workflows::RunDiagnostic>& d, const std::string& key) {
   return std::any_of(d.begin(), d.end(), [&](const auto& x) { return x.key == key; });
 }
-sim::SampleResult run(const sim::ModelParameters& m, double T0, double equilibrate, double time, std::uint64_t seed) {
+sim::SampleResult run(const sim::ModelParameters& m, double T0, double equilibrate, double time, std::uint64_t seed,
+                      double xs = 0.5) {
   sim::FluidOptions f;
   f.N = 400;
+  f.small_fraction = xs;
   f.area_fraction = 0.5;
   sim::SampleOptions o;
   o.equilibrate = equilibrate;
@@ -33,7 +35,8 @@ TEST_CASE("an equilibrated run without bath or losses gives no equilibration war
   m.gamma = 0;
   m.bath_temperature = 25;
   const std::uint64_t seed = GENERATE(1, 2, 3);
-  const auto r = run(m, 25, 20, 20, seed);
+  const double xs = GENERATE(0.5, 0.0);  // a mixture; one component (T_L = T: round-off too)
+  const auto r = run(m, 25, 20, 20, seed, xs);
   double lo = r.series.front().T, hi = lo;
   for (const auto& row : r.series) lo = std::min(lo, row.T), hi = std::max(hi, row.T);
   REQUIRE(hi - lo < 1e-9 * hi);  // T conserved: the case this test is about

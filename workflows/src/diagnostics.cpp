@@ -23,10 +23,15 @@ std::vector<RunDiagnostic> run_diagnostics(const sim::SampleResult& r, const sim
   // (a targeted run discards the transient it detects: nothing to warn about). Without a bath
   // or losses T is a constant of the motion and its series is round-off, whose drift any
   // detector calls a trend: then the species' temperatures, which do relax, are examined.
-  if (!r.target.active && r.series.size() >= 20) {
+  bool conserved = false;
+  if (!r.series.empty()) {
     double lo = r.series.front().T, hi = lo;
     for (const auto& row : r.series) lo = std::min(lo, row.T), hi = std::max(hi, row.T);
-    const bool conserved = hi - lo <= 1e-9 * std::abs(hi);
+    conserved = hi - lo <= 1e-9 * std::abs(hi);
+  }
+  // One component with T conserved: its one temperature is T, round-off again; nothing relaxes.
+  const bool nothing_to_judge = conserved && (r.N_S == 0 || r.N_L == 0);
+  if (!r.target.active && r.series.size() >= 20 && !nothing_to_judge) {
     int which = 2;  // T_S, T_L, T
     if (conserved)
       which = r.temperature_series[0].equilibration_index >= r.temperature_series[1].equilibration_index ? 0 : 1;
