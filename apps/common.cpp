@@ -184,21 +184,34 @@ void ChiSourceFlags::add_to(CLI::App& app) {
                "let model flags differ from the model a granmix chi table was made with");
 }
 
+void warn_chi_caveats(const std::string& command, const std::string& model,
+                      const std::vector<std::pair<double, std::string>>& caveats) {
+  std::vector<std::pair<std::string, std::vector<double>>> groups;  // by caveat, in order of first phi
+  for (const auto& [phi, text] : caveats) {
+    if (text.empty()) continue;
+    auto g = std::find_if(groups.begin(), groups.end(), [&](const auto& x) { return x.first == text; });
+    if (g == groups.end()) groups.push_back({text, {phi}});
+    else g->second.push_back(phi);
+  }
+  const std::string who = model.empty() ? "the chi model" : "chi model '" + model + "'";
+  for (const auto& [text, phis] : groups) {
+    std::string where = fmt::format("phi = {:.6g}", phis.front());
+    if (phis.size() > 1) where += fmt::format(" .. {:.6g} ({} points)", phis.back(), phis.size());
+    std::cerr << "granmix " << command << ": warning: " << who << " at " << where << ": " << text << '\n';
+  }
+}
+
 std::string warn_chi_caveat(const std::string& command, const theory::ContactValueModel& model,
                             const theory::Mixture& mixture, double phi) {
-  const std::string c = model.caveat(mixture, phi);
-  if (!c.empty())
-    std::cerr << "granmix " << command << ": warning: chi model '" << model.name() << "' at phi = " << format_number(phi)
-              << ": " << c << '\n';
+  std::string c = model.caveat(mixture, phi);
+  warn_chi_caveats(command, model.name(), {{phi, c}});
   return c;
 }
 
 void note_melted_rows(const std::string& table, const std::vector<double>& melted) {
-  if (melted.empty()) return;
-  std::string phis;
-  for (double phi : melted) phis += (phis.empty() ? "" : ", ") + format_number(phi);
-  std::cerr << "granmix: note: " << table << ": s1 rows at phi = " << phis << " have F_S1 < " << theory::kMeltedFS1
-            << " (the crystal melted during the run): left out of the s1 contact values\n";
+  if (!melted.empty())
+    std::cerr << "granmix: note: " << table << ": " << theory::melted_s1_note(melted)
+              << ": left out of the s1 contact values\n";
 }
 
 std::unique_ptr<theory::ContactValueModel> ChiSourceFlags::make_model(std::string* description,

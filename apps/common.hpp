@@ -79,8 +79,11 @@ struct ChiSourceFlags {
   void record(nlohmann::json& parameters) const;
 };
 
-// `granmix COMMAND: warning: chi model 'NAME' at phi = X: CAVEAT` on stderr when the model was
-// not validated there (ContactValueModel::caveat); returns the caveat ("" when silent).
+// `granmix COMMAND: warning: chi model 'MODEL' at phi = A .. B (n points): CAVEAT` on stderr, one
+// line per distinct caveat of (phi, caveat) pairs ("" = silent; MODEL "" = "the chi model").
+void warn_chi_caveats(const std::string& command, const std::string& model,
+                      const std::vector<std::pair<double, std::string>>& caveats);
+// The same for one point of `model` (ContactValueModel::caveat); returns the caveat ("" when silent).
 std::string warn_chi_caveat(const std::string& command, const theory::ContactValueModel& model,
                             const theory::Mixture& mixture, double phi);
 

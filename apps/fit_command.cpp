@@ -3,7 +3,6 @@
 // or T_b) with T(phi) curves and bands, and tanh fits of coexistence profiles.
 #include <fmt/format.h>
 
-#include <map>
 #include <sstream>
 
 #include "commands.hpp"
@@ -69,11 +68,8 @@ nlohmann::json model_json(const fitting::ChiBranchModel& m) {
 
 // The note for S1 rows whose crystal melted (workflows::branch_rows left them out).
 void note_melted(const std::vector<double>& melted, const std::string& command) {
-  if (melted.empty()) return;
-  std::string phis;
-  for (double phi : melted) phis += (phis.empty() ? "" : ", ") + format_number(phi);
-  std::cerr << "granmix " << command << ": note: s1 rows at phi = " << phis << " have F_S1 < " << workflows::kMeltedFS1
-            << " (the crystal melted): left out of the S1 fit\n";
+  if (!melted.empty())
+    std::cerr << "granmix " << command << ": note: " << theory::melted_s1_note(melted) << ": left out of the S1 fit\n";
 }
 
 int run_fit_chi(FitFlags f) {
@@ -180,13 +176,9 @@ int run_fit_temperature(FitFlags f) {
   std::vector<std::string> caveats(compared.size());
   if (!measured_chi) {
     caveats = workflows::theory_chi_caveats(f.chi_model, mixture, points, r_used);
-    std::map<std::string, std::vector<double>> groups;
-    for (std::size_t k = 0; k < caveats.size() && k < points.size(); ++k)
-      if (!caveats[k].empty()) groups[caveats[k]].push_back(points[k].phi);
-    for (const auto& [text, phis] : groups)
-      std::cerr << fmt::format("granmix fit temperature: warning: the chi model at phi = {:.6g}{}: {}\n", phis.front(),
-                               phis.size() > 1 ? fmt::format(" .. {:.6g} ({} points)", phis.back(), phis.size()) : "",
-                               text);
+    std::vector<std::pair<double, std::string>> at;
+    for (std::size_t k = 0; k < caveats.size() && k < points.size(); ++k) at.emplace_back(points[k].phi, caveats[k]);
+    warn_chi_caveats("fit temperature", "", at);  // the model may differ per branch: "the chi model"
   }
   nlohmann::json pts = nlohmann::json::array();
   // The table's chi errors, row for row (measured_points keeps the table's order), for the plots' error bars.

@@ -2,7 +2,6 @@
 // (docs/kinetic-theory.md Eq. 14) over one phi or a phi range.
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -80,22 +79,6 @@ nlohmann::json phase_json(const theory::PhaseTemperatures& p) {
   return j;
 }
 
-// Says loudly where a chi model is used outside what it was validated for: one stderr line per
-// distinct caveat, naming the model and the phi it concerns (ContactValueModel::caveat).
-void warn_chi_caveats(const std::string& model, const std::vector<std::pair<double, std::string>>& caveats) {
-  std::vector<std::pair<std::string, std::vector<double>>> groups;
-  for (const auto& [phi, text] : caveats) {
-    if (text.empty()) continue;
-    auto g = std::find_if(groups.begin(), groups.end(), [&](const auto& x) { return x.first == text; });
-    if (g == groups.end()) groups.push_back({text, {phi}});
-    else g->second.push_back(phi);
-  }
-  for (const auto& [text, phis] : groups) {
-    std::string where = fmt::format("phi = {:.6g}", phis.front());
-    if (phis.size() > 1) where += fmt::format(" .. {:.6g} ({} points)", phis.back(), phis.size());
-    std::cerr << "granmix predict: warning: chi model '" << model << "' at " << where << ": " << text << '\n';
-  }
-}
 
 // predict --coexistence PHI_LIQ,PHI_SOL: the fluid model at phi_liq, the S1 model at
 // phi_sol (docs/coexistence.md §4). With a chi table, its fluid and s1 rows.
@@ -121,8 +104,8 @@ int run_coexistence(const PredictFlags& f, const theory::Mixture& mixture, const
     s1 = source.make_model(&s1_name, mixture, restitution);
   }
   const auto c = theory::predict_coexistence(mixture, restitution, driving, v[0], v[1], *fluid, *s1, options);
-  warn_chi_caveats(c.liquid.chi_model, {{c.liquid.phi, c.liquid.chi_warning}});
-  warn_chi_caveats(c.crystal.chi_model, {{c.crystal.phi, c.crystal.chi_warning}});
+  warn_chi_caveats("predict", c.liquid.chi_model, {{c.liquid.phi, c.liquid.chi_warning}});
+  warn_chi_caveats("predict", c.crystal.chi_model, {{c.crystal.phi, c.crystal.chi_warning}});
   nlohmann::json parameters = f.model.to_json();
   f.chi.record(parameters);
   parameters["coexistence"] = f.coexistence;
@@ -203,7 +186,7 @@ int run_predict(PredictFlags f) {
   {
     std::vector<std::pair<double, std::string>> caveats;
     for (const auto& r : rows) caveats.emplace_back(r.phi, r.chi_warning);
-    warn_chi_caveats(chi_model->name(), caveats);
+    warn_chi_caveats("predict", chi_model->name(), caveats);
   }
   const nlohmann::json prov = provenance("predict", parameters);
 

@@ -422,10 +422,7 @@ PYBIND11_MODULE(_granmix, m) {
         std::vector<double> melted;
         auto rows = read_chi_table(path, branch, &melted);
         if (!melted.empty()) {  // the CLI's note, as a Python warning
-          std::string phis;
-          for (double phi : melted) phis += (phis.empty() ? "" : ", ") + granmix::format_number(phi);
-          const std::string text = path + ": s1 rows at phi = " + phis + " have F_S1 < 0.5 (the crystal melted "
-                                   "during the run): left out of the s1 contact values";
+          const std::string text = path + ": " + melted_s1_note(melted) + ": left out of the s1 contact values";
           if (PyErr_WarnEx(PyExc_UserWarning, text.c_str(), 1) != 0) throw py::error_already_set();
         }
         return std::shared_ptr<ContactValueModel>(make_table_chi(std::move(rows), path));

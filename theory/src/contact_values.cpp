@@ -386,6 +386,12 @@ std::unique_ptr<ContactValueModel> make_chi_model(const std::string& name, const
   throw ParameterError("chi-model", name, "{lens, henderson, jenkins-mancini, s1-cell}");
 }
 
+std::string melted_s1_note(const std::vector<double>& phis) {
+  std::string list;
+  for (double phi : phis) list += (list.empty() ? "" : ", ") + format_number(phi);
+  return "s1 rows at phi = " + list + " have F_S1 < " + format_number(kMeltedFS1) + " (the crystal melted)";
+}
+
 std::vector<ChiTableRow> read_chi_table(const std::string& path, const std::string& branch, std::vector<double>* melted) {
   const CsvTable table = CsvTable::read(path, "chi table");
   const char* required[] = {"phi", "chi_SS", "chi_LS", "chi_LL"};

@@ -93,6 +93,9 @@ std::vector<ChiTableRow> read_chi_table(const std::string& path, const std::stri
 
 // An S1 row with F_S1 below this is a crystal that melted during its run (docs/fitting.md §2).
 inline constexpr double kMeltedFS1 = 0.5;
+// "s1 rows at phi = a, b have F_S1 < 0.5 (the crystal melted)": the one wording of the notes
+// (CLI, Python) about melted S1 rows left out; callers add what they were left out of.
+std::string melted_s1_note(const std::vector<double>& phis);
 
 // Fluid contact values of non-additive (and additive) binary disks, exact to first
 // order in phi (Eq. 26), higher orders by Eq. (27); validated against the sampler's
