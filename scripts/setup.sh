@@ -10,7 +10,7 @@ packages=(
   libopenmpi-dev openmpi-bin
   python3 python3-dev python3-numpy python3-matplotlib pybind11-dev python3-pytest
   python3-nbclient python3-nbformat python3-ipykernel python3-nbconvert
-  python3-venv python3-setuptools python3-pip python3-wheel python3-ase python3-gsd python3-h5py libhdf5-dev
+  python3-scipy python3-venv python3-setuptools python3-pip python3-wheel python3-ase python3-gsd python3-h5py libhdf5-dev
 )
 missing=()
 for p in "${packages[@]}"; do
