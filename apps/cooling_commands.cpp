@@ -75,8 +75,10 @@ int run_relax(const CoolingFlags& f) {
   const theory::Restitution restitution = f.model.restitution();
   std::string chi_description;
   const auto chi_model = f.chi.make_model(&chi_description, mixture, f.model.restitution());
+  if (f.format != "csv" && f.format != "json" && f.format != "table")
+    throw ParameterError("format", f.format, "{csv, json, table}");
   const theory::ContactValues chi = chi_model->evaluate(mixture, f.phi);
-  warn_chi_caveat("relax", *chi_model, mixture, f.phi);
+  const std::string caveat = warn_chi_caveat("relax", *chi_model, mixture, f.phi);
   const theory::Driving after = f.model.driving_model();
   theory::Driving before = after;
   if (f.from_Tb) before.bath_temperature = *f.from_Tb;
@@ -95,8 +97,11 @@ int run_relax(const CoolingFlags& f) {
   parameters["from_gamma"] = before.gamma;
   parameters["times"] = f.times;
   f.chi.record(parameters);
-  if (f.format != "csv" && f.format != "json" && f.format != "table")
-    throw ParameterError("format", f.format, "{csv, json, table}");
+  // The contact values the whole relaxation used (one phi), as hcs records them.
+  parameters["chi_model"] = chi_model->name();
+  parameters["chi_validity"] = chi_model->validity();
+  if (!caveat.empty()) parameters["chi_warning"] = caveat;
+  parameters.update({{"chi_SS", chi.SS}, {"chi_LS", chi.LS}, {"chi_LL", chi.LL}});
   const double xs = mixture.number_fraction(theory::kSmall);
   std::vector<double> TS, TL, T;
   for (const auto& Tk : history.temperatures)

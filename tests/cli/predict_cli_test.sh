@@ -84,5 +84,18 @@ sys.exit(0 if [('chi_warning' in r) for r in rows] == [False, False, True, True]
 [ ! -s "$warn_dir/err.txt" ] || { echo "FAIL: a warning inside the validated range: $(cat "$warn_dir/err.txt")"; failures=$((failures+1)); }
 rm -rf "$warn_dir"
 
+# relax records the contact values its whole relaxation used, as predict evaluates them at that phi.
+relax_dir=$(mktemp -d)
+"$granmix" relax --phi 0.3 --from-Tb 50 --times 0:1:2 --format json > "$relax_dir/relax.json" || failures=$((failures+1))
+"$granmix" predict --phi 0.3 > "$relax_dir/predict.json" || failures=$((failures+1))
+/usr/bin/python3 -c "
+import json, sys
+p = json.load(open(sys.argv[1]))['provenance']['parameters']
+q = json.load(open(sys.argv[2]))
+ok = p.get('chi_model') == 'lens' and 'chi_validity' in p and all(p.get(k) == q[k] for k in ('chi_SS', 'chi_LS', 'chi_LL'))
+sys.exit(0 if ok else 1)" "$relax_dir/relax.json" "$relax_dir/predict.json" ||
+  { echo "FAIL: relax's provenance lacks its chi model or values"; failures=$((failures+1)); }
+rm -rf "$relax_dir"
+
 echo "$failures failures"
 [ "$failures" -eq 0 ]
