@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "granmix/core/errors.hpp"
+#include "granmix/sim/initial_states.hpp"
 #include "granmix/workflows/scan.hpp"
 #include "sampling.hpp"
 
@@ -24,7 +25,7 @@ struct ScanFlags {
   RunFlags run;
   std::string phi_range;
   std::string phi_list;
-  std::string branch = "both";
+  std::string branch = "auto";
   std::string out = "scan.csv";
   std::string work;
   unsigned jobs = 0;
@@ -46,7 +47,15 @@ int run_scan(ScanFlags f) {
     std::istringstream in(f.phi_list);
     while (std::getline(in, item, ',')) phis.push_back(parse_list("phi", item, 1)[0]);
   }
-  const std::vector<workflows::ScanPoint> points = workflows::scan_points(phis, f.branch);
+  std::vector<double> without_fluid;
+  const std::vector<workflows::ScanPoint> points = workflows::scan_points(phis, f.branch, &without_fluid);
+  if (!without_fluid.empty()) {
+    std::string list;
+    for (double phi : without_fluid) list += (list.empty() ? "" : ", ") + format_number(phi);
+    std::cerr << "scan: note: --branch both: no fluid start above phi = "
+              << format_number(sim::kMaxFluidStartAreaFraction) << " (random close packing): phi = " << list
+              << " run on the S1 branch only\n";
+  }
 
   workflows::ScanOptions options;
   options.jobs = f.jobs;
@@ -162,7 +171,8 @@ void register_scan(CLI::App& app, std::function<void(int)> set_exit) {
   f->run.add_to(*sub);
   sub->add_option("--phi-range", f->phi_range, "START:STOP:COUNT evenly spaced area fractions");
   sub->add_option("--phi", f->phi_list, "comma-separated area fractions");
-  sub->add_option("--branch", f->branch, "fluid (disordered start) | s1 (perfect S1 start) | both")->capture_default_str();
+  sub->add_option("--branch", f->branch, "auto (each phi once: fluid start up to 0.82, S1 start above) | fluid (disordered start) | "
+                  "s1 (perfect S1 start) | both (S1 at every phi, fluid where a fluid start exists)")->capture_default_str();
   sub->add_option("--out", f->out, "the chi table (CSV) to write")->capture_default_str();
   sub->add_option("--work", f->work, "directory of per-point results (default OUT.points): resume skips finished points");
   sub->add_option("--jobs", f->jobs, "threads on this machine (default: cores / MPI ranks per machine)")->check(decimal_integer(0, 4096));

@@ -22,10 +22,9 @@ out=results
 mkdir -p "$out"
 table="$out/chi_table.csv"
 run=(--N "$N" --time "$TIME" --equilibrate "$EQUILIBRATE" --seed "$SEED")
-# Both branches, state points in parallel on the local cores; resumable (results/*.points).
-"$g" scan "${model[@]}" "${run[@]}" --branch fluid --phi 0.05,0.2,0.4,0.6,0.75,0.8 --out "$out/scan-fluid.csv"
-"$g" scan "${model[@]}" "${run[@]}" --branch s1 --phi 0.86,0.88,0.90 --out "$out/scan-s1.csv"
-{ cat "$out/scan-fluid.csv"; tail -n +3 "$out/scan-s1.csv"; } > "$table"  # s1 minus its model line and header
+# Both branches in one scan (--branch auto: a fluid start up to phi = 0.82, a perfect S1 crystal
+# above), state points in parallel on the local cores; resumable (results/chi_table.csv.points).
+"$g" scan "${model[@]}" "${run[@]}" --branch auto --phi 0.05,0.2,0.4,0.6,0.75,0.8,0.86,0.88,0.90 --out "$table"
 for branch in fluid s1; do
   "$g" predict "${model[@]}" --chi-table "$table" --branch "$branch" --format csv -o "$out/predicted-$branch.csv"
 done
@@ -52,5 +51,5 @@ echo
 cat "$out/coexistence.txt"
 echo
 echo "wrote $out/T_of_phi.csv (measured vs predicted), $out/T_of_phi.png (figure; .svg and .pdf beside it), $out/fit.json (fits, curves),"
-echo "      $out/chi_table.csv (measured chi_ij; per-point results in $out/scan-*.csv.points),"
+echo "      $out/chi_table.csv (measured chi_ij; per-point results in $out/chi_table.csv.points),"
 echo "      $out/coexistence.txt (theory alone: fluid vs S1 crystal at coexistence)"

@@ -108,10 +108,12 @@ void bind_workflows(py::module_& m) {
         for (const auto& p : points) out.push_back({p, s.results[p.index]});
         return out;
       },
-      py::arg("model"), py::arg("phi"), py::arg("branch") = "both", py::arg("start") = StartSpec{},
+      py::arg("model"), py::arg("phi"), py::arg("branch") = "auto", py::arg("start") = StartSpec{},
       py::arg("sampling") = sim::SampleOptions{}, py::arg("seed") = 1, py::arg("jobs") = 0, py::arg("work_dir") = "",
       "The sampler over phi on the fluid and/or S1 branch (point k: seed + k), on `jobs` threads; with work_dir, "
-      "resumable. The same rows as `granmix scan` with these inputs.");
+      "resumable. branch: 'auto' (each phi once: fluid start up to 0.82, S1 start above), 'fluid', 's1' or "
+      "'both' (S1 at every phi, fluid where a fluid start exists). "
+      "The same rows as `granmix scan` with these inputs.");
   m.def(
       "chi_table",
       [](const std::vector<PyScanPoint>& results) {

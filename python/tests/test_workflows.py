@@ -154,3 +154,10 @@ def test_analyze_frames_profiles_and_rdf_match_the_cli(tmp_path):
     assert [float(x) for x in rows[30].split(",")[5:7]] == pytest.approx([a.rdf["g_LL"][30], a.rdf["g_LL_err"][30]], rel=1e-12)
     prow = (tmp_path / "p.csv").read_text().splitlines()[1:]
     assert len(prow) == len(a.profiles["x"]) and float(prow[0].split(",")[1]) == pytest.approx(a.profiles["phi"][0], rel=1e-12)
+
+
+def test_a_default_scan_places_each_phi_on_the_branch_its_start_can_hold():
+    # branch="auto" (the default, as in `granmix scan`): a fluid start up to 0.82, the S1 crystal above.
+    model = g.ModelParameters(alpha=0.9, Tb=1.0)
+    results = g.run_scan(model, [0.3, 0.86], start=g.StartSpec(N=64, temperature=1.0), sampling=g.SampleOptions(**TINY))
+    assert [(r.branch, r.phi, r.ok) for r in results] == [("fluid", 0.3, True), ("s1", 0.86, True)]

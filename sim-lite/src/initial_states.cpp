@@ -65,7 +65,7 @@ Configuration make_fluid(const ModelParameters& model, const FluidOptions& o, do
   check_count(o.N);
   if (!(o.aspect > 0)) throw ParameterError("aspect", o.aspect, "(0, inf)");
   // The densest binary disk fluid reachable by compression is ~0.82-0.84 (jamming).
-  if (!(o.area_fraction > 0 && o.area_fraction <= 0.82))
+  if (!(o.area_fraction > 0 && o.area_fraction <= kMaxFluidStartAreaFraction))
     throw ParameterError("phi", o.area_fraction, "(0, 0.82] for --init fluid (random close packing ~0.84)");
   const size_t NS = granmix::species_counts(o.small_fraction, o.N)[kSmall];
   Configuration c;

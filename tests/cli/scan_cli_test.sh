@@ -3,8 +3,10 @@
 # resumed scan skips finished points and gives the same table; an MPI scan with
 # 2 ranks gives the same table as the serial scan. Usage: scan_cli_test.sh GRANMIX
 set -u
-granmix=$1
+granmix=$(realpath "$1")
 failures=0
+# shellcheck source=common.sh
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # expect_error
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 cd "$tmp"
@@ -20,6 +22,14 @@ done
 # they are no crystal and predict says so rather than using them.
 "$granmix" predict --chi-table serial.csv --branch fluid --phi 0.45 --format csv > /dev/null || { echo "FAIL: predict from scan"; failures=$((failures+1)); }
 expect_error "every s1 row melted during its run (F_S1 < 0.5 at phi = 0.3, 0.6)" predict --chi-table serial.csv --branch s1 --format csv
+
+# --branch both above the densest fluid start: S1 only there, said on stderr, no failed point (exit 0).
+"$granmix" scan --N 300 --time 0.5 --equilibrate 0.2 --sample-interval 0.05 --blocks 2 --phi 0.5,0.86 --branch both \
+  --seed 3 --out both.csv 2> both.log || { echo "FAIL: --branch both past 0.82 failed"; cat both.log; failures=$((failures+1)); }
+grep -q "no fluid start above phi = 0.82 (random close packing): phi = 0.86 run on the S1 branch only" both.log ||
+  { echo "FAIL: no note for the fluid point left out"; cat both.log; failures=$((failures+1)); }
+[ "$(grep -v '^#' both.csv | tail -n +2 | cut -d, -f1 | tr '\n' ' ')" = "fluid s1 s1 " ] ||
+  { echo "FAIL: both.csv rows: $(cut -d, -f1,2 both.csv | tr '\n' ' ')"; failures=$((failures+1)); }
 
 # Resume: everything finished -> all skipped, same table; one point lost -> only it reruns.
 "$granmix" "${args[@]}" --out serial.csv 2> again.log

@@ -7,6 +7,7 @@
 
 #include "granmix/core/errors.hpp"
 #include "granmix/workflows/chi_table.hpp"
+#include "granmix/sim/initial_states.hpp"
 #include "granmix/workflows/scan.hpp"
 
 using namespace granmix;
@@ -39,6 +40,31 @@ TEST_CASE("the scan grid: fluid points first, then S1, indices in order", "[scan
   CHECK(scan_points({0.3}, "s1").size() == 1);
   CHECK_THROWS_WITH(scan_points({0.3}, "glass"), Catch::Contains("branch = glass"));
   CHECK_THROWS_AS(scan_points({}, "fluid"), ParameterError);
+}
+
+TEST_CASE("auto and both place each phi where its start exists: no fluid start above 0.82", "[scan]") {
+  // The main job's nine phi: fluid 0.05-0.8, S1 0.86-0.9 (scripts/main-job.sh).
+  const std::vector<double> nine = {0.05, 0.2, 0.4, 0.6, 0.75, 0.8, 0.86, 0.88, 0.9};
+  const auto plan = scan_points(nine, "auto");
+  REQUIRE(plan.size() == nine.size());  // each phi once
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    CHECK(plan[k].index == k);
+    CHECK(plan[k].phi == nine[k]);
+    CHECK(plan[k].branch == (nine[k] <= granmix::sim::kMaxFluidStartAreaFraction ? "fluid" : "s1"));
+  }
+  std::vector<double> skipped;
+  const auto both = scan_points({0.5, 0.82, 0.86}, "both", &skipped);
+  REQUIRE(both.size() == 5);  // fluid 0.5, 0.82; S1 0.5, 0.82, 0.86
+  CHECK(both[1].branch == "fluid");
+  CHECK(both[1].phi == 0.82);
+  CHECK(both[2].branch == "s1");
+  CHECK(skipped == std::vector<double>{0.86});
+  // An explicit fluid request keeps every phi (the point above 0.82 fails with the start's message).
+  CHECK(scan_points({0.86}, "fluid").size() == 1);
+  // Every point auto plans has a start: none fails for want of one (a tiny run of two of them).
+  const ScanSetup setup = tiny_setup();
+  const auto summary = run_scan(setup, scan_points({0.3, 0.86}, "auto"), {});
+  CHECK(summary.failed == 0);
 }
 
 TEST_CASE("a scan's rows do not depend on the thread count, and a rerun resumes them", "[scan]") {

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "granmix/core/errors.hpp"
+#include "granmix/sim/initial_states.hpp"
 #include "granmix/workflows/chi_table.hpp"
 #include "granmix/workflows/point_store.hpp"
 
@@ -23,14 +24,22 @@ std::string point_key(const ScanSetup& s, const ScanPoint& p) {
 
 }  // namespace
 
-std::vector<ScanPoint> scan_points(const std::vector<double>& phis, const std::string& branch) {
-  if (branch != "fluid" && branch != "s1" && branch != "both") throw ParameterError("branch", branch, "{fluid, s1, both}");
+std::vector<ScanPoint> scan_points(const std::vector<double>& phis, const std::string& branch,
+                                   std::vector<double>* without_fluid_start) {
+  if (branch != "fluid" && branch != "s1" && branch != "both" && branch != "auto")
+    throw ParameterError("branch", branch, "{fluid, s1, both, auto}");
   if (phis.empty()) throw ParameterError("phi", "missing", "(give --phi a,b,c or --phi-range START:STOP:COUNT)");
+  auto fluid_start = [](double phi) { return phi <= sim::kMaxFluidStartAreaFraction; };
   std::vector<ScanPoint> points;
-  for (const char* b : {"fluid", "s1"}) {
-    if (branch != "both" && branch != b) continue;
-    for (double phi : phis) points.push_back({points.size(), b, phi});
+  for (double phi : phis) {
+    if (branch == "fluid" || ((branch == "both" || branch == "auto") && fluid_start(phi)))
+      points.push_back({points.size(), "fluid", phi});
+    else if (branch == "both" && without_fluid_start)
+      without_fluid_start->push_back(phi);
   }
+  for (double phi : phis)
+    if (branch == "s1" || branch == "both" || (branch == "auto" && !fluid_start(phi)))
+      points.push_back({points.size(), "s1", phi});
   return points;
 }
 

@@ -16,6 +16,10 @@ struct FluidOptions {
   double insertion_fraction = 0.3;   // random sequential insertion up to this phi, then LS growth
   double growth_rate = 0.02;         // d(scale)/dt during Lubachevsky-Stillinger growth
 };
+// The densest fluid start make_fluid places: binary disk fluids compressed by growth jam at
+// ~0.82-0.84 (random close packing). One number for make_fluid and the scan plans.
+inline constexpr double kMaxFluidStartAreaFraction = 0.82;
+
 // Random fluid: random sequential insertion at low density, then event-driven
 // compression by growing diameters (Lubachevsky-Stillinger) to the target phi,
 // elastic and without bath, velocities rescaled to `temperature` along the way.

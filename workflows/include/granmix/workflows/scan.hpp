@@ -29,9 +29,15 @@ struct ScanPoint {
   double phi = 0;
 };
 
-// The grid: every phi on the fluid branch, then every phi on the S1 branch (branch
-// "fluid", "s1" or "both"). Throws ParameterError for another branch or no phi.
-std::vector<ScanPoint> scan_points(const std::vector<double>& phis, const std::string& branch);
+// The grid: the phi on the fluid branch, then those on the S1 branch (README, `granmix scan`):
+//   "fluid", "s1": every phi on that branch;
+//   "auto": each phi once, on the branch a homogeneous start can hold there: fluid up to
+//           sim::kMaxFluidStartAreaFraction (0.82), S1 above;
+//   "both": every phi on S1, and on the fluid branch where a fluid start exists (phi <= 0.82);
+//           the phi left without a fluid point go to `without_fluid_start`.
+// Throws ParameterError for another branch or no phi.
+std::vector<ScanPoint> scan_points(const std::vector<double>& phis, const std::string& branch,
+                                   std::vector<double>* without_fluid_start = nullptr);
 
 struct ScanPointResult {
   bool ok = false;
