@@ -188,7 +188,7 @@ int run_sample(SampleFlags f) {
   // Averages, time-series statistics, warnings (workflows/records.hpp).
   nlohmann::json j = workflows::sample_summary(r, sampler->simulation().model());
   if (f.validate) j["validation"] = validation;
-  for (const char* key : {"warning", "equilibration_warning", "target_warning"})
+  for (const char* key : workflows::kDiagnosticKeys)
     if (j.contains(key)) std::cerr << "granmix sample: warning: " << j[key].get<std::string>() << '\n';
   j["provenance"] = run_record["provenance"];
 

@@ -7,7 +7,7 @@ add_executable(granmix_core_tests
   core/statistics_test.cpp)
 target_link_libraries(granmix_core_tests PRIVATE granmix::core Catch2::Catch2WithMain)
 granmix_set_warnings(granmix_core_tests)
-catch_discover_tests(granmix_core_tests TEST_PREFIX "core/")
+catch_discover_tests(granmix_core_tests TEST_PREFIX "core/" EXTRA_ARGS --warn NoTests)
 
 add_executable(granmix_theory_tests
   theory/mixture_test.cpp
@@ -22,7 +22,7 @@ add_executable(granmix_theory_tests
 target_link_libraries(granmix_theory_tests PRIVATE granmix::theory Catch2::Catch2WithMain GSL::gsl)
 target_compile_definitions(granmix_theory_tests PRIVATE GRANMIX_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 granmix_set_warnings(granmix_theory_tests)
-catch_discover_tests(granmix_theory_tests TEST_PREFIX "theory/")
+catch_discover_tests(granmix_theory_tests TEST_PREFIX "theory/" EXTRA_ARGS --warn NoTests)
 
 if(GRANMIX_BUILD_APPS)
   # granmix_cli_test(NAME SCRIPT [TIMEOUT s]): tests/cli/SCRIPT.sh run on the built CLI as cli/NAME.
@@ -113,7 +113,7 @@ add_executable(granmix_sim_tests
 target_link_libraries(granmix_sim_tests PRIVATE granmix::sim granmix::theory GSL::gsl Catch2::Catch2WithMain)
 target_include_directories(granmix_sim_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim-lite/src)
 granmix_set_warnings(granmix_sim_tests)
-catch_discover_tests(granmix_sim_tests TEST_PREFIX "sim/")
+catch_discover_tests(granmix_sim_tests TEST_PREFIX "sim/" EXTRA_ARGS --warn NoTests)
 
 # fitting tests: the test files never include Ceres or glog (glog redefines CHECK).
 add_executable(granmix_fitting_tests
@@ -123,7 +123,7 @@ add_executable(granmix_fitting_tests
   fitting/profile_fit_test.cpp)
 target_link_libraries(granmix_fitting_tests PRIVATE granmix::fitting Catch2::Catch2WithMain)
 granmix_set_warnings(granmix_fitting_tests)
-catch_discover_tests(granmix_fitting_tests TEST_PREFIX "fitting/")
+catch_discover_tests(granmix_fitting_tests TEST_PREFIX "fitting/" EXTRA_ARGS --warn NoTests)
 
 # workflows tests (scan, coexistence, the resume store).
 add_executable(granmix_workflows_tests
@@ -134,7 +134,12 @@ add_executable(granmix_workflows_tests
   workflows/diagnostics_test.cpp)
 target_link_libraries(granmix_workflows_tests PRIVATE granmix::workflows Catch2::Catch2WithMain)
 granmix_set_warnings(granmix_workflows_tests)
-catch_discover_tests(granmix_workflows_tests TEST_PREFIX "workflows/")
+catch_discover_tests(granmix_workflows_tests TEST_PREFIX "workflows/" EXTRA_ARGS --warn NoTests)
+# CTest splits a discovered name at ';' into two tests that each match nothing and "passed"
+# (nine did, and never ran): every TEST_CASE name must be free of it, and every discovered test
+# runs with --warn NoTests, so a name that matches no test case fails.
+add_test(NAME meta/test_case_names_survive_ctest
+         COMMAND bash -c "! grep -rnE 'TEST_CASE\\(\"[^\"]*;' '${CMAKE_CURRENT_SOURCE_DIR}'")
 
 if(GRANMIX_BUILD_PYTHON AND GRANMIX_BUILD_APPS)
   add_test(NAME python/pytest

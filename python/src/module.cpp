@@ -696,7 +696,7 @@ PYBIND11_MODULE(_granmix, m) {
             d["series"] = series;  // columns t, T_S, T_L, T, q4, F_S1, T_S_time_average, T_L_time_average
             // The same warnings, also gathered as key -> message.
             py::dict warnings;
-            for (const char* key : {"warning", "equilibration_warning", "target_warning"})
+            for (const char* key : workflows::kDiagnosticKeys)
               if (j.contains(key)) warnings[key] = j[key].get<std::string>();
             d["warnings"] = warnings;
             d["profiles"] = py::dict(py::arg("x") = r.profiles.x, py::arg("phi") = r.profiles.phi,

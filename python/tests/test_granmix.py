@@ -80,7 +80,7 @@ def test_sampler_matches_the_cli_bit_for_bit(tmp_path):
     assert isinstance(r, g.SampleResult) and isinstance(r.T_S, g.Estimate)
     assert r.T_S.mean == j["T_S"] and r.T_L.error == j["T_L_err"] and r.chi_LS.mean == j["chi_LS"]
     assert r.Z.mean == j["Z"] and r.N == 200 and r.target is None and r.units("T_S") == "energy"
-    assert r.stationary is True and r.warnings == {k: j[k] for k in ("warning", "equilibration_warning") if k in j}
+    assert r.stationary is True and r.warnings == {k: j[k] for k in ("warning", "equilibration_warning", "error_warning", "target_warning") if k in j}
     assert "SampleResult" in repr(r) and "±" in repr(r.T_S) and float(r.T_S) == j["T_S"]
     with pytest.raises(AttributeError):
         r.T_S.mean = 0.0

@@ -58,7 +58,7 @@ TEST_CASE("the alpha fit recovers alpha from synthetic temperatures (coverage)",
   CHECK(within3 >= 0.95 * seeds);
 }
 
-TEST_CASE("fitting alpha and T_b together recovers both; the comparison table is consistent", "[fitting][temperature]") {
+TEST_CASE("fitting alpha and T_b together recovers both, and the comparison table is consistent", "[fitting][temperature]") {
   theory::Mixture m;
   const auto data = synthetic_temperatures(0.92, 0.002, 7);
   const theory::Driving start{theory::DrivingModel::langevin, 1.0, 30.0};
@@ -76,7 +76,7 @@ TEST_CASE("fitting alpha and T_b together recovers both; the comparison table is
   CHECK_THROWS_WITH(parse_free_parameter("sigma"), Catch::Contains("free = sigma"));
 }
 
-TEST_CASE("temperature curves propagate chi uncertainties; coexistence picks the hotter phase", "[fitting][temperature]") {
+TEST_CASE("temperature curves propagate chi uncertainties, and coexistence picks the hotter phase", "[fitting][temperature]") {
   theory::Mixture m;
   ChiBranchModel fluid;
   fluid.branch = Branch::fluid;

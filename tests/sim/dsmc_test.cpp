@@ -71,7 +71,7 @@ TEST_CASE("DSMC reference: elastic collisions under the bath give equipartition,
   CHECK(std::abs(exchange) < 0.02 * scale);
 }
 
-TEST_CASE("DSMC: the same seed gives the same run; a resumed run is bit-identical", "[dsmc]") {
+TEST_CASE("DSMC: the same seed gives the same run, and a resumed run is bit-identical", "[dsmc]") {
   DsmcOptions o = seed_geometry(0.8);
   o.particles = 2000;
   o.time = 6.0;

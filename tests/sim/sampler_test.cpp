@@ -346,7 +346,7 @@ TEST_CASE("bath interval: results converge as dt -> 0", "[sim][sampler][dt]") {
   CHECK(std::abs(T[2] - T[0]) > 4 * std::hypot(err[0], err[2]));
 }
 
-TEST_CASE("S1 crystal: chi_SS = 0; stable at phi = 0.88, melts at phi = 0.78 (alpha = 1)", "[sim][sampler][s1]") {
+TEST_CASE("S1 crystal: chi_SS = 0, and stable at phi = 0.88, melts at phi = 0.78 (alpha = 1)", "[sim][sampler][s1]") {
   ModelParameters m;
   m.alpha = {1, 1, 1};
   m.bath_temperature = 25;

@@ -72,7 +72,7 @@ TEST_CASE("inelastic free cooling conserves momentum and loses energy", "[sim][c
   }
 }
 
-TEST_CASE("the same seed gives the same trajectory bit for bit; another seed does not", "[sim][determinism]") {
+TEST_CASE("the same seed gives the same trajectory bit for bit, and another seed does not", "[sim][determinism]") {
   ModelParameters m;  // bath on: the random kicks matter
   m.bath_interval = 0.02;
   const Configuration c = dense_fluid(m, 400, 0.6, 9);

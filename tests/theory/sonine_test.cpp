@@ -205,7 +205,7 @@ TEST_CASE("one component under white noise: a2 is van Noije-Ernst's, T follows f
   }
 }
 
-TEST_CASE("Langevin: elastic collisions give a = 0 and T = T_b; a weak bath tends to white noise", "[sonine][physics]") {
+TEST_CASE("Langevin: elastic collisions give a = 0 and T = T_b, and a weak bath tends to white noise", "[sonine][physics]") {
   const EnergyBalance elastic = balance_for(0.476, 0.5, 0.476 * 0.476, Restitution::uniform(1.0), 0.4, {2.0, 2.3, 2.6},
                                             Driving{granmix::DrivingModel::langevin, 1.0, 25.0});
   const SonineSummary e = sonine_steady_state(elastic);

@@ -125,7 +125,7 @@ TEST_CASE("the three solvers agree to 1e-10 on random state points", "[steady_st
   CHECK(points > 350);
 }
 
-TEST_CASE("inelastic collisions cool; the lighter species is colder at equal restitution", "[steady_state][physics]") {
+TEST_CASE("inelastic collisions cool, and the lighter species is colder at equal restitution", "[steady_state][physics]") {
   // Known qualitative result of driven mixtures with a mass-independent energy
   // input per particle (Barrat & Trizac, Granular Matter 4, 57 (2002)): below T_b,
   // decreasing with phi and with inelasticity.

@@ -55,3 +55,40 @@ TEST_CASE("a bath run started at 10 T_b without equilibration is flagged as stil
   const auto w = std::find_if(d.begin(), d.end(), [](const auto& x) { return x.key == "equilibration_warning"; });
   CHECK(w->message.rfind("T was still relaxing", 0) == 0);
 }
+
+TEST_CASE("errors from too little data are flagged, and a long run's correlation time is the exact 1/(2 gamma)",
+          "[workflows][diagnostics]") {
+  // At alpha = 1 collisions conserve the kinetic energy and only the bath changes it: each kick maps
+  // E to decay^2 E + (noise with mean independent of E), so the total kinetic energy (and T) relaxes
+  // with the exact rate 2 gamma whatever the collisions do: its correlation time is 1/(2 gamma).
+  sim::ModelParameters m;
+  m.alpha = {1, 1, 1};
+  m.gamma = 1;
+  m.bath_temperature = 25;
+  auto sampled = [&](double time, int blocks, std::uint64_t seed) {
+    sim::FluidOptions f;
+    f.N = 400;
+    f.area_fraction = 0.5;
+    sim::SampleOptions o;
+    o.equilibrate = 2;
+    o.time = time;
+    o.blocks = blocks;
+    o.sample_interval = 0.05;
+    return sim::Sampler(sim::Simulation(m, sim::make_fluid(m, f, 25, seed), seed), o).run();
+  };
+  const double exact_tau = 1.0 / (2.0 * m.gamma);
+  // 4 time units in 10 blocks: blocks of 0.4 < one correlation time, ~4 independent samples.
+  const auto short_run = sampled(4, 10, 3);
+  CHECK(has(workflows::run_diagnostics(short_run, m), "error_warning"));
+  // 300 time units in 10 blocks: blocks of 60 correlation times, ~300 independent samples.
+  const auto long_run = sampled(300, 10, 3);
+  const auto d = workflows::run_diagnostics(long_run, m);
+  for (const auto& x : d) INFO(x.key << ": " << x.message);
+  CHECK_FALSE(has(d, "error_warning"));
+  const auto& T = long_run.temperature_series[2];
+  const double tau = 0.5 * (T.statistical_inefficiency - 1.0) * long_run.snapshot_interval;
+  CHECK(tau == Approx(exact_tau).epsilon(0.3));  // seeds 1-5: 0.39-0.52 (the sum stops at the first zero)
+  // The short run's estimate is the low one the warning allows for (it never says more than it should).
+  const auto& Ts = short_run.temperature_series[2];
+  CHECK(0.5 * (Ts.statistical_inefficiency - 1.0) * short_run.snapshot_interval < 1.2 * exact_tau);
+}

@@ -36,7 +36,7 @@ TEST_CASE("a saved point is found again under its key, and only under it", "[poi
   CHECK_FALSE(store.finished(1, key).has_value());
 }
 
-TEST_CASE("files that are not point files are refused; a granmix 0.1 point file runs again", "[point_store]") {
+TEST_CASE("files that are not point files are refused, and a granmix 0.1 point file runs again", "[point_store]") {
   const PointStore store(scratch("foreign"), "the test store", false);
   { std::ofstream(store.file(0)) << "not json"; }
   CHECK_THROWS_AS(store.finished(0, "{}"), granmix::InputError);

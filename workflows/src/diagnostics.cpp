@@ -46,6 +46,34 @@ std::vector<RunDiagnostic> run_diagnostics(const sim::SampleResult& r, const sim
                                  names[which], t_eq, names[which])});
     }
   }
+  // Errors from too little data (docs/sampler.md §6): a series with few independent samples, or
+  // blocks shorter than a few correlation times, gives errors that are too small (N = 1000,
+  // alpha = 1, gamma = 1, 4 time units in 10 blocks: T's spread over 20 seeds is 1.7 times its
+  // block error). The correlation time estimated from such a series is itself low, so this
+  // says less than it should, never more. A conserved T has no error to judge.
+  if (!r.series.empty() && r.blocks > 0) {
+    const double block = (r.production_end - r.production_start) / r.blocks;
+    const char* names[3] = {"T_S", "T_L", "T"};
+    int worst = -1;
+    double worst_samples = 0, worst_tau = 0;
+    for (int k = 0; k < 3; ++k) {
+      if ((k == 0 && r.N_S == 0) || (k == 1 && r.N_L == 0) || (k == 2 && conserved)) continue;
+      const auto& e = r.temperature_series[k];
+      const double tau = 0.5 * (e.statistical_inefficiency - 1.0) * r.snapshot_interval;
+      const bool few = e.effective_samples < kMinEffectiveSamples;
+      const bool short_blocks = !r.target.active && block < kMinBlockCorrelationTimes * tau;
+      if ((few || short_blocks) && (worst < 0 || e.effective_samples < worst_samples))
+        worst = k, worst_samples = e.effective_samples, worst_tau = tau;
+    }
+    if (worst >= 0)
+      out.push_back({"error_warning",
+                     fmt::format("the errors may be too small: {} has {:.3g} independent samples in the production "
+                                 "(correlation time {:.3g}, blocks of {:.3g}); honest errors need at least {:g} of "
+                                 "them and blocks of at least {:g} correlation times: lengthen --time (or use "
+                                 "--target-error)",
+                                 names[worst], worst_samples, worst_tau, block, kMinEffectiveSamples,
+                                 kMinBlockCorrelationTimes)});
+  }
   if (r.target.active && !r.target.reached) {
     std::string missed;
     for (int k = 0; k < 5; ++k)

@@ -11,16 +11,25 @@
 namespace granmix::workflows {
 
 struct RunDiagnostic {
-  std::string key;      // summary.json key: "warning", "equilibration_warning", "target_warning"
+  std::string key;      // summary.json key: one of kDiagnosticKeys
   std::string message;  // what happened and what to do
 };
+// Every key run_diagnostics may give, in the order the CLI prints them.
+inline constexpr const char* kDiagnosticKeys[] = {"warning", "equilibration_warning", "error_warning",
+                                                  "target_warning"};
+
+// An error from too little data comes out too small: block errors need blocks of at least
+// kMinBlockCorrelationTimes correlation times, and every error at least kMinEffectiveSamples
+// independent samples (docs/sampler.md §6; below them `error_warning`).
+inline constexpr double kMinEffectiveSamples = 20;
+inline constexpr double kMinBlockCorrelationTimes = 5;
 
 // Free cooling (gamma = 0, some alpha < 1, no Delta driving) has no steady state.
 bool stationary(const sim::ModelParameters& model);
 
 // The warnings of a run of `model` that gave `result` (empty: nothing to say). Thresholds:
 // docs/sampler.md §6 (a detected equilibration beyond a tenth of the production's snapshots
-// of an untargeted run, with at least 20 of them).
+// of an untargeted run, with at least 20 of them; the two above for the errors of T_S, T_L, T).
 std::vector<RunDiagnostic> run_diagnostics(const sim::SampleResult& result, const sim::ModelParameters& model);
 
 }  // namespace granmix::workflows
