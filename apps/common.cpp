@@ -251,45 +251,6 @@ void ChiSourceFlags::record(nlohmann::json& parameters) const {
   if (!branch.empty()) parameters["branch"] = branch;
 }
 
-std::string chi_table_preamble(const nlohmann::json& provenance) {
-  return "# granmix-chi-table " + std::to_string(kChiTableFormatVersion) + " " + provenance.dump() + "\n";
-}
-
-std::optional<nlohmann::json> read_chi_table_provenance(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the chi table");
-  std::string line;
-  const std::string tag = "# granmix-chi-table ";
-  while (std::getline(in, line)) {
-    if (line.rfind(tag, 0) == 0) {
-      std::istringstream rest(line.substr(tag.size()));
-      int version = 0;
-      rest >> version;
-      if (version != kChiTableFormatVersion)
-        throw InputError(path + ": chi-table format " + std::to_string(version) + ", this granmix reads format " +
-                         std::to_string(kChiTableFormatVersion) + " (regenerate the table with this version)");
-      std::string json_text;
-      std::getline(rest, json_text);
-      try {
-        const auto j = nlohmann::json::parse(json_text);
-        return j.at("parameters");
-      } catch (const std::exception& e) {
-        throw InputError(path + ":1: the model line is not valid granmix provenance JSON (" + e.what() + ")");
-      }
-    }
-    if (line.empty() || line[0] == '#') continue;
-    // The first non-comment line is the header. granmix's format 1 (before tables
-    // carried their model) wrote these exact contact-route columns and no model line.
-    if (line.rfind("branch,phi,T_S,", 0) == 0 && line.find("chi_SS_contact") != std::string::npos &&
-        line.find("psi6") == std::string::npos)
-      throw InputError(path + ": a chi table written by granmix before chi-table format " +
-                       std::to_string(kChiTableFormatVersion) +
-                       " (no model line): regenerate it with this version (granmix scan / sample)");
-    break;
-  }
-  return std::nullopt;
-}
-
 bool adopt_chi_table_model(ModelFlags& model, const std::string& table, bool override_table,
                            const std::vector<std::string>& free) {
   if (table.empty()) return false;
@@ -547,11 +508,7 @@ void apply_run_caps(const std::string& command, std::size_t* N,
 }
 
 nlohmann::json provenance(const std::string& command, const nlohmann::json& parameters) {
-  nlohmann::json p = {{"program", "granmix"},
-                      {"version", granmix::version()},
-                      {"git_revision", granmix::git_revision()},
-                      {"command", command},
-                      {"parameters", parameters}};
+  nlohmann::json p = workflows::provenance_record(command, parameters);
   if (g_caps_applied)
     for (const char* variable : {"GRANMIX_MAX_N", "GRANMIX_MAX_TIME"})
       if (const char* text = std::getenv(variable); text && *text) p["run_caps"][variable] = text;

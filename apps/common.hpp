@@ -92,13 +92,10 @@ void note_melted_rows(const std::string& table, const std::vector<double>& melte
 
 // Chi tables written by granmix (sample, scan) start with one line
 // "# granmix-chi-table <version> <provenance JSON>" carrying the run's model
-// (docs/fitting.md §1). Version 2: chi_ij = collision route, chi_ij_contact = contact route.
+// (docs/fitting.md §1; workflows/chi_table.hpp reads and writes it).
+using workflows::chi_table_preamble;
 using workflows::kChiTableFormatVersion;
-std::string chi_table_preamble(const nlohmann::json& provenance);
-// The provenance of a granmix chi table; nullopt for a table without that line (a
-// user's own table). Throws InputError for a granmix table of another format version
-// or one written before the format carried its model.
-std::optional<nlohmann::json> read_chi_table_provenance(const std::string& path);
+using workflows::read_chi_table_provenance;
 // If `table` is a granmix chi table, model.adopt_table_model(its model). Returns whether it was.
 bool adopt_chi_table_model(ModelFlags& model, const std::string& table, bool override_table,
                            const std::vector<std::string>& free = {});

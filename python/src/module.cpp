@@ -19,6 +19,7 @@
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/sampler.hpp"
 #include "granmix/theory/coexistence.hpp"
+#include "granmix/workflows/chi_table.hpp"
 #include "granmix/workflows/diagnostics.hpp"
 #include "granmix/workflows/records.hpp"
 #include "granmix/theory/prediction.hpp"
@@ -418,18 +419,33 @@ PYBIND11_MODULE(_granmix, m) {
       py::arg("phi"), py::arg("chi_SS"), py::arg("chi_LS"), py::arg("chi_LL"), "Measured chi_ij(phi), Eq. (21)");
   m.def(
       "read_chi_table",
-      [](const std::string& path, const std::string& branch) {
+      [](const std::string& path, const std::string& branch, bool override_table_model) {
         std::vector<double> melted;
         auto rows = read_chi_table(path, branch, &melted);
         if (!melted.empty()) {  // the CLI's note, as a Python warning
           const std::string text = path + ": " + melted_s1_note(melted) + ": left out of the s1 contact values";
           if (PyErr_WarnEx(PyExc_UserWarning, text.c_str(), 1) != 0) throw py::error_already_set();
         }
-        return std::shared_ptr<ContactValueModel>(make_table_chi(std::move(rows), path));
+        // A granmix table carries its model: predict refuses another one (as the CLI does).
+        auto origin = override_table_model ? std::nullopt : granmix::workflows::chi_table_origin(path);
+        return std::shared_ptr<ContactValueModel>(make_table_chi(std::move(rows), path, std::move(origin)));
       },
-      py::arg("path"), py::arg("branch") = "",
+      py::arg("path"), py::arg("branch") = "", py::arg("override_table_model") = false,
       "chi_ij(phi) from a granmix chi table (scan/sample output; branch 'fluid' or 's1', '' = all rows), "
-      "linear between rows, Eq. (21); InputError names file, line and column of a bad value");
+      "interpolated as Eq. (21) (monotone Steffen splines; linear between two rows); InputError names file, line "
+      "and column of a bad value. A granmix table keeps the model it was made with (its model line): predict and "
+      "predict_coexistence with another mixture, restitution or driving raise InputError naming the quantity "
+      "(chi_table_model(path) gives the table's own; override_table_model=True to insist).");
+  m.def(
+      "chi_table_model",
+      [](const std::string& path) -> py::object {
+        const auto o = granmix::workflows::chi_table_origin(path);
+        if (!o) return py::none();
+        return py::make_tuple(o->mixture, o->restitution, o->driving);
+      },
+      py::arg("path"),
+      "(Mixture, Restitution, Driving) a granmix chi table was made with (its model line), or None for a table "
+      "without one (your own). E.g. mix, r, d = chi_table_model(path); predict(mix, phi, r, d, read_chi_table(path)).");
 
   m.def(
       "integrate_temperatures",

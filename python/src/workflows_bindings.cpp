@@ -5,10 +5,12 @@
 #include <pybind11/stl.h>
 
 #include "granmix/core/csv.hpp"
+#include "granmix/core/errors.hpp"
 #include "granmix/sim/trajectory.hpp"
 #include "granmix/workflows/analyze.hpp"
 #include "granmix/workflows/chi_table.hpp"
 #include "granmix/workflows/coexistence.hpp"
+#include "granmix/workflows/records.hpp"
 #include "granmix/workflows/scan.hpp"
 #include "granmix/workflows/table_fits.hpp"
 
@@ -22,6 +24,7 @@ namespace {
 struct PyScanPoint {
   ScanPoint point;
   ScanPointResult result;
+  std::string provenance;  // JSON of the scan (model, run, grid), as `granmix scan` records it
 };
 
 // Column name -> value of a chi-table row (numbers as floats, the branch as text).
@@ -45,6 +48,14 @@ py::object average(const std::optional<ReplicaAverage>& a) {
 py::dict profile_dict(const sim::Profiles& p) {
   return py::dict(py::arg("x") = p.x, py::arg("phi") = p.phi, py::arg("x_S") = p.x_S, py::arg("q4") = p.q4,
                   py::arg("T_S") = p.T_S, py::arg("T_L") = p.T_L);
+}
+
+// A granmix table keeps the model it was made with: the theory at another model is refused (as
+// `granmix fit temperature` refuses contradicting flags), unless override_table_model.
+void check_table_model(const fitting::ScanTable& t, const theory::Mixture& mix, const theory::Restitution& r,
+                       const theory::Driving& d, const std::vector<std::string>& free, bool override_table_model) {
+  if (override_table_model) return;
+  if (const auto o = chi_table_origin(t.source())) theory::check_table_model(*o, mix, r, d, free);
 }
 
 }  // namespace
@@ -82,6 +93,8 @@ void bind_workflows(py::module_& m) {
                              "read from the work directory (finished by an earlier run)")
       .def_property_readonly("message", [](const PyScanPoint& p) { return p.result.message; })
       .def_property_readonly("row", [](const PyScanPoint& p) { return p.result.row; }, "the chi-table row (CSV)")
+      .def_property_readonly("provenance", [](const PyScanPoint& p) { return p.provenance; },
+                             "the scan's provenance (JSON text: version, git revision, every parameter, seed rule)")
       .def_property_readonly("values", [](const PyScanPoint& p) { return row_values(p.result.row); },
                              "column -> value of the row (chi_table_columns())")
       .def("__repr__", [](const PyScanPoint& p) {
@@ -104,8 +117,11 @@ void bind_workflows(py::module_& m) {
           py::gil_scoped_release release;
           s = run_scan(setup, points, o);
         }
+        nlohmann::json parameters = sample_parameters(model, start, sampling, seed);
+        parameters.update({{"branch", branch}, {"phi", phis}, {"seed_rule", "point k uses seed + k"}});
+        const std::string provenance = provenance_record("scan", parameters).dump();
         std::vector<PyScanPoint> out;
-        for (const auto& p : points) out.push_back({p, s.results[p.index]});
+        for (const auto& p : points) out.push_back({p, s.results[p.index], provenance});
         return out;
       },
       py::arg("model"), py::arg("phi"), py::arg("branch") = "auto", py::arg("start") = StartSpec{},
@@ -117,12 +133,34 @@ void bind_workflows(py::module_& m) {
   m.def(
       "chi_table",
       [](const std::vector<PyScanPoint>& results) {
-        std::string text = chi_table_header();
+        // The model line first, as `granmix scan` writes it: the table keeps its model (chi_table_model).
+        // Scans of one model and run (e.g. one per branch) make one table, their grids merged.
+        std::optional<nlohmann::json> merged;
+        for (const auto& r : results) {
+          if (r.provenance.empty()) continue;
+          nlohmann::json p = nlohmann::json::parse(r.provenance);
+          if (!merged) {
+            merged = p;
+            (*merged)["parameters"]["branch"] = nlohmann::json::array();
+            (*merged)["parameters"]["phi"] = nlohmann::json::array();
+          }
+          nlohmann::json a = p["parameters"], b = (*merged)["parameters"];
+          for (const char* grid : {"branch", "phi"}) a.erase(grid), b.erase(grid);
+          if (a != b)
+            throw InputError("chi_table: the results come from scans of different models or runs: one table per model");
+          auto& branches = (*merged)["parameters"]["branch"];
+          if (std::find(branches.begin(), branches.end(), r.point.branch) == branches.end()) branches.push_back(r.point.branch);
+          (*merged)["parameters"]["phi"].push_back(r.point.phi);
+        }
+        std::string text = merged ? chi_table_preamble(*merged) : "";
+        text += chi_table_header();
         for (const auto& r : results)
           if (r.result.ok) text += r.result.row;
         return text;
       },
-      py::arg("results"), "The CSV text of a chi table (header + the rows that ran), as ScanTable.read reads it.");
+      py::arg("results"),
+      "The CSV text of a chi table (the scan's model line, header, the rows that ran), as `granmix scan` writes it "
+      "and ScanTable.read, read_chi_table and chi_table_model read it.");
 
   // ---- table fits ----
   py::class_<fitting::ScanTable>(m, "ScanTable", "A CSV with named columns (a granmix chi table or your own).")
@@ -145,15 +183,17 @@ void bind_workflows(py::module_& m) {
   m.def(
       "compare_table_temperatures",
       [](const fitting::ScanTable& t, const theory::Mixture& mix, const theory::Restitution& r,
-         const theory::Driving& d, const std::string& branch, const std::string& chi_model) {
+         const theory::Driving& d, const std::string& branch, const std::string& chi_model, bool override_table_model) {
+        check_table_model(t, mix, r, d, {}, override_table_model);
         const bool measured = chi_model.empty();
         return fitting::compare_temperatures(measured_points(t, branch, {}, measured), mix, r, d,
                                              measured ? fitting::ChiProvider{} : theory_chi(chi_model, mix));
       },
       py::arg("table"), py::arg("mixture"), py::arg("restitution"), py::arg("driving"), py::arg("branch") = "",
-      py::arg("chi_model") = "",
+      py::arg("chi_model") = "", py::arg("override_table_model") = false,
       "The theory at each row's measured chi (or, with chi_model, the theory's chi) beside its measured T "
-      "(as `granmix fit temperature [--chi-model]`).");
+      "(as `granmix fit temperature [--chi-model]`). A granmix table's own model (chi_table_model) must be the one "
+      "given: InputError names what differs, unless override_table_model=True.");
   py::class_<fitting::TemperatureFitSummary>(m, "TemperatureFitSummary",
                                              "alpha (gamma, Tb) fitted to measured temperatures, with its quality.")
       .def_property_readonly("parameters",
@@ -178,7 +218,8 @@ void bind_workflows(py::module_& m) {
       "fit_table_temperatures",
       [](const fitting::ScanTable& t, const theory::Mixture& mix, const theory::Restitution& r,
          const theory::Driving& d, const std::vector<std::string>& free, const std::string& branch,
-         const std::string& chi_model) {
+         const std::string& chi_model, bool override_table_model) {
+        check_table_model(t, mix, r, d, free, override_table_model);  // the fitted ones are starting guesses
         const bool measured = chi_model.empty();
         std::vector<fitting::FreeParameter> fp;
         for (const auto& f : free) fp.push_back(fitting::parse_free_parameter(f));
@@ -187,7 +228,10 @@ void bind_workflows(py::module_& m) {
       },
       py::arg("table"), py::arg("mixture"), py::arg("restitution"), py::arg("driving"),
       py::arg("free") = std::vector<std::string>{"alpha"}, py::arg("branch") = "", py::arg("chi_model") = "",
-      "`granmix fit temperature --free ... [--chi-model NAME]`: the restitution and driving are starting guesses.");
+      py::arg("override_table_model") = false,
+      "`granmix fit temperature --free ... [--chi-model NAME]`: the restitution and driving are starting guesses "
+      "for the free parameters; the rest of the model must be the table's own (InputError, unless "
+      "override_table_model=True).");
   py::class_<BranchCurve>(m, "BranchCurve", "One branch's chi fit and T(phi) across its data.")
       .def_readonly("branch", &BranchCurve::branch)
       .def_property_readonly("model", [](const BranchCurve& c) { return c.fit.model; })
@@ -206,11 +250,13 @@ void bind_workflows(py::module_& m) {
   m.def(
       "branch_curves",
       [](const fitting::ScanTable& t, const theory::Mixture& mix, const theory::Restitution& r,
-         const theory::Driving& d, const std::string& branch, int points) {
+         const theory::Driving& d, const std::string& branch, int points, bool override_table_model) {
+        check_table_model(t, mix, r, d, {}, override_table_model);
         return branch_curves(t, branch, {}, mix, r, d, points);
       },
       py::arg("table"), py::arg("mixture"), py::arg("restitution"), py::arg("driving"), py::arg("branch") = "",
-      py::arg("points") = 50, "Per branch: the chi fit (melted S1 rows left out) and T(phi) with bands.");
+      py::arg("points") = 50, py::arg("override_table_model") = false,
+      "Per branch: the chi fit (melted S1 rows left out) and T(phi) with bands (the table's own model, as above).");
 
   // ---- trajectories and their analysis ----
   m.def("read_xyz_frames", &sim::read_xyz_frames, py::arg("path"), py::arg("drop_truncated_tail") = false,

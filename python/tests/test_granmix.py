@@ -5,6 +5,7 @@ pointing at build/python and GRANMIX_CLI at build/bin/granmix."""
 import json
 import math
 import os
+import re
 import subprocess
 
 import numpy as np
@@ -506,3 +507,40 @@ def test_one_component_results_leave_out_the_absent_species():
         g.make_fluid(m, 200, 0.4, xs=0.001, temperature=25.0, seed=2)
     d = g.Dsmc(g.DsmcOptions(mixture=g.Mixture(q=0.476, xs=1.0), phi=0.1, N=500, equilibrate=1, time=2)).run()
     assert d.absent_species == "L" and "T_L" not in d and "T_ratio" not in d and "a2_S" in repr(d)
+
+
+def test_a_granmix_chi_table_keeps_its_model_in_python_as_in_the_cli(tmp_path):
+    # A table measured at alpha = 0.94, q = 0.476 describes that model only: the CLI adopts it and
+    # refuses contradicting flags; Python used to take any mixture silently (T 13.7 % off at q = 0.3).
+    table = str(tmp_path / "t.csv")
+    subprocess.run([CLI, "scan", "--q", "0.476", "--alpha", "0.94", "--Tb", "34.175", "--N", "200", "--time", "1",
+                    "--equilibrate", "0.5", "--blocks", "4", "--phi", "0.3,0.5", "--branch", "fluid", "--seed", "2",
+                    "--out", table], check=True, capture_output=True)
+    mix, r, d = g.chi_table_model(table)
+    assert (mix.size_ratio, r.SS, d.bath_temperature) == (0.476, 0.94, 34.175)
+    chi = g.read_chi_table(table, "fluid")
+    # The table's own model: the CLI's numbers, to the last digit.
+    p = g.predict(mix, np.array([0.4]), r, d, chi)
+    j = cli("predict", "--chi-table", table, "--branch", "fluid", "--phi", "0.4")
+    assert p.T_S[0] == j["T_S"] and p.T_L[0] == j["T_L"]
+    # Another mixture, restitution or bath: refused, naming the quantity and both values.
+    for args, needle in [((g.Mixture(q=0.3), np.array([0.4]), r, d), "q = 0.476, this use has q = 0.3"),
+                         ((mix, np.array([0.4]), g.Restitution(0.7), d), "alpha_SS = 0.94, this use has alpha_SS = 0.7"),
+                         ((mix, np.array([0.4]), r, g.Driving(Tb=25.0)), "Tb = 34.175, this use has Tb = 25")]:
+        with pytest.raises(g.InputError, match=re.escape(needle)):
+            g.predict(*args, chi)
+    # override_table_model=True insists (the CLI's --override-table-model).
+    g.predict(g.Mixture(q=0.3), np.array([0.4]), r, d, g.read_chi_table(table, "fluid", override_table_model=True))
+    # The table functions likewise; a fitted parameter is a starting guess, not a contradiction.
+    t = g.ScanTable.read(table)
+    with pytest.raises(g.InputError, match="q = 0.476"):
+        g.compare_table_temperatures(t, g.Mixture(q=0.3), r, d)
+    with pytest.raises(g.InputError, match="q = 0.476"):
+        g.fit_table_temperatures(t, g.Mixture(q=0.3), r, d, free=["alpha"])
+    g.fit_table_temperatures(t, mix, g.Restitution(0.9), d, free=["alpha"])
+    g.compare_table_temperatures(t, g.Mixture(q=0.3), r, d, override_table_model=True)
+    # A table without a model line (your own) has nothing to compare.
+    own = tmp_path / "own.csv"
+    own.write_text("phi,chi_SS,chi_LS,chi_LL\n0.3,1.5,1.6,1.7\n0.5,2.1,2.7,2.9\n")
+    assert g.chi_table_model(str(own)) is None
+    g.predict(g.Mixture(q=0.3), np.array([0.4]), r, d, g.read_chi_table(str(own)))

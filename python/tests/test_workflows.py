@@ -161,3 +161,31 @@ def test_a_default_scan_places_each_phi_on_the_branch_its_start_can_hold():
     model = g.ModelParameters(alpha=0.9, Tb=1.0)
     results = g.run_scan(model, [0.3, 0.86], start=g.StartSpec(N=64, temperature=1.0), sampling=g.SampleOptions(**TINY))
     assert [(r.branch, r.phi, r.ok) for r in results] == [("fluid", 0.3, True), ("s1", 0.86, True)]
+
+
+def test_a_table_written_from_python_keeps_its_model(tmp_path):
+    # chi_table(run_scan(...)) starts with the scan's model line, as `granmix scan` writes it.
+    model = g.ModelParameters(q=0.5, alpha=(0.9, 0.9, 0.9), Tb=2.0)
+    results = g.run_scan(model, [0.3, 0.5], "fluid", g.StartSpec(N=100, temperature=2.0), g.SampleOptions(**TINY))
+    path = tmp_path / "t.csv"
+    path.write_text(g.chi_table(results))
+    mix, r, d = g.chi_table_model(str(path))
+    assert (mix.size_ratio, r.LS, d.bath_temperature, d.gamma) == (0.5, 0.9, 2.0, 1.0)
+    assert abs(mix.contact_distance(0, 1) - 0.5 ** 0.5) < 1e-15
+    chi = g.read_chi_table(str(path), "fluid")
+    g.predict(mix, [0.4], r, d, chi)
+    with pytest.raises(g.InputError, match="alpha_SS = 0.9"):
+        g.predict(mix, [0.4], g.Restitution(0.94), d, chi)
+
+
+def test_scans_of_one_model_make_one_table_and_of_two_models_none():
+    model = g.ModelParameters(alpha=(0.9, 0.9, 0.9), Tb=2.0)
+    start, sampling = g.StartSpec(N=64, temperature=2.0), g.SampleOptions(**TINY)
+    both = g.run_scan(model, [0.3], "fluid", start, sampling) + g.run_scan(model, [0.86], "s1", start, sampling)
+    line = g.chi_table(both).splitlines()[0]
+    assert line.startswith("# granmix-chi-table 2 ")
+    p = json.loads(line.split(" ", 3)[3])["parameters"]
+    assert p["branch"] == ["fluid", "s1"] and p["phi"] == [0.3, 0.86]
+    other = g.run_scan(g.ModelParameters(alpha=(0.8, 0.8, 0.8), Tb=2.0), [0.3], "fluid", start, sampling)
+    with pytest.raises(g.InputError, match="different models"):
+        g.chi_table(both + other)

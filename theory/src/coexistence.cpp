@@ -33,6 +33,8 @@ CoexistencePrediction predict_coexistence(const Mixture& mixture, const Restitut
   if (!(phi_liq > 0 && phi_liq < phi_sol && phi_sol < 1))
     throw ParameterError("coexistence", format_number(phi_liq) + "," + format_number(phi_sol),
                          "phi_liq,phi_sol with 0 < phi_liq < phi_sol < 1");
+  check_chi_origin(fluid, mixture, restitution, driving);
+  check_chi_origin(s1, mixture, restitution, driving);
   CoexistencePrediction c;
   c.liquid = phase_temperatures(mixture, restitution, driving, phi_liq, fluid, options);
   c.crystal = phase_temperatures(mixture, restitution, driving, phi_sol, s1, options);

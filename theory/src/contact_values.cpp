@@ -295,7 +295,8 @@ class S1CellChi final : public ContactValueModel {
 
 class TableChi final : public ContactValueModel {
  public:
-  TableChi(std::vector<ChiTableRow> rows, std::string source) : rows_(std::move(rows)), source_(std::move(source)) {
+  TableChi(std::vector<ChiTableRow> rows, std::string source, std::optional<ChiTableOrigin> origin)
+      : rows_(std::move(rows)), source_(std::move(source)), origin_(std::move(origin)) {
     if (rows_.empty()) throw InputError(source_ + ": the chi table has no rows");
     std::sort(rows_.begin(), rows_.end(), [](auto& a, auto& b) { return a.phi < b.phi; });
     for (size_t k = 1; k < rows_.size(); ++k)
@@ -327,6 +328,7 @@ class TableChi final : public ContactValueModel {
   TableChi& operator=(const TableChi&) = delete;
 
   std::string name() const override { return "table:" + source_; }
+  const ChiTableOrigin* origin() const override { return origin_ ? &*origin_ : nullptr; }
   const std::vector<double>& area_fractions() const { return phi_; }
   double min_area_fraction(const Mixture&) const override { return phi_.front(); }
   double max_area_fraction(const Mixture&) const override { return phi_.back(); }
@@ -347,6 +349,7 @@ class TableChi final : public ContactValueModel {
  private:
   std::vector<ChiTableRow> rows_;
   std::string source_;
+  std::optional<ChiTableOrigin> origin_;
   std::vector<double> phi_;
   std::vector<double> columns_[3];
   gsl_interp* interp_[3] = {nullptr, nullptr, nullptr};
@@ -360,8 +363,43 @@ std::unique_ptr<ContactValueModel> make_constant_chi(const ContactValues& values
 }
 std::unique_ptr<ContactValueModel> make_henderson_chi() { return std::make_unique<HendersonChi>(); }
 std::unique_ptr<ContactValueModel> make_jenkins_mancini_chi() { return std::make_unique<JenkinsManciniChi>(); }
-std::unique_ptr<ContactValueModel> make_table_chi(std::vector<ChiTableRow> rows, std::string source) {
-  return std::make_unique<TableChi>(std::move(rows), std::move(source));
+std::unique_ptr<ContactValueModel> make_table_chi(std::vector<ChiTableRow> rows, std::string source,
+                                                  std::optional<ChiTableOrigin> origin) {
+  return std::make_unique<TableChi>(std::move(rows), std::move(source), std::move(origin));
+}
+
+void check_chi_origin(const ContactValueModel& model, const Mixture& mixture, const Restitution& restitution,
+                      const Driving& driving, const std::vector<std::string>& free) {
+  if (const ChiTableOrigin* o = model.origin()) check_table_model(*o, mixture, restitution, driving, free);
+}
+
+void check_table_model(const ChiTableOrigin& origin, const Mixture& mixture, const Restitution& restitution,
+                       const Driving& driving, const std::vector<std::string>& free) {
+  const ChiTableOrigin* o = &origin;
+  auto is_free = [&](const char* name) { return std::find(free.begin(), free.end(), name) != free.end(); };
+  auto same = [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::max({1.0, std::abs(a), std::abs(b)}); };
+  auto refuse = [&](const std::string& what, const std::string& theirs, const std::string& mine) {
+    throw InputError("the chi table " + o->table + " was made with " + what + " = " + theirs + ", this use has " +
+                     what + " = " + mine + ": its chi_ij describe that model only (use the table's model, e.g. "
+                     "granmix.chi_table_model(path), or read it with override_table_model=True to insist)");
+  };
+  auto number = [&](const std::string& what, double theirs, double mine) {
+    if (!same(theirs, mine)) refuse(what, format_number(theirs), format_number(mine));
+  };
+  const Mixture& m = o->mixture;
+  number("q", m.size_ratio, mixture.size_ratio);
+  number("xs", m.small_fraction, mixture.small_fraction);
+  number("sigma_LS", m.contact_distance(kSmall, kLarge), mixture.contact_distance(kSmall, kLarge));
+  number("mass_ratio", m.mass(kSmall), mixture.mass(kSmall));
+  if (!is_free("alpha")) {
+    number("alpha_SS", o->restitution.SS, restitution.SS);
+    number("alpha_LS", o->restitution.LS, restitution.LS);
+    number("alpha_LL", o->restitution.LL, restitution.LL);
+  }
+  if (o->driving.model != driving.model) refuse("driving", to_string(o->driving.model), to_string(driving.model));
+  if (!is_free("Tb")) number("Tb", o->driving.bath_temperature, driving.bath_temperature);
+  if (!is_free("gamma")) number("gamma", o->driving.gamma, driving.gamma);
+  number("delta", o->driving.delta, driving.delta);
 }
 
 std::vector<double> table_area_fractions(const ContactValueModel& model) {

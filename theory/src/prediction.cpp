@@ -61,6 +61,7 @@ Prediction predict_temperatures(const Mixture& mixture, const Restitution& resti
                                 const std::vector<double>& area_fractions, const ContactValueModel& chi,
                                 const PredictionOptions& options) {
   options.validate();
+  check_chi_origin(chi, mixture, restitution, driving);
   Prediction out;
   out.chi_model = chi.name();
   out.chi_validity = chi.validity();

@@ -3,14 +3,86 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <fstream>
 #include <sstream>
 #include <vector>
 
 #include "granmix/theory/contact_values.hpp"
 
 #include "granmix/core/csv.hpp"
+#include "granmix/core/errors.hpp"
 
 namespace granmix::workflows {
+
+std::string chi_table_preamble(const nlohmann::json& provenance) {
+  return "# granmix-chi-table " + std::to_string(kChiTableFormatVersion) + " " + provenance.dump() + "\n";
+}
+
+std::optional<nlohmann::json> read_chi_table_provenance(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open the chi table");
+  std::string line;
+  const std::string tag = "# granmix-chi-table ";
+  while (std::getline(in, line)) {
+    if (line.rfind(tag, 0) == 0) {
+      std::istringstream rest(line.substr(tag.size()));
+      int version = 0;
+      rest >> version;
+      if (version != kChiTableFormatVersion)
+        throw InputError(path + ": chi-table format " + std::to_string(version) + ", this granmix reads format " +
+                         std::to_string(kChiTableFormatVersion) + " (regenerate the table with this version)");
+      std::string json_text;
+      std::getline(rest, json_text);
+      try {
+        const auto j = nlohmann::json::parse(json_text);
+        return j.at("parameters");
+      } catch (const std::exception& e) {
+        throw InputError(path + ":1: the model line is not valid granmix provenance JSON (" + e.what() + ")");
+      }
+    }
+    if (line.empty() || line[0] == '#') continue;
+    // The first non-comment line is the header. granmix's format 1 (before tables
+    // carried their model) wrote these exact contact-route columns and no model line.
+    if (line.rfind("branch,phi,T_S,", 0) == 0 && line.find("chi_SS_contact") != std::string::npos &&
+        line.find("psi6") == std::string::npos)
+      throw InputError(path + ": a chi table written by granmix before chi-table format " +
+                       std::to_string(kChiTableFormatVersion) +
+                       " (no model line): regenerate it with this version (granmix scan / sample)");
+    break;
+  }
+  return std::nullopt;
+}
+
+
+std::optional<theory::ChiTableOrigin> chi_table_origin(const std::string& path) {
+  const auto p = read_chi_table_provenance(path);
+  if (!p) return std::nullopt;
+  auto number = [&](const char* key) {
+    if (!p->contains(key) || !(*p)[key].is_number())
+      throw InputError(path + ": the table's model line lacks '" + key + "'");
+    return (*p)[key].get<double>();
+  };
+  theory::ChiTableOrigin o;
+  o.table = path;
+  o.mixture.size_ratio = number("q");
+  o.mixture.small_fraction = number("xs");
+  o.mixture.mass_ratio = number("mass_ratio");
+  const std::string rule = p->value("contact_rule", std::string());
+  o.mixture.contact_rule = rule == "additive"    ? ContactRule::additive
+                           : rule == "geometric" ? ContactRule::geometric
+                                                 : ContactRule::explicit_value;
+  if (o.mixture.contact_rule == ContactRule::explicit_value) o.mixture.explicit_sigma_LS = number("sigma_LS");
+  o.restitution = {number("alpha_SS"), number("alpha_LS"), number("alpha_LL")};
+  o.driving.bath_temperature = number("Tb");
+  o.driving.gamma = number("gamma");
+  if (p->contains("delta") && (*p)["delta"].is_number()) o.driving.delta = (*p)["delta"].get<double>();
+  const std::string driving = p->value("driving", std::string("langevin"));
+  // The sampler's "delta" is the Delta model on top of the Langevin bath (docs/kinetic-theory.md Eq. 40).
+  if (driving == "white-noise") o.driving.model = DrivingModel::white_noise;
+  else if (driving != "langevin" && driving != "delta")
+    throw InputError(path + ": the table's model line has driving = '" + driving + "' (langevin, white-noise, delta)");
+  return o;
+}
 
 const std::vector<std::string>& chi_table_columns() {
   static const std::vector<std::string> columns = [] {

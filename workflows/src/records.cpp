@@ -1,5 +1,9 @@
 #include "granmix/workflows/records.hpp"
 
+#include <algorithm>
+
+#include "granmix/core/version.hpp"
+
 #include "granmix/core/termination.hpp"
 #include "granmix/workflows/diagnostics.hpp"
 
@@ -140,6 +144,49 @@ nlohmann::json dsmc_parameters(const sim::DsmcOptions& o) {
                       {"sample_every", o.sample_every},
                       {"seed", o.seed}};
   return j;
+}
+
+nlohmann::json sample_parameters(const sim::ModelParameters& m, const StartSpec& start,
+                                 const sim::SampleOptions& o, std::uint64_t seed) {
+  const Mixture mix = m.mixture();
+  nlohmann::json j = {{"q", m.size_ratio},
+                      {"xs", start.small_fraction},
+                      {"alpha_SS", m.alpha[0]},
+                      {"alpha_LS", m.alpha[1]},
+                      {"alpha_LL", m.alpha[2]},
+                      {"Tb", m.bath_temperature},
+                      {"gamma", m.gamma},
+                      {"driving", m.delta > 0.0 ? "delta" : "langevin"},
+                      {"delta", m.delta},
+                      {"mass_ratio", m.mass(kSmall)},
+                      {"sigma_LS", m.contact_distance(kSmall, kLarge)},
+                      {"contact_rule", to_string(mix.contact_rule)},
+                      {"N", start.N},
+                      {"aspect", start.aspect},
+                      {"dt", m.bath_interval},
+                      {"time", o.time},
+                      {"equilibrate", o.equilibrate},
+                      {"sample_interval", std::min(o.sample_interval, o.time)},
+                      {"blocks", o.blocks},
+                      {"seed", seed},
+                      {"rc", o.order_cutoff},
+                      {"profile_bin", o.profile_bin},
+                      {"elastic_threshold", m.elastic_threshold},
+                      {"a_x", start.a_x},
+                      {"a_y", start.a_y},
+                      {"init", start.kind},
+                      {"initial_temperature", start.temperature},
+                      {"neighbour_rule", "large particles only, r < rc"}};
+  if (o.targeted()) {
+    for (int k = 0; k < 5; ++k) j["target_error"][sim::kTargetNames[k]] = o.target_error[k];
+    j["max_time"] = o.max_time;
+  }
+  return j;
+}
+
+nlohmann::json provenance_record(const std::string& command, const nlohmann::json& parameters) {
+  return {{"program", "granmix"}, {"version", granmix::version()}, {"git_revision", granmix::git_revision()},
+          {"command", command}, {"parameters", parameters}};
 }
 
 }  // namespace granmix::workflows

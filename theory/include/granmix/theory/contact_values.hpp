@@ -2,12 +2,22 @@
 // Models of the contact values chi_ij(phi) of the pair distribution function
 // (docs/kinetic-theory.md §5). Each model states the phi range it is valid on.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "granmix/theory/mixture.hpp"
 
 namespace granmix::theory {
+
+// The model a measured chi table was made with (a granmix table's model line, docs/fitting.md
+// §1): its chi_ij belong to that mixture, restitution and driving, and to no other.
+struct ChiTableOrigin {
+  std::string table;  // the file, for messages
+  Mixture mixture;
+  Restitution restitution;
+  Driving driving;
+};
 
 class ContactValueModel {
  public:
@@ -29,6 +39,8 @@ class ContactValueModel {
   // range, a mixture unlike the checked ones) and how far off it was found. The callers say it
   // loudly (granmix predict: stderr and chi_warning; Python: PredictedPoint.chi_warning).
   virtual std::string caveat(const Mixture&, double) const { return ""; }
+  // The model of the run that measured these values (tables read with their model line), else null.
+  virtual const ChiTableOrigin* origin() const { return nullptr; }
 
  protected:
   virtual ContactValues evaluate_unchecked(const Mixture& mixture, double area_fraction) const = 0;
@@ -77,7 +89,18 @@ std::unique_ptr<ContactValueModel> make_jenkins_mancini_chi();
 struct ChiTableRow {
   double phi, SS, LS, LL;
 };
-std::unique_ptr<ContactValueModel> make_table_chi(std::vector<ChiTableRow> rows, std::string source = "table");
+std::unique_ptr<ContactValueModel> make_table_chi(std::vector<ChiTableRow> rows, std::string source = "table",
+                                                  std::optional<ChiTableOrigin> origin = std::nullopt);
+// A table made with another model than the one it is used with gives the wrong temperatures with
+// no sign of it: throws InputError naming the first quantity (q, x_S, sigma_LS, m_S/m_L, alpha_ij,
+// the driving, T_b, gamma, Delta) whose value differs (relative 1e-9) between `model`'s origin and
+// (mixture, restitution, driving), and both values. Quantities named in `free` (alpha, gamma, Tb:
+// fitted) are not compared. Models without an origin pass.
+void check_chi_origin(const ContactValueModel& model, const Mixture& mixture, const Restitution& restitution,
+                      const Driving& driving, const std::vector<std::string>& free = {});
+// The same for a table's origin itself (a table used by its rows, not as a chi model).
+void check_table_model(const ChiTableOrigin& origin, const Mixture& mixture, const Restitution& restitution,
+                       const Driving& driving, const std::vector<std::string>& free = {});
 // The phi values of a table model's rows (empty for other models).
 std::vector<double> table_area_fractions(const ContactValueModel& model);
 

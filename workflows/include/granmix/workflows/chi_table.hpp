@@ -2,12 +2,15 @@
 // The chi-table format granmix writes (docs/fitting.md §0): one row per run, the
 // columns of chi_table_columns(). Version 2: chi_ij = collision route, chi_ij_contact =
 // contact route. A granmix table's first line "# granmix-chi-table 2 {provenance}"
-// carries the run's model (written by the CLI, which owns the JSON).
+// carries the run's model.
 #include <optional>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "granmix/sim/sampler.hpp"
+#include "granmix/theory/contact_values.hpp"
 
 namespace granmix::workflows {
 
@@ -22,5 +25,15 @@ std::string chi_table_row(const std::string& branch, const sim::SampleResult& re
 bool chi_table_row_missed_target(const std::string& row);
 // The phi of an s1 row whose crystal melted during its run (F_S1 < theory::kMeltedFS1), else nullopt.
 std::optional<double> chi_table_row_melted_s1(const std::string& row);
+
+// The model line of a table: "# granmix-chi-table <version> <provenance JSON>\n".
+std::string chi_table_preamble(const nlohmann::json& provenance);
+// The provenance parameters of a granmix chi table; nullopt for a table without that line (a
+// user's own table). Throws InputError for a granmix table of another format version or one
+// written before the format carried its model.
+std::optional<nlohmann::json> read_chi_table_provenance(const std::string& path);
+// The mixture, restitution and driving of that line (theory::check_chi_origin compares them with
+// a use); nullopt for a user's own table. Throws InputError for a model line that lacks one.
+std::optional<theory::ChiTableOrigin> chi_table_origin(const std::string& path);
 
 }  // namespace granmix::workflows

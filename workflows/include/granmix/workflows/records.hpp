@@ -7,6 +7,7 @@
 #include "granmix/sim/dsmc.hpp"
 #include "granmix/sim/model.hpp"
 #include "granmix/sim/sampler.hpp"
+#include "granmix/workflows/start.hpp"
 
 namespace granmix::workflows {
 
@@ -24,6 +25,13 @@ nlohmann::json sample_summary(const sim::SampleResult& result, const sim::ModelP
 nlohmann::json dsmc_summary(const sim::DsmcResult& result);
 // Every option of a DSMC run (its provenance parameters), the mixture spelled out.
 nlohmann::json dsmc_parameters(const sim::DsmcOptions& options);
+
+// The model and run of a sampler run (or each point of a scan) under the names `granmix sample` /
+// `scan` record them in their provenance (so chi_table_origin reads a Python-written table too).
+nlohmann::json sample_parameters(const sim::ModelParameters& model, const StartSpec& start,
+                                 const sim::SampleOptions& sampling, std::uint64_t seed);
+// {"program", "version", "git_revision", "command", "parameters"}: a record's provenance.
+nlohmann::json provenance_record(const std::string& command, const nlohmann::json& parameters);
 
 // Per ordered pair ij, {"SS": {mean, error}, "SL": ..., "LS": ..., "LL": ...}: the one shape of
 // collision_frequency and energy_loss_per_collision in sample's and dsmc's JSON.
