@@ -465,7 +465,9 @@ PYBIND11_MODULE(_granmix, m) {
         const CoolingState s = homogeneous_cooling_state(b);
         return py::dict(py::arg("T_ratio") = s.temperature_ratio, py::arg("cooling_coefficient") = s.cooling_coefficient);
       },
-      py::arg("balance"), "HCS (gamma = 0): T_S/T_L of Eq. (23) and zeta_L = c sqrt(T_L), Eq. (24)");
+      py::arg("balance"),
+      "HCS: the bath inside `balance` is ignored (gamma treated as 0): T_S/T_L of Eq. (23) and cooling_coefficient "
+      "c of zeta_L = c sqrt(T_L), Eq. (24); haff_temperature(T0, c * sqrt(T0), t) gives T_L(t)");
   py::class_<SonineSummary>(m, "SonineSummary",
                             "First Sonine correction (docs/kinetic-theory.md §8): T_S, T_L and a2_S, a2_L.")
       .def_property_readonly("converged", &SonineSummary::converged)
@@ -502,7 +504,10 @@ PYBIND11_MODULE(_granmix, m) {
       });
   m.def("sonine_homogeneous_cooling_state", &sonine_homogeneous_cooling_state, py::arg("balance"),
         "HCS with the first Sonine correction, Eqs. (36)-(37): T_S/T_L and a2_S, a2_L");
-  m.def("haff_temperature", &haff_temperature, py::arg("T0"), py::arg("zeta0"), py::arg("t"), "Haff's law, Eq. (25)");
+  m.def("haff_temperature", &haff_temperature, py::arg("T0"), py::arg("zeta0"), py::arg("t"),
+        "Haff's law, Eq. (25): T(t) = T0 / (1 + zeta0 t / 2)^2 with zeta0 = zeta(T0), the cooling RATE at T0: "
+        "cooling_coefficient * sqrt(T0) of homogeneous_cooling_state (not the coefficient itself). "
+        "ParameterError for T0, zeta0 or t < 0.");
 
   // ---- sampler ----
   py::class_<sim::ModelParameters>(m, "ModelParameters", "The sampled model (docs/sampler.md §1).")

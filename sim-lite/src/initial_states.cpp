@@ -29,7 +29,14 @@ void check_count(std::size_t N) {
 
 }  // namespace
 
+// The initial Maxwellian's temperature: checked before any work (a negative one gave NaN velocities).
+static void check_temperature(double temperature) {
+  if (!(temperature >= 0.0) || !std::isfinite(temperature))
+    throw ParameterError("temperature", temperature, "[0, inf): the initial velocities' temperature");
+}
+
 void assign_velocities(const ModelParameters& model, Configuration& c, double temperature, std::uint64_t seed) {
+  check_temperature(temperature);
   const size_t n = c.size();
   c.vx.assign(n, 0.0);
   c.vy.assign(n, 0.0);
@@ -62,6 +69,7 @@ void assign_velocities(const ModelParameters& model, Configuration& c, double te
 Configuration make_fluid(const ModelParameters& model, const FluidOptions& o, double temperature,
                          std::uint64_t seed) {
   model.validate();
+  check_temperature(temperature);
   check_count(o.N);
   if (!(o.aspect > 0)) throw ParameterError("aspect", o.aspect, "(0, inf)");
   // The densest binary disk fluid reachable by compression is ~0.82-0.84 (jamming).
@@ -296,11 +304,24 @@ void write_xyz(const std::string& path, const Configuration& c, const ModelParam
 }
 
 Configuration read_xyz(const std::string& path, const ModelParameters& model) {
-  (void)model;
-  if (!std::filesystem::exists(path)) throw ParameterError("init", path, "(a readable extended-XYZ file)");
+  if (!std::filesystem::exists(path)) throw InputError(path + ": no such extended-XYZ file");
   auto frames = read_xyz_frames(path);
   if (frames.empty()) throw InputError(path + ": no frame in the extended-XYZ file");
   if (frames.back().size() < 2) throw InputError(path + ": the last frame holds fewer than 2 particles");
+  // Disks of another size than the model's would be simulated at another area fraction, silently:
+  // a radius column (granmix writes one) must say the model's sigma_i / 2, lengths in sigma_L.
+  if (const auto& r = frames.back().radius) {
+    const char* names[2] = {"S", "L"};
+    for (int s = 0; s < 2; ++s) {
+      const double want = 0.5 * model.diameter(s);
+      if ((*r)[s] > 0.0 && std::abs((*r)[s] - want) > 1e-6 * want)
+        throw InputError(path + ": its " + names[s] + " disks have radius " + format_number((*r)[s]) +
+                         ", the model's have " + format_number(want) + " (q = " + format_number(model.size_ratio) +
+                         ", lengths in units of sigma_L): give the file's q (sigma_S / sigma_L = " +
+                         format_number((*r)[0] > 0 && (*r)[1] > 0 ? (*r)[0] / (*r)[1] : 0.0) +
+                         ") or a file of this model");
+    }
+  }
   return std::move(frames.back());
 }
 

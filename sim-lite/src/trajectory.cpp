@@ -220,6 +220,7 @@ std::vector<Configuration> read_xyz_frames(const std::string& path, bool drop_tr
       const Column* velo = find({"velo", "vel", "velocities"});
       const Column* momenta = find({"momenta"});
       const Column* masses = find({"masses", "mass"});
+      const Column* radius = find({"radius", "radii"});
       if (!pos || pos->type != 'R' || pos->count < 2) fail(number, "Properties", "no pos:R:2 or pos:R:3 column");
       if (!type && !species) fail(number, "Properties", "no species or type column (S/L, or H/He)");
       const Column* name_col = type ? type : species;
@@ -266,6 +267,17 @@ std::vector<Configuration> read_xyz_frames(const std::string& path, bool drop_tr
         }
         c.vx.push_back(vx);
         c.vy.push_back(vy);
+        if (radius && radius->type == 'R') {
+          // One radius per species: granmix's disks are bidisperse (a polydisperse file is not its model).
+          const double r = real(radius, 0);
+          if (!c.radius) c.radius = std::array<double, 2>{0.0, 0.0};
+          double& known = (*c.radius)[s];
+          if (known == 0.0) known = r;
+          else if (std::abs(r - known) > 1e-9 * known)
+            fail(number, radius->name, "radius " + std::string(w[radius->first]) + " of a " + (s == kSmall ? "S" : "L") +
+                                           " disk where an earlier one has " + format_number(known) +
+                                           ": granmix's disks have one radius per species (particle " + std::to_string(i) + ")");
+        }
       }
       frames.push_back(std::move(c));
     } catch (const InputError&) {

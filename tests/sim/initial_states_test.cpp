@@ -93,3 +93,15 @@ TEST_CASE("extended XYZ round trip is exact", "[sim][xyz]") {
   CHECK(r.x == c.x);
   CHECK(r.vy == c.vy);
 }
+
+TEST_CASE("a negative start temperature is refused before any work, never NaN velocities", "[sim][init]") {
+  ModelParameters m;
+  FluidOptions f;
+  f.N = 100;
+  CHECK_THROWS_WITH(make_fluid(m, f, -1.0, 1), Catch::Contains("temperature = -1"));
+  LatticeOptions l;
+  l.N = 100;
+  CHECK_THROWS_WITH(make_s1_crystal(m, l, -1.0, 1), Catch::Contains("temperature = -1"));
+  const Configuration still = make_fluid(m, f, 0.0, 1);  // T = 0: disks at rest, allowed
+  for (double v : still.vx) CHECK(v == 0.0);
+}

@@ -211,3 +211,34 @@ TEST_CASE("mutated GSD files are refused or read, never a crash", "[trajectory][
   // Binary: bit flips and truncations (the duplicated-line mutation of the text fuzzer is harmless here).
   CHECK(fuzz(valid, scratch("fuzz.gsd"), 4242, 1000, [](const std::string& p) { return read_gsd_frames(p); }) > 0);
 }
+
+TEST_CASE("a start file of other disks than the model's is refused, not simulated at another phi", "[trajectory]") {
+  // granmix writes each disk's radius; the file below holds q = 0.476 disks. Read with q = 0.3 they
+  // used to be taken as q = 0.3 disks: phi 0.300 silently became 0.277.
+  const ModelParameters m;  // q = 0.476
+  const std::string path = scratch("q0476.xyz");
+  {
+    XyzTrajectoryWriter w(path, m);
+    w.write(small_state(0.5));
+  }
+  CHECK(read_xyz(path, m).radius.has_value());
+  CHECK((*read_xyz(path, m).radius)[kLarge] == 0.5);
+  ModelParameters other = m;
+  other.size_ratio = 0.3;
+  CHECK_THROWS_WITH(read_xyz(path, other), Catch::Contains("its S disks have radius 0.238") &&
+                                               Catch::Contains("q = 0.3") && Catch::Contains("q (sigma_S / sigma_L = 0.476)"));
+  // One radius per species: a polydisperse file is not granmix's model.
+  std::string text;
+  {
+    std::ifstream in(path);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const auto last = text.rfind(" 0.5 L");  // the last L disk's radius
+  REQUIRE(last != std::string::npos);
+  text.replace(last, 6, " 0.6 L");
+  const std::string poly = scratch("poly.xyz");
+  std::ofstream(poly) << text;
+  CHECK_THROWS_WITH(read_xyz_frames(poly), Catch::Contains("one radius per species"));
+  // A file that does not exist is an input error naming it.
+  CHECK_THROWS_AS(read_xyz(scratch("missing.xyz"), m), InputError);
+}

@@ -84,3 +84,10 @@ TEST_CASE("transient input validation", "[transient][errors]") {
   CHECK_THROWS_WITH(integrate_temperatures(b, {-1.0, 1.0}, {1.0}), Catch::Contains("T_S(0) = -1"));
   CHECK_THROWS_WITH(integrate_temperatures(b, {1.0, 1.0}, {2.0, 1.0}), Catch::Contains("increasing"));
 }
+
+TEST_CASE("Haff's law refuses a negative temperature, cooling rate or time", "[transient]") {
+  CHECK(haff_temperature(16.0, 2.0, 1.0) == Approx(16.0 / 4.0));  // 1 + zeta0 t / 2 = 2
+  CHECK_THROWS_WITH(haff_temperature(-1.0, 0.1, 1.0), Catch::Contains("T0 = -1"));
+  CHECK_THROWS_WITH(haff_temperature(1.0, -0.1, 1.0), Catch::Contains("zeta0 = -0.1"));
+  CHECK_THROWS_WITH(haff_temperature(1.0, 0.1, -100.0), Catch::Contains("t = -100"));
+}

@@ -155,6 +155,10 @@ CoolingState homogeneous_cooling_state(const EnergyBalance& balance) {
 }
 
 double haff_temperature(double T0, double zeta0, double t) {
+  if (!(T0 >= 0.0) || !std::isfinite(T0)) throw ParameterError("T0", T0, "[0, inf): the initial temperature");
+  if (!(zeta0 >= 0.0) || !std::isfinite(zeta0))
+    throw ParameterError("zeta0", zeta0, "[0, inf): the initial cooling rate zeta(T0) = cooling_coefficient sqrt(T0)");
+  if (!(t >= 0.0) || !std::isfinite(t)) throw ParameterError("t", t, "[0, inf): the time since T0");
   const double d = 1.0 + 0.5 * zeta0 * t;
   return T0 / (d * d);
 }

@@ -70,6 +70,9 @@ struct Configuration {
   // logged ThermodynamicQuantities/pressure; extended XYZ: a `pressure` key), or its
   // configurational (virial) part P - n T (extended XYZ: ASE's `stress`, -(s_xx + s_yy)/2).
   std::optional<double> pressure, virial_pressure;
+  // The disks' radii per species (S, L) when the file gives them (an extended-XYZ `radius` column;
+  // 0 for a species absent from it): read_xyz checks them against the model.
+  std::optional<std::array<double, 2>> radius;
   std::size_t size() const { return species.size(); }
   std::size_t count(int s) const;
   double area_fraction(const ModelParameters& model) const;
