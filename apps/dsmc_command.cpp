@@ -101,7 +101,8 @@ int run_dsmc(const DsmcFlags& f) {
     std::ostringstream t;
     t << fmt::format("# granmix {} ({}) dsmc: N={} phi={} driving={} seed={}\n", granmix::version(),
                      granmix::git_revision(), engine->options().particles, engine->options().area_fraction,
-                     sim::to_string(engine->options().driving), engine->options().seed);
+                     engine->options().delta > 0 ? "delta" : sim::to_string(engine->options().driving),
+                     engine->options().seed);
     auto line = [&](const char* name, const Estimate& e) { t << fmt::format("{:>10} {:>14.6g} +- {:.2g}\n", name, e.mean, e.error); };
     line("T_S", r.T_S), line("T_L", r.T_L), line("T", r.T), line("T_S/T_L", r.T_ratio);
     line("a2_S", r.a2_S), line("a2_L", r.a2_L);

@@ -34,6 +34,22 @@ namespace py = pybind11;
 using namespace granmix;
 
 namespace {
+
+// Three numbers per pair (SS, LS, LL) from a Python value: one number for all three, or a sequence
+// of three. Anything else is a ParameterError naming the argument (not pybind's "Unable to cast").
+std::array<double, 3> per_pair(const py::object& value, const char* name, bool one_number_allowed) {
+  if (one_number_allowed && (py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value))) {
+    const double a = value.cast<double>();
+    return {a, a, a};
+  }
+  try {
+    if (!py::isinstance<py::str>(value) && py::isinstance<py::sequence>(value) && py::len(value) == 3)
+      return value.cast<std::array<double, 3>>();
+  } catch (const py::cast_error&) {
+  }
+  throw ParameterError(name, py::repr(value).cast<std::string>(),
+                       one_number_allowed ? "one number or three (SS, LS, LL)" : "three numbers (SS, LS, LL) or a ContactValues");
+}
 // Refuses a second concurrent use of one C++ object from Python threads (its run()
 // releases the GIL): a clear error instead of two threads mutating one engine.
 class ExclusiveUse {
@@ -180,16 +196,26 @@ PYBIND11_MODULE(_granmix, m) {
       .def_readwrite("SS", &Restitution::SS)
       .def_readwrite("LS", &Restitution::LS)
       .def_readwrite("LL", &Restitution::LL);
-  py::class_<Driving>(m, "Driving", "Bath (Eq. 4 Langevin, Eq. 5 white noise): gamma >= 0, T_b > 0.")
-      .def(py::init([](double gamma, double Tb, DrivingModel model) {
-             Driving d{model, gamma, Tb};
+  py::class_<Driving>(m, "Driving",
+                      "Bath (Eq. 4 Langevin, Eq. 5 white noise): gamma >= 0, T_b > 0; delta > 0: the Delta model "
+                      "(Eq. 40, every collision adds 2 Delta to the normal relative velocity; `granmix --driving delta`), "
+                      "on top of the bath (gamma >= 0).")
+      .def(py::init([](double gamma, double Tb, DrivingModel model, double delta) {
+             Driving d{model, gamma, Tb, delta};
              d.validate();
              return d;
            }),
-           py::arg("gamma") = 1.0, py::arg("Tb") = 25.0, py::arg("model") = DrivingModel::langevin)
+           py::arg("gamma") = 1.0, py::arg("Tb") = 25.0, py::arg("model") = DrivingModel::langevin,
+           py::arg("delta") = 0.0)
       .def_readwrite("gamma", &Driving::gamma)
       .def_readwrite("bath_temperature", &Driving::bath_temperature)
-      .def_readwrite("model", &Driving::model);
+      .def_property_readonly("Tb", [](const Driving& d) { return d.bath_temperature; }, "bath_temperature, as the constructor names it")
+      .def_readwrite("model", &Driving::model)
+      .def_readwrite("delta", &Driving::delta)
+      .def("__repr__", [](const Driving& d) {
+        return "Driving(gamma=" + format_number(d.gamma) + ", Tb=" + format_number(d.bath_temperature) + ", model=" +
+               to_string(d.model) + (d.delta > 0 ? ", delta=" + format_number(d.delta) : std::string()) + ")";
+      });
   py::class_<ContactValues>(m, "ContactValues", "chi_SS, chi_LS, chi_LL (each >= 0).")
       .def(py::init([](double SS, double LS, double LL) {
              ContactValues c{SS, LS, LL};
@@ -519,12 +545,7 @@ PYBIND11_MODULE(_granmix, m) {
              p.mass_ratio = mass_ratio;
              p.sigma_LS = sigma_ls;
              p.additive = additive;
-             if (py::isinstance<py::float_>(alpha) || py::isinstance<py::int_>(alpha)) {
-               const double a = alpha.cast<double>();
-               p.alpha = {a, a, a};
-             } else {
-               p.alpha = alpha.cast<std::array<double, 3>>();  // (SS, LS, LL)
-             }
+             p.alpha = per_pair(alpha, "alpha", true);  // one value or (SS, LS, LL)
              p.gamma = gamma;
              p.bath_temperature = Tb;
              p.bath_interval = dt;
@@ -732,13 +753,17 @@ PYBIND11_MODULE(_granmix, m) {
                        double Tb, double phi, py::object chi, double delta, std::uint64_t N, double dt_factor,
                        double equilibrate, double time, int blocks, int sample_every, std::uint64_t seed) {
              sim::DsmcOptions o;
-             o.mixture = mixture, o.restitution = restitution, o.driving = sim::parse_dsmc_driving(driving);
+             // "delta": the Delta model on the Langevin bath, as `granmix dsmc --driving delta` (delta > 0 required).
+             if (driving == "delta" && !(delta > 0))
+               throw ParameterError("delta", delta, "(0, 1e6] with driving = 'delta'");
+             o.mixture = mixture, o.restitution = restitution;
+             o.driving = sim::parse_dsmc_driving(driving == "delta" ? "langevin" : driving);
              o.gamma = gamma, o.bath_temperature = Tb, o.area_fraction = phi, o.delta = delta;
              if (py::isinstance<ContactValues>(chi)) {
                const auto c = chi.cast<ContactValues>();
                o.chi = {c.SS, c.LS, c.LL};
              } else {
-               o.chi = chi.cast<std::array<double, 3>>();
+               o.chi = per_pair(chi, "chi", false);
              }
              o.particles = N, o.time_step_factor = dt_factor, o.equilibrate = equilibrate, o.time = time;
              o.blocks = blocks, o.sample_every = sample_every, o.seed = seed;
@@ -750,7 +775,8 @@ PYBIND11_MODULE(_granmix, m) {
            py::arg("chi") = py::make_tuple(1.0, 1.0, 1.0), py::arg("delta") = 0.0, py::arg("N") = 20000,
            py::arg("dt_factor") = 0.1, py::arg("equilibrate") = 10.0, py::arg("time") = 50.0, py::arg("blocks") = 20,
            py::arg("sample_every") = 5, py::arg("seed") = 1,
-           "driving: langevin | white-noise | cooling; chi: (SS, LS, LL) or a ContactValues (a chi model's "
+           "driving: langevin | white-noise | cooling | delta (the Delta model, delta > 0, on the Langevin bath); "
+           "chi: (SS, LS, LL) or a ContactValues (a chi model's "
            "evaluate(mixture, phi)); the same run as `granmix dsmc` with these flags (bit for bit)")
       .def_readonly("chi", &sim::DsmcOptions::chi)
       .def_readonly("seed", &sim::DsmcOptions::seed)

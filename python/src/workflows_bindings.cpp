@@ -67,6 +67,7 @@ void bind_workflows(py::module_& m) {
              StartSpec s;
              s.kind = std::move(kind), s.N = N, s.small_fraction = xs, s.aspect = aspect, s.temperature = temperature;
              s.a_x = a_x, s.a_y = a_y, s.crystal_phi = crystal_phi;
+             s.validate();  // ParameterError naming the field, not a failed point later
              return s;
            }),
            py::arg("kind") = "fluid", py::arg("N") = 4000, py::arg("xs") = 0.5, py::arg("aspect") = 1.0,

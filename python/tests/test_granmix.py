@@ -544,3 +544,26 @@ def test_a_granmix_chi_table_keeps_its_model_in_python_as_in_the_cli(tmp_path):
     own.write_text("phi,chi_SS,chi_LS,chi_LL\n0.3,1.5,1.6,1.7\n0.5,2.1,2.7,2.9\n")
     assert g.chi_table_model(str(own)) is None
     g.predict(g.Mixture(q=0.3), np.array([0.4]), r, d, g.read_chi_table(str(own)))
+
+
+def test_the_delta_model_is_reachable_from_python_as_from_the_cli():
+    # docs/kinetic-theory.md Eq. (40): every collision adds 2 Delta to the normal relative velocity.
+    d = g.Driving(gamma=0.0, Tb=1.0, delta=0.5)
+    assert d.delta == 0.5 and d.Tb == 1.0 and "delta=0.5" in repr(d)
+    p = g.predict(g.Mixture(), [0.3], g.Restitution(0.9), d)
+    j = cli("predict", "--phi", "0.3", "--alpha", "0.9", "--driving", "delta", "--delta", "0.5", "--gamma", "0",
+            "--Tb", "1")
+    assert p.T_S[0] == j["T_S"] and p.T_L[0] == j["T_L"]
+    o = g.DsmcOptions(driving="delta", delta=0.5, gamma=0.0, Tb=1.0, N=500, equilibrate=1, time=2, blocks=4)
+    assert o.parameters()["driving"] == "delta"
+    with pytest.raises(g.ParameterError, match="delta = 0"):
+        g.DsmcOptions(driving="delta")
+
+
+def test_per_pair_arguments_of_the_wrong_shape_name_the_argument():
+    for call, needle in [(lambda: g.ModelParameters(alpha=(0.9, 0.9)), "alpha = (0.9, 0.9)"),
+                         (lambda: g.DsmcOptions(chi=(1, 1)), "chi = (1, 1)"),
+                         (lambda: g.DsmcOptions(chi="lens"), "chi = 'lens'")]:
+        with pytest.raises(g.ParameterError, match=re.escape(needle)):
+            call()
+    assert g.ModelParameters(alpha=[0.9, 0.8, 0.7]).alpha == [0.9, 0.8, 0.7]

@@ -1,6 +1,7 @@
 """Tests of the workflow bindings (scan, coexistence, table fits): each Python call gives
 what the CLI gives on the same inputs, and its results are consistent with themselves."""
 import json
+import re
 import os
 import subprocess
 
@@ -189,3 +190,14 @@ def test_scans_of_one_model_make_one_table_and_of_two_models_none():
     other = g.run_scan(g.ModelParameters(alpha=(0.8, 0.8, 0.8), Tb=2.0), [0.3], "fluid", start, sampling)
     with pytest.raises(g.InputError, match="different models"):
         g.chi_table(both + other)
+
+
+def test_bad_scan_inputs_are_refused_before_anything_runs():
+    model = g.ModelParameters(alpha=0.9, Tb=1.0)
+    for make, needle in [(lambda: g.StartSpec(N=0), "N = 0"), (lambda: g.StartSpec(kind="foo"), "init = foo"),
+                         (lambda: g.StartSpec(temperature=-1), "temperature = -1")]:
+        with pytest.raises(g.ParameterError, match=re.escape(needle)):
+            make()
+    for phi in (-0.1, 1.2):
+        with pytest.raises(g.ParameterError, match=re.escape(f"phi = {phi:g}")):
+            g.run_scan(model, [0.3, phi], "fluid", g.StartSpec(N=64, temperature=1.0), g.SampleOptions(**TINY))

@@ -29,6 +29,8 @@ std::vector<ScanPoint> scan_points(const std::vector<double>& phis, const std::s
   if (branch != "fluid" && branch != "s1" && branch != "both" && branch != "auto")
     throw ParameterError("branch", branch, "{fluid, s1, both, auto}");
   if (phis.empty()) throw ParameterError("phi", "missing", "(give --phi a,b,c or --phi-range START:STOP:COUNT)");
+  for (double phi : phis)  // before any point runs: a bad one is the caller's error, not a failed point
+    if (!(phi > 0.0 && phi < 1.0)) throw ParameterError("phi", phi, "(0, 1)");
   auto fluid_start = [](double phi) { return phi <= sim::kMaxFluidStartAreaFraction; };
   std::vector<ScanPoint> points;
   for (double phi : phis) {
@@ -68,6 +70,7 @@ ScanSummary run_scan(const ScanSetup& setup, const std::vector<ScanPoint>& point
   options.validate();
   setup.model.validate();
   setup.sampling.validate();
+  setup.start.validate();
   // A scan's rows are chi tables for the binary theory: both species must be there.
   if (!(setup.start.small_fraction > 0 && setup.start.small_fraction < 1))
     throw ParameterError("xs", setup.start.small_fraction, "(0, 1) for a scan: its rows are chi_ij of both species");

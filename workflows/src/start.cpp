@@ -1,5 +1,6 @@
 #include "granmix/workflows/start.hpp"
 
+#include <cmath>
 #include <filesystem>
 
 #include "granmix/core/errors.hpp"
@@ -7,8 +8,19 @@
 
 namespace granmix::workflows {
 
+void StartSpec::validate() const {
+  const bool named = kind == "fluid" || kind == "s1" || kind == "hex-patches" || kind == "slab";
+  if (!named && !std::filesystem::exists(kind))
+    throw ParameterError("init", kind, "{fluid, s1, hex-patches, slab} or an existing extended-XYZ file");
+  if (N < 2) throw ParameterError("N", static_cast<double>(N), "[2, inf)");
+  if (!(small_fraction >= 0.0 && small_fraction <= 1.0)) throw ParameterError("xs", small_fraction, "[0, 1]");
+  if (!std::isfinite(aspect) || !(aspect >= 0.01 && aspect <= 100)) throw ParameterError("aspect", aspect, "[0.01, 100]");
+  if (!(temperature >= 0.0) || !std::isfinite(temperature))
+    throw ParameterError("temperature", temperature, "[0, inf): the initial velocities' temperature");
+}
+
 sim::Configuration make_start(const sim::ModelParameters& m, const StartSpec& spec, double phi, std::uint64_t seed) {
-  if (spec.N < 2) throw ParameterError("N", static_cast<double>(spec.N), "[2, inf)");
+  spec.validate();
   const std::string& init = spec.kind;
   if (init == "fluid" || init == "hex-patches") {
     sim::FluidOptions o;
@@ -38,8 +50,7 @@ sim::Configuration make_start(const sim::ModelParameters& m, const StartSpec& sp
     o.crystal_fraction = spec.crystal_phi;
     return sim::make_slab(m, o, spec.temperature, seed);
   }
-  if (std::filesystem::exists(init)) return sim::read_xyz(init, m);
-  throw ParameterError("init", init, "{fluid, s1, hex-patches, slab} or an existing extended-XYZ file");
+  return sim::read_xyz(init, m);  // validate(): an existing file
 }
 
 std::string branch_of(const std::string& kind) { return kind == "s1" ? "s1" : "fluid"; }

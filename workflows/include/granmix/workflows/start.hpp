@@ -16,6 +16,8 @@ struct StartSpec {
   double temperature = 25.0;    // of the initial Maxwellian velocities (the bath's T_b)
   double a_x = 0, a_y = 0;      // slab lattice constants; 0 = from crystal_phi
   double crystal_phi = 0.86;    // slab density when a_x / a_y are 0
+  // Throws ParameterError naming the field (kind, N, xs, aspect, temperature) and its range.
+  void validate() const;
 };
 
 // The configuration `spec` names at area fraction `phi`. Throws ParameterError.
