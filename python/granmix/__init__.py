@@ -6,12 +6,13 @@ docs/kinetic-theory.md (Eq. n), docs/sampler.md (Eq. Sn) and docs/fitting.md (Eq
 
 Theory:   Mixture, Restitution, Driving, ContactValues, EnergyBalance, steady_state,
           predict (T_S, T_L over a NumPy array of phi -> Prediction, what `granmix predict` runs),
-          chi models (henderson, jenkins_mancini, constant_chi, table_chi, read_chi_table),
+          chi models (lens_fluid, s1_cell, jenkins_mancini, henderson, constant_chi, table_chi,
+          read_chi_table, chi_table_model: the model a granmix table was made with),
           integrate_temperatures, homogeneous_cooling_state, haff_temperature.
 Sampler:  ModelParameters, Configuration, Simulation, Sampler, SampleOptions, make_fluid,
           make_s1_crystal, make_slab, make_hex_patches, read_xyz, write_xyz.
 Fitting:  fit_chi_branch, ChiBranchModel, temperature_curve, coexistence_temperatures,
-          compare_temperatures, fit_temperatures, fit_tanh_profile.
+          fit_temperatures, fit_tanh_profile.
 Workflows: run_scan (-> ScanPointResult, chi_table), ScanTable, compare_table_temperatures,
           branch_curves, run_coexistence (-> CoexistenceSummary), run_coexistence_scan,
           StartSpec, make_start: what `granmix scan / coexist / coexist-scan / fit` run.

@@ -182,6 +182,12 @@ PYBIND11_MODULE(_granmix, m) {
            py::arg("contact_rule") = ContactRule::geometric, py::arg("sigma_ls") = 0.0)
       .def_readwrite("size_ratio", &Mixture::size_ratio)
       .def_readwrite("small_fraction", &Mixture::small_fraction)
+      .def_property_readonly("q", [](const Mixture& m) { return m.size_ratio; }, "size_ratio, as the constructor names it")
+      .def_property_readonly("xs", [](const Mixture& m) { return m.small_fraction; }, "small_fraction, as the constructor names it")
+      .def("__repr__", [](const Mixture& m) {
+        return "Mixture(q=" + format_number(m.size_ratio) + ", xs=" + format_number(m.small_fraction) + ", sigma_LS=" +
+               format_number(m.contact_distance(kSmall, kLarge)) + ", mass_ratio=" + format_number(m.mass(kSmall)) + ")";
+      })
       .def("diameter", &Mixture::diameter, py::arg("species"))
       .def("mass", &Mixture::mass, py::arg("species"))
       .def("contact_distance", &Mixture::contact_distance, py::arg("i"), py::arg("j"), "sigma_ij, Eq. (1)")
@@ -262,8 +268,12 @@ PYBIND11_MODULE(_granmix, m) {
       .def_property_readonly("termination", [](const SteadyStateSummary& s) { return to_string(s.termination); })
       .def_readonly("temperatures", &SteadyStateSummary::temperatures)
       .def_readonly("mean_temperature", &SteadyStateSummary::mean_temperature)
+      .def_property_readonly("T", [](const SteadyStateSummary& s) { return s.mean_temperature; },
+                             "mean_temperature, as `granmix predict` names it")
       .def_readonly("iterations", &SteadyStateSummary::iterations)
       .def_readonly("residual_norm", &SteadyStateSummary::residual_norm)
+      .def_property_readonly("residual", [](const SteadyStateSummary& s) { return s.residual_norm; },
+                             "residual_norm, as `granmix predict` names it")
       .def_readonly("message", &SteadyStateSummary::message)
       .def_property_readonly("T_S", &SteadyStateSummary::T_S)
       .def_property_readonly("T_L", &SteadyStateSummary::T_L)

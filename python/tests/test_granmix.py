@@ -567,3 +567,11 @@ def test_per_pair_arguments_of_the_wrong_shape_name_the_argument():
         with pytest.raises(g.ParameterError, match=re.escape(needle)):
             call()
     assert g.ModelParameters(alpha=[0.9, 0.8, 0.7]).alpha == [0.9, 0.8, 0.7]
+
+
+def test_the_cli_names_are_python_names_too():
+    mix = g.Mixture(q=0.3, xs=0.25)
+    assert (mix.q, mix.xs) == (mix.size_ratio, mix.small_fraction) == (0.3, 0.25) and "q=0.3" in repr(mix)
+    s = g.steady_state(g.EnergyBalance(mix, 0.2, g.Restitution(0.9), g.Driving(), g.lens_fluid().evaluate(mix, 0.2)))
+    j = cli("predict", "--q", "0.3", "--xs", "0.25", "--alpha", "0.9", "--phi", "0.2")
+    assert s.T == s.mean_temperature and abs(s.T - j["T"]) < 1e-12 * j["T"] and s.residual == s.residual_norm

@@ -223,3 +223,14 @@ TEST_CASE("tracer limit: an inelastic tracer in an elastic host reaches the Mart
     }
   }
 }
+
+TEST_CASE("no bath: cooling forever, or (elastic) no temperature selected, each said as it is", "[steady_state]") {
+  Mixture m;
+  std::string why;
+  const Driving none{DrivingModel::langevin, 0.0, 25.0};
+  CHECK_FALSE(EnergyBalance(m, 0.3, Restitution::uniform(0.9), none, {1.2, 1.3, 1.4}).has_steady_state(&why));
+  CHECK(why.find("cools forever") != std::string::npos);
+  CHECK_FALSE(EnergyBalance(m, 0.3, Restitution::uniform(1.0), none, {1.2, 1.3, 1.4}).has_steady_state(&why));
+  CHECK(why.find("no temperature is selected") != std::string::npos);
+  CHECK(why.find("cools") == std::string::npos);
+}

@@ -82,7 +82,7 @@ TEST_CASE("transient input validation", "[transient][errors]") {
   Mixture m;
   const EnergyBalance b(m, 0.3, Restitution::uniform(0.9), Driving{}, {});
   CHECK_THROWS_WITH(integrate_temperatures(b, {-1.0, 1.0}, {1.0}), Catch::Contains("T_S(0) = -1"));
-  CHECK_THROWS_WITH(integrate_temperatures(b, {1.0, 1.0}, {2.0, 1.0}), Catch::Contains("increasing"));
+  CHECK_THROWS_WITH(integrate_temperatures(b, {1.0, 1.0}, {2.0, 1.0}), Catch::Contains("time = 1 is outside the allowed range [2, inf): the output times must not decrease"));
 }
 
 TEST_CASE("Haff's law refuses a negative temperature, cooling rate or time", "[transient]") {

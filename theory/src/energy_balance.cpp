@@ -183,7 +183,11 @@ bool EnergyBalance::has_steady_state(std::string* reason) const {
     return true;
   }
   if (driving_.gamma == 0.0) {
-    if (reason) *reason = "gamma = 0: no energy input, the mixture cools forever (homogeneous cooling state, see `granmix hcs`)";
+    if (reason)
+      *reason = dissipates ? "gamma = 0: no energy input, the mixture cools forever (homogeneous cooling state, see `granmix hcs`)"
+                           : "gamma = 0 with elastic collisions (alpha = 1 or chi = 0): no bath and no losses, so the "
+                             "total energy is conserved and no temperature is selected (elastic collisions equalise "
+                             "T_S and T_L at whatever T the system starts with)";
     return false;
   }
   if (driving_.model == DrivingModel::white_noise) {

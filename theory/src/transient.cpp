@@ -73,9 +73,14 @@ TemperatureHistory integrate_temperatures(const EnergyBalance& balance, const Te
   for (int i = 0; i < kSpecies; ++i)
     if (!(initial[i] > 0.0) || !std::isfinite(initial[i]))
       throw ParameterError(i == kSmall ? "T_S(0)" : "T_L(0)", initial[i], "(0, inf)");
-  for (size_t k = 0; k < output_times.size(); ++k)
-    if (!(output_times[k] >= 0.0) || !std::isfinite(output_times[k]) || (k > 0 && output_times[k] < output_times[k - 1]))
-      throw ParameterError("time", output_times[k], "[0, inf), increasing");
+  for (size_t k = 0; k < output_times.size(); ++k) {
+    if (!(output_times[k] >= 0.0) || !std::isfinite(output_times[k]))
+      throw ParameterError("time", output_times[k], "[0, inf)");
+    if (k > 0 && output_times[k] < output_times[k - 1])
+      throw ParameterError("time", output_times[k],
+                           "[" + format_number(output_times[k - 1]) + ", inf): the output times must not decrease (time " +
+                               std::to_string(k) + " follows " + format_number(output_times[k - 1]) + ")");
+  }
 
   TemperatureHistory history;
   Cvode cv;
