@@ -15,6 +15,7 @@
 #include "granmix/theory/sonine.hpp"
 #include "granmix/theory/steady_state.hpp"
 #include "granmix/core/version.hpp"
+#include "granmix/workflows/records.hpp"
 
 namespace granmix::cli {
 namespace {
@@ -30,55 +31,6 @@ struct PredictFlags {
   std::string output;
   bool sonine = false;
 };
-
-// One point's JSON: T_S, T_L (Sonine's with --sonine, the Maxwellian values beside them),
-// chi_ij, the solve, and the numbers at the predicted temperatures (docs Eqs. 9, 38, 39).
-nlohmann::json row_json(const theory::PredictedPoint& p) {
-  const char* pairs[2][2] = {{"SS", "SL"}, {"LS", "LL"}};
-  nlohmann::json freq, loss;
-  for (int i = 0; i < 2; ++i)
-    for (int j = 0; j < 2; ++j) {
-      freq[pairs[i][j]] = p.collision_frequency[i][j];
-      loss[pairs[i][j]] = p.energy_loss_per_collision[i][j];
-    }
-  const auto& s = p.maxwellian;
-  nlohmann::json j = {{"phi", p.phi},
-                      {"T_S", p.T_S()},
-                      {"T_L", p.T_L()},
-                      {"T", p.T()},
-                      {"T_ratio", p.T_S() / p.T_L()},
-                      {"chi_SS", p.chi.SS},
-                      {"chi_LS", p.chi.LS},
-                      {"chi_LL", p.chi.LL},
-                      {"converged", p.converged()},
-                      {"termination", to_string(p.termination())},
-                      {"Z", p.compressibility_factor},
-                      {"collision_frequency", freq},
-                      {"energy_loss_per_collision", loss},
-                      {"cooling_rate", {{"S", p.cooling_rate[0]}, {"L", p.cooling_rate[1]}}}};
-  if (!p.chi_warning.empty()) j["chi_warning"] = p.chi_warning;
-  if (p.sonine) {
-    const auto& z = *p.sonine;
-    j.update({{"a2_S", z.cumulants[0]},
-              {"a2_L", z.cumulants[1]},
-              {"maxwellian", {{"T_S", s.T_S()}, {"T_L", s.T_L()}, {"T", s.mean_temperature}}},
-              {"theory", "sonine"},
-              {"solver", "sonine-newton"},
-              {"iterations", z.iterations},
-              {"residual", z.residual_norm}});
-  } else {
-    j.update({{"solver", theory::to_string(s.solver)}, {"iterations", s.iterations}, {"residual", s.residual_norm}});
-  }
-  return j;
-}
-
-nlohmann::json phase_json(const theory::PhaseTemperatures& p) {
-  nlohmann::json j = {{"phi", p.phi},       {"T_S", p.T_S},       {"T_L", p.T_L},       {"T", p.T},
-                      {"chi_SS", p.chi.SS}, {"chi_LS", p.chi.LS}, {"chi_LL", p.chi.LL}, {"chi_model", p.chi_model}};
-  if (!p.chi_warning.empty()) j["chi_warning"] = p.chi_warning;
-  return j;
-}
-
 
 // predict --coexistence PHI_LIQ,PHI_SOL: the fluid model at phi_liq, the S1 model at
 // phi_sol (docs/coexistence.md §4). With a chi table, its fluid and s1 rows.
@@ -111,7 +63,7 @@ int run_coexistence(const PredictFlags& f, const theory::Mixture& mixture, const
   parameters["coexistence"] = f.coexistence;
   parameters["solver"] = f.solver;
   parameters["chi_validity"] = {{"liquid", fluid->validity()}, {"crystal", s1->validity()}};
-  nlohmann::json j = {{"liquid", phase_json(c.liquid)}, {"crystal", phase_json(c.crystal)},
+  nlohmann::json j = {{"liquid", workflows::phase_record(c.liquid)}, {"crystal", workflows::phase_record(c.crystal)},
                       {"difference", c.difference}, {"hotter", c.hotter},
                       {"provenance", provenance("predict", parameters)}};
   std::ostringstream out;
@@ -193,13 +145,13 @@ int run_predict(PredictFlags f) {
   std::ostringstream out;
   if (f.format == "json") {
     if (rows.size() == 1 && f.phi) {
-      nlohmann::json j = row_json(rows.front());
+      nlohmann::json j = workflows::prediction_record(rows.front());
       j["provenance"] = prov;
       out << checked_dump(j, 2) << '\n';
     } else {
       nlohmann::json arr = nlohmann::json::array();
       for (const auto& r : rows) {
-        nlohmann::json j = row_json(r);
+        nlohmann::json j = workflows::prediction_record(r);
         j["provenance"] = prov;
         arr.push_back(std::move(j));
       }

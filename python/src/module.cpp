@@ -323,6 +323,8 @@ PYBIND11_MODULE(_granmix, m) {
       .def_readonly("chi_model", &PhaseTemperatures::chi_model)
       .def_readonly("chi_warning", &PhaseTemperatures::chi_warning,
                     "where the chi model was not validated for this phase's phi and mixture (\"\" where it was)")
+      .def("to_dict", [](const PhaseTemperatures& p) { return summary_dict(workflows::phase_record(p)); },
+           "the phase as `granmix predict --coexistence` writes it in its JSON (same keys, same numbers)")
       .def("__repr__", [](const PhaseTemperatures& p) {
         return "<granmix.PhaseTemperatures phi = " + format_number(p.phi) + ": T_S = " + format_number(p.T_S) +
                ", T_L = " + format_number(p.T_L) + ", T = " + format_number(p.T) + " (" + p.chi_model + ")>";
@@ -334,6 +336,14 @@ PYBIND11_MODULE(_granmix, m) {
       .def_readonly("crystal", &CoexistencePrediction::crystal)
       .def_readonly("difference", &CoexistencePrediction::difference)
       .def_readonly("hotter", &CoexistencePrediction::hotter)
+      .def("to_dict",
+           [](const CoexistencePrediction& c) {
+             return summary_dict({{"liquid", workflows::phase_record(c.liquid)},
+                                  {"crystal", workflows::phase_record(c.crystal)},
+                                  {"difference", c.difference},
+                                  {"hotter", c.hotter}});
+           },
+           "`granmix predict --coexistence`'s JSON without its provenance (same keys, same numbers)")
       .def("__repr__", [](const CoexistencePrediction& c) {
         return "<granmix.CoexistencePrediction T_crystal - T_liquid = " + format_number(c.difference) + ": the " +
                c.hotter + " is hotter>";
@@ -364,6 +374,9 @@ PYBIND11_MODULE(_granmix, m) {
       .def_readonly("cooling_rate", &PredictedPoint::cooling_rate, "[S, L], 1/time (Eq. 39)")
       .def_property_readonly("converged", &PredictedPoint::converged)
       .def_property_readonly("termination", [](const PredictedPoint& p) { return to_string(p.termination()); })
+      .def("to_dict", [](const PredictedPoint& p) { return summary_dict(workflows::prediction_record(p)); },
+           "the point as `granmix predict` writes it in its JSON: collision_frequency and energy_loss_per_collision "
+           "per ordered pair {SS, SL, LS, LL}, cooling_rate {S, L}, solver, iterations, residual (same keys, same numbers)")
       .def("__repr__", &PredictedPoint::BriefReport);
   py::class_<Prediction>(m, "Prediction",
                          "T_S, T_L over area fractions (granmix.predict): NumPy arrays, one entry per phi given")
@@ -400,6 +413,13 @@ PYBIND11_MODULE(_granmix, m) {
         return per_point(p, [](const PredictedPoint& q) { return q.sonine ? q.sonine->cumulants[1] : std::nan(""); });
       })
       .def_readonly("points", &Prediction::points)
+      .def("to_dicts",
+           [](const Prediction& p) {
+             py::list out;
+             for (const auto& q : p.points) out.append(summary_dict(workflows::prediction_record(q)));
+             return out;
+           },
+           "per point, `granmix predict --phi-range`'s JSON rows without provenance (PredictedPoint.to_dict())")
       .def_readonly("chi_model", &Prediction::chi_model)
       .def_readonly("chi_validity", &Prediction::chi_validity)
       .def_property_readonly("converged", &Prediction::converged)

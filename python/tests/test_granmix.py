@@ -575,3 +575,19 @@ def test_the_cli_names_are_python_names_too():
     s = g.steady_state(g.EnergyBalance(mix, 0.2, g.Restitution(0.9), g.Driving(), g.lens_fluid().evaluate(mix, 0.2)))
     j = cli("predict", "--q", "0.3", "--xs", "0.25", "--alpha", "0.9", "--phi", "0.2")
     assert s.T == s.mean_temperature and abs(s.T - j["T"]) < 1e-12 * j["T"] and s.residual == s.residual_norm
+
+
+def test_prediction_records_are_the_cli_json():
+    # One record builder (workflows::prediction_record) for `granmix predict` and Python.
+    p = g.predict(g.Mixture(), [0.3, 0.5], g.Restitution(0.9), g.Driving(Tb=34.175), sonine=True)
+    rows = p.to_dicts()
+    j = json.loads(subprocess.run([CLI, "predict", "--phi-range", "0.3:0.5:2", "--alpha", "0.9", "--Tb", "34.175",
+                                   "--sonine"], check=True, capture_output=True, text=True).stdout)
+    for mine, theirs in zip(rows, j):
+        theirs.pop("provenance")
+        assert mine == theirs
+    assert set(rows[0]["collision_frequency"]) == {"SS", "SL", "LS", "LL"} and rows[0] == p.points[0].to_dict()
+    c = g.predict_coexistence(g.Mixture(), g.Restitution(0.94), g.Driving(Tb=34.175), 0.8125, 0.857)
+    jc = cli("predict", "--coexistence", "0.8125,0.857", "--Tb", "34.175")
+    jc.pop("provenance")
+    assert c.to_dict() == jc and c.liquid.to_dict() == jc["liquid"]

@@ -3,6 +3,8 @@
 #include <algorithm>
 
 #include "granmix/core/version.hpp"
+#include "granmix/theory/coexistence.hpp"
+#include "granmix/theory/prediction.hpp"
 
 #include "granmix/core/termination.hpp"
 #include "granmix/workflows/diagnostics.hpp"
@@ -187,6 +189,54 @@ nlohmann::json sample_parameters(const sim::ModelParameters& m, const StartSpec&
 nlohmann::json provenance_record(const std::string& command, const nlohmann::json& parameters) {
   return {{"program", "granmix"}, {"version", granmix::version()}, {"git_revision", granmix::git_revision()},
           {"command", command}, {"parameters", parameters}};
+}
+
+// One point's JSON: T_S, T_L (Sonine's with --sonine, the Maxwellian values beside them),
+// chi_ij, the solve, and the numbers at the predicted temperatures (docs Eqs. 9, 38, 39).
+nlohmann::json prediction_record(const theory::PredictedPoint& p) {
+  const char* pairs[2][2] = {{"SS", "SL"}, {"LS", "LL"}};
+  nlohmann::json freq, loss;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) {
+      freq[pairs[i][j]] = p.collision_frequency[i][j];
+      loss[pairs[i][j]] = p.energy_loss_per_collision[i][j];
+    }
+  const auto& s = p.maxwellian;
+  nlohmann::json j = {{"phi", p.phi},
+                      {"T_S", p.T_S()},
+                      {"T_L", p.T_L()},
+                      {"T", p.T()},
+                      {"T_ratio", p.T_S() / p.T_L()},
+                      {"chi_SS", p.chi.SS},
+                      {"chi_LS", p.chi.LS},
+                      {"chi_LL", p.chi.LL},
+                      {"converged", p.converged()},
+                      {"termination", to_string(p.termination())},
+                      {"Z", p.compressibility_factor},
+                      {"collision_frequency", freq},
+                      {"energy_loss_per_collision", loss},
+                      {"cooling_rate", {{"S", p.cooling_rate[0]}, {"L", p.cooling_rate[1]}}}};
+  if (!p.chi_warning.empty()) j["chi_warning"] = p.chi_warning;
+  if (p.sonine) {
+    const auto& z = *p.sonine;
+    j.update({{"a2_S", z.cumulants[0]},
+              {"a2_L", z.cumulants[1]},
+              {"maxwellian", {{"T_S", s.T_S()}, {"T_L", s.T_L()}, {"T", s.mean_temperature}}},
+              {"theory", "sonine"},
+              {"solver", "sonine-newton"},
+              {"iterations", z.iterations},
+              {"residual", z.residual_norm}});
+  } else {
+    j.update({{"solver", theory::to_string(s.solver)}, {"iterations", s.iterations}, {"residual", s.residual_norm}});
+  }
+  return j;
+}
+
+nlohmann::json phase_record(const theory::PhaseTemperatures& p) {
+  nlohmann::json j = {{"phi", p.phi},       {"T_S", p.T_S},       {"T_L", p.T_L},       {"T", p.T},
+                      {"chi_SS", p.chi.SS}, {"chi_LS", p.chi.LS}, {"chi_LL", p.chi.LL}, {"chi_model", p.chi_model}};
+  if (!p.chi_warning.empty()) j["chi_warning"] = p.chi_warning;
+  return j;
 }
 
 }  // namespace granmix::workflows

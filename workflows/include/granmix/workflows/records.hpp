@@ -7,6 +7,8 @@
 #include "granmix/sim/dsmc.hpp"
 #include "granmix/sim/model.hpp"
 #include "granmix/sim/sampler.hpp"
+#include "granmix/theory/coexistence.hpp"
+#include "granmix/theory/prediction.hpp"
 #include "granmix/workflows/start.hpp"
 
 namespace granmix::workflows {
@@ -32,6 +34,13 @@ nlohmann::json sample_parameters(const sim::ModelParameters& model, const StartS
                                  const sim::SampleOptions& sampling, std::uint64_t seed);
 // {"program", "version", "git_revision", "command", "parameters"}: a record's provenance.
 nlohmann::json provenance_record(const std::string& command, const nlohmann::json& parameters);
+
+// One point of `granmix predict` (its JSON; Python's PredictedPoint.to_dict()): T_S, T_L, T, T_ratio,
+// chi_ij, converged, termination, Z, collision_frequency / energy_loss_per_collision per ordered pair,
+// cooling_rate, chi_warning, the solve; with Sonine, a2_i and the Maxwellian values (docs Eqs. 9, 38, 39).
+nlohmann::json prediction_record(const theory::PredictedPoint& point);
+// One phase of `granmix predict --coexistence` (Python's PhaseTemperatures.to_dict()).
+nlohmann::json phase_record(const theory::PhaseTemperatures& phase);
 
 // Per ordered pair ij, {"SS": {mean, error}, "SL": ..., "LS": ..., "LL": ...}: the one shape of
 // collision_frequency and energy_loss_per_collision in sample's and dsmc's JSON.
