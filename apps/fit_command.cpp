@@ -50,22 +50,6 @@ using Columns = workflows::ColumnMap;
 
 const char* kPairs[3] = {"SS", "LS", "LL"};
 
-nlohmann::json model_json(const fitting::ChiBranchModel& m) {
-  nlohmann::json pairs = nlohmann::json::object();
-  for (int k = 0; k < 3; ++k) {
-    const auto& f = m.pairs[k];
-    pairs[std::string("chi_") + kPairs[k]] = {
-        {"fitted", f.fitted},
-        {"form", !f.fitted ? "chi = 0"
-                 : m.branch == fitting::Branch::fluid ? "(1 + p0 phi + p1 phi^2) / (1 - phi/divergence)^2"
-                                                      : "p0 / (1 - sqrt(phi/divergence)) + p1"},
-        {"parameters", f.parameters}, {"errors", {f.error(0), f.error(1)}}, {"covariance", f.covariance},
-        {"chi2", f.chi2}, {"points", f.points}, {"reduced_chi2", f.reduced_chi2()}, {"p_value", f.p_value},
-        {"error_scale", f.error_scale}, {"rejected", f.rejected}};
-  }
-  return {{"branch", to_string(m.branch)}, {"divergence", m.divergence}, {"pairs", pairs}};
-}
-
 // The note for S1 rows whose crystal melted (workflows::branch_rows left them out).
 void note_melted(const std::vector<double>& melted, const std::string& command) {
   if (!melted.empty())
@@ -85,7 +69,7 @@ int run_fit_chi(FitFlags f) {
   note_melted(rows.melted_phi, "fit chi");
   if (rows.rows.empty()) throw InputError(t.source() + ": no rows of branch '" + f.branch + "'");
   const auto s = fitting::fit_chi_branch(workflows::chi_points(t, rows.rows, col), mixture, {branch, f.divergence});
-  nlohmann::json j = model_json(s.model);
+  nlohmann::json j = workflows::chi_branch_model_record(s.model);
   j["ill_conditioned"] = s.ill_conditioned;
   j["converged"] = s.converged();
   j["termination"] = to_string(s.termination);
@@ -111,14 +95,6 @@ int run_fit_chi(FitFlags f) {
   if (warned) std::cerr << "granmix fit chi: warning: " << s.warning << '\n';
   write_output(f.output, render_result(j, f.format, "fit chi"));
   return exit_for(f, warned, "fit chi");
-}
-
-nlohmann::json curve_json(const std::vector<fitting::CurvePoint>& c) {
-  nlohmann::json a = nlohmann::json::array();
-  for (const auto& p : c)
-    a.push_back({{"phi", p.phi}, {"T_S", p.T_S}, {"T_L", p.T_L}, {"T", p.T}, {"T_S_err", p.T_S_err},
-                 {"T_L_err", p.T_L_err}, {"T_err", p.T_err}});
-  return a;
 }
 
 int run_fit_temperature(FitFlags f) {
@@ -212,8 +188,8 @@ int run_fit_temperature(FitFlags f) {
         std::cerr << "granmix fit temperature: warning: " << c.branch << " branch chi model: " << c.fit.warning << '\n';
         warned = true;
       }
-      jc[c.branch] = {{"chi_model", model_json(c.fit.model)}, {"rejected", c.fit.rejected}, {"warning", c.fit.warning},
-                      {"curve", curve_json(c.curve)}};
+      jc[c.branch] = {{"chi_model", workflows::chi_branch_model_record(c.fit.model)}, {"rejected", c.fit.rejected}, {"warning", c.fit.warning},
+                      {"curve", workflows::curve_record(c.curve)}};
     }
     j["curves"] = jc;
   }
@@ -278,12 +254,7 @@ int run_fit_profile(const FitFlags& f) {
     if (has_err) err.push_back(t.value(r, col("phi_err")));
   }
   const auto p = fitting::fit_tanh_profile(x, phi, err, f.box_length);
-  nlohmann::json j = {{"phi_liq", p.phi_liq}, {"phi_liq_err", p.phi_liq_err}, {"phi_sol", p.phi_sol},
-                      {"phi_sol_err", p.phi_sol_err}, {"x1", p.x1}, {"x2", p.x2}, {"width", p.width},
-                      {"width_err", p.width_err}, {"reduced_chi2", p.reduced_chi2}, {"weighted", p.weighted},
-                      {"converged", p.converged()}, {"termination", to_string(p.termination)}, {"width_undetermined", p.width_undetermined},
-                      {"rejected", p.rejected}, {"warning", p.warning},
-                      {"model", "phi_liq + (phi_sol - phi_liq)/2 [tanh((x - x1)/w) - tanh((x - x2)/w)]"}};
+  nlohmann::json j = workflows::profile_fit_record(p);
   if (!p.warning.empty()) std::cerr << "granmix fit profile: warning: " << p.warning << '\n';
   j["provenance"] = provenance("fit profile", {{"profile", f.profile}, {"box_length", f.box_length}, {"map", f.map}});
   write_output(f.output, render_result(j, f.format, "fit profile"));

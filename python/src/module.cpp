@@ -856,7 +856,14 @@ PYBIND11_MODULE(_granmix, m) {
         return std::array<double, 2>{b.pairs.at(pair).error(0), b.pairs.at(pair).error(1)};
       }, py::arg("pair"))
       .def("fitted", [](const ChiBranchModel& b, int pair) { return b.pairs.at(pair).fitted; }, py::arg("pair"))
-      .def("reduced_chi2", [](const ChiBranchModel& b, int pair) { return b.pairs.at(pair).reduced_chi2(); }, py::arg("pair"));
+      .def("reduced_chi2", [](const ChiBranchModel& b, int pair) { return b.pairs.at(pair).reduced_chi2(); }, py::arg("pair"))
+      .def("p_value", [](const ChiBranchModel& b, int pair) { return b.pairs.at(pair).p_value; }, py::arg("pair"),
+           "P(chi2 >= observed | the form holds)")
+      .def_property_readonly("rejected", [](const ChiBranchModel& b) {
+        return b.pairs[0].rejected || b.pairs[1].rejected || b.pairs[2].rejected;
+      }, "some pair's form is rejected by the data (p < 1e-3): the fit says so, do not trust its curve")
+      .def("to_dict", [](const ChiBranchModel& b) { return summary_dict(workflows::chi_branch_model_record(b)); },
+           "`granmix fit chi`'s model JSON: per pair form, parameters, errors, covariance, chi2, p_value, rejected");
   m.def(
       "fit_chi_branch",
       [](py::array_t<double> phi, py::array_t<double, py::array::c_style | py::array::forcecast> chi,
@@ -873,7 +880,9 @@ PYBIND11_MODULE(_granmix, m) {
         return py::make_tuple(s.model, s.ill_conditioned, s.warning);
       },
       py::arg("phi"), py::arg("chi"), py::arg("err"), py::arg("branch"), py::arg("mixture") = Mixture{},
-      py::arg("divergence") = 0.0, "Weighted fit of the branch model; returns (model, ill_conditioned, warning).");
+      py::arg("divergence") = 0.0,
+      "Weighted fit of the branch model; returns (model, ill_conditioned, warning): the warning is non-empty when "
+      "the data reject a pair's form (model.rejected, model.p_value(pair)) or the fit is ill-conditioned.");
   auto curve_dict = [](const std::vector<CurvePoint>& c) {
     std::vector<double> phi, T_S, T_L, T, eS, eL, e;
     for (const auto& p : c)
@@ -939,6 +948,8 @@ PYBIND11_MODULE(_granmix, m) {
       .def_property_readonly("converged", &ProfileFit::converged)
       .def_property_readonly("termination", [](const ProfileFit& f) { return to_string(f.termination); })
       .def_readonly("warning", &ProfileFit::warning)
+      .def("to_dict", [](const ProfileFit& p) { return summary_dict(workflows::profile_fit_record(p)); },
+           "`granmix fit profile`'s JSON without provenance (same keys, same numbers)")
       .def("__repr__", &ProfileFit::BriefReport);
   m.def(
       "fit_tanh_profile",

@@ -591,3 +591,42 @@ def test_prediction_records_are_the_cli_json():
     jc = cli("predict", "--coexistence", "0.8125,0.857", "--Tb", "34.175")
     jc.pop("provenance")
     assert c.to_dict() == jc and c.liquid.to_dict() == jc["liquid"]
+
+
+def test_fit_records_and_their_quality_are_the_cli_json(tmp_path):
+    # A fluid table from the branch form itself (F1) but with a kink the form cannot follow in chi_LL
+    # and tiny errors: the CLI and Python both say the data reject that pair.
+    phi = np.linspace(0.1, 0.7, 8)
+    form = (1 + 0.5 * phi) / (1 - phi / 0.84) ** 2
+    chi = np.column_stack([form, 1.1 * form, form * (1 + 0.3 * np.sin(12 * phi))])
+    err = 1e-3 * chi
+    path = tmp_path / "t.csv"
+    with open(path, "w") as out:
+        out.write("phi,chi_SS,chi_SS_err,chi_LS,chi_LS_err,chi_LL,chi_LL_err\n")
+        for k in range(len(phi)):
+            out.write(",".join(str(v) for v in (phi[k], chi[k, 0], err[k, 0], chi[k, 1], err[k, 1], chi[k, 2], err[k, 2])) + "\n")
+    model, ill, warning = g.fit_chi_branch(phi, chi, err, g.Branch.fluid, g.Mixture())
+    assert model.rejected and model.p_value(2) < 1e-3 and model.p_value(0) > 1e-3 and warning
+    r = subprocess.run([CLI, "fit", "chi", "--table", str(path), "--branch", "fluid"], capture_output=True, text=True)
+    j = json.loads(r.stdout)
+    mine = model.to_dict()
+    assert mine["pairs"]["chi_LL"]["rejected"] and j["pairs"]["chi_LL"]["rejected"]
+    for pair in ("chi_SS", "chi_LS", "chi_LL"):
+        for key in ("parameters", "p_value", "chi2", "rejected", "form"):
+            assert mine["pairs"][pair][key] == j["pairs"][pair][key], (pair, key)
+    # The profile fit likewise.
+    x = np.linspace(0.5, 39.5, 40)
+    prof = 0.8 + 0.03 * (np.tanh((x - 10) / 2) - np.tanh((x - 30) / 2))
+    fit = g.fit_tanh_profile(list(x), list(prof))
+    with open(tmp_path / "p.csv", "w") as out:
+        out.write("x,phi\n" + "".join(f"{a!r},{b!r}\n" for a, b in zip(x, prof)))
+    jp = json.loads(subprocess.run([CLI, "fit", "profile", "--profile", str(tmp_path / "p.csv")], capture_output=True,
+                                   text=True).stdout)
+    jp.pop("provenance")
+    flat = {}  # Python's records pair <key>, <key>_err as {mean, error} (Estimate's convention)
+    for key, value in fit.to_dict().items():
+        if isinstance(value, dict) and set(value) == {"mean", "error"}:
+            flat[key], flat[key + "_err"] = value["mean"], value["error"]
+        else:
+            flat[key] = value
+    assert flat == jp

@@ -3,6 +3,9 @@
 #include <algorithm>
 
 #include "granmix/core/version.hpp"
+#include "granmix/fitting/temperature.hpp"
+#include "granmix/fitting/profile_fit.hpp"
+#include "granmix/fitting/chi_fit.hpp"
 #include "granmix/theory/coexistence.hpp"
 #include "granmix/theory/prediction.hpp"
 
@@ -237,6 +240,43 @@ nlohmann::json phase_record(const theory::PhaseTemperatures& p) {
                       {"chi_SS", p.chi.SS}, {"chi_LS", p.chi.LS}, {"chi_LL", p.chi.LL}, {"chi_model", p.chi_model}};
   if (!p.chi_warning.empty()) j["chi_warning"] = p.chi_warning;
   return j;
+}
+
+namespace {
+const char* kPairs[3] = {"SS", "LS", "LL"};
+}  // namespace
+
+nlohmann::json chi_branch_model_record(const fitting::ChiBranchModel& m) {
+  nlohmann::json pairs = nlohmann::json::object();
+  for (int k = 0; k < 3; ++k) {
+    const auto& f = m.pairs[k];
+    pairs[std::string("chi_") + kPairs[k]] = {
+        {"fitted", f.fitted},
+        {"form", !f.fitted ? "chi = 0"
+                 : m.branch == fitting::Branch::fluid ? "(1 + p0 phi + p1 phi^2) / (1 - phi/divergence)^2"
+                                                      : "p0 / (1 - sqrt(phi/divergence)) + p1"},
+        {"parameters", f.parameters}, {"errors", {f.error(0), f.error(1)}}, {"covariance", f.covariance},
+        {"chi2", f.chi2}, {"points", f.points}, {"reduced_chi2", f.reduced_chi2()}, {"p_value", f.p_value},
+        {"error_scale", f.error_scale}, {"rejected", f.rejected}};
+  }
+  return {{"branch", to_string(m.branch)}, {"divergence", m.divergence}, {"pairs", pairs}};
+}
+
+nlohmann::json curve_record(const std::vector<fitting::CurvePoint>& c) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& p : c)
+    a.push_back({{"phi", p.phi}, {"T_S", p.T_S}, {"T_L", p.T_L}, {"T", p.T}, {"T_S_err", p.T_S_err},
+                 {"T_L_err", p.T_L_err}, {"T_err", p.T_err}});
+  return a;
+}
+
+nlohmann::json profile_fit_record(const fitting::ProfileFit& p) {
+  return {{"phi_liq", p.phi_liq}, {"phi_liq_err", p.phi_liq_err}, {"phi_sol", p.phi_sol},
+          {"phi_sol_err", p.phi_sol_err}, {"x1", p.x1}, {"x2", p.x2}, {"width", p.width},
+          {"width_err", p.width_err}, {"reduced_chi2", p.reduced_chi2}, {"weighted", p.weighted},
+          {"converged", p.converged()}, {"termination", to_string(p.termination)}, {"width_undetermined", p.width_undetermined},
+          {"rejected", p.rejected}, {"warning", p.warning},
+          {"model", "phi_liq + (phi_sol - phi_liq)/2 [tanh((x - x1)/w) - tanh((x - x2)/w)]"}};
 }
 
 }  // namespace granmix::workflows

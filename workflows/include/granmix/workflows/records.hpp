@@ -4,6 +4,9 @@
 // drift apart (docs/sampler.md §5, docs/dsmc.md).
 #include <nlohmann/json.hpp>
 
+#include "granmix/fitting/chi_fit.hpp"
+#include "granmix/fitting/profile_fit.hpp"
+#include "granmix/fitting/temperature.hpp"
 #include "granmix/sim/dsmc.hpp"
 #include "granmix/sim/model.hpp"
 #include "granmix/sim/sampler.hpp"
@@ -41,6 +44,15 @@ nlohmann::json provenance_record(const std::string& command, const nlohmann::jso
 nlohmann::json prediction_record(const theory::PredictedPoint& point);
 // One phase of `granmix predict --coexistence` (Python's PhaseTemperatures.to_dict()).
 nlohmann::json phase_record(const theory::PhaseTemperatures& phase);
+
+// A fitted branch model of chi_ij(phi) (docs/fitting.md Eqs. F1, F2): per pair its form, parameters,
+// errors, covariance and quality (chi2, reduced_chi2, p_value, error_scale, rejected); `granmix fit chi`'s
+// JSON and Python's ChiBranchModel.to_dict().
+nlohmann::json chi_branch_model_record(const fitting::ChiBranchModel& model);
+// T(phi) of a fitted branch with propagated errors: [{phi, T_S, T_L, T, T_S_err, T_L_err, T_err}, ...].
+nlohmann::json curve_record(const std::vector<fitting::CurvePoint>& curve);
+// A two-tanh profile fit (Eq. F6): `granmix fit profile`'s JSON and Python's ProfileFit.to_dict().
+nlohmann::json profile_fit_record(const fitting::ProfileFit& fit);
 
 // Per ordered pair ij, {"SS": {mean, error}, "SL": ..., "LS": ..., "LL": ...}: the one shape of
 // collision_frequency and energy_loss_per_collision in sample's and dsmc's JSON.
