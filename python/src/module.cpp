@@ -732,7 +732,10 @@ PYBIND11_MODULE(_granmix, m) {
            py::arg("rc") = 1.25, py::arg("checkpoint_every") = 0.0, py::arg("checkpoint_path") = "",
            py::arg("profile_bin") = 2.2, py::arg("target_error") = py::none(), py::arg("max_time") = 0.0,
            "target_error: a relative standard error for T_S, T_L, chi_SS, chi_LS, chi_LL, or a dict per key; the run "
-           "then lasts from `time` to `max_time` (default 10 x time) as the stopping rule decides (docs/sampler.md §6a)");
+           "then lasts from `time` to `max_time` (default 10 x time) as the stopping rule decides (docs/sampler.md §6a). "
+           "checkpoint_every > 0 writes checkpoint_path atomically at those times; each checkpoint resyncs the "
+           "engine, so the trajectory is that of runs with the same interval (a resumed run continues it bit for "
+           "bit), not that of a run without checkpoints (docs/sampler.md §7)");
 
   py::class_<sim::Sampler>(m, "Sampler", "Compute object: Sampler(simulation, options); run() returns a SampleResult (averages with errors, docs/sampler.md §6).")
       .def(py::init([](const sim::Simulation& s, const sim::SampleOptions& o) {
