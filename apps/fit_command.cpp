@@ -133,11 +133,7 @@ int run_fit_temperature(FitFlags f) {
     std::istringstream in(f.free);
     while (std::getline(in, item, ',')) free.push_back(fitting::parse_free_parameter(item));
     const auto s = fitting::fit_temperatures(points, mixture, restitution, driving, free, chi);
-    nlohmann::json fitted = nlohmann::json::object();
-    for (const auto& p : s.parameters) fitted[p.name] = {{"value", p.value}, {"error", p.error}};
-    j["fit"] = {{"parameters", fitted}, {"chi2", s.chi2}, {"dof", s.dof}, {"reduced_chi2", s.reduced_chi2},
-                {"p_value", s.p_value}, {"error_scale", s.error_scale}, {"rejected", s.rejected},
-                {"converged", s.converged()}, {"termination", to_string(s.termination)}, {"ill_conditioned", s.ill_conditioned}, {"warning", s.warning}};
+    j["fit"] = workflows::temperature_fit_record(s);
     if (s.ill_conditioned || s.rejected || !s.converged()) {
       std::cerr << "granmix fit temperature: warning: " << s.warning << '\n';
       warned = true;
@@ -163,13 +159,7 @@ int run_fit_temperature(FitFlags f) {
   const auto rows = t.rows(f.branch);
   for (std::size_t k = 0; k < compared.size(); ++k) {
     const auto& c = compared[k];
-    nlohmann::json p = {{"branch", c.measured.branch}, {"phi", c.measured.phi}, {"T", c.measured.T},
-                        {"T_err", c.measured.T_err}, {"T_S", c.measured.T_S}, {"T_L", c.measured.T_L},
-                        {"T_theory", c.T_theory}, {"T_S_theory", c.T_S_theory}, {"T_L_theory", c.T_L_theory},
-                        {"relative_error", c.relative_error},
-                        // the measured T's error on the same scale: (T_err / T_theory)
-                        {"relative_error_err", c.measured.T_err / c.T_theory}, {"chi_SS", c.measured.chi.SS},
-                        {"chi_LS", c.measured.chi.LS}, {"chi_LL", c.measured.chi.LL}};
+    nlohmann::json p = workflows::point_comparison_record(c);
     if (k < caveats.size() && !caveats[k].empty()) p["chi_warning"] = caveats[k];
     if (chi_errors && rows.size() == compared.size())
       for (const char* pair : {"chi_SS", "chi_LS", "chi_LL"})

@@ -180,7 +180,10 @@ void bind_workflows(py::module_& m) {
       .def_readonly("T_theory", &fitting::PointComparison::T_theory)
       .def_readonly("T_S_theory", &fitting::PointComparison::T_S_theory)
       .def_readonly("T_L_theory", &fitting::PointComparison::T_L_theory)
-      .def_readonly("relative_error", &fitting::PointComparison::relative_error, "(T_measured - T_theory) / T_theory");
+      .def_readonly("relative_error", &fitting::PointComparison::relative_error, "(T_measured - T_theory) / T_theory")
+      .def("to_dict", [](const fitting::PointComparison& c) {
+        return py::module_::import("json").attr("loads")(point_comparison_record(c).dump());
+      }, "a point of `granmix fit temperature`'s JSON (same keys, same numbers)");
   m.def(
       "compare_table_temperatures",
       [](const fitting::ScanTable& t, const theory::Mixture& mix, const theory::Restitution& r,
@@ -214,6 +217,12 @@ void bind_workflows(py::module_& m) {
       .def_readonly("ill_conditioned", &fitting::TemperatureFitSummary::ill_conditioned)
       .def_readonly("warning", &fitting::TemperatureFitSummary::warning)
       .def_readonly("points", &fitting::TemperatureFitSummary::points)
+      .def("to_dict", [](const fitting::TemperatureFitSummary& s) {
+        nlohmann::json j = temperature_fit_record(s);
+        j["points"] = nlohmann::json::array();
+        for (const auto& p : s.points) j["points"].push_back(point_comparison_record(p));
+        return py::module_::import("json").attr("loads")(j.dump());
+      }, "`granmix fit temperature --free`'s \"fit\" JSON (same keys, same numbers), with its points")
       .def("__repr__", &fitting::TemperatureFitSummary::BriefReport);
   m.def(
       "fit_table_temperatures",

@@ -201,3 +201,20 @@ def test_bad_scan_inputs_are_refused_before_anything_runs():
     for phi in (-0.1, 1.2):
         with pytest.raises(g.ParameterError, match=re.escape(f"phi = {phi:g}")):
             g.run_scan(model, [0.3, phi], "fluid", g.StartSpec(N=64, temperature=1.0), g.SampleOptions(**TINY))
+
+
+def test_a_temperature_fit_record_is_the_cli_json(tmp_path):
+    table = str(tmp_path / "t.csv")
+    subprocess.run([CLI, "scan", "--alpha", "0.9", "--Tb", "2", "--N", "200", "--time", "1", "--equilibrate", "0.5",
+                    "--blocks", "4", "--phi", "0.2,0.4,0.6", "--branch", "fluid", "--seed", "4", "--out", table],
+                   check=True, capture_output=True)
+    mix, _, d = g.chi_table_model(table)
+    # The CLI starts a free alpha at its flag's default, 0.94 (the table's 0.9 is what is fitted).
+    s = g.fit_table_temperatures(g.ScanTable.read(table), mix, g.Restitution(0.94), d, free=["alpha"])
+    j = json.loads(subprocess.run([CLI, "fit", "temperature", "--table", table, "--free", "alpha"], capture_output=True,
+                                  text=True).stdout)
+    mine = s.to_dict()
+    points = mine.pop("points")
+    assert mine == j["fit"]
+    for p, q in zip(points, j["points"]):
+        assert all(p[k] == q[k] for k in p), (p, q)

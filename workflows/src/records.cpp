@@ -279,4 +279,23 @@ nlohmann::json profile_fit_record(const fitting::ProfileFit& p) {
           {"model", "phi_liq + (phi_sol - phi_liq)/2 [tanh((x - x1)/w) - tanh((x - x2)/w)]"}};
 }
 
+nlohmann::json temperature_fit_record(const fitting::TemperatureFitSummary& s) {
+  nlohmann::json fitted = nlohmann::json::object();
+  for (const auto& p : s.parameters) fitted[p.name] = {{"value", p.value}, {"error", p.error}};
+  return {{"parameters", fitted}, {"chi2", s.chi2}, {"dof", s.dof}, {"reduced_chi2", s.reduced_chi2},
+          {"p_value", s.p_value}, {"error_scale", s.error_scale}, {"rejected", s.rejected},
+          {"converged", s.converged()}, {"termination", to_string(s.termination)},
+          {"ill_conditioned", s.ill_conditioned}, {"warning", s.warning}};
+}
+
+nlohmann::json point_comparison_record(const fitting::PointComparison& c) {
+  return {{"branch", c.measured.branch}, {"phi", c.measured.phi}, {"T", c.measured.T},
+          {"T_err", c.measured.T_err}, {"T_S", c.measured.T_S}, {"T_L", c.measured.T_L},
+          {"T_theory", c.T_theory}, {"T_S_theory", c.T_S_theory}, {"T_L_theory", c.T_L_theory},
+          {"relative_error", c.relative_error},
+          // the measured T's error on the same scale: (T_err / T_theory)
+          {"relative_error_err", c.measured.T_err / c.T_theory}, {"chi_SS", c.measured.chi.SS},
+          {"chi_LS", c.measured.chi.LS}, {"chi_LL", c.measured.chi.LL}};
+}
+
 }  // namespace granmix::workflows

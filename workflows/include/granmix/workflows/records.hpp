@@ -54,6 +54,13 @@ nlohmann::json curve_record(const std::vector<fitting::CurvePoint>& curve);
 // A two-tanh profile fit (Eq. F6): `granmix fit profile`'s JSON and Python's ProfileFit.to_dict().
 nlohmann::json profile_fit_record(const fitting::ProfileFit& fit);
 
+// A temperature fit (alpha, gamma, T_b free): the fitted parameters {value, error}, chi2, dof,
+// reduced_chi2, p_value, error_scale, rejected, converged, termination, ill_conditioned, warning.
+nlohmann::json temperature_fit_record(const fitting::TemperatureFitSummary& summary);
+// One measured point beside the theory: branch, phi, T (_err), T_S, T_L, T_theory, T_S_theory,
+// T_L_theory, relative_error (_err), chi_ij.
+nlohmann::json point_comparison_record(const fitting::PointComparison& comparison);
+
 // Per ordered pair ij, {"SS": {mean, error}, "SL": ..., "LS": ..., "LL": ...}: the one shape of
 // collision_frequency and energy_loss_per_collision in sample's and dsmc's JSON.
 nlohmann::json per_ordered_pair(const std::array<Estimate, 4>& values);
