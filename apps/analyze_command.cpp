@@ -123,21 +123,8 @@ int run_analyze(AnalyzeFlags f) {
   for (std::size_t k = 0; k < analysed.size(); ++k) {
     const auto& [branch, a] = analysed[k];
     table += workflows::analysis_table_row(branch, a, collision_route, pressure);
-    auto est = [](const Estimate& e) { return nlohmann::json{{"mean", e.mean}, {"error", e.error}}; };
-    nlohmann::json r = {{"file", f.files[k]}, {"branch", branch}, {"frames", a.frames}, {"N", a.N}, {"N_S", a.N_S},
-                        {"N_L", a.N_L}, {"phi", a.phi}, {"T_S", est(a.T_S)}, {"T_L", est(a.T_L)}, {"T", est(a.T)},
-                        {"chi_SS_contact", est(a.chi_contact[0])}, {"chi_LS_contact", est(a.chi_contact[1])},
-                        {"chi_LL_contact", est(a.chi_contact[2])}, {"q4", est(a.q4)}, {"q6", est(a.q6)},
-                        {"psi6", est(a.psi6)}, {"F_S1", est(a.F_S1)}, {"kurtosis_S", est(a.kurtosis[0])},
-                        {"kurtosis_L", est(a.kurtosis[1])}, {"overlapping_pairs_per_frame", a.overlapping_pairs}};
-    if (std::isfinite(a.Z.mean)) r["Z"] = est(a.Z);
-    else r["Z_note"] = "not measured: the frames carry no pressure (GSD log/md/compute/ThermodynamicQuantities/pressure, extended-XYZ pressure= or stress=)";
-    if (workflows::has_collision_route(a)) {
-      r["chi_SS"] = est(a.chi[0]), r["chi_LS"] = est(a.chi[1]), r["chi_LL"] = est(a.chi[2]);
-      r["approach_horizon"] = a.approach_horizon;
-    } else {
-      r["collision_route"] = "not measured: the frames carry no velocities";
-    }
+    nlohmann::json r = {{"file", f.files[k]}, {"branch", branch}};
+    r.update(workflows::analysis_record(a));
     results.push_back(r);
   }
   if (!f.profile_file.empty()) write_output(f.profile_file, analysed.front().second.profiles.x.empty() ? "" : workflows::profile_table(analysed.front().second));

@@ -272,6 +272,9 @@ void bind_workflows(py::module_& m) {
   m.def("read_xyz_frames", &sim::read_xyz_frames, py::arg("path"), py::arg("drop_truncated_tail") = false,
         "Every frame of an extended-XYZ file (docs/sampler.md §8) as Configurations.");
   py::class_<TrajectoryAnalysis>(m, "TrajectoryAnalysis", "Block averages over a trajectory's frames as (mean, error).")
+      .def("to_dict", [](const TrajectoryAnalysis& a) {
+        return py::module_::import("json").attr("loads")(analysis_record(a).dump());
+      }, "`granmix analyze --format json`'s result for one file (without file and branch): same keys, same numbers")
       .def_readonly("frames", &TrajectoryAnalysis::frames)
       .def_readonly("N", &TrajectoryAnalysis::N)
       .def_readonly("phi", &TrajectoryAnalysis::phi)

@@ -121,6 +121,9 @@ def test_analyze_frames_reproduces_the_cli(tmp_path):
     assert a.T_S[0] == j["T_S"]["mean"] and a.chi_contact[2][0] == j["chi_LL_contact"]["mean"]
     # The collision route from the frames' velocities: the same numbers as the CLI's.
     assert a.chi is not None and a.chi[1][0] == j["chi_LS"]["mean"] and a.approach_horizon == j["approach_horizon"]
+    # The whole record (one builder, workflows::analysis_record): the CLI's keys and numbers.
+    mine = a.to_dict()
+    assert mine == {k: v for k, v in j.items() if k not in ("file", "branch")}
 
 
 def test_gsd_reader_streams_the_frames_the_whole_file_reader_gives(tmp_path):

@@ -1,8 +1,10 @@
 #include "granmix/workflows/records.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "granmix/core/version.hpp"
+#include "granmix/workflows/analyze.hpp"
 #include "granmix/fitting/temperature.hpp"
 #include "granmix/fitting/profile_fit.hpp"
 #include "granmix/fitting/chi_fit.hpp"
@@ -296,6 +298,25 @@ nlohmann::json point_comparison_record(const fitting::PointComparison& c) {
           // the measured T's error on the same scale: (T_err / T_theory)
           {"relative_error_err", c.measured.T_err / c.T_theory}, {"chi_SS", c.measured.chi.SS},
           {"chi_LS", c.measured.chi.LS}, {"chi_LL", c.measured.chi.LL}};
+}
+
+nlohmann::json analysis_record(const TrajectoryAnalysis& a) {
+  auto est = [](const Estimate& e) { return nlohmann::json{{"mean", e.mean}, {"error", e.error}}; };
+  nlohmann::json r = {{"frames", a.frames}, {"N", a.N}, {"N_S", a.N_S},
+                      {"N_L", a.N_L}, {"phi", a.phi}, {"T_S", est(a.T_S)}, {"T_L", est(a.T_L)}, {"T", est(a.T)},
+                      {"chi_SS_contact", est(a.chi_contact[0])}, {"chi_LS_contact", est(a.chi_contact[1])},
+                      {"chi_LL_contact", est(a.chi_contact[2])}, {"q4", est(a.q4)}, {"q6", est(a.q6)},
+                      {"psi6", est(a.psi6)}, {"F_S1", est(a.F_S1)}, {"kurtosis_S", est(a.kurtosis[0])},
+                      {"kurtosis_L", est(a.kurtosis[1])}, {"overlapping_pairs_per_frame", a.overlapping_pairs}};
+  if (std::isfinite(a.Z.mean)) r["Z"] = est(a.Z);
+  else r["Z_note"] = "not measured: the frames carry no pressure (GSD log/md/compute/ThermodynamicQuantities/pressure, extended-XYZ pressure= or stress=)";
+  if (has_collision_route(a)) {
+    r["chi_SS"] = est(a.chi[0]), r["chi_LS"] = est(a.chi[1]), r["chi_LL"] = est(a.chi[2]);
+    r["approach_horizon"] = a.approach_horizon;
+  } else {
+    r["collision_route"] = "not measured: the frames carry no velocities";
+  }
+  return r;
 }
 
 }  // namespace granmix::workflows

@@ -12,6 +12,7 @@
 #include "granmix/sim/sampler.hpp"
 #include "granmix/theory/coexistence.hpp"
 #include "granmix/theory/prediction.hpp"
+#include "granmix/workflows/analyze.hpp"
 #include "granmix/workflows/start.hpp"
 
 namespace granmix::workflows {
@@ -60,6 +61,10 @@ nlohmann::json temperature_fit_record(const fitting::TemperatureFitSummary& summ
 // One measured point beside the theory: branch, phi, T (_err), T_S, T_L, T_theory, T_S_theory,
 // T_L_theory, relative_error (_err), chi_ij.
 nlohmann::json point_comparison_record(const fitting::PointComparison& comparison);
+
+// A trajectory's analysis (docs/sampler.md §9): `granmix analyze --format json`'s result per file (the
+// CLI adds file and branch) and Python's TrajectoryAnalysis.to_dict(); estimates as {mean, error}.
+nlohmann::json analysis_record(const TrajectoryAnalysis& analysis);
 
 // Per ordered pair ij, {"SS": {mean, error}, "SL": ..., "LS": ..., "LL": ...}: the one shape of
 // collision_frequency and energy_loss_per_collision in sample's and dsmc's JSON.
