@@ -45,17 +45,9 @@ workflows::CoexistenceOptions coexistence_options(const CoexistFlags& f) {
   o.calibrate = f.calibrate, o.calibrate_iterations = f.calibrate_iterations, o.strain_tolerance = f.strain_tolerance;
   o.jobs = f.jobs;
   if (!f.trajectory.empty()) {
-    const double interval = f.run.sample_options().sample_interval;
-    const double every = f.trajectory_every > 0 ? f.trajectory_every : interval;
-    const double k = std::round(every / interval);
-    if (!(k >= 1 && k <= 1e9 && std::abs(k * interval - every) <= 1e-9 * every))
-      throw ParameterError("trajectory-every", every,
-                           "multiples of --sample-interval = " + format_number(interval) + " (frames are snapshots)");
-    const std::string ext = std::filesystem::path(f.trajectory).extension().string();
-    if (ext != ".xyz" && ext != ".extxyz" && ext != ".gsd")
-      throw ParameterError("trajectory", f.trajectory, "a FILE.xyz or FILE.extxyz (extended XYZ) or FILE.gsd (HOOMD's GSD)");
+    o.trajectory_every = workflows::trajectory_snapshots_per_frame(f.trajectory, f.trajectory_every,
+                                                                   f.run.sample_options().sample_interval);
     o.trajectory = f.trajectory;
-    o.trajectory_every = static_cast<int>(k);
   }
   const bool tty = ::isatty(2);
   o.on_replica = [tty](const workflows::CoexistenceReplica& r, int done, int total) {

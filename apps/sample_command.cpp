@@ -119,18 +119,9 @@ int run_sample(SampleFlags f) {
     parameters.update({{"phi_requested", f.phi}, {"init", f.init}, {"checkpoint_every", f.checkpoint_every}});
     if (!f.trajectory.empty()) {
       const double interval = o.sample_interval;
-      const double every = f.trajectory_every > 0 ? f.trajectory_every : interval;
-      const double k = std::round(every / interval);
-      // Bounded before the cast to int (a frame every 1e9 snapshots is as good as none).
-      if (!(k >= 1 && k <= 1e9 && std::abs(k * interval - every) <= 1e-9 * every))
-        throw ParameterError("trajectory-every", every,
-                             "multiples of --sample-interval = " + format_number(interval) +
-                                 ", at most 1e9 of them (frames are snapshots)");
-      const std::string ext = fs::path(f.trajectory).extension().string();
-      if (ext != ".xyz" && ext != ".extxyz" && ext != ".gsd")
-        throw ParameterError("trajectory", f.trajectory, "a FILE.xyz or FILE.extxyz (extended XYZ) or FILE.gsd (HOOMD's GSD)");
+      const int k = workflows::trajectory_snapshots_per_frame(f.trajectory, f.trajectory_every, interval);
       parameters.update({{"trajectory", fs::absolute(f.trajectory).string()}, {"trajectory_every", k * interval},
-                         {"trajectory_every_snapshots", static_cast<int>(k)}});
+                         {"trajectory_every_snapshots", k}});
     }
     run_record = {{"provenance", provenance("sample", parameters)}, {"format", f.format}, {"init", f.init}};
     if (!out_dir.empty()) write_text(out_dir / "run.json", checked_dump(run_record, 2) + "\n");

@@ -53,6 +53,20 @@ sim::Configuration make_start(const sim::ModelParameters& m, const StartSpec& sp
   return sim::read_xyz(init, m);  // validate(): an existing file
 }
 
+int trajectory_snapshots_per_frame(const std::string& path, double every_requested, double interval) {
+  const double every = every_requested > 0 ? every_requested : interval;
+  const double k = std::round(every / interval);
+  // Bounded before the cast to int (a frame every 1e9 snapshots is as good as none).
+  if (!(k >= 1 && k <= 1e9 && std::abs(k * interval - every) <= 1e-9 * every))
+    throw ParameterError("trajectory-every", every,
+                         "multiples of --sample-interval = " + format_number(interval) +
+                             ", at most 1e9 of them (frames are snapshots)");
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext != ".xyz" && ext != ".extxyz" && ext != ".gsd")
+    throw ParameterError("trajectory", path, "a FILE.xyz or FILE.extxyz (extended XYZ) or FILE.gsd (HOOMD's GSD)");
+  return static_cast<int>(k);
+}
+
 std::string branch_of(const std::string& kind) { return kind == "s1" ? "s1" : "fluid"; }
 
 }  // namespace granmix::workflows

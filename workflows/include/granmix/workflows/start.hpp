@@ -23,6 +23,11 @@ struct StartSpec {
 // The configuration `spec` names at area fraction `phi`. Throws ParameterError.
 sim::Configuration make_start(const sim::ModelParameters& model, const StartSpec& spec, double phi, std::uint64_t seed);
 
+// Trajectory frames are production snapshots: a frame every `every` time units (0: every snapshot)
+// is every k-th snapshot of interval `interval`; `path` must end in .xyz, .extxyz (extended XYZ) or
+// .gsd (HOOMD's GSD). Returns k; ParameterError (trajectory-every, trajectory) otherwise.
+int trajectory_snapshots_per_frame(const std::string& path, double every, double interval);
+
 // "fluid" or "s1": the branch a run from `kind` belongs to in a chi table.
 std::string branch_of(const std::string& kind);
 
