@@ -113,6 +113,14 @@ int run_sample(SampleFlags f) {
       const double phi_file = initial.area_fraction(m);
       if (f.phi_given && std::abs(phi_file - f.phi) > 1e-9)
         throw ParameterError("phi", f.phi, "{" + format_number(phi_file) + "}: the area fraction of --init " + f.init);
+      const double xs_file = static_cast<double>(initial.count(kSmall)) / static_cast<double>(initial.size());
+      if (f.run.model.given("xs") && std::abs(xs_file - f.run.model.xs) > 1e-9)
+        throw ParameterError("xs", f.run.model.xs, "{" + format_number(xs_file) + "}: the small fraction of --init " + f.init);
+      // The run's record (run.json, summary.json, the chi table's model line) is the file's system,
+      // not the flags' defaults: predict --chi-table takes x_S from it, --resume checks N against it.
+      f.run.N = initial.size();
+      f.run.model.xs = xs_file;
+      f.phi = phi_file;
     }
     sim::Simulation simulation(m, initial, f.run.seed);
     nlohmann::json parameters = f.run.to_json();

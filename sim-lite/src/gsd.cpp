@@ -238,7 +238,7 @@ struct GsdReader::Impl {
   GsdFile file;
   std::map<std::string, int> species_of;
   double timestep;
-  std::vector<char> position, velocity, typeid_;  // the frame's chunks, reused
+  std::vector<char> position, velocity, typeid_, diameter;  // the frame's chunks, reused
   // The species of the last frame read, from this typeid chunk and these type names.
   std::vector<std::uint8_t> species;
   const IndexEntry* species_entry = nullptr;
@@ -395,6 +395,22 @@ void GsdReader::read(std::uint64_t frame, Configuration& c) {
     }
   }
   if (!vel_entry) std::fill(c.vx.begin(), c.vx.end(), 0.0), std::fill(c.vy.begin(), c.vy.end(), 0.0);
+  // The disks' sizes, when the file gives them (granmix writes particles/diameter): one per species,
+  // checked against the model by whoever uses the frame (sim::check_disk_sizes).
+  if (const IndexEntry* d = f.find_or_first(frame, "particles/diameter")) {
+    f.check_shape(*d, N, 1, "particles/diameter");
+    const char* raw = f.bytes(*d, N, 1, "particles/diameter", impl_->diameter);
+    std::array<double, 2> radius{0.0, 0.0};
+    for (std::uint64_t k = 0; k < N; ++k) {
+      const double r = 0.5 * component(raw, d->type, k);
+      double& known = radius[c.species[k]];
+      if (known == 0.0) known = r;
+      else if (std::abs(r - known) > 1e-6 * known)
+        f.fail(where + "particles/diameter: disks of one species with two diameters (" + format_number(2 * known) +
+               ", " + format_number(2 * r) + "): granmix's disks have one per species");
+    }
+    c.radius = radius;
+  }
   // Rare: non-finite values, or positions more than one box length outside.
   for (std::uint64_t k = 0; outside && k < N; ++k) {
     if ((X[k] >= 0.0 && X[k] < Lx) && (Y[k] >= 0.0 && Y[k] < Ly)) continue;

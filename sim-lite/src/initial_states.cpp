@@ -303,25 +303,29 @@ void write_xyz(const std::string& path, const Configuration& c, const ModelParam
   detail::write_file_atomically(path, format_xyz_frame(c, model));
 }
 
+void check_disk_sizes(const Configuration& c, const ModelParameters& model, const std::string& source) {
+  // Disks of another size than the model's would be simulated (or analysed) at another area
+  // fraction, silently: a radius column (granmix writes one) must say the model's sigma_i / 2.
+  const auto& r = c.radius;
+  if (!r) return;
+  const char* names[2] = {"S", "L"};
+  for (int s = 0; s < 2; ++s) {
+    const double want = 0.5 * model.diameter(s);
+    if ((*r)[s] > 0.0 && std::abs((*r)[s] - want) > 1e-6 * want)
+      throw InputError(source + ": its " + names[s] + " disks have radius " + format_number((*r)[s]) +
+                       ", the model's have " + format_number(want) + " (q = " + format_number(model.size_ratio) +
+                       ", lengths in units of sigma_L): give the file's q (sigma_S / sigma_L = " +
+                       format_number((*r)[0] > 0 && (*r)[1] > 0 ? (*r)[0] / (*r)[1] : 0.0) +
+                       ", --q) or a file of this model");
+  }
+}
+
 Configuration read_xyz(const std::string& path, const ModelParameters& model) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such extended-XYZ file");
   auto frames = read_xyz_frames(path);
   if (frames.empty()) throw InputError(path + ": no frame in the extended-XYZ file");
   if (frames.back().size() < 2) throw InputError(path + ": the last frame holds fewer than 2 particles");
-  // Disks of another size than the model's would be simulated at another area fraction, silently:
-  // a radius column (granmix writes one) must say the model's sigma_i / 2, lengths in sigma_L.
-  if (const auto& r = frames.back().radius) {
-    const char* names[2] = {"S", "L"};
-    for (int s = 0; s < 2; ++s) {
-      const double want = 0.5 * model.diameter(s);
-      if ((*r)[s] > 0.0 && std::abs((*r)[s] - want) > 1e-6 * want)
-        throw InputError(path + ": its " + names[s] + " disks have radius " + format_number((*r)[s]) +
-                         ", the model's have " + format_number(want) + " (q = " + format_number(model.size_ratio) +
-                         ", lengths in units of sigma_L): give the file's q (sigma_S / sigma_L = " +
-                         format_number((*r)[0] > 0 && (*r)[1] > 0 ? (*r)[0] / (*r)[1] : 0.0) +
-                         ") or a file of this model");
-    }
-  }
+  check_disk_sizes(frames.back(), model, path);
   return std::move(frames.back());
 }
 

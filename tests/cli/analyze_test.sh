@@ -114,5 +114,14 @@ grep -q "torn.xyz: frame 0, line 4" err.txt || { echo "FAIL: $(cat err.txt)"; fa
 "$granmix" analyze one/t.xyz --blocks 2 2> err.txt > /dev/null; rc=$?
 [ "$rc" -eq 2 ] && grep -q "100 disks, all large (L).*--species" err.txt ||
   { echo "FAIL: one-species frames: rc $rc, $(cat err.txt)"; failures=$((failures+1)); }
+# A trajectory of other disks than --q says (its radius column / GSD diameters) is refused, not
+# analysed at another phi (it gave T_S 7.7 for 12.2 and chi_SS < 0 at q = 0.6 read as 0.476).
+for ext in xyz gsd; do
+  "$granmix" sample --q 0.6 --phi 0.5 --N 200 --time 0.5 --equilibrate 0.2 --blocks 2 --trajectory "q06.$ext" > /dev/null 2>&1 ||
+    { echo "FAIL: the q = 0.6 run ($ext)"; failures=$((failures+1)); }
+  expect_error "its S disks have radius 0.3" analyze "q06.$ext"
+  "$granmix" analyze "q06.$ext" --q 0.6 --blocks 2 > /dev/null 2>&1 || { echo "FAIL: analyze --q 0.6 of its own file ($ext)"; failures=$((failures+1)); }
+done
+
 echo "$failures failures"
 [ "$failures" -eq 0 ]

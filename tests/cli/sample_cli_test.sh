@@ -77,5 +77,23 @@ if ! diff <(strip "$tmp/full.json") <(strip "$tmp/resumed.json") >/dev/null; the
   echo "FAIL: resuming a finished run changed the result"; failures=$((failures+1))
 fi
 
+# --init FILE: the run's record is the file's system (N, x_S, phi), not the flags' defaults, so the
+# chi table's model line gives predict the file's x_S, and a checkpointed run resumes.
+"$granmix" sample --xs 0.3 --phi 0.4 --N 300 --time 0.5 --equilibrate 0.2 --blocks 2 --out x3 > /dev/null 2>&1 ||
+  { echo "FAIL: the x_S = 0.3 run"; failures=$((failures+1)); }
+"$granmix" sample --init x3/final.xyz --time 1 --equilibrate 0.2 --blocks 2 --checkpoint-every 0.5 --out x3b > /dev/null 2>&1 ||
+  { echo "FAIL: --init x3/final.xyz"; failures=$((failures+1)); }
+/usr/bin/python3 -c "
+import json, sys
+p = json.load(open('x3b/run.json'))['provenance']['parameters']
+line = open('x3b/chi_table.csv').readline()
+t = json.loads(line.split(' ', 3)[3])['parameters']
+sys.exit(0 if (p['N'], p['xs'], t['N'], t['xs']) == (300, 0.3, 300, 0.3) and abs(p['phi_requested'] - 0.4) < 1e-9 else 1)" ||
+  { echo "FAIL: --init FILE recorded the flags' N / x_S, not the file's: $(head -c 400 x3b/run.json)"; failures=$((failures+1)); }
+expect_error "--xs = 0.5 is outside the allowed range {0.3}: the small fraction of --init x3/final.xyz" \
+  sample --init x3/final.xyz --xs 0.5 --time 0.2 --equilibrate 0 --blocks 2
+rm -f x3b/summary.json
+"$granmix" sample --resume x3b > /dev/null 2>&1 || { echo "FAIL: resuming an --init FILE run"; failures=$((failures+1)); }
+
 echo "$failures failures"
 [ "$failures" -eq 0 ]

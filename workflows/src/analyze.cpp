@@ -1,5 +1,7 @@
 #include "granmix/workflows/analyze.hpp"
 
+#include "granmix/sim/initial_states.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -35,6 +37,7 @@ TrajectoryAnalysis analyze_frames(std::size_t count, const std::function<const s
   // A copy (the source may reuse its storage), read first: a streamed file's own errors (a tilted
   // box, an unmapped type) come before a complaint about the number of frames.
   const sim::Configuration first = frame(o.skip);
+  sim::check_disk_sizes(first, model, "the trajectory");
   // The table is a chi table for the binary theory: a species without disks has no T_i or
   // chi_ij, and a 0 would read as a measurement (often a type map that sent every disk to one).
   if (first.count(kSmall) == 0 || first.count(kLarge) == 0)

@@ -40,8 +40,8 @@ std::vector<RunDiagnostic> run_diagnostics(const sim::SampleResult& r, const sim
       const double t_eq = static_cast<double>(e.equilibration_index) * r.snapshot_interval;
       const char* names[3] = {"T_S", "T_L", "T"};
       out.push_back({"equilibration_warning",
-                     fmt::format("{} was still relaxing for the first {:.3g} time units of production (detected, "
-                                 "Chodera 2016): the block averages include that transient; timeseries.{} gives "
+                     fmt::format("{} was still relaxing for the first {:.3g} time units of production (detected by the "
+                                 "marginal-standard-error rule, docs/sampler.md §6): the block averages include that transient; timeseries.{} gives "
                                  "the mean after it; lengthen --equilibrate",
                                  names[which], t_eq, names[which])});
     }

@@ -62,6 +62,9 @@ void assign_velocities(const ModelParameters& model, Configuration& c, double te
 // Extended XYZ (trajectory.hpp: readable by OVITO and ASE). write_xyz writes one frame
 // atomically; read_xyz reads the last frame of a file (a trajectory continues where it ended).
 void write_xyz(const std::string& path, const Configuration& c, const ModelParameters& model);
+// Throws InputError (naming `source`) when c carries disk radii (a trajectory's radius column) other
+// than the model's sigma_i / 2: another q would be simulated or analysed at another phi, silently.
+void check_disk_sizes(const Configuration& c, const ModelParameters& model, const std::string& source);
 Configuration read_xyz(const std::string& path, const ModelParameters& model);
 
 }  // namespace granmix::sim
