@@ -22,7 +22,9 @@ void Mixture::validate() const {
     throw ParameterError("xs", small_fraction, "[0, 1]");
   if (mass_ratio) {
     require_finite("mass-ratio", *mass_ratio);
-    if (!(*mass_ratio > 0.0)) throw ParameterError("mass-ratio", *mass_ratio, "(0, inf)");
+    // Beyond 1e6 either way the solvers and samplers lose the lighter species to round-off (a
+    // 1e-300 mass gave a singular Jacobian or a NaN a2); no granular mixture is that disparate.
+    if (!(*mass_ratio >= 1e-6 && *mass_ratio <= 1e6)) throw ParameterError("mass-ratio", *mass_ratio, "[1e-6, 1e6]");
   }
   if (contact_rule == ContactRule::explicit_value) {
     require_finite("sigma-ls", explicit_sigma_LS);

@@ -40,9 +40,11 @@ py::dict row_values(const std::string& row) {
   return d;
 }
 
+// (mean, error, replicas); error None for one replica (no spread to estimate it from).
 py::object average(const std::optional<ReplicaAverage>& a) {
   if (!a) return py::none();
-  return py::make_tuple(a->value.mean, a->value.error, a->replicas);
+  return py::make_tuple(a->value.mean, a->replicas >= 2 ? py::object(py::float_(a->value.error)) : py::object(py::none()),
+                        a->replicas);
 }
 
 py::dict profile_dict(const sim::Profiles& p) {

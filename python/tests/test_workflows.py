@@ -221,3 +221,18 @@ def test_a_temperature_fit_record_is_the_cli_json(tmp_path):
     assert mine == j["fit"]
     for p, q in zip(points, j["points"]):
         assert all(p[k] == q[k] for k in p), (p, q)
+
+
+def test_one_coexistence_replica_reports_no_error_rather_than_zero():
+    # One replica has no spread: its errors are unknown (None; the JSON says so), never an exact-looking 0.
+    model = g.ModelParameters(alpha=0.94, Tb=25.0)
+    s = g.run_coexistence(model, g.SampleOptions(equilibrate=2, time=2, sample_interval=0.2, blocks=2),
+                          g.CoexistenceOptions(phi=0.82, N=800, aspect=3, replicas=1), seed=5)
+    j = json.loads(s.to_json())
+    assert j["outcome"] == "coexistence"
+    measured = [k for k, v in j.items() if isinstance(v, dict) and "replicas" in v]
+    assert measured
+    for k in measured:
+        assert "error" not in j[k] and "no error estimate" in j[k]["error_note"], k
+    assert s.phi_liq is None or s.phi_liq[1] is None
+    assert "one replica: no error" in repr(s) or "+-" not in repr(s)

@@ -47,8 +47,12 @@ void DsmcOptions::validate() const {
     require_parameter(std::isfinite(gamma) && gamma > 0.0 && gamma <= 1e6, "gamma", gamma,
                       "(0, 1e6] (use --cooling for no bath)");
   }
-  require_parameter(std::isfinite(bath_temperature) && bath_temperature > 0.0 && bath_temperature <= 1e12, "Tb",
-                    bath_temperature, "(0, 1e12]");
+  if (driving == DsmcDriving::white_noise && restitution.elastic() && delta == 0.0)
+    throw ParameterError("driving", "white-noise",
+                         "(not with alpha = 1: white noise without dissipation heats the gas without bound, no steady state)");
+  // Below 1e-100 the fourth velocity moments (a2) underflow.
+  require_parameter(std::isfinite(bath_temperature) && bath_temperature >= 1e-100 && bath_temperature <= 1e12, "Tb",
+                    bath_temperature, "[1e-100, 1e12]");
   require_parameter(std::isfinite(area_fraction) && area_fraction > 0.0 && area_fraction < 1.0, "phi", area_fraction,
                     "(0, 1)");
   const char* names[3] = {"chi_SS", "chi_LS", "chi_LL"};
@@ -120,6 +124,8 @@ struct Dsmc::State {
   double area = 0;  // V = N / n
   double dt = 0;
   std::uint64_t equilibrate_steps = 0, production_steps = 0, steps_per_block = 0;
+  std::uint64_t sample_every = 1;  // steps between snapshots: options.sample_every unless --time needs more
+  double time_unit = 1.0;          // of --time: 1, or the mean free time when cooling
   std::vector<double> vx[2], vy[2];
   // Engine state carried between steps (part of a checkpoint).
   std::uint64_t step = 0;
@@ -169,10 +175,34 @@ struct Dsmc::State {
                                          : std::min(mean_free_time, 1.0 / options.gamma));
     // Cooling: times are in mean free times at the (constant) kinetic energy.
     const double unit = options.driving == DsmcDriving::cooling ? mean_free_time : 1.0;
+    time_unit = unit;
     equilibrate_steps = static_cast<std::uint64_t>(std::ceil(options.equilibrate * unit / dt));
-    const std::uint64_t per_block_snapshots = std::max<std::uint64_t>(
-        1, static_cast<std::uint64_t>(std::ceil(options.time * unit / dt / options.blocks / options.sample_every)));
-    steps_per_block = per_block_snapshots * static_cast<std::uint64_t>(options.sample_every);
+    // Each block needs at least one snapshot. When --time at --sample-every holds fewer snapshots
+    // than --blocks, the snapshots come more often (the dynamics do not depend on them) so that the
+    // run keeps its --time; it used to be lengthened silently instead (--blocks 100000 ran 1e4
+    // time units for --time 1). Fewer steps than blocks is refused.
+    const double steps = options.time * unit / dt;
+    if (steps < options.blocks)
+      throw ParameterError("blocks", std::to_string(options.blocks),
+                           "[2, " + format_number(std::floor(steps)) + "]: each block needs a snapshot, and --time " +
+                               format_number(options.time) + " holds " + format_number(std::floor(steps)) +
+                               " steps of dt = " + format_number(dt) + " (lengthen --time or lower --blocks)");
+    if (steps / options.sample_every < options.blocks) {
+      // One snapshot per block, blocks of round(steps / blocks) steps: --time within half a step per block.
+      sample_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(steps / options.blocks)));
+      steps_per_block = sample_every;
+      const double production = static_cast<double>(steps_per_block) * options.blocks;
+      if (std::abs(production - steps) > 0.25 * steps)  // whole steps per block cannot come within 25 % of --time
+        throw ParameterError("blocks", std::to_string(options.blocks),
+                             "[2, " + format_number(std::floor(steps / 2.0)) + "]: --time " + format_number(options.time) +
+                                 " holds " + format_number(std::floor(steps)) + " steps of dt = " + format_number(dt) +
+                                 ", too few for equal blocks of whole steps (lengthen --time or lower --blocks)");
+    } else {
+      sample_every = static_cast<std::uint64_t>(options.sample_every);
+      const std::uint64_t per_block_snapshots = std::max<std::uint64_t>(
+          1, static_cast<std::uint64_t>(std::ceil(steps / options.blocks / static_cast<double>(sample_every))));
+      steps_per_block = per_block_snapshots * sample_every;
+    }
     production_steps = steps_per_block * static_cast<std::uint64_t>(options.blocks);
     if (equilibrate_steps + production_steps > 4000000000ULL)
       throw ParameterError("time", options.time, "(at most 4e9 steps of dt = " + format_number(dt) + ")");
@@ -343,7 +373,7 @@ struct Dsmc::State {
     ++step;
     if (production) {
       const std::uint64_t k = step - equilibrate_steps;
-      if (k % static_cast<std::uint64_t>(options.sample_every) == 0) snapshot();
+      if (k % sample_every == 0) snapshot();
       if (k % steps_per_block == 0) {
         done.push_back(current);
         current = BlockSums{};
@@ -468,6 +498,7 @@ DsmcResult Dsmc::run(const DsmcProgress& progress) {
   out.N_S = s.N[0], out.N_L = s.N[1];
   out.time_step = s.dt;
   out.steps = s.step;
+  out.production_time = static_cast<double>(s.production_steps) * s.dt / s.time_unit;
   out.collisions = s.collisions;
   out.collisions_per_second = wall > 0 ? static_cast<double>(s.collisions - collisions_at_start) / wall : 0.0;
   const double block_time = static_cast<double>(s.steps_per_block) * s.dt;

@@ -54,6 +54,9 @@ cs=(coexist-scan --N 1200 --aspect 4 --phi 0.82 --equilibrate 10 --time 5 --samp
 "$granmix" "${cs[@]}" --out pd.csv 2> pd.log || { echo "FAIL: coexist-scan"; cat pd.log; failures=$((failures+1)); }
 [ "$(tail -n +2 pd.csv | wc -l)" -eq 2 ] || { echo "FAIL: expected alpha = 0.94 and the alpha = 1 reference"; failures=$((failures+1)); }
 grep -q '^1,25,' pd.csv || { echo "FAIL: no alpha = 1 reference row"; failures=$((failures+1)); }
+# One replica: its errors are unknown, so the _err columns are empty (they read 0, "exact", before).
+awk -F, 'NR > 1 && $4 != "" && $5 != "" { bad = 1 } END { exit bad }' pd.csv ||
+  { echo "FAIL: a one-replica coexist-scan wrote an error: $(cat pd.csv)"; failures=$((failures+1)); }
 cp pd.csv first.csv
 start=$(date +%s)
 "$granmix" "${cs[@]}" --out pd.csv 2> /dev/null

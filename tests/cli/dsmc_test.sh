@@ -54,5 +54,21 @@ grep -q "granmix hcs: warning: chi model 'lens' at phi = 0.75: phi > 0.65" hcs_d
   { echo "FAIL: hcs chi warning: $(cat hcs_dense.err)"; failures=$((failures+1)); }
 "$granmix" hcs --phi 0.5 2> hcs_ok.err > /dev/null
 [ ! -s hcs_ok.err ] || { echo "FAIL: hcs warned inside the validated range: $(cat hcs_ok.err)"; failures=$((failures+1)); }
+# Runs that cannot mean what they report are refused before they start: white noise without
+# dissipation (T grew to 279 +- 22 and was printed as a steady state), more blocks than --time holds
+# (--blocks 100000 ran 1e4 time units for --time 1), scales whose fourth moments underflow.
+expect_error "--driving = white-noise is outside the allowed range (not with alpha = 1" dsmc --driving white-noise --alpha 1 --N 500 --time 1 --equilibrate 0.5
+expect_error "--blocks = 100000 is outside the allowed range [2," dsmc --N 300 --time 1 --equilibrate 0.5 --blocks 100000
+# More blocks than --time holds snapshots at --sample-every: the snapshots come more often, the run keeps its --time.
+"$granmix" dsmc --N 300 --time 1 --equilibrate 0 --blocks 15 --format json > many_blocks.json ||
+  { echo "FAIL: dsmc --blocks 15 --time 1"; failures=$((failures+1)); }
+/usr/bin/python3 -c "
+import json, sys
+j = json.load(open('many_blocks.json'))
+sys.exit(0 if abs(j['production_time'] - 1.0) < 0.1 and abs(j['production_time'] - j['steps'] * j['time_step']) < 1e-9 else 1)" many_blocks.json ||
+  { echo "FAIL: dsmc --blocks 15 did not keep --time 1: $(head -c 300 many_blocks.json)"; failures=$((failures+1)); }
+expect_error "--Tb = 1e-300 is outside the allowed range [1e-100, 1e12]" dsmc --Tb 1e-300 --N 300 --time 1
+expect_error "--mass-ratio = 1e-300 is outside the allowed range [1e-6, 1e6]" dsmc --mass-ratio 1e-300 --N 300 --time 1
+expect_error "--mass-ratio = 1e-300 is outside the allowed range [1e-6, 1e6]" predict --phi 0.3 --mass-ratio 1e-300
 [ "$failures" -eq 0 ] && echo "dsmc CLI: all checks passed"
 exit "$failures"

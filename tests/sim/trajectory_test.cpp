@@ -226,7 +226,7 @@ TEST_CASE("a start file of other disks than the model's is refused, not simulate
   ModelParameters other = m;
   other.size_ratio = 0.3;
   CHECK_THROWS_WITH(read_xyz(path, other), Catch::Contains("its S disks have radius 0.238") &&
-                                               Catch::Contains("q = 0.3") && Catch::Contains("q (sigma_S / sigma_L = 0.476)"));
+                                               Catch::Contains("q = 0.3") && Catch::Contains("q (sigma_S / sigma_L = 0.476, --q)"));
   // One radius per species: a polydisperse file is not granmix's model.
   std::string text;
   {

@@ -110,8 +110,13 @@ std::optional<ReplicaAverage> average(const std::vector<double>& v) {
 
 // A quantity that was not measured (its phase absent in every replica) is left out of the
 // JSON, never written as null (docs/coexistence.md §5: no null, NaN or inf in any output).
+// One replica has no spread to estimate an error from: the error is left out and said so (an
+// error of 0 read as exact: `--replicas 1` printed "+- 0" for a difference whose truth was 0, not 1.84).
 void put_average(nlohmann::json& out, const char* key, const std::optional<ReplicaAverage>& a) {
-  if (a) out[key] = {{"mean", a->value.mean}, {"error", a->value.error}, {"replicas", a->replicas}};
+  if (!a) return;
+  out[key] = {{"mean", a->value.mean}, {"replicas", a->replicas}};
+  if (a->replicas >= 2) out[key]["error"] = a->value.error;
+  else out[key]["error_note"] = "one replica: no error estimate (--replicas >= 2)";
 }
 
 }  // namespace
@@ -287,7 +292,10 @@ std::string CoexistenceSummary::BriefReport() const {
   o << "granmix coexistence: " << outcome << " (" << replicas.size() - failed_replicas << " of " << replicas.size()
     << " replicas ran)";
   auto put = [&o](const char* name, const std::optional<ReplicaAverage>& a) {
-    if (a) o << ", " << name << " = " << a->value.mean << " +- " << a->value.error;
+    if (!a) return;
+    o << ", " << name << " = " << a->value.mean;
+    if (a->replicas >= 2) o << " +- " << a->value.error;
+    else o << " (one replica: no error)";
   };
   put("phi_liq", phi_liq), put("phi_sol", phi_sol), put("T_crystal - T_liquid", T_crystal_minus_liquid);
   if (!hotter.empty()) o << ": " << hotter << (hotter == "equal within errors" ? "" : " hotter");
@@ -365,7 +373,7 @@ std::string coexistence_scan_row(const CoexistenceScanPoint& p, const std::strin
   const nlohmann::json j = nlohmann::json::parse(json);
   auto v = [&](const char* key, const char* part) {
     const auto& x = j.value(key, nlohmann::json());
-    return x.is_object() ? fmt::format("{}", x.value(part, 0.0)) : std::string("");
+    return x.is_object() && x.contains(part) ? fmt::format("{}", x.value(part, 0.0)) : std::string("");
   };
   std::string row = fmt::format("{},{},{}", p.alpha, p.Tb, j.value("outcome", std::string("failed")));
   for (const char* key : {"phi_liq", "phi_sol", "phi_liq_tanh", "phi_sol_tanh", "T_liquid", "T_crystal", "T_S_liquid",

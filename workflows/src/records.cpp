@@ -120,6 +120,7 @@ nlohmann::json dsmc_summary(const sim::DsmcResult& r) {
   j["collision_frequency"] = per_ordered_pair(r.collision_frequency);
   j["energy_loss_per_collision"] = per_ordered_pair(r.energy_loss_per_collision);
   j.update({{"N_S", r.N_S}, {"N_L", r.N_L}, {"time_step", r.time_step}, {"steps", r.steps},
+            {"production_time", r.production_time},
             {"collisions", r.collisions}, {"collisions_per_second", r.collisions_per_second}});
   drop_absent_species(j, r.N_S, r.N_L);
   return j;

@@ -59,7 +59,8 @@ struct DsmcResult {
   std::array<Estimate, 4> energy_loss_per_collision;
   std::uint64_t N_S = 0, N_L = 0;
   double time_step = 0.0;
-  std::uint64_t steps = 0, collisions = 0;
+  std::uint64_t steps = 0, collisions = 0;  // steps: equilibration and production
+  double production_time = 0.0;  // blocks x steps per block x time_step (in the time unit of --time)
   double collisions_per_second = 0.0;  // of this process's run (not of a resumed part)
 };
 
