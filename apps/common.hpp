@@ -77,6 +77,9 @@ struct ChiSourceFlags {
   std::unique_ptr<theory::ContactValueModel> make_model(std::string* description, const theory::Mixture& mixture,
                                                         const theory::Restitution& restitution) const;
   void record(nlohmann::json& parameters) const;
+  // Without --branch, a chi table holding both branches (scan --branch auto) is read on the one
+  // branch whose rows span every phi in `phis`; none or both is a ParameterError naming the ranges.
+  void choose_table_branch(const std::vector<double>& phis);
 };
 
 // `granmix COMMAND: warning: chi model 'MODEL' at phi = A .. B (n points): CAVEAT` on stderr, one

@@ -100,15 +100,15 @@ int run_predict(PredictFlags f) {
     if (f.sonine) throw ParameterError("sonine", "given", "(not with --coexistence)");
     return run_coexistence(f, mixture, restitution, driving, options);
   }
-  std::string chi_description;
-  const auto chi_model = f.chi.make_model(&chi_description, mixture, restitution);
-
   std::vector<double> phis;
   if (f.phi && !f.phi_range.empty()) throw ParameterError("phi", "both --phi and --phi-range", "one of them");
   if (f.phi) phis = {*f.phi};
   else if (!f.phi_range.empty()) phis = parse_range("phi-range", f.phi_range);
-  else if (!f.chi.chi_table.empty()) phis = theory::table_area_fractions(*chi_model);  // the table's own phi values
-  else throw ParameterError("phi", "missing", "(0, 1): give --phi X or --phi-range START:STOP:COUNT");
+  f.chi.choose_table_branch(phis);
+  std::string chi_description;
+  const auto chi_model = f.chi.make_model(&chi_description, mixture, restitution);
+  if (phis.empty() && !f.chi.chi_table.empty()) phis = theory::table_area_fractions(*chi_model);  // the table's own phi
+  if (phis.empty()) throw ParameterError("phi", "missing", "(0, 1): give --phi X or --phi-range START:STOP:COUNT");
 
   theory::PredictionOptions prediction_options;
   prediction_options.solver = options;

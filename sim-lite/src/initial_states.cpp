@@ -73,8 +73,11 @@ Configuration make_fluid(const ModelParameters& model, const FluidOptions& o, do
   check_count(o.N);
   if (!(o.aspect > 0)) throw ParameterError("aspect", o.aspect, "(0, inf)");
   // The densest binary disk fluid reachable by compression is ~0.82-0.84 (jamming).
-  if (!(o.area_fraction > 0 && o.area_fraction <= kMaxFluidStartAreaFraction))
-    throw ParameterError("phi", o.area_fraction, "(0, 0.82] for --init fluid (random close packing ~0.84)");
+  // Below 1e-3 the box (N / phi disk areas) outgrows any cell grid in memory (phi = 1e-7 ran out
+  // of it) while a disk meets another once per ~1/phi mean free paths: nothing left to sample.
+  if (!(o.area_fraction >= kMinFluidStartAreaFraction && o.area_fraction <= kMaxFluidStartAreaFraction))
+    throw ParameterError("phi", o.area_fraction,
+                         "[0.001, 0.82] for --init fluid (random close packing ~0.84; below 0.001 the box outgrows memory)");
   const size_t NS = granmix::species_counts(o.small_fraction, o.N)[kSmall];
   Configuration c;
   const double area = static_cast<double>(o.N) * mean_disk_area(model, static_cast<double>(NS) / o.N) / o.area_fraction;

@@ -42,7 +42,6 @@ expect_error "--phi = missing" "${p[@]}"
 expect_error "white-noise thermostat without dissipative collisions" "${p[@]}" --phi 0.1 --alpha 1 --driving white-noise
 expect_error "missing column 'chi_LS'" "${p[@]}" --phi 0.15 --chi-table "$data/chi_table_missing_column.csv"
 expect_error "chi_table_not_a_number.csv:3: column 'chi_LL' holds 'abc'" "${p[@]}" --phi 0.15 --chi-table "$data/chi_table_not_a_number.csv"
-expect_error "several branches" "${p[@]}" --phi 0.15 --chi-table "$data/chi_table_two_branches.csv"
 expect_error "--phi = 0.8 is outside the allowed range [0.1, 0.7]" "${p[@]}" --phi 0.8 --chi-table "$data/chi_table_two_branches.csv" --branch fluid
 expect_error "--branch = fluid is outside the allowed range (not with --chi: constant values have no branch)" "${p[@]}" --phi 0.1 --chi 1,1,1 --branch fluid
 expect_error "--branch = crystal is outside the allowed range {fluid, s1}" "${p[@]}" --phi 0.1 --branch crystal
@@ -96,6 +95,17 @@ ok = p.get('chi_model') == 'lens' and 'chi_validity' in p and all(p.get(k) == q[
 sys.exit(0 if ok else 1)" "$relax_dir/relax.json" "$relax_dir/predict.json" ||
   { echo "FAIL: relax's provenance lacks its chi model or values"; failures=$((failures+1)); }
 rm -rf "$relax_dir"
+
+# A table of both branches (scan --branch auto) without --branch: the branch whose rows span the phi.
+two="$data/chi_table_two_branches.csv"
+"$granmix" predict --phi 0.4 --chi-table "$two" --format csv > auto_fluid.csv || { echo "FAIL: predict --phi 0.4 on a two-branch table"; failures=$((failures+1)); }
+"$granmix" predict --phi 0.4 --chi-table "$two" --branch fluid --format csv > explicit_fluid.csv
+[ "$(tail -n 1 auto_fluid.csv)" = "$(tail -n 1 explicit_fluid.csv)" ] || { echo "FAIL: phi 0.4 did not read the fluid rows"; failures=$((failures+1)); }
+"$granmix" predict --phi 0.87 --chi-table "$two" --format csv > auto_s1.csv || { echo "FAIL: predict --phi 0.87 on a two-branch table"; failures=$((failures+1)); }
+"$granmix" predict --phi 0.87 --chi-table "$two" --branch s1 --format csv > explicit_s1.csv
+[ "$(tail -n 1 auto_s1.csv)" = "$(tail -n 1 explicit_s1.csv)" ] || { echo "FAIL: phi 0.87 did not read the s1 rows"; failures=$((failures+1)); }
+expect_error "holds both branches (fluid 0.1 .. 0.7; s1 0.86 .. 0.9) and neither spans" predict --phi 0.8 --chi-table "$two"
+expect_error "choose one with --branch" predict --chi-table "$two"
 
 echo "$failures failures"
 [ "$failures" -eq 0 ]

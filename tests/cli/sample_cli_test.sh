@@ -6,7 +6,7 @@
 source "$(dirname "$0")/scratch.sh"
 
 s=(sample --time 0.2 --equilibrate 0 --sample-interval 0.05 --blocks 2)
-expect_error "--phi = 0.9 is outside the allowed range (0, 0.82] for --init fluid" "${s[@]}" --N 200 --phi 0.9
+expect_error "--phi = 0.9 is outside the allowed range [0.001, 0.82] for --init fluid" "${s[@]}" --N 200 --phi 0.9
 expect_error "--phi = 0.97 is outside the allowed range" "${s[@]}" --N 200 --phi 0.97 --init s1
 expect_error "--N = 1 is outside the allowed range a decimal integer in [2, 100000000]" "${s[@]}" --N 1 --phi 0.3
 expect_error "--alpha = 1.5 is outside the allowed range (0, 1]" "${s[@]}" --N 200 --phi 0.3 --alpha 1.5

@@ -71,7 +71,9 @@ TEST_CASE("fluid starts refuse unreachable densities", "[sim][init][errors]") {
   ModelParameters m;
   FluidOptions o;
   o.area_fraction = 0.9;
-  CHECK_THROWS_WITH(make_fluid(m, o, 1.0, 1), Catch::Contains("phi = 0.9") && Catch::Contains("(0, 0.82]"));
+  CHECK_THROWS_WITH(make_fluid(m, o, 1.0, 1), Catch::Contains("phi = 0.9") && Catch::Contains("[0.001, 0.82]"));
+  o.area_fraction = 1e-7;  // the box of 1e7 disk areas per disk outgrew memory (std::bad_alloc)
+  CHECK_THROWS_WITH(make_fluid(m, o, 1.0, 1), Catch::Contains("phi = 1e-07") && Catch::Contains("outgrows memory"));
   o.area_fraction = 0.5;
   o.N = 1;
   CHECK_THROWS_WITH(make_fluid(m, o, 1.0, 1), Catch::Contains("N = 1"));

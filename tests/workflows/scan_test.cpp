@@ -40,6 +40,8 @@ TEST_CASE("the scan grid: fluid points first, then S1, indices in order", "[scan
   CHECK(scan_points({0.3}, "s1").size() == 1);
   CHECK_THROWS_WITH(scan_points({0.3}, "glass"), Catch::Contains("branch = glass"));
   CHECK_THROWS_AS(scan_points({}, "fluid"), ParameterError);
+  // A phi twice would give a table predict refuses ("appears twice"): refused here, before any run.
+  CHECK_THROWS_WITH(scan_points({0.5, 0.3, 0.5}, "fluid"), Catch::Contains("phi = 0.5") && Catch::Contains("each once"));
 }
 
 TEST_CASE("auto and both place each phi where its start exists: no fluid start above 0.82", "[scan]") {

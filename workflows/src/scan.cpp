@@ -29,8 +29,12 @@ std::vector<ScanPoint> scan_points(const std::vector<double>& phis, const std::s
   if (branch != "fluid" && branch != "s1" && branch != "both" && branch != "auto")
     throw ParameterError("branch", branch, "{fluid, s1, both, auto}");
   if (phis.empty()) throw ParameterError("phi", "missing", "(give --phi a,b,c or --phi-range START:STOP:COUNT)");
-  for (double phi : phis)  // before any point runs: a bad one is the caller's error, not a failed point
-    if (!(phi > 0.0 && phi < 1.0)) throw ParameterError("phi", phi, "(0, 1)");
+  for (std::size_t k = 0; k < phis.size(); ++k) {  // before any point runs: a bad one is the caller's error
+    if (!(phis[k] > 0.0 && phis[k] < 1.0)) throw ParameterError("phi", phis[k], "(0, 1)");
+    for (std::size_t j = 0; j < k; ++j)
+      if (phis[j] == phis[k])
+        throw ParameterError("phi", phis[k], "(0, 1), each once: a table holds one row per phi and branch");
+  }
   auto fluid_start = [](double phi) { return phi <= sim::kMaxFluidStartAreaFraction; };
   std::vector<ScanPoint> points;
   for (double phi : phis) {

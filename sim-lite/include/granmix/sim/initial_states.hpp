@@ -19,6 +19,7 @@ struct FluidOptions {
 // The densest fluid start make_fluid places: binary disk fluids compressed by growth jam at
 // ~0.82-0.84 (random close packing). One number for make_fluid and the scan plans.
 inline constexpr double kMaxFluidStartAreaFraction = 0.82;
+inline constexpr double kMinFluidStartAreaFraction = 1e-3;
 
 // Random fluid: random sequential insertion at low density, then event-driven
 // compression by growing diameters (Lubachevsky-Stillinger) to the target phi,
