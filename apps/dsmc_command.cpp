@@ -65,6 +65,8 @@ int run_dsmc(const DsmcFlags& f) {
     o.bath_temperature = d.bath_temperature;
     o.delta = d.delta;
     o.area_fraction = f.phi;
+    if (f.checkpoint_every > 0 && f.out.empty())
+      throw ParameterError("checkpoint-every", std::to_string(f.checkpoint_every), "(needs --out DIR)");
     // Enskog factors: the same sources as predict (default: the phase's default model at phi).
     const auto chi_model = f.chi.make_model(&chi_description, o.mixture, o.restitution);
     const theory::ContactValues chi = chi_model->evaluate(o.mixture, f.phi);

@@ -109,6 +109,7 @@ sim::SampleOptions RunFlags::sample_options() const {
   o.order_cutoff = rc;
   o.profile_bin = profile_bin;
   o.target_error = target_errors();
+  if (!(max_time >= 0.0)) throw ParameterError("max-time", max_time, "[0, inf) (0: 10 x --time)");
   if (o.targeted()) o.max_time = max_time > 0 ? max_time : 10.0 * time;
   else if (max_time > 0)
     throw ParameterError("max-time", max_time, "(only with --target-error or --target: a fixed run lasts --time)");
@@ -119,7 +120,10 @@ sim::SampleOptions RunFlags::sample_options() const {
 nlohmann::json RunFlags::to_json() const {
   nlohmann::json p = model.to_json();
   p.update({{"N", N}, {"aspect", aspect}, {"dt", dt}, {"time", time}, {"equilibrate", equilibrate},
-            {"sample_interval", std::min(sample_interval, time)}, {"blocks", blocks}, {"seed", seed}, {"rc", rc},
+            {"sample_interval", std::min(sample_interval, time)},
+            // the snapshots' actual interval: a whole number of them per block (docs/sampler.md §6)
+            {"snapshot_interval", (time / blocks) / std::max(1.0, std::round((time / blocks) / std::min(sample_interval, time)))},
+            {"blocks", blocks}, {"seed", seed}, {"rc", rc},
             {"profile_bin", profile_bin}, {"elastic_threshold", elastic_threshold}, {"a_x", a_x}, {"a_y", a_y},
             {"neighbour_rule", "large particles only, r < rc"}});
   const auto t = target_errors();

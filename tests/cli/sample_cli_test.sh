@@ -95,5 +95,11 @@ expect_error "--xs = 0.5 is outside the allowed range {0.3}: the small fraction 
 rm -f x3b/summary.json
 "$granmix" sample --resume x3b > /dev/null 2>&1 || { echo "FAIL: resuming an --init FILE run"; failures=$((failures+1)); }
 
+# Values that were accepted and then ignored (or recorded as given) are refused.
+expect_error "--a-x = -1 is outside the allowed range [0, inf)" sample --init slab --a-x -1 --N 200 --time 0.2 --equilibrate 0
+expect_error "--trajectory-every = -1 is outside the allowed range [0, inf)" sample --N 200 --time 0.2 --trajectory t.xyz --trajectory-every -1
+expect_error "--max-time = -1 is outside the allowed range [0, inf)" sample --N 200 --time 0.2 --max-time -1
+expect_error "--checkpoint-every = 5 is outside the allowed range (needs --out DIR)" dsmc --checkpoint-every 5
+
 echo "$failures failures"
 [ "$failures" -eq 0 ]

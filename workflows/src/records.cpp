@@ -103,7 +103,9 @@ nlohmann::json sample_summary(const sim::SampleResult& r, const sim::ModelParame
   j.update({{"phi", r.phi}, {"N", r.N}, {"N_S", r.N_S}, {"N_L", r.N_L}, {"Lx", r.Lx}, {"Ly", r.Ly},
             {"collisions", r.collisions}, {"guarded_elastic_collisions", r.guarded_elastic},
             {"collisions_per_second", r.collisions_per_second}, {"production_wall_seconds", r.wall_seconds},
-            {"blocks", r.blocks}, {"samples_per_block", r.samples_per_block}});
+            {"blocks", r.blocks}, {"samples_per_block", r.samples_per_block},
+            // the interval the snapshots came at: --sample-interval rounded to divide the blocks
+            {"snapshot_interval", r.snapshot_interval}});
   drop_absent_species(j, r.N_S, r.N_L);
   // Free cooling, a production still relaxing, a missed target.
   j["stationary"] = stationary(model);

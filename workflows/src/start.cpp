@@ -17,6 +17,8 @@ void StartSpec::validate() const {
   if (!std::isfinite(aspect) || !(aspect >= 0.01 && aspect <= 100)) throw ParameterError("aspect", aspect, "[0.01, 100]");
   if (!(temperature >= 0.0) || !std::isfinite(temperature))
     throw ParameterError("temperature", temperature, "[0, inf): the initial velocities' temperature");
+  if (!(a_x >= 0.0)) throw ParameterError("a-x", a_x, "[0, inf) (0: from the crystal density)");
+  if (!(a_y >= 0.0)) throw ParameterError("a-y", a_y, "[0, inf) (0: from the crystal density)");
 }
 
 sim::Configuration make_start(const sim::ModelParameters& m, const StartSpec& spec, double phi, std::uint64_t seed) {
@@ -54,6 +56,8 @@ sim::Configuration make_start(const sim::ModelParameters& m, const StartSpec& sp
 }
 
 int trajectory_snapshots_per_frame(const std::string& path, double every_requested, double interval) {
+  if (!(every_requested >= 0.0))
+    throw ParameterError("trajectory-every", every_requested, "[0, inf) (0: every snapshot)");
   const double every = every_requested > 0 ? every_requested : interval;
   const double k = std::round(every / interval);
   // Bounded before the cast to int (a frame every 1e9 snapshots is as good as none).
