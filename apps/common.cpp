@@ -323,6 +323,9 @@ void add_print_config(CLI::App& app) {
       add_print_config(*sub);  // `fit`: its subcommands run, not it
       continue;
     }
+    // expand_config_files reads --config before parsing: registered here so --help lists it everywhere.
+    if (!sub->get_option_no_throw("--config"))
+      sub->add_option("--config", "TOML file whose keys are these flags without dashes; flags win");
     sub->add_flag_callback("--print-config", [sub] {
       std::cout << toml_template(*sub);
       std::exit(0);

@@ -28,5 +28,10 @@ cmp -s plain.json templated.json || { echo "FAIL: predict with its default templ
 # And a changed value in the template is used.
 sed 's/^alpha = .*/alpha = 0.8/' predict.toml > changed.toml
 "$granmix" predict --config changed.toml --phi 0.5 | grep -q '"alpha_SS": 0.8' || { echo "FAIL: alpha from the template not used"; failures=$((failures+1)); }
+# Every subcommand that takes --config says so in its --help.
+for sub in predict hcs relax sample scan coexist coexist-scan analyze dsmc "fit chi" "fit temperature" "fit profile"; do
+  # shellcheck disable=SC2086
+  "$granmix" $sub --help | grep -q -- "--config" || { echo "FAIL: $sub --help does not list --config"; failures=$((failures+1)); }
+done
 echo "$failures failures"
 [ "$failures" -eq 0 ]

@@ -64,6 +64,6 @@ TEST_CASE("coexistence outside the data uses the theory's own chi model, not the
   CHECK(c.crystal.T == Approx(theory::phase_temperatures(mixture, restitution, driving, 0.857, *s1).T).epsilon(1e-12));
   CHECK(c.difference == Approx(c.crystal.T - c.liquid.T).epsilon(1e-14));
   CHECK(c.hotter == theory::hotter_phase(c.difference, c.difference_err));
-  CHECK(c.liquid.reason.find("no fluid rows") != std::string::npos);
+  CHECK(c.liquid.reason.find("no fitted fluid branch (a fit needs at least 3 rows") != std::string::npos);
   CHECK_THROWS_WITH(coexistence_from_curves({}, 0.9, 0.8, mixture, restitution, driving), Catch::Contains("coexistence = 0.9,0.8"));
 }

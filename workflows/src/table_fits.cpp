@@ -136,7 +136,9 @@ TableCoexistence coexistence_from_curves(const std::vector<BranchCurve>& curves,
     const auto p = theory::phase_temperatures(mixture, restitution, driving, e.phi, *model);
     e.T = p.T, e.T_err = 0, e.T_S = p.T_S, e.T_L = p.T_L;
     const std::string why = c == curves.end()
-                                ? std::string("no ") + branches[k] + " rows with chi_*_err in the table"
+                                ? std::string("no fitted ") + branches[k] +
+                                      " branch (a fit needs at least 3 rows with chi_*_err; S1 rows whose crystal "
+                                      "melted do not count)"
                                 : fmt::format("phi = {} outside the {} data [{}, {}]", e.phi, branches[k], c->phi_min,
                                               c->phi_max);
     e.chi_source = model->name() + " (" + why + ")";
