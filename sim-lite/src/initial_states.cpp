@@ -238,7 +238,8 @@ Configuration make_slab(const ModelParameters& model, const SlabOptions& o, doub
   }
   const double amin = s1_min_lattice_constant(model);
   if (ax < amin || ay < amin)
-    throw ParameterError("a", std::min(ax, ay), "[" + std::to_string(amin) + ", inf): S1 cells would overlap");
+    throw ParameterError(ax < amin ? "a-x" : "a-y", ax < amin ? ax : ay,
+                         "[" + format_number(amin) + ", inf): S1 cells would overlap");
   if (!(o.area_fraction > 0 && o.area_fraction < cell_area_covered / (ax * ay)))
     throw ParameterError("phi", o.area_fraction,
                            "(0, " + std::to_string(cell_area_covered / (ax * ay)) + "): below the slab's own density");

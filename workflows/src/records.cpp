@@ -133,7 +133,7 @@ nlohmann::json dsmc_parameters(const sim::DsmcOptions& o) {
   nlohmann::json j = {{"q", m.size_ratio},
                       {"xs", m.small_fraction},
                       {"mass_ratio", m.mass(kSmall)},
-                      {"sigma_ls", m.contact_distance(kSmall, kLarge)},
+                      {"sigma_LS", m.contact_distance(kSmall, kLarge)},
                       {"contact_rule", to_string(m.contact_rule)},
                       {"alpha_SS", o.restitution.SS},
                       {"alpha_LS", o.restitution.LS},
