@@ -94,6 +94,9 @@ sim::ModelParameters RunFlags::sim_model() const {
                          {"sample-interval", sample_interval}, {"profile-bin", profile_bin}})
     if (!std::isfinite(v)) throw ParameterError(name, v, "(finite numbers only)");
   if (!(sample_interval >= 1e-6)) throw ParameterError("sample-interval", sample_interval, "[1e-6, inf)");
+  // Weeks of events at any density long before these (the sampler's own bound names the rate).
+  if (!(time <= 1e9)) throw ParameterError("time", time, "(0, 1e9]");
+  if (!(equilibrate <= 1e9)) throw ParameterError("equilibrate", equilibrate, "[0, 1e9]");
   if (time / sample_interval > 1e8)
     throw ParameterError("sample-interval", sample_interval,
                          "[time / 1e8, inf) = [" + format_number(time / 1e8) + ", inf): at most 1e8 snapshots");

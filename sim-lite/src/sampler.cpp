@@ -386,11 +386,15 @@ Sampler::Sampler(Simulation simulation, const SampleOptions& options)
   {
     const Simulation& sim = state_->sim;
     const double crossings = static_cast<double>(sim.size()) * (options.equilibrate + options.time) * sim.thermal_speed();
-    if (!(crossings <= 1e13))
-      throw ParameterError("time", options.time,
-                           "(0, " + format_number(1e13 / (static_cast<double>(sim.size()) * sim.thermal_speed())) +
-                               " - equilibrate]: at least N (equilibrate + time) sqrt(T/m_L)/sigma_L = " +
-                               format_number(crossings) + " events; at most 1e13 (is T_b in the units you meant?)");
+    if (!(crossings <= 1e13)) {
+      // Name the flag that asks for it: the longer of the two phases.
+      const bool equilibration = options.equilibrate > options.time;
+      const double limit = 1e13 / (static_cast<double>(sim.size()) * sim.thermal_speed());
+      throw ParameterError(equilibration ? "equilibrate" : "time", equilibration ? options.equilibrate : options.time,
+                           "(0, " + format_number(limit) + " - " + (equilibration ? "time" : "equilibrate") +
+                               "]: at least N (equilibrate + time) sqrt(T/m_L)/sigma_L = " + format_number(crossings) +
+                               " events; at most 1e13 (is T_b in the units you meant?)");
+    }
   }
   state_->start_time = state_->sim.time();
   state_->profiles.bin_width = options.profile_bin;
