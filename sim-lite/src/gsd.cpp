@@ -244,6 +244,11 @@ struct GsdReader::Impl {
   const IndexEntry* species_entry = nullptr;
   std::vector<std::string> species_types;
   bool species_valid = false;
+  // The radii of the last frame read, from this diameter chunk (HOOMD writes it in frame 0 only:
+  // every later frame falls back to it, read once) with these species.
+  const IndexEntry* radius_entry = nullptr;
+  const IndexEntry* radius_species_entry = nullptr;
+  std::array<double, 2> radius{0.0, 0.0};
 };
 
 GsdReader::GsdReader(const std::string& path, const std::string& types, double timestep) {
@@ -397,7 +402,10 @@ void GsdReader::read(std::uint64_t frame, Configuration& c) {
   if (!vel_entry) std::fill(c.vx.begin(), c.vx.end(), 0.0), std::fill(c.vy.begin(), c.vy.end(), 0.0);
   // The disks' sizes, when the file gives them (granmix writes particles/diameter): one per species,
   // checked against the model by whoever uses the frame (sim::check_disk_sizes).
-  if (const IndexEntry* d = f.find_or_first(frame, "particles/diameter")) {
+  if (const IndexEntry* d = f.find_or_first(frame, "particles/diameter");
+      d && d == I.radius_entry && I.species_entry == I.radius_species_entry) {
+    c.radius = I.radius;  // the chunk and species of the frame before: the same radii
+  } else if (d) {
     f.check_shape(*d, N, 1, "particles/diameter");
     const char* raw = f.bytes(*d, N, 1, "particles/diameter", impl_->diameter);
     std::array<double, 2> radius{0.0, 0.0};
@@ -410,6 +418,7 @@ void GsdReader::read(std::uint64_t frame, Configuration& c) {
                ", " + format_number(2 * r) + "): granmix's disks have one per species");
     }
     c.radius = radius;
+    I.radius = radius, I.radius_entry = d, I.radius_species_entry = I.species_entry;
   }
   // Rare: non-finite values, or positions more than one box length outside.
   for (std::uint64_t k = 0; outside && k < N; ++k) {
