@@ -125,7 +125,7 @@ nlohmann::json RunFlags::to_json() const {
   p.update({{"N", N}, {"aspect", aspect}, {"dt", dt}, {"time", time}, {"equilibrate", equilibrate},
             {"sample_interval", std::min(sample_interval, time)},
             // the snapshots' actual interval: a whole number of them per block (docs/sampler.md §6)
-            {"snapshot_interval", (time / blocks) / std::max(1.0, std::round((time / blocks) / std::min(sample_interval, time)))},
+            {"snapshot_interval", sample_options().snapshot_interval()},
             {"blocks", blocks}, {"seed", seed}, {"rc", rc},
             {"profile_bin", profile_bin}, {"elastic_threshold", elastic_threshold}, {"a_x", a_x}, {"a_y", a_y},
             {"neighbour_rule", "large particles only, r < rc"}});

@@ -106,9 +106,7 @@ struct Sampler::State {
   double t_eq() const { return start_time + options.equilibrate; }
   double t_end() const { return t_eq() + target_blocks * block_length(); }
   double block_length() const { return options.time / options.blocks; }
-  int samples_per_block() const {
-    return std::max(1, static_cast<int>(std::lround(block_length() / options.sample_interval)));
-  }
+  int samples_per_block() const { return options.samples_per_block(); }
   double sample_time(int b, int k) const {
     return t_eq() + b * block_length() + (k + 1) * (block_length() / samples_per_block());
   }

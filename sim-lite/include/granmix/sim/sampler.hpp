@@ -4,6 +4,8 @@
 // production phase split into blocks; every average carries a block-averaging
 // error. Checkpoints are atomic and resuming reproduces the uninterrupted run bit
 // for bit.
+#include <algorithm>
+#include <cmath>
 #include <array>
 #include <atomic>
 #include <cstdint>
@@ -23,6 +25,12 @@ struct SampleOptions {
   double time = 20.0;             // production time
   double sample_interval = 0.1;   // between snapshots (rounded so it divides a block)
   int blocks = 10;                // block averaging
+  // Snapshots per block: sample_interval rounded so a block holds a whole number (at least one).
+  int samples_per_block() const {
+    return std::max(1, static_cast<int>(std::lround((time / blocks) / sample_interval)));
+  }
+  // The interval the snapshots come at (what summary.json calls snapshot_interval).
+  double snapshot_interval() const { return (time / blocks) / samples_per_block(); }
   double checkpoint_every = 0.0;  // 0: no checkpoints (simulation time between them)
   std::string checkpoint_path;    // required when checkpoint_every > 0
   double order_cutoff = 1.25;     // neighbour cutoff of q4/q6 in sigma_L
