@@ -81,25 +81,10 @@ sim::ModelParameters RunFlags::sim_model() const {
   m.delta = model.driving_model().delta;
   m.validate();
   if (N < 2) throw ParameterError("N", static_cast<double>(N), "[2, inf)");
-  if (!(time > 0)) throw ParameterError("time", time, "(0, inf)");
-  if (!(equilibrate >= 0)) throw ParameterError("equilibrate", equilibrate, "[0, inf)");
-  if (!(rc > 0) || !std::isfinite(rc)) throw ParameterError("rc", rc, "(0, inf)");
   // A box far from square holds fewer than a few disks across (the cell grid needs three).
   if (!std::isfinite(aspect) || !(aspect >= 0.01 && aspect <= 100)) throw ParameterError("aspect", aspect, "[0.01, 100]");
-  // dt: the bath's kick interval. Below 1e-6 the kick count per particle is absurd (a
-  // denormal dt never ends); gamma dt > 0.01 biases T (docs/sampler.md §3).
-  if (!(dt >= 1e-6)) throw ParameterError("dt", dt, "[1e-6, inf)");
   m.check_bath_interval(allow_large_dt);
-  for (auto [name, v] : {std::pair<const char*, double>{"time", time}, {"equilibrate", equilibrate},
-                         {"sample-interval", sample_interval}, {"profile-bin", profile_bin}})
-    if (!std::isfinite(v)) throw ParameterError(name, v, "(finite numbers only)");
-  if (!(sample_interval >= 1e-6)) throw ParameterError("sample-interval", sample_interval, "[1e-6, inf)");
-  // Weeks of events at any density long before these (the sampler's own bound names the rate).
-  if (!(time <= 1e9)) throw ParameterError("time", time, "(0, 1e9]");
-  if (!(equilibrate <= 1e9)) throw ParameterError("equilibrate", equilibrate, "[0, 1e9]");
-  if (time / sample_interval > 1e8)
-    throw ParameterError("sample-interval", sample_interval,
-                         "[time / 1e8, inf) = [" + format_number(time / 1e8) + ", inf): at most 1e8 snapshots");
+  sample_options();  // time, equilibrate, sample-interval, blocks: sim::SampleOptions::validate
   return m;
 }
 

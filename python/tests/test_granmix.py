@@ -487,6 +487,24 @@ def test_model_parameters_refuse_what_the_cli_refuses():
         assert p.returncode == 2 and ("biases the bath" in p.stderr or "grow without bound" in p.stderr), p.stderr
 
 
+def test_sample_options_refuse_what_the_cli_refuses():
+    # The run-length checks live in sim::SampleOptions::validate (one validation for the CLI and
+    # Python): before, Python accepted a 1e12 production and 1e-9 snapshot intervals (1e21 rows).
+    for kw, needle in ((dict(time=1e12), r"time = 1e\+12 .*\(0, 1e9\]"),
+                       (dict(equilibrate=2e9), r"equilibrate = 2e\+09 .*\[0, 1e9\]"),
+                       (dict(sample_interval=1e-9), r"sample-interval = 1e-09 .*\[1e-6, 20\]"),
+                       (dict(time=1e9, sample_interval=1.0), r"sample-interval = 1 .*at most 1e8 snapshots"),
+                       (dict(rc=float("inf")), r"rc = inf"), (dict(profile_bin=float("inf")), r"profile-bin = inf")):
+        with pytest.raises(g.ParameterError, match=needle):
+            g.SampleOptions(**kw)
+    with pytest.raises(g.ParameterError, match=r"dt = 1e-09 .*\[1e-6, inf\)"):
+        g.ModelParameters(gamma=1.0, dt=1e-9)
+    for flags, needle in ((["--time", "1e12"], "--time = 1e+12 is outside the allowed range (0, 1e9]"),
+                          (["--sample-interval", "1e-9"], "--sample-interval = 1e-09 is outside")):
+        p = subprocess.run([CLI, "sample", "--N", "10", *flags], capture_output=True, text=True)
+        assert p.returncode == 2 and needle in p.stderr and p.stderr.count("outside") == 1, p.stderr
+
+
 def test_prediction_says_where_the_chi_model_was_not_validated():
     mix = g.Mixture(q=0.476, xs=0.5)
     p = g.predict(mix, [0.5, 0.8], g.Restitution(0.94), g.Driving(gamma=1, Tb=25))

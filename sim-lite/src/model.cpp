@@ -28,7 +28,8 @@ void ModelParameters::validate() const {
   // Velocities ~ sqrt(T/m): beyond these their fourth powers (kurtosis) under- or overflow.
   if (!(bath_temperature >= 1e-100 && bath_temperature <= 1e100))
     throw ParameterError("Tb", bath_temperature, "[1e-100, 1e100] for the sampler (units of epsilon)");
-  require_parameter(bath_interval > 0, "dt", bath_interval, "(0, inf)");
+  // Below 1e-6 the kicks per particle are absurd (a denormal dt never ends).
+  require_parameter(bath_interval >= 1e-6, "dt", bath_interval, "[1e-6, inf)");
   require_parameter(elastic_threshold >= 0 && elastic_threshold < 1, "elastic-threshold", elastic_threshold, "[0, 1)");
   if (delta > 0 && gamma == 0 && alpha[0] == 1 && alpha[1] == 1 && alpha[2] == 1)
     throw ParameterError("delta", delta,

@@ -50,18 +50,24 @@ Estimate estimate(const std::vector<double>& values) { return granmix::mean_and_
 }  // namespace
 
 void SampleOptions::validate() const {
-  require_parameter(equilibrate >= 0, "equilibrate", equilibrate, "[0, inf)");
-  require_parameter(time > 0, "time", time, "(0, inf)");
-  require_parameter(sample_interval > 0 && sample_interval <= time, "sample-interval", sample_interval,
-                    "(0, time] = (0, " + format_number(time) + "]");
+  // Weeks of events at any density long before 1e9 (the sampler's own event bound names the rate).
+  require_parameter(equilibrate >= 0 && equilibrate <= 1e9, "equilibrate", equilibrate, "[0, 1e9]");
+  require_parameter(time > 0 && time <= 1e9, "time", time, "(0, 1e9]");
+  require_parameter(sample_interval >= 1e-6 && sample_interval <= time, "sample-interval", sample_interval,
+                    "[1e-6, time] = [1e-6, " + format_number(time) + "]");
+  // Each snapshot is a stored row (timeseries.csv): 1e8 of them is gigabytes.
+  if (time / sample_interval > 1e8)
+    throw ParameterError("sample-interval", sample_interval,
+                         "[time / 1e8, time] = [" + format_number(time / 1e8) + ", " + format_number(time) +
+                             "]: at most 1e8 snapshots");
   if (blocks < 2) throw ParameterError("blocks", std::to_string(blocks), "[2, inf)");
   require_parameter(checkpoint_every >= 0, "checkpoint-every", checkpoint_every, "[0, inf)");
   if (checkpoint_every > 0 && checkpoint_path.empty())
     throw ParameterError("checkpoint-every", checkpoint_every, "0 without a checkpoint path (--out DIR)");
-  require_parameter(order_cutoff > 0, "rc", order_cutoff, "(0, inf)");
+  require_parameter(order_cutoff > 0 && std::isfinite(order_cutoff), "rc", order_cutoff, "(0, inf)");
   require_parameter(contact_bin > 0 && contact_bin < 0.5, "contact-bin", contact_bin, "(0, 0.5)");
   if (contact_bins < 3) throw ParameterError("contact-bins", std::to_string(contact_bins), "[3, inf)");
-  require_parameter(profile_bin > 0, "profile-bin", profile_bin, "(0, inf)");
+  require_parameter(profile_bin > 0 && std::isfinite(profile_bin), "profile-bin", profile_bin, "(0, inf)");
   for (int k = 0; k < 5; ++k)
     require_parameter(target_error[k] >= 0 && target_error[k] < 1, std::string("target-error (") + kTargetNames[k] + ")",
                       target_error[k], "[0, 1): a relative standard error, 0 = not targeted");

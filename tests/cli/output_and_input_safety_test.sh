@@ -47,7 +47,7 @@ expect_error "--aspect = 1e+06 is outside the allowed range [0.01, 100]" "${s[@]
 expect_error "--dt = 4.9e-324 is outside the allowed range (finite numbers, not subnormal)" "${s[@]}" --dt 4.9e-324
 expect_error "--dt = 0.5 is outside the allowed range (0, 0.01/gamma] = (0, 0.01]" "${s[@]}" --dt 0.5
 expect_error "--dt = 1e-09 is outside the allowed range [1e-6, inf)" "${s[@]}" --dt 1e-9
-expect_error "--sample-interval = 1e-300 is outside the allowed range [1e-6, inf)" "${s[@]}" --sample-interval 1e-300
+expect_error "--sample-interval = 1e-300 is outside the allowed range [1e-6, time] = [1e-6, 0.5]" "${s[@]}" --sample-interval 1e-300
 expect_error "--time = inf" sample --N 200 --phi 0.3 --time inf
 "$granmix" "${s[@]}" --dt 0.05 --allow-large-dt > /dev/null || { echo "FAIL: --allow-large-dt"; failures=$((failures+1)); }
 # Values that made NaN or null in outputs: refused before running.
