@@ -23,6 +23,7 @@
 
 #include "granmix/sim/model.hpp"
 #include "granmix/core/csv.hpp"
+#include "granmix/workflows/table_fits.hpp"
 #include "granmix/core/errors.hpp"
 #include "granmix/core/version.hpp"
 
@@ -186,19 +187,7 @@ void ChiSourceFlags::add_to(CLI::App& app) {
 
 void warn_chi_caveats(const std::string& command, const std::string& model,
                       const std::vector<std::pair<double, std::string>>& caveats) {
-  std::vector<std::pair<std::string, std::vector<double>>> groups;  // by caveat, in order of first phi
-  for (const auto& [phi, text] : caveats) {
-    if (text.empty()) continue;
-    auto g = std::find_if(groups.begin(), groups.end(), [&](const auto& x) { return x.first == text; });
-    if (g == groups.end()) groups.push_back({text, {phi}});
-    else g->second.push_back(phi);
-  }
-  const std::string who = model.empty() ? "the chi model" : "chi model '" + model + "'";
-  for (const auto& [text, phis] : groups) {
-    std::string where = fmt::format("phi = {:.6g}", phis.front());
-    if (phis.size() > 1) where += fmt::format(" .. {:.6g} ({} points)", phis.back(), phis.size());
-    std::cerr << "granmix " << command << ": warning: " << who << " at " << where << ": " << text << '\n';
-  }
+  for (const auto& m : workflows::chi_caveat_warnings(model, caveats)) std::cerr << "granmix " << command << ": " << m << '\n';
 }
 
 std::string warn_chi_caveat(const std::string& command, const theory::ContactValueModel& model,

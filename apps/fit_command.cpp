@@ -98,152 +98,35 @@ int run_fit_chi(FitFlags f) {
 }
 
 int run_fit_temperature(FitFlags f) {
-  bool warned = false;
-  if (f.curve_points < 2) throw ParameterError("curve-points", std::to_string(f.curve_points), "[2, inf)");
   if (f.table.empty()) throw ParameterError("table", "missing", "(a CSV with phi, chi_ij, T_S, T_S_err, T_L, T_L_err, T, T_err)");
-  {
-    std::vector<std::string> free;
-    std::string item;
-    std::istringstream in(f.free);
-    while (std::getline(in, item, ',')) free.push_back(item);
-    adopt_chi_table_model(f.model, f.table, f.override_table_model, free);
+  workflows::TemperatureTableOptions o;
+  std::string item;
+  for (std::istringstream in(f.free); std::getline(in, item, ',');) o.free.push_back(item);
+  o.branch = f.branch, o.chi_model = f.chi_model, o.curve_points = f.curve_points, o.columns = Columns(f.map);
+  o.coexistence_profile = f.coexistence_profile;
+  if (!f.coexistence.empty()) {
+    const auto d = parse_list("coexistence", f.coexistence, 2);
+    o.coexistence = std::array<double, 2>{d[0], d[1]};
   }
-  const Columns col(f.map);
-  const theory::Mixture mixture = f.model.mixture();
-  const theory::Restitution restitution = f.model.restitution();
-  const theory::Driving driving = f.model.driving_model();
-  const auto t = fitting::ScanTable::read(f.table);
-  const bool measured_chi = f.chi_model.empty();
-  if (measured_chi)
-    t.require_columns({col("phi"), col("chi_SS"), col("chi_LS"), col("chi_LL"), col("T_S"), col("T_S_err"), col("T_L"),
-                       col("T_L_err"), col("T"), col("T_err")});
-  else
-    t.require_columns({col("phi"), col("T_S"), col("T_S_err"), col("T_L"), col("T_L_err"), col("T"), col("T_err")});
-  const std::vector<fitting::MeasuredPoint> points = workflows::measured_points(t, f.branch, col, measured_chi);
-  // With --chi-model: chi_ij from the theory at each row (s1 rows: s1-cell), re-evaluated at each trial alpha.
-  const fitting::ChiProvider chi = measured_chi ? fitting::ChiProvider{} : workflows::theory_chi(f.chi_model, mixture);
-  if (points.empty()) throw InputError(t.source() + ": no rows" + (f.branch.empty() ? "" : " of branch '" + f.branch + "'"));
-  nlohmann::json j;
-  std::vector<fitting::PointComparison> compared;
-  theory::Restitution r_used = restitution;
-  theory::Driving d_used = driving;
-  if (!f.free.empty()) {
-    std::vector<fitting::FreeParameter> free;
-    std::string item;
-    std::istringstream in(f.free);
-    while (std::getline(in, item, ',')) free.push_back(fitting::parse_free_parameter(item));
-    const auto s = fitting::fit_temperatures(points, mixture, restitution, driving, free, chi);
-    j["fit"] = workflows::temperature_fit_record(s);
-    if (s.ill_conditioned || s.rejected || !s.converged()) {
-      std::cerr << "granmix fit temperature: warning: " << s.warning << '\n';
-      warned = true;
-    }
-    compared = s.points;
-    r_used = s.restitution;
-    d_used = s.driving;
-  } else {
-    compared = fitting::compare_temperatures(points, mixture, restitution, driving, chi);
-  }
-  // Where the theory's chi model was not validated, say so (points' chi_warning, stderr once each).
-  std::vector<std::string> caveats(compared.size());
-  if (!measured_chi) {
-    caveats = workflows::theory_chi_caveats(f.chi_model, mixture, points, r_used);
-    std::vector<std::pair<double, std::string>> at;
-    for (std::size_t k = 0; k < caveats.size() && k < points.size(); ++k) at.emplace_back(points[k].phi, caveats[k]);
-    warn_chi_caveats("fit temperature", "", at);  // the model may differ per branch: "the chi model"
-  }
-  nlohmann::json pts = nlohmann::json::array();
-  // The table's chi errors, row for row (measured_points keeps the table's order), for the plots' error bars.
-  const bool chi_errors = measured_chi && t.has_column(col("chi_SS_err")) && t.has_column(col("chi_LS_err")) &&
-                          t.has_column(col("chi_LL_err"));
-  const auto rows = t.rows(f.branch);
-  for (std::size_t k = 0; k < compared.size(); ++k) {
-    const auto& c = compared[k];
-    nlohmann::json p = workflows::point_comparison_record(c);
-    if (k < caveats.size() && !caveats[k].empty()) p["chi_warning"] = caveats[k];
-    if (chi_errors && rows.size() == compared.size())
-      for (const char* pair : {"chi_SS", "chi_LS", "chi_LL"})
-        p[std::string(pair) + "_err"] = t.value(rows[k], col(std::string(pair) + "_err"), /*allow_zero_error=*/true);
-    pts.push_back(std::move(p));
-  }
-  j["points"] = pts;
-  // Smooth T(phi) per branch from fitted chi_ij(phi), when the table has enough points.
-  const auto curves = measured_chi ? workflows::branch_curves(t, f.branch, col, mixture, r_used, d_used, f.curve_points)
-                                   : std::vector<workflows::BranchCurve>{};
-  if (measured_chi && t.has_column(col("chi_SS_err")) && t.has_column(col("chi_LS_err")) && t.has_column(col("chi_LL_err"))) {
-    nlohmann::json jc = nlohmann::json::object();
-    for (const auto& c : curves) {
-      note_melted(c.melted_phi, "fit temperature");
-      if (c.fit.rejected || c.fit.ill_conditioned) {
-        std::cerr << "granmix fit temperature: warning: " << c.branch << " branch chi model: " << c.fit.warning << '\n';
-        warned = true;
-      }
-      jc[c.branch] = {{"chi_model", workflows::chi_branch_model_record(c.fit.model)}, {"rejected", c.fit.rejected}, {"warning", c.fit.warning},
-                      {"curve", workflows::curve_record(c.curve)}};
-    }
-    j["curves"] = jc;
-  }
-  if (!f.coexistence.empty() && !f.coexistence_profile.empty())
-    throw ParameterError("coexistence", f.coexistence, "(not together with --coexistence-profile)");
-  std::vector<double> coexistence_densities;
-  if (!f.coexistence.empty()) coexistence_densities = parse_list("coexistence", f.coexistence, 2);
-  if (!f.coexistence_profile.empty()) {
-    const auto pt = fitting::ScanTable::read(f.coexistence_profile);
-    pt.require_columns({"x", "phi"});
-    std::vector<double> x, phi, err;
-    for (const auto& r : pt.rows()) {
-      x.push_back(pt.value(r, "x"));
-      phi.push_back(pt.value(r, "phi"));
-      if (pt.has_column("phi_err")) err.push_back(pt.value(r, "phi_err"));
-    }
-    const auto prof = fitting::fit_tanh_profile(x, phi, err);
-    coexistence_densities = {prof.phi_liq, prof.phi_sol};
-    j["coexistence_profile_fit"] = {{"phi_liq", prof.phi_liq}, {"phi_liq_err", prof.phi_liq_err},
-                                    {"phi_sol", prof.phi_sol}, {"phi_sol_err", prof.phi_sol_err},
-                                    {"width", prof.width}, {"reduced_chi2", prof.reduced_chi2}};
-  }
-  if (!coexistence_densities.empty()) {
-    const std::string flag = f.coexistence.empty() ? "coexistence-profile" : "coexistence";
-    const auto c = workflows::coexistence_from_curves(curves, coexistence_densities[0], coexistence_densities[1], mixture,
-                                                      r_used, d_used, flag);
-    auto phase_json = [](const workflows::PhaseEstimate& e, const char* name) {
-      if (!e.from_fit)
-        std::cerr << "granmix fit temperature: note: " << name << " at " << e.reason << ": using the theory's "
-                  << e.chi_model << " chi model there, not the fitted one\n";
-      if (!e.chi_warning.empty())
-        std::cerr << "granmix fit temperature: warning: " << name << ": chi model '" << e.chi_model << "' at phi = "
-                  << format_number(e.phi) << ": " << e.chi_warning << '\n';
-      nlohmann::json j{{"phi", e.phi}, {"T", e.T}, {"T_err", e.T_err}, {"T_S", e.T_S}, {"T_L", e.T_L},
-                       {"chi_source", e.chi_source}};
-      if (!e.chi_warning.empty()) j["chi_warning"] = e.chi_warning;
-      return j;
-    };
-    j["coexistence"] = {{"phi_liq", c.liquid.phi}, {"phi_sol", c.crystal.phi}, {"liquid", phase_json(c.liquid, "liquid")},
-                        {"crystal", phase_json(c.crystal, "crystal")}, {"difference", c.difference},
-                        {"difference_err", c.difference_err}, {"hotter", c.hotter}};
-  }
+  o.validate();
+  adopt_chi_table_model(f.model, f.table, f.override_table_model, o.free);
+  const auto fit = workflows::fit_temperature_table(fitting::ScanTable::read(f.table), f.model.mixture(),
+                                                    f.model.restitution(), f.model.driving_model(), o);
+  for (const auto& m : fit.messages) std::cerr << "granmix fit temperature: " << m << '\n';
+  nlohmann::json j = workflows::temperature_table_record(fit);
   nlohmann::json parameters = f.model.to_json();
   parameters.update({{"table", f.table}, {"branch", f.branch}, {"free", f.free}, {"coexistence", f.coexistence},
-                     {"chi_source", measured_chi ? "the table's chi_ij columns" : "theory model " + (f.chi_model == "" ? "default" : f.chi_model) + " (s1 rows: s1-cell)"},
+                     {"chi_source", f.chi_model.empty() ? "the table's chi_ij columns" : "theory model " + f.chi_model + " (s1 rows: s1-cell)"},
                      {"coexistence_profile", f.coexistence_profile}, {"map", f.map}});
   j["provenance"] = provenance("fit temperature", parameters);
   write_output(f.output, render_result(j, f.format, "fit temperature"));
-  return exit_for(f, warned, "fit temperature");
+  return exit_for(f, fit.warned, "fit temperature");
 }
 
 int run_fit_profile(const FitFlags& f) {
   if (f.profile.empty()) throw ParameterError("profile", "missing", "(a CSV with columns x, phi [, phi_err])");
   const Columns col(f.map);
-  const auto t = fitting::ScanTable::read(f.profile);
-  t.require_columns({col("x"), col("phi")});
-  std::vector<double> x, phi, err;
-  const bool has_err = t.has_column(col("phi_err"));
-  for (const auto& r : t.rows()) {
-    x.push_back(t.value(r, col("x")));
-    phi.push_back(t.value(r, col("phi")));
-    if (has_err) err.push_back(t.value(r, col("phi_err")));
-  }
-  const auto p = fitting::fit_tanh_profile(x, phi, err, f.box_length);
+  const auto p = workflows::fit_table_profile(fitting::ScanTable::read(f.profile), col, f.box_length);
   nlohmann::json j = workflows::profile_fit_record(p);
   if (!p.warning.empty()) std::cerr << "granmix fit profile: warning: " << p.warning << '\n';
   j["provenance"] = provenance("fit profile", {{"profile", f.profile}, {"box_length", f.box_length}, {"map", f.map}});

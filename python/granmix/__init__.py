@@ -14,7 +14,7 @@ Sampler:  ModelParameters, Configuration, Simulation, Sampler, SampleOptions, ma
 Fitting:  fit_chi_branch, ChiBranchModel, temperature_curve, coexistence_temperatures,
           fit_temperatures, fit_tanh_profile.
 Workflows: run_scan (-> ScanPointResult, chi_table), ScanTable, compare_table_temperatures,
-          branch_curves, run_coexistence (-> CoexistenceSummary), run_coexistence_scan,
+          branch_curves, fit_temperature_table (-> TemperatureTableFit: `granmix fit temperature` whole), run_coexistence (-> CoexistenceSummary), run_coexistence_scan,
           StartSpec, make_start: what `granmix scan / coexist / coexist-scan / fit` run.
 Errors:   ParameterError (bad parameter: name, value, allowed range; a ValueError),
           InputError (bad file; a ValueError), FileError (an output not written; an

@@ -270,6 +270,65 @@ void bind_workflows(py::module_& m) {
       py::arg("points") = 50, py::arg("override_table_model") = false,
       "Per branch: the chi fit (melted S1 rows left out) and T(phi) with bands (the table's own model, as above).");
 
+  py::class_<PhaseEstimate>(m, "PhaseEstimate", "One coexisting phase's temperatures from a table's branch curve.")
+      .def_readonly("phi", &PhaseEstimate::phi)
+      .def_readonly("T", &PhaseEstimate::T)
+      .def_readonly("T_err", &PhaseEstimate::T_err)
+      .def_readonly("T_S", &PhaseEstimate::T_S)
+      .def_readonly("T_L", &PhaseEstimate::T_L)
+      .def_readonly("from_fit", &PhaseEstimate::from_fit, "the fitted branch curve (inside its data), else the theory's chi model")
+      .def_readonly("chi_source", &PhaseEstimate::chi_source)
+      .def_readonly("chi_warning", &PhaseEstimate::chi_warning, "the theory model's caveat at phi ('' where validated)");
+  py::class_<TableCoexistence>(m, "TableCoexistence", "Two coexisting phases and T_crystal - T_liquid with its error.")
+      .def_readonly("liquid", &TableCoexistence::liquid)
+      .def_readonly("crystal", &TableCoexistence::crystal)
+      .def_readonly("difference", &TableCoexistence::difference, "T_crystal - T_liquid")
+      .def_readonly("difference_err", &TableCoexistence::difference_err)
+      .def_readonly("hotter", &TableCoexistence::hotter);
+  py::class_<TemperatureTableFit>(m, "TemperatureTableFit",
+                                  "`granmix fit temperature` whole: points, optional fit, branch curves, coexistence.")
+      .def_readonly("fit", &TemperatureTableFit::fit, "TemperatureFitSummary with free parameters, else None")
+      .def_readonly("points", &TemperatureTableFit::points)
+      .def_readonly("curves", &TemperatureTableFit::curves)
+      .def_readonly("coexistence", &TemperatureTableFit::coexistence, "TableCoexistence, or None")
+      .def_readonly("messages", &TemperatureTableFit::messages, "the CLI's stderr lines: 'warning: ...', 'note: ...'")
+      .def_readonly("warned", &TemperatureTableFit::warned, "a quality warning (the CLI's --strict exits 3)")
+      .def("to_dict", [](const TemperatureTableFit& f) {
+        return py::module_::import("json").attr("loads")(temperature_table_record(f).dump());
+      }, "`granmix fit temperature`'s JSON without provenance (same keys, same numbers)")
+      .def("__repr__", [](const TemperatureTableFit& f) {
+        std::string s = "TemperatureTableFit(" + std::to_string(f.points.size()) + " points, " +
+                        std::to_string(f.curves.size()) + " branch curves";
+        if (f.fit) s += ", fit: " + f.fit->BriefReport();
+        if (f.coexistence) s += ", coexistence: " + f.coexistence->hotter + " hotter";
+        return s + (f.warned ? ", WARNED)" : ")");
+      });
+  m.def(
+      "fit_temperature_table",
+      [](const fitting::ScanTable& t, const theory::Mixture& mix, const theory::Restitution& r,
+         const theory::Driving& d, const std::vector<std::string>& free, const std::string& branch,
+         const std::string& chi_model, int curve_points, std::optional<std::array<double, 2>> coexistence,
+         const std::string& coexistence_profile, bool override_table_model) {
+        TemperatureTableOptions o;
+        o.free = free, o.branch = branch, o.chi_model = chi_model, o.curve_points = curve_points;
+        o.coexistence = coexistence, o.coexistence_profile = coexistence_profile;
+        o.validate();
+        check_table_model(t, mix, r, d, free, override_table_model);
+        TemperatureTableFit f = fit_temperature_table(t, mix, r, d, o);
+        for (const auto& message : f.messages)  // the CLI's stderr warnings, as Python warnings
+          if (message.rfind("warning: ", 0) == 0 &&
+              PyErr_WarnEx(PyExc_UserWarning, message.substr(9).c_str(), 1) != 0)
+            throw py::error_already_set();
+        return f;
+      },
+      py::arg("table"), py::arg("mixture"), py::arg("restitution"), py::arg("driving"),
+      py::arg("free") = std::vector<std::string>{}, py::arg("branch") = "", py::arg("chi_model") = "",
+      py::arg("curve_points") = 50, py::arg("coexistence") = py::none(), py::arg("coexistence_profile") = "",
+      py::arg("override_table_model") = false,
+      "`granmix fit temperature` (docs/fitting.md §2): the theory beside each row (free: fit alpha, gamma, Tb), "
+      "T(phi) per branch from the fitted chi_ij(phi), and with coexistence=(phi_liq, phi_sol) (or a phi(x) CSV "
+      "coexistence_profile) the two phases' temperatures. Its warnings are Python UserWarnings.");
+
   // ---- trajectories and their analysis ----
   m.def("read_xyz_frames", &sim::read_xyz_frames, py::arg("path"), py::arg("drop_truncated_tail") = false,
         "Every frame of an extended-XYZ file (docs/sampler.md §8) as Configurations.");

@@ -1,6 +1,7 @@
 """Tests of the workflow bindings (scan, coexistence, table fits): each Python call gives
 what the CLI gives on the same inputs, and its results are consistent with themselves."""
 import json
+import warnings
 import re
 import os
 import subprocess
@@ -62,6 +63,39 @@ def test_table_temperatures_and_curves_match_fit_temperature(tmp_path):
         assert abs(p.relative_error - (p.T - p.T_theory) / p.T_theory) <= 1e-12
     assert [c.branch for c in curves] == ["fluid"]
     assert curves[0].curve["T"] == [v["T"] for v in j["curves"]["fluid"]["curve"]]
+
+
+def test_fit_temperature_table_is_the_cli_fit_temperature(tmp_path):
+    # One workflow behind both: the whole JSON of `granmix fit temperature --free alpha --coexistence`
+    # (points, fit, curves, the two phases) equals Python's to_dict() key for key, number for number.
+    model = g.ModelParameters(alpha=0.9, Tb=1.0)
+    results = g.run_scan(model, [0.2, 0.4, 0.6], "fluid", g.StartSpec(N=100, temperature=1.0),
+                         g.SampleOptions(**TINY), seed=2)
+    table = tmp_path / "t.csv"
+    table.write_text(g.chi_table(results))
+    mix, r, d = g.Mixture(), g.Restitution(0.85), g.Driving(gamma=1.0, Tb=1.0)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        f = g.fit_temperature_table(g.ScanTable.read(str(table)), mix, r, d, free=["alpha"], curve_points=7,
+                                    coexistence=(0.5, 0.86), override_table_model=True)
+    p = subprocess.run([CLI, "fit", "temperature", "--table", str(table), "--alpha", "0.85", "--Tb", "1",
+                        "--free", "alpha", "--curve-points", "7", "--coexistence", "0.5,0.86",
+                        "--override-table-model"], check=True, capture_output=True, text=True)
+    j = json.loads(p.stdout)
+    del j["provenance"]
+    assert f.to_dict() == j
+    assert f.fit is not None and f.coexistence.crystal.phi == 0.86 and not f.coexistence.crystal.from_fit
+    assert f.coexistence.liquid.from_fit and f.coexistence.hotter == j["coexistence"]["hotter"]
+    assert [c.branch for c in f.curves] == ["fluid"] and "TemperatureTableFit(3 points" in repr(f)
+    # The CLI's stderr lines are the result's messages; its warnings are Python warnings.
+    assert p.stderr.splitlines() == ["granmix fit temperature: " + m for m in f.messages] and caught
+    assert any(m.startswith("note: crystal at no fitted s1 branch") for m in f.messages)
+    assert [str(w.message) for w in caught] == [m[len("warning: "):] for m in f.messages if m.startswith("warning: ")]
+    with pytest.raises(g.ParameterError, match="curve-points = 1"):
+        g.fit_temperature_table(g.ScanTable.read(str(table)), mix, r, d, curve_points=1)
+    with pytest.raises(g.ParameterError, match="not together with --coexistence-profile"):
+        g.fit_temperature_table(g.ScanTable.read(str(table)), mix, r, d, coexistence=(0.5, 0.86),
+                                coexistence_profile=str(table))
 
 
 def test_run_coexistence_averages_its_replicas():

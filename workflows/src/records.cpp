@@ -322,4 +322,43 @@ nlohmann::json analysis_record(const TrajectoryAnalysis& a) {
   return r;
 }
 
+nlohmann::json temperature_table_record(const TemperatureTableFit& f) {
+  nlohmann::json j;
+  if (f.fit) j["fit"] = temperature_fit_record(*f.fit);
+  nlohmann::json pts = nlohmann::json::array();
+  for (std::size_t k = 0; k < f.points.size(); ++k) {
+    nlohmann::json p = point_comparison_record(f.points[k]);
+    if (k < f.chi_warnings.size() && !f.chi_warnings[k].empty()) p["chi_warning"] = f.chi_warnings[k];
+    if (k < f.chi_errors.size() && f.chi_errors[k])
+      for (int q = 0; q < 3; ++q) p[std::string("chi_") + kPairs[q] + "_err"] = (*f.chi_errors[k])[q];
+    pts.push_back(std::move(p));
+  }
+  j["points"] = pts;
+  if (f.has_curves) {
+    nlohmann::json jc = nlohmann::json::object();
+    for (const auto& c : f.curves)
+      jc[c.branch] = {{"chi_model", chi_branch_model_record(c.fit.model)}, {"rejected", c.fit.rejected},
+                      {"warning", c.fit.warning}, {"curve", curve_record(c.curve)}};
+    j["curves"] = jc;
+  }
+  if (f.coexistence_profile_fit) {
+    const auto& p = *f.coexistence_profile_fit;
+    j["coexistence_profile_fit"] = {{"phi_liq", p.phi_liq}, {"phi_liq_err", p.phi_liq_err}, {"phi_sol", p.phi_sol},
+                                    {"phi_sol_err", p.phi_sol_err}, {"width", p.width}, {"reduced_chi2", p.reduced_chi2}};
+  }
+  if (f.coexistence) {
+    auto phase = [](const PhaseEstimate& e) {
+      nlohmann::json p{{"phi", e.phi}, {"T", e.T}, {"T_err", e.T_err}, {"T_S", e.T_S}, {"T_L", e.T_L},
+                       {"chi_source", e.chi_source}};
+      if (!e.chi_warning.empty()) p["chi_warning"] = e.chi_warning;
+      return p;
+    };
+    const auto& c = *f.coexistence;
+    j["coexistence"] = {{"phi_liq", c.liquid.phi}, {"phi_sol", c.crystal.phi}, {"liquid", phase(c.liquid)},
+                        {"crystal", phase(c.crystal)}, {"difference", c.difference},
+                        {"difference_err", c.difference_err}, {"hotter", c.hotter}};
+  }
+  return j;
+}
+
 }  // namespace granmix::workflows

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "granmix/core/errors.hpp"
+#include "granmix/fitting/temperature.hpp"
 #include "granmix/theory/coexistence.hpp"
 #include "granmix/theory/contact_values.hpp"
 
@@ -187,6 +188,130 @@ std::vector<std::string> theory_chi_caveats(const std::string& model, const theo
     const bool named_applies = !name.empty() && (name == "s1-cell") == (phase == theory::Phase::s1);
     const auto m = named_applies ? theory::make_chi_model(name, r) : theory::make_default_chi(phase, mixture, r);
     out.push_back(m->caveat(mixture, p.phi));
+  }
+  return out;
+}
+
+std::vector<std::string> chi_caveat_warnings(const std::string& model,
+                                             const std::vector<std::pair<double, std::string>>& caveats) {
+  std::vector<std::pair<std::string, std::vector<double>>> groups;  // by caveat, in order of first phi
+  for (const auto& [phi, text] : caveats) {
+    if (text.empty()) continue;
+    auto g = std::find_if(groups.begin(), groups.end(), [&](const auto& x) { return x.first == text; });
+    if (g == groups.end()) groups.push_back({text, {phi}});
+    else g->second.push_back(phi);
+  }
+  const std::string who = model.empty() ? "the chi model" : "chi model '" + model + "'";
+  std::vector<std::string> out;
+  for (const auto& [text, phis] : groups) {
+    std::string where = fmt::format("phi = {:.6g}", phis.front());
+    if (phis.size() > 1) where += fmt::format(" .. {:.6g} ({} points)", phis.back(), phis.size());
+    out.push_back("warning: " + who + " at " + where + ": " + text);
+  }
+  return out;
+}
+
+fitting::ProfileFit fit_table_profile(const fitting::ScanTable& t, const ColumnMap& col, double box_length) {
+  t.require_columns({col("x"), col("phi")});
+  std::vector<double> x, phi, err;
+  const bool has_err = t.has_column(col("phi_err"));
+  for (const auto& r : t.rows()) {
+    x.push_back(t.value(r, col("x")));
+    phi.push_back(t.value(r, col("phi")));
+    if (has_err) err.push_back(t.value(r, col("phi_err")));
+  }
+  return fitting::fit_tanh_profile(x, phi, err, box_length);
+}
+
+void TemperatureTableOptions::validate() const {
+  if (curve_points < 2 || curve_points > 100000)
+    throw ParameterError("curve-points", std::to_string(curve_points), "[2, 100000]");
+  if (coexistence && !coexistence_profile.empty())
+    throw ParameterError("coexistence", fmt::format("{},{}", (*coexistence)[0], (*coexistence)[1]),
+                         "(not together with --coexistence-profile)");
+  for (const auto& f : free) fitting::parse_free_parameter(f);  // names the bad one
+}
+
+TemperatureTableFit fit_temperature_table(const fitting::ScanTable& t, const theory::Mixture& mixture,
+                                          const theory::Restitution& restitution, const theory::Driving& driving,
+                                          const TemperatureTableOptions& o) {
+  o.validate();
+  const ColumnMap& col = o.columns;
+  TemperatureTableFit out;
+  const bool measured_chi = o.chi_model.empty();
+  if (measured_chi)
+    t.require_columns({col("phi"), col("chi_SS"), col("chi_LS"), col("chi_LL"), col("T_S"), col("T_S_err"), col("T_L"),
+                       col("T_L_err"), col("T"), col("T_err")});
+  else
+    t.require_columns({col("phi"), col("T_S"), col("T_S_err"), col("T_L"), col("T_L_err"), col("T"), col("T_err")});
+  const std::vector<fitting::MeasuredPoint> points = measured_points(t, o.branch, col, measured_chi);
+  // With a chi model: chi_ij from the theory at each row (s1 rows: s1-cell), re-evaluated at each trial alpha.
+  const fitting::ChiProvider chi = measured_chi ? fitting::ChiProvider{} : theory_chi(o.chi_model, mixture);
+  if (points.empty()) throw InputError(t.source() + ": no rows" + (o.branch.empty() ? "" : " of branch '" + o.branch + "'"));
+  theory::Restitution r_used = restitution;
+  theory::Driving d_used = driving;
+  if (!o.free.empty()) {
+    std::vector<fitting::FreeParameter> free;
+    for (const auto& f : o.free) free.push_back(fitting::parse_free_parameter(f));
+    out.fit = fitting::fit_temperatures(points, mixture, restitution, driving, free, chi);
+    if (out.fit->ill_conditioned || out.fit->rejected || !out.fit->converged()) {
+      out.messages.push_back("warning: " + out.fit->warning);
+      out.warned = true;
+    }
+    out.points = out.fit->points;
+    r_used = out.fit->restitution;
+    d_used = out.fit->driving;
+  } else {
+    out.points = fitting::compare_temperatures(points, mixture, restitution, driving, chi);
+  }
+  // Where the theory's chi model was not validated, say so (per point, and once per caveat).
+  out.chi_warnings.assign(out.points.size(), "");
+  if (!measured_chi) {
+    out.chi_warnings = theory_chi_caveats(o.chi_model, mixture, points, r_used);
+    std::vector<std::pair<double, std::string>> at;
+    for (std::size_t k = 0; k < out.chi_warnings.size() && k < points.size(); ++k)
+      at.emplace_back(points[k].phi, out.chi_warnings[k]);
+    for (auto& m : chi_caveat_warnings("", at)) out.messages.push_back(std::move(m));  // may differ per branch
+  }
+  // The table's chi errors, row for row (measured_points keeps the table's order), for the plots' error bars.
+  const bool chi_errors = measured_chi && t.has_column(col("chi_SS_err")) && t.has_column(col("chi_LS_err")) &&
+                          t.has_column(col("chi_LL_err"));
+  const auto rows = t.rows(o.branch);
+  out.chi_errors.assign(out.points.size(), std::nullopt);
+  if (chi_errors && rows.size() == out.points.size())
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      std::array<double, 3> e{};
+      for (int p = 0; p < 3; ++p) e[p] = t.value(rows[k], col(std::string("chi_") + kPairs[p] + "_err"), /*allow_zero_error=*/true);
+      out.chi_errors[k] = e;
+    }
+  // Smooth T(phi) per branch from fitted chi_ij(phi), when the table has enough points.
+  if (measured_chi) out.curves = branch_curves(t, o.branch, col, mixture, r_used, d_used, o.curve_points);
+  out.has_curves = chi_errors;
+  if (out.has_curves)
+    for (const auto& c : out.curves) {
+      if (!c.melted_phi.empty()) out.messages.push_back("note: " + theory::melted_s1_note(c.melted_phi) + ": left out of the S1 fit");
+      if (c.fit.rejected || c.fit.ill_conditioned) {
+        out.messages.push_back("warning: " + c.branch + " branch chi model: " + c.fit.warning);
+        out.warned = true;
+      }
+    }
+  std::optional<std::array<double, 2>> densities = o.coexistence;
+  if (!o.coexistence_profile.empty()) {
+    out.coexistence_profile_fit = fit_table_profile(fitting::ScanTable::read(o.coexistence_profile));
+    densities = std::array<double, 2>{out.coexistence_profile_fit->phi_liq, out.coexistence_profile_fit->phi_sol};
+  }
+  if (densities) {
+    const std::string flag = o.coexistence ? "coexistence" : "coexistence-profile";
+    out.coexistence = coexistence_from_curves(out.curves, (*densities)[0], (*densities)[1], mixture, r_used, d_used, flag);
+    for (const auto* e : {&out.coexistence->liquid, &out.coexistence->crystal}) {
+      const char* name = e == &out.coexistence->liquid ? "liquid" : "crystal";
+      if (!e->from_fit)
+        out.messages.push_back(fmt::format("note: {} at {}: using the theory's {} chi model there, not the fitted one", name,
+                                           e->reason, e->chi_model));
+      if (!e->chi_warning.empty())
+        out.messages.push_back(fmt::format("warning: {}: chi model '{}' at phi = {}: {}", name, e->chi_model,
+                                           format_number(e->phi), e->chi_warning));
+    }
   }
   return out;
 }

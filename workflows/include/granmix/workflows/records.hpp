@@ -14,6 +14,7 @@
 #include "granmix/theory/prediction.hpp"
 #include "granmix/workflows/analyze.hpp"
 #include "granmix/workflows/start.hpp"
+#include "granmix/workflows/table_fits.hpp"
 
 namespace granmix::workflows {
 
@@ -61,6 +62,11 @@ nlohmann::json temperature_fit_record(const fitting::TemperatureFitSummary& summ
 // One measured point beside the theory: branch, phi, T (_err), T_S, T_L, T_theory, T_S_theory,
 // T_L_theory, relative_error (_err), chi_ij.
 nlohmann::json point_comparison_record(const fitting::PointComparison& comparison);
+
+// `granmix fit temperature`'s JSON but its provenance (Python's TemperatureTableFit.to_dict()):
+// "fit" (with free parameters), "points" (each with chi_warning, chi_ij_err where known),
+// "curves" per branch {chi_model, rejected, warning, curve}, "coexistence_profile_fit", "coexistence".
+nlohmann::json temperature_table_record(const TemperatureTableFit& fit);
 
 // A trajectory's analysis (docs/sampler.md §9): `granmix analyze --format json`'s result per file (the
 // CLI adds file and branch) and Python's TrajectoryAnalysis.to_dict(); estimates as {mean, error}.

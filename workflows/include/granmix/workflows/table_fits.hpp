@@ -4,11 +4,14 @@
 // chi_ij(phi) branch fits, measured temperatures, smooth T(phi) curves per branch, and
 // the temperatures of two coexisting phases from those curves or, outside their data,
 // from the theory's own chi model (never a fitted model extrapolated past its data).
+#include <array>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "granmix/fitting/chi_fit.hpp"
+#include "granmix/fitting/profile_fit.hpp"
 #include "granmix/fitting/scan_table.hpp"
 #include "granmix/fitting/temperature.hpp"
 #include "granmix/theory/contact_values.hpp"
@@ -91,5 +94,45 @@ struct TableCoexistence {
 TableCoexistence coexistence_from_curves(const std::vector<BranchCurve>& curves, double phi_liq, double phi_sol,
                                          const theory::Mixture& mixture, const theory::Restitution& restitution,
                                          const theory::Driving& driving, const std::string& flag = "coexistence");
+
+// One warning per distinct caveat, its phi range named: "warning: <who> at phi = a .. b (n points):
+// <caveat>" (who: "chi model 'NAME'", or "the chi model" for model ""). Empty caveats are skipped.
+std::vector<std::string> chi_caveat_warnings(const std::string& model,
+                                             const std::vector<std::pair<double, std::string>>& caveats);
+
+// A phi(x) profile from a table with columns x, phi [, phi_err] (after renames), fitted with
+// tanh interfaces (fitting::fit_tanh_profile; box_length 0: bins x bin width).
+fitting::ProfileFit fit_table_profile(const fitting::ScanTable& table, const ColumnMap& columns = {},
+                                      double box_length = 0.0);
+
+// `granmix fit temperature` whole (docs/fitting.md §2): the theory beside every measured row
+// (fitting free restitution/driving parameters if asked), smooth T(phi) curves per branch from
+// the fitted chi_ij(phi), and the temperatures of two coexisting phases.
+struct TemperatureTableOptions {
+  std::string branch;              // "" = every row
+  std::vector<std::string> free;   // fitted: alpha, gamma, Tb (empty: compare only)
+  std::string chi_model;           // "" = the table's chi columns; else a theory model (theory_chi)
+  int curve_points = 50;           // points of each branch curve, >= 2
+  std::optional<std::array<double, 2>> coexistence;  // phi_liq, phi_sol
+  std::string coexistence_profile;  // or: a phi(x) CSV whose tanh fit gives them (not both)
+  ColumnMap columns;
+  void validate() const;  // throws ParameterError naming the option (its CLI flag)
+};
+struct TemperatureTableFit {
+  std::optional<fitting::TemperatureFitSummary> fit;  // with free parameters
+  std::vector<fitting::PointComparison> points;       // the table's rows, in its order
+  std::vector<std::string> chi_warnings;              // per point: the theory chi model's caveat ("" validated)
+  std::vector<std::optional<std::array<double, 3>>> chi_errors;  // per point, when the table has them
+  bool has_curves = false;  // measured chi with errors: curves were attempted
+  std::vector<BranchCurve> curves;
+  std::optional<fitting::ProfileFit> coexistence_profile_fit;
+  std::optional<TableCoexistence> coexistence;
+  std::vector<std::string> messages;  // "warning: ..." and "note: ..." lines, in order (stderr, Python warnings)
+  bool warned = false;                // a quality warning: the data reject a fit, ill-conditioned, no convergence
+};
+// The table's own model must have been checked (theory::check_table_model) by the caller.
+TemperatureTableFit fit_temperature_table(const fitting::ScanTable& table, const theory::Mixture& mixture,
+                                          const theory::Restitution& restitution, const theory::Driving& driving,
+                                          const TemperatureTableOptions& options);
 
 }  // namespace granmix::workflows
