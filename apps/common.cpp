@@ -23,6 +23,7 @@
 
 #include "granmix/sim/model.hpp"
 #include "granmix/core/csv.hpp"
+#include "granmix/workflows/records.hpp"
 #include "granmix/workflows/table_fits.hpp"
 #include "granmix/core/errors.hpp"
 #include "granmix/core/version.hpp"
@@ -549,25 +550,7 @@ void write_output(const std::string& path, const std::string& text) {
   write_file_atomically(path, text);
 }
 
-namespace {
-void find_non_finite(const nlohmann::json& j, const std::string& where, std::string* found) {
-  if (!found->empty()) return;
-  if (j.is_number_float() && !std::isfinite(j.get<double>())) *found = where.empty() ? "/" : where;
-  else if (j.is_object())
-    for (auto it = j.begin(); it != j.end(); ++it) find_non_finite(it.value(), where + "/" + it.key(), found);
-  else if (j.is_array())
-    for (size_t k = 0; k < j.size(); ++k) find_non_finite(j[k], where + "/" + std::to_string(k), found);
-}
-}  // namespace
-
-std::string checked_dump(const nlohmann::json& j, int indent) {
-  std::string where;
-  find_non_finite(j, "", &where);
-  if (!where.empty())
-    throw std::runtime_error("internal error: the result holds a non-finite number at " + where +
-                             "; nothing was written (please report this with the command line)");
-  return j.dump(indent);
-}
+std::string checked_dump(const nlohmann::json& j, int indent) { return workflows::checked_json(j, indent); }
 
 void add_result_format(CLI::App& sub, std::string& format) {
   sub.add_option("--format", format, "json | table")->capture_default_str();

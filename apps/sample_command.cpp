@@ -18,6 +18,8 @@
 #include "granmix/sim/trajectory.hpp"
 #include "granmix/sim/sampler.hpp"
 #include "granmix/workflows/diagnostics.hpp"
+#include "granmix/workflows/records.hpp"
+#include "granmix/workflows/run_directory.hpp"
 #include "granmix/core/errors.hpp"
 #include "granmix/core/version.hpp"
 
@@ -40,8 +42,6 @@ struct SampleFlags {
   bool N_given = false, phi_given = false;  // set from the command line (for --init FILE)
 };
 
-void write_text(const fs::path& path, const std::string& text) { write_output(path.string(), text); }
-
 // SIGTERM / SIGINT: the sampler stops at its next snapshot, writes a checkpoint (with --out)
 // and the run exits 128 + signal, resumable with --resume (docs/sampler.md §7).
 std::atomic<bool> g_stop{false};
@@ -55,55 +55,27 @@ int run_sample(SampleFlags f) {
   if (f.resume.empty())
     f.run.apply_caps("sample", f.init == "fluid" || f.init == "s1" || f.init == "hex-patches" || f.init == "slab");
   if (f.format != "json" && f.format != "table") throw ParameterError("format", f.format, "{json, table}");
-  nlohmann::json run_record;
+  std::optional<workflows::RunDirectory> dir;  // with --out or --resume (one process per directory)
   std::optional<sim::Sampler> sampler;
-  fs::path out_dir;
-  std::optional<DirectoryLock> lock;  // one process per output directory
+  nlohmann::json run_record;
   if (!f.resume.empty()) {
-    out_dir = f.resume;
-    if (fs::is_directory(out_dir)) lock.emplace((out_dir / "lock").string(), "the run directory " + out_dir.string());
-    const fs::path ckpt = out_dir / "checkpoint.bin";
-    // A fresh run deletes both files first, so summary.json without a checkpoint is this run, finished.
-    if (!fs::exists(ckpt) && fs::exists(out_dir / "summary.json")) {
-      std::cerr << "granmix sample: the run in " << out_dir.string() << " has finished; nothing to resume (its "
-                << "results: " << (out_dir / "summary.json").string() << ")\n";
-      write_output("", read_file((out_dir / "summary.json").string()));
+    dir.emplace(workflows::RunDirectory::open(f.resume));
+    if (dir->finished()) {
+      std::cerr << "granmix sample: the run in " << f.resume << " has finished; nothing to resume (its "
+                << "results: " << dir->summary_path() << ")\n";
+      write_output("", read_file(dir->summary_path()));
       return kExitOk;
     }
-    if (!fs::exists(ckpt)) throw ParameterError("resume", f.resume, "(a directory holding checkpoint.bin from --out)");
-    std::ifstream in(out_dir / "run.json");
-    if (!in) throw ParameterError("resume", f.resume, "(a directory holding run.json from --out)");
-    in >> run_record;
-    sampler.emplace(sim::Sampler::resume(ckpt.string()));
-    // The checkpoint must be this directory's run: its model, N and seed against run.json.
-    const auto& p = run_record.at("provenance").at("parameters");
-    const auto& m = sampler->simulation().model();
-    const std::pair<const char*, double> fields[] = {
-        {"q", m.size_ratio}, {"alpha_SS", m.alpha[0]}, {"alpha_LS", m.alpha[1]}, {"alpha_LL", m.alpha[2]},
-        {"gamma", m.gamma}, {"Tb", m.bath_temperature}, {"dt", m.bath_interval},
-        {"N", static_cast<double>(sampler->simulation().configuration().size())},
-        {"seed", static_cast<double>(sampler->simulation().seed())}};
-    for (auto [key, value] : fields)
-      if (!p.contains(key) || p[key].get<double>() != value)
-        throw InputError(ckpt.string() + ": the checkpoint is not the run of " + (out_dir / "run.json").string() +
-                         " (" + key + " = " + format_number(value) + " in the checkpoint, " +
-                         (p.contains(key) ? p[key].dump() : std::string("missing")) + " in run.json)");
+    sampler.emplace(dir->resume());
+    run_record = dir->record();
     f.format = run_record.value("format", f.format);
   } else {
     const sim::ModelParameters m = f.run.sim_model();
     if (!(f.checkpoint_every >= 0)) throw ParameterError("checkpoint-every", f.checkpoint_every, "[0, inf)");
     if (f.checkpoint_every > 0 && f.out.empty()) throw ParameterError("checkpoint-every", f.checkpoint_every, "(needs --out DIR)");
-    if (!f.out.empty()) {
-      out_dir = f.out;
-      fs::create_directories(out_dir);
-      lock.emplace((out_dir / "lock").string(), "the run directory " + out_dir.string());
-      // A fresh run must never leave an older run's checkpoint (or results) for a later --resume.
-      fs::remove(out_dir / "checkpoint.bin");
-      fs::remove(out_dir / "summary.json");
-    }
     sim::SampleOptions o = f.run.sample_options();
     o.checkpoint_every = f.checkpoint_every;
-    if (!out_dir.empty()) o.checkpoint_path = (out_dir / "checkpoint.bin").string();
+    if (!f.out.empty()) o.checkpoint_path = (fs::path(f.out) / "checkpoint.bin").string();
     sim::Configuration initial = workflows::make_start(m, f.run.start(f.init), f.phi, f.run.seed);
     // A start file fixes N and phi: a flag that says otherwise would be silently ignored.
     if (f.init != "fluid" && f.init != "s1" && f.init != "hex-patches" && f.init != "slab") {
@@ -131,31 +103,19 @@ int run_sample(SampleFlags f) {
       parameters.update({{"trajectory", fs::absolute(f.trajectory).string()}, {"trajectory_every", k * interval},
                          {"trajectory_every_snapshots", k}});
     }
-    run_record = {{"provenance", provenance("sample", parameters)}, {"format", f.format}, {"init", f.init}};
-    if (!out_dir.empty()) write_text(out_dir / "run.json", checked_dump(run_record, 2) + "\n");
+    const nlohmann::json record = {{"provenance", provenance("sample", parameters)}, {"format", f.format}, {"init", f.init}};
+    if (!f.out.empty()) dir.emplace(workflows::RunDirectory::create(f.out, record));
+    run_record = record;
     sampler.emplace(std::move(simulation), o);
   }
 
   // Trajectory frames (docs/sampler.md §8): production snapshots, appended as they come; a
   // resumed run first cuts the file back to the checkpoint's time, so no frame is doubled.
-  std::optional<sim::XyzTrajectoryWriter> trajectory;
-  std::optional<sim::GsdTrajectoryWriter> gsd_trajectory;
-  {
-    const auto& p = run_record.at("provenance").at("parameters");
-    if (p.contains("trajectory")) {
-      const std::string path = p["trajectory"].get<std::string>();
-      const double resume_after = f.resume.empty() ? -1.0 : sampler->simulation().time();
-      if (fs::path(path).extension() == ".gsd") {
-        gsd_trajectory.emplace(path, sampler->simulation().model(), resume_after);
-        sampler->set_frame_callback(p["trajectory_every_snapshots"].get<int>(),
-                                    [&gsd_trajectory](const sim::Configuration& c) { gsd_trajectory->write(c); });
-      } else {
-        trajectory.emplace(path, sampler->simulation().model(), resume_after);
-        sampler->set_frame_callback(p["trajectory_every_snapshots"].get<int>(),
-                                    [&trajectory](const sim::Configuration& c) { trajectory->write(c); });
-      }
-    }
-  }
+  const auto& p = run_record.at("provenance").at("parameters");
+  if (p.contains("trajectory"))
+    sampler->set_frame_callback(p["trajectory_every_snapshots"].get<int>(),
+                                sim::trajectory_frame_writer(p["trajectory"].get<std::string>(), sampler->simulation().model(),
+                                                             f.resume.empty() ? -1.0 : sampler->simulation().time()));
   const bool tty = ::isatty(2);
   auto progress = [tty](double done, double rate, double eta) {
     if (!tty) return;
@@ -173,7 +133,7 @@ int run_sample(SampleFlags f) {
   } catch (const sim::SamplerInterrupted& e) {
     if (tty) std::cerr << '\n';
     std::cerr << "granmix sample: " << e.what()
-              << (out_dir.empty() ? "" : "; continue with: granmix sample --resume " + out_dir.string()) << '\n';
+              << (dir ? "; continue with: granmix sample --resume " + dir->path() : "") << '\n';
     return 128 + g_signal.load();
   }
   if (tty) std::cerr << '\n';
@@ -185,44 +145,14 @@ int run_sample(SampleFlags f) {
   }
 
   // Averages, time-series statistics, warnings (workflows/records.hpp).
-  nlohmann::json j = workflows::sample_summary(r, sampler->simulation().model());
+  // Averages, time-series statistics, warnings (workflows/records.hpp), provenance.
+  nlohmann::json j = workflows::run_summary(r, sampler->simulation().model(), run_record);
   if (f.validate) j["validation"] = validation;
   for (const char* key : workflows::kDiagnosticKeys)
     if (j.contains(key)) std::cerr << "granmix sample: warning: " << j[key].get<std::string>() << '\n';
-  j["provenance"] = run_record["provenance"];
-
-  const std::string branch = branch_of(run_record.value("init", std::string("fluid")));
-  if (branch == "s1" && r.F_S1.mean < theory::kMeltedFS1) {
-    // Its chi_table row says s1 (the start); predict and the fits leave such rows out.
-    j["melted_warning"] = fmt::format("the S1 start melted (F_S1 = {:.3g} < {}): this is a fluid state, not the "
-                                      "crystal; its chi_table.csv row is left out of s1 contact values",
-                                      r.F_S1.mean, theory::kMeltedFS1);
-    std::cerr << "granmix sample: warning: " << j["melted_warning"].get<std::string>() << '\n';
-  }
-  const std::string chi_rows =
-      chi_table_preamble(run_record["provenance"]) + chi_table_header() + chi_table_row(branch, r);
-  if (!out_dir.empty()) {
-    // A chi table feeds the binary theory: a one-component run has no row for it.
-    if (r.N_S > 0 && r.N_L > 0) write_text(out_dir / "chi_table.csv", chi_rows);
-    else std::cerr << "granmix sample: note: one component (x_S = " << (r.N_S == 0 ? "0" : "1")
-                   << "): no chi_table.csv (its chi_ij of the absent species do not exist)\n";
-    std::ostringstream ts;
-    ts << "t,T_S,T_L,T,q4,F_S1,T_S_time_average,T_L_time_average\n";
-    for (const auto& row : r.series)
-      ts << fmt::format("{},{},{},{},{},{},{},{}\n", row.t, row.T_S, row.T_L, row.T, row.q4, row.F_S1,
-                        row.T_S_time_average, row.T_L_time_average);
-    write_text(out_dir / "timeseries.csv", ts.str());
-    std::ostringstream pr;
-    pr << "x,phi,x_S,q4,T_S,T_L\n";
-    for (size_t k = 0; k < r.profiles.x.size(); ++k)
-      pr << fmt::format("{},{},{},{},{},{}\n", r.profiles.x[k], r.profiles.phi[k], r.profiles.x_S[k], r.profiles.q4[k],
-                        r.profiles.T_S[k], r.profiles.T_L[k]);
-    write_text(out_dir / "profiles.csv", pr.str());
-    sim::write_xyz((out_dir / "final.xyz").string(), sampler->simulation().configuration(), sampler->simulation().model());
-    // Last: summary.json's presence means every file of the run is written (a kill before it
-    // leaves the checkpoint to resume from; tests/cli/kill_resume_test.sh).
-    write_text(out_dir / "summary.json", checked_dump(j, 2) + "\n");
-  }
+  if (j.contains("melted_warning")) std::cerr << "granmix sample: warning: " << j["melted_warning"].get<std::string>() << '\n';
+  if (dir)
+    for (const auto& note : dir->write_results(r, sampler->simulation(), j)) std::cerr << "granmix sample: " << note << '\n';
   if (f.format == "json") {
     write_output("", checked_dump(j, 2) + "\n");
   } else {

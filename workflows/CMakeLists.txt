@@ -10,7 +10,8 @@ granmix_add_library(workflows
   src/table_fits.cpp
   src/analyze.cpp
   src/diagnostics.cpp
-  src/records.cpp)
+  src/records.cpp
+  src/run_directory.cpp)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)

@@ -10,7 +10,8 @@ Theory:   Mixture, Restitution, Driving, ContactValues, EnergyBalance, steady_st
           read_chi_table, chi_table_model: the model a granmix table was made with),
           integrate_temperatures, homogeneous_cooling_state, haff_temperature.
 Sampler:  ModelParameters, Configuration, Simulation, Sampler, SampleOptions, make_fluid,
-          make_s1_crystal, make_slab, make_hex_patches, read_xyz, write_xyz.
+          make_s1_crystal, make_slab, make_hex_patches, read_xyz, write_xyz,
+          run_in_directory / resume_directory (`granmix sample --out / --resume` directories).
 Fitting:  fit_chi_branch, ChiBranchModel, temperature_curve, coexistence_temperatures,
           fit_temperatures, fit_tanh_profile.
 Workflows: run_scan (-> ScanPointResult, chi_table), ScanTable, compare_table_temperatures,
@@ -34,6 +35,7 @@ except ImportError as _error:
 
 from ._granmix import *  # noqa: E402,F401,F403
 from ._granmix import __version__, git_revision  # noqa: E402,F401
+from ._granmix import _resume_directory, _run_in_directory  # noqa: E402
 
 from .results import DsmcResult, Estimate, SampleResult, TargetReport  # noqa: E402
 
@@ -56,6 +58,23 @@ def _run_dsmc(self):
 
 
 Dsmc.run = _run_dsmc  # noqa: F405
+
+
+def run_in_directory(out, model, phi, start, options, seed, checkpoint_every=0.0):
+    """`granmix sample --out OUT` from Python: the start `start` (StartSpec) at area fraction `phi`,
+    sampled with `options` (SampleOptions) and `seed`, checkpointed every `checkpoint_every` time
+    units to OUT/checkpoint.bin (0: never; --checkpoint-every), bit for bit the CLI's run. OUT gets
+    run.json first and, at the end, timeseries.csv, profiles.csv, chi_table.csv, final.xyz and summary.json (docs/sampler.md §5, §7); either the CLI
+    (`granmix sample --resume OUT`) or resume_directory(OUT) continues it. Returns a SampleResult
+    (with the run's provenance)."""
+    return SampleResult(_run_in_directory(out, model, phi, start, options, seed, checkpoint_every))
+
+
+def resume_directory(path):
+    """`granmix sample --resume PATH`: continues the run checkpointed in PATH (written by the CLI or
+    run_in_directory) bit for bit and writes its results there; a finished run's results are read
+    back. Returns a SampleResult."""
+    return SampleResult(_resume_directory(path))
 
 
 def _item(self, key):

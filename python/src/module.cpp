@@ -22,9 +22,12 @@
 #include "granmix/workflows/chi_table.hpp"
 #include "granmix/workflows/diagnostics.hpp"
 #include "granmix/workflows/records.hpp"
+#include "granmix/workflows/run_directory.hpp"
+#include "granmix/workflows/start.hpp"
 #include "granmix/theory/prediction.hpp"
 #include "granmix/theory/contact_values.hpp"
 #include "granmix/core/errors.hpp"
+#include "granmix/core/files.hpp"
 #include "granmix/theory/sonine.hpp"
 #include "granmix/theory/steady_state.hpp"
 #include "granmix/theory/transient.hpp"
@@ -120,6 +123,31 @@ py::array_t<double> per_point(const granmix::theory::Prediction& p, F value) {
 
 
 }  // namespace
+
+// A SampleResult's dict: summary.json's numbers (`j`, built by the one function the CLI uses),
+// the time series as an array, the warnings by key, the profiles.
+py::dict sample_result_dict(const nlohmann::json& j, const sim::SampleResult& r) {
+  // summary.json's numbers, built by the one function the CLI uses
+  // (workflows/records.hpp): <key> and <key>_err become {mean, error}.
+  py::dict d = summary_dict(j);
+  py::array_t<double> series({static_cast<py::ssize_t>(r.series.size()), py::ssize_t{8}});
+  auto w = series.mutable_unchecked<2>();
+  for (size_t k = 0; k < r.series.size(); ++k) {
+    const auto& row = r.series[k];
+    w(k, 0) = row.t, w(k, 1) = row.T_S, w(k, 2) = row.T_L, w(k, 3) = row.T, w(k, 4) = row.q4, w(k, 5) = row.F_S1;
+    w(k, 6) = row.T_S_time_average, w(k, 7) = row.T_L_time_average;
+  }
+  d["series"] = series;  // columns t, T_S, T_L, T, q4, F_S1, T_S_time_average, T_L_time_average
+  // The same warnings, also gathered as key -> message.
+  py::dict warnings;
+  for (const char* key : workflows::kDiagnosticKeys)
+    if (j.contains(key)) warnings[key] = j[key].get<std::string>();
+  d["warnings"] = warnings;
+  d["profiles"] = py::dict(py::arg("x") = r.profiles.x, py::arg("phi") = r.profiles.phi,
+                           py::arg("x_S") = r.profiles.x_S, py::arg("q4") = r.profiles.q4,
+                           py::arg("T_S") = r.profiles.T_S, py::arg("T_L") = r.profiles.T_L);
+  return d;
+}
 
 void bind_workflows(py::module_& m);  // workflows_bindings.cpp
 
@@ -757,29 +785,61 @@ PYBIND11_MODULE(_granmix, m) {
               py::gil_scoped_release release;
               r = s.run();
             }
-            // summary.json's numbers, built by the one function the CLI uses
-            // (workflows/records.hpp): <key> and <key>_err become {mean, error}.
-            const nlohmann::json j = workflows::sample_summary(r, s.simulation().model());
-            py::dict d = summary_dict(j);
-            py::array_t<double> series({static_cast<py::ssize_t>(r.series.size()), py::ssize_t{8}});
-            auto w = series.mutable_unchecked<2>();
-            for (size_t k = 0; k < r.series.size(); ++k) {
-              const auto& row = r.series[k];
-              w(k, 0) = row.t, w(k, 1) = row.T_S, w(k, 2) = row.T_L, w(k, 3) = row.T, w(k, 4) = row.q4, w(k, 5) = row.F_S1;
-              w(k, 6) = row.T_S_time_average, w(k, 7) = row.T_L_time_average;
-            }
-            d["series"] = series;  // columns t, T_S, T_L, T, q4, F_S1, T_S_time_average, T_L_time_average
-            // The same warnings, also gathered as key -> message.
-            py::dict warnings;
-            for (const char* key : workflows::kDiagnosticKeys)
-              if (j.contains(key)) warnings[key] = j[key].get<std::string>();
-            d["warnings"] = warnings;
-            d["profiles"] = py::dict(py::arg("x") = r.profiles.x, py::arg("phi") = r.profiles.phi,
-                                     py::arg("x_S") = r.profiles.x_S, py::arg("q4") = r.profiles.q4,
-                                     py::arg("T_S") = r.profiles.T_S, py::arg("T_L") = r.profiles.T_L);
-            return d;
+            return sample_result_dict(workflows::sample_summary(r, s.simulation().model()), r);
           })
       .def("simulation", &sim::Sampler::simulation, py::return_value_policy::reference_internal);
+  // ---- run directories: `granmix sample --out DIR` / `--resume DIR` (workflows/run_directory.hpp) ----
+  m.def(
+      "_run_in_directory",
+      [](const std::string& out, const sim::ModelParameters& model, double phi, workflows::StartSpec start,
+         sim::SampleOptions options, std::uint64_t seed, double checkpoint_every) {
+        if (options.checkpoint_every > 0)
+          throw ParameterError("checkpoint_every", options.checkpoint_every,
+                               "0 in the options: give run_in_directory's checkpoint_every (to OUT/checkpoint.bin)");
+        require_parameter(checkpoint_every >= 0 && std::isfinite(checkpoint_every), "checkpoint_every", checkpoint_every, "[0, inf)");
+        options.checkpoint_every = checkpoint_every;
+        sim::Configuration initial = workflows::make_start(model, start, phi, seed);
+        // A start file fixes N and x_S: the record is the file's system (as the CLI records it).
+        start.N = initial.size();
+        start.small_fraction = static_cast<double>(initial.count(kSmall)) / static_cast<double>(initial.size());
+        nlohmann::json parameters = workflows::sample_parameters(model, start, options, seed);
+        parameters.update({{"phi_requested", phi}, {"checkpoint_every", options.checkpoint_every}});
+        const nlohmann::json record = {{"provenance", workflows::provenance_record("sample", parameters)},
+                                       {"format", "json"}, {"init", start.kind}};
+        auto dir = workflows::RunDirectory::create(out, record);
+        if (checkpoint_every > 0) options.checkpoint_path = dir.checkpoint_path();
+        sim::Sampler sampler(sim::Simulation(model, initial, seed), options);
+        sim::SampleResult r;
+        {
+          py::gil_scoped_release release;
+          r = sampler.run();
+        }
+        const nlohmann::json j = workflows::run_summary(r, sampler.simulation().model(), record);
+        for (const auto& note : dir.write_results(r, sampler.simulation(), j))
+          if (PyErr_WarnEx(PyExc_UserWarning, note.c_str(), 1) != 0) throw py::error_already_set();
+        return sample_result_dict(j, r);
+      },
+      py::arg("out"), py::arg("model"), py::arg("phi"), py::arg("start"), py::arg("options"), py::arg("seed"),
+      py::arg("checkpoint_every"));
+  m.def(
+      "_resume_directory",
+      [](const std::string& path) {
+        auto dir = workflows::RunDirectory::open(path, "path");
+        if (dir.finished())
+          return sample_result_dict(nlohmann::json::parse(granmix::read_file(dir.summary_path())), dir.read_series_and_profiles());
+        sim::Sampler sampler = dir.resume("path");
+        sim::SampleResult r;
+        {
+          py::gil_scoped_release release;
+          r = sampler.run();
+        }
+        const nlohmann::json j = workflows::run_summary(r, sampler.simulation().model(), dir.record());
+        for (const auto& note : dir.write_results(r, sampler.simulation(), j))
+          if (PyErr_WarnEx(PyExc_UserWarning, note.c_str(), 1) != 0) throw py::error_already_set();
+        return sample_result_dict(j, r);
+      },
+      py::arg("path"));
+
   // ---- DSMC (docs/dsmc.md): the homogeneous Boltzmann/Enskog equation without positions ----
   py::class_<sim::DsmcOptions>(m, "DsmcOptions", "A DSMC run (docs/dsmc.md): the model, the Enskog factors chi_ij, run lengths.")
       .def(py::init([](const Mixture& mixture, const Restitution& restitution, const std::string& driving, double gamma,

@@ -7,6 +7,7 @@ import math
 import os
 import re
 import subprocess
+import time
 
 import numpy as np
 import pytest
@@ -648,3 +649,46 @@ def test_fit_records_and_their_quality_are_the_cli_json(tmp_path):
         else:
             flat[key] = value
     assert flat == jp
+
+
+def test_run_directories_are_one_format_for_the_cli_and_python(tmp_path):
+    # run_in_directory is `granmix sample --out` (workflows::RunDirectory behind both): same files,
+    # the same trajectory bit for bit; a CLI run killed mid-way is finished by resume_directory
+    # exactly as by `granmix sample --resume`.
+    flags = ["--N", "300", "--phi", "0.5", "--alpha", "0.9", "--Tb", "2", "--equilibrate", "0.5", "--time", "2",
+             "--sample-interval", "0.05", "--blocks", "4", "--seed", "5", "--checkpoint-every", "0.5"]
+    subprocess.run([CLI, "sample", *flags, "--out", str(tmp_path / "cli")], check=True, capture_output=True)
+    m = g.ModelParameters(alpha=0.9, Tb=2.0)
+    opts = g.SampleOptions(equilibrate=0.5, time=2, sample_interval=0.05, blocks=4)
+    r = g.run_in_directory(str(tmp_path / "py"), m, 0.5, g.StartSpec(N=300, temperature=2.0), opts, 5,
+                           checkpoint_every=0.5)
+    for name in ("final.xyz", "timeseries.csv", "profiles.csv"):
+        assert (tmp_path / "cli" / name).read_bytes() == (tmp_path / "py" / name).read_bytes(), name
+    rows = [(tmp_path / d / "chi_table.csv").read_text().splitlines()[1:] for d in ("cli", "py")]
+    assert rows[0] == rows[1] and len(rows[0]) == 2
+    a, b = (json.loads((tmp_path / d / "summary.json").read_text()) for d in ("cli", "py"))
+    skip = {"provenance", "production_wall_seconds", "collisions_per_second"}
+    assert {k: v for k, v in a.items() if k not in skip} == {k: v for k, v in b.items() if k not in skip}
+    assert r.T_S.mean == a["T_S"] and r.provenance["parameters"]["seed"] == 5
+    # The CLI resumes a Python directory (finished: it prints the summary) and Python reads it back.
+    p = subprocess.run([CLI, "sample", "--resume", str(tmp_path / "py")], capture_output=True, text=True)
+    assert p.returncode == 0 and json.loads(p.stdout)["T_S"] == a["T_S"]
+    again = g.resume_directory(str(tmp_path / "py"))
+    assert again.T_S.mean == a["T_S"] and (again.series == r.series).all()
+    # Killed mid-way (kill -9 once a checkpoint exists), finished by Python: the uninterrupted run, bit for bit.
+    long = ["--N", "1500", "--phi", "0.7", "--alpha", "0.9", "--Tb", "2", "--equilibrate", "1", "--time", "8",
+            "--sample-interval", "0.05", "--blocks", "4", "--seed", "11", "--checkpoint-every", "0.25"]
+    subprocess.run([CLI, "sample", *long, "--out", str(tmp_path / "ref")], check=True, capture_output=True)
+    run = subprocess.Popen([CLI, "sample", *long, "--out", str(tmp_path / "killed")], stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL)
+    while not (tmp_path / "killed" / "checkpoint.bin").exists() and run.poll() is None:
+        time.sleep(0.005)
+    run.kill()
+    run.wait()
+    assert not (tmp_path / "killed" / "summary.json").exists(), "the run ended before the kill: lengthen it"
+    done = g.resume_directory(str(tmp_path / "killed"))
+    assert (tmp_path / "ref" / "final.xyz").read_bytes() == (tmp_path / "killed" / "final.xyz").read_bytes()
+    ref = json.loads((tmp_path / "ref" / "summary.json").read_text())
+    assert done.T_S.mean == ref["T_S"] and done.chi_LS.mean == ref["chi_LS"]
+    with pytest.raises(g.ParameterError, match="path = .*run.json"):
+        g.resume_directory(str(tmp_path / "nothing"))

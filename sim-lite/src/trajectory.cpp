@@ -453,4 +453,14 @@ void XyzTrajectoryWriter::write(const Configuration& c) {
   ++frames_;
 }
 
+std::function<void(const Configuration&)> trajectory_frame_writer(const std::string& path, const ModelParameters& model,
+                                                                  double resume_after) {
+  if (std::filesystem::path(path).extension() == ".gsd") {
+    auto w = std::make_shared<GsdTrajectoryWriter>(path, model, resume_after);
+    return [w](const Configuration& c) { w->write(c); };
+  }
+  auto w = std::make_shared<XyzTrajectoryWriter>(path, model, resume_after);
+  return [w](const Configuration& c) { w->write(c); };
+}
+
 }  // namespace granmix::sim

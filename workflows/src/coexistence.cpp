@@ -67,18 +67,8 @@ CoexistenceReplica run_replica(const sim::ModelParameters& m, const sim::SampleO
     sim::SampleOptions so = sampling;
     so.align_profiles = true;
     sim::Sampler sampler(sim::Simulation(m, sim::make_slab(m, o, m.bath_temperature, seed), seed), so);
-    std::optional<sim::GsdTrajectoryWriter> gsd;
-    std::optional<sim::XyzTrajectoryWriter> xyz;
-    if (!f.trajectory.empty()) {
-      const std::string path = trajectory_file(f.trajectory, replica);
-      if (std::filesystem::path(path).extension() == ".gsd") {
-        gsd.emplace(path, m);
-        sampler.set_frame_callback(f.trajectory_every, [&gsd](const sim::Configuration& c) { gsd->write(c); });
-      } else {
-        xyz.emplace(path, m);
-        sampler.set_frame_callback(f.trajectory_every, [&xyz](const sim::Configuration& c) { xyz->write(c); });
-      }
-    }
+    if (!f.trajectory.empty())
+      sampler.set_frame_callback(f.trajectory_every, sim::trajectory_frame_writer(trajectory_file(f.trajectory, replica), m));
     const sim::SampleResult res = sampler.run(progress);
     r.profile = res.profiles;
     const double q = m.diameter(kSmall);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "granmix/core/version.hpp"
 #include "granmix/workflows/analyze.hpp"
@@ -359,6 +360,26 @@ nlohmann::json temperature_table_record(const TemperatureTableFit& f) {
                         {"difference_err", c.difference_err}, {"hotter", c.hotter}};
   }
   return j;
+}
+
+namespace {
+void find_non_finite(const nlohmann::json& j, const std::string& where, std::string* found) {
+  if (!found->empty()) return;
+  if (j.is_number_float() && !std::isfinite(j.get<double>())) *found = where.empty() ? "/" : where;
+  else if (j.is_object())
+    for (auto it = j.begin(); it != j.end(); ++it) find_non_finite(it.value(), where + "/" + it.key(), found);
+  else if (j.is_array())
+    for (size_t k = 0; k < j.size(); ++k) find_non_finite(j[k], where + "/" + std::to_string(k), found);
+}
+}  // namespace
+
+std::string checked_json(const nlohmann::json& j, int indent) {
+  std::string where;
+  find_non_finite(j, "", &where);
+  if (!where.empty())
+    throw std::runtime_error("internal error: the result holds a non-finite number at " + where +
+                             "; nothing was written (please report this with the command line)");
+  return j.dump(indent);
 }
 
 }  // namespace granmix::workflows

@@ -8,6 +8,7 @@
 // by their Properties names, any order), not of granmix's output only.
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -111,5 +112,10 @@ class XyzTrajectoryWriter {
   ModelParameters model_;
   std::size_t frames_ = 0;
 };
+
+// The writer a trajectory file's extension asks for (.gsd: GsdTrajectoryWriter, else
+// XyzTrajectoryWriter), as a frame callback that owns it (Sampler::set_frame_callback).
+std::function<void(const Configuration&)> trajectory_frame_writer(const std::string& path, const ModelParameters& model,
+                                                                  double resume_after = -1);
 
 }  // namespace granmix::sim

@@ -37,6 +37,9 @@ nlohmann::json dsmc_parameters(const sim::DsmcOptions& options);
 // `scan` record them in their provenance (so chi_table_origin reads a Python-written table too).
 nlohmann::json sample_parameters(const sim::ModelParameters& model, const StartSpec& start,
                                  const sim::SampleOptions& sampling, std::uint64_t seed);
+// j.dump(indent), refusing (std::runtime_error naming the JSON path) a non-finite number, which JSON
+// would print as null: no NaN ever reaches an output file.
+std::string checked_json(const nlohmann::json& j, int indent = 2);
 // {"program", "version", "git_revision", "command", "parameters"}: a record's provenance.
 nlohmann::json provenance_record(const std::string& command, const nlohmann::json& parameters);
 
