@@ -158,22 +158,7 @@ theory::Driving ModelFlags::driving_model() const {
   return d;
 }
 
-nlohmann::json ModelFlags::to_json() const {
-  const theory::Mixture m = mixture();
-  const theory::Restitution r = restitution();
-  return {{"q", q},
-          {"xs", xs},
-          {"alpha_SS", r.SS},
-          {"alpha_LS", r.LS},
-          {"alpha_LL", r.LL},
-          {"Tb", Tb},
-          {"gamma", gamma},
-          {"driving", driving},
-          {"delta", delta},
-          {"mass_ratio", m.mass(theory::kSmall) / m.mass(theory::kLarge)},
-          {"sigma_LS", m.contact_distance(theory::kSmall, theory::kLarge)},
-          {"contact_rule", theory::to_string(m.contact_rule)}};
-}
+nlohmann::json ModelFlags::to_json() const { return workflows::model_record(mixture(), restitution(), driving_model()); }
 
 void ChiSourceFlags::add_to(CLI::App& app) {
   app.add_option("--chi", chi, "constant contact values chi_SS,chi_LS,chi_LL (each >= 0)");
@@ -235,36 +220,7 @@ std::unique_ptr<theory::ContactValueModel> ChiSourceFlags::make_model(std::strin
 }
 
 void ChiSourceFlags::choose_table_branch(const std::vector<double>& phis) {
-  if (chi_table.empty() || !branch.empty() || phis.empty()) return;
-  try {
-    theory::read_chi_table(chi_table, "");
-    return;  // one branch (or none named): nothing to choose
-  } catch (const InputError& e) {
-    if (std::string(e.what()).find("several branches") == std::string::npos) throw;
-  }
-  // A table of both branches (scan --branch auto): the branch whose rows span every phi asked for.
-  std::vector<std::string> spanning, ranges;
-  for (const char* b : {"fluid", "s1"}) {
-    std::vector<double> rows;
-    try {
-      for (const auto& r : theory::read_chi_table(chi_table, b)) rows.push_back(r.phi);
-    } catch (const InputError&) {
-      continue;  // no rows of it (or every S1 row melted)
-    }
-    const auto [lo, hi] = std::minmax_element(rows.begin(), rows.end());
-    ranges.push_back(std::string(b) + " " + format_number(*lo) + " .. " + format_number(*hi));
-    if (std::all_of(phis.begin(), phis.end(), [&](double x) { return x >= *lo - 1e-9 && x <= *hi + 1e-9; }))
-      spanning.emplace_back(b);
-  }
-  if (spanning.size() == 1) {
-    branch = spanning.front();
-    return;
-  }
-  std::string list;
-  for (const auto& r : ranges) list += (list.empty() ? "" : "; ") + r;
-  throw ParameterError("branch", "missing",
-                       "{fluid, s1}: " + chi_table + " holds both branches (" + list + ") and " +
-                           (spanning.empty() ? "neither spans" : "both span") + " the phi asked for");
+  if (!chi_table.empty() && branch.empty() && !phis.empty()) branch = theory::chi_table_branch_for(chi_table, phis);
 }
 
 void ChiSourceFlags::record(nlohmann::json& parameters) const {

@@ -503,7 +503,13 @@ PYBIND11_MODULE(_granmix, m) {
       py::arg("phi"), py::arg("chi_SS"), py::arg("chi_LS"), py::arg("chi_LL"), "Measured chi_ij(phi), Eq. (21)");
   m.def(
       "read_chi_table",
-      [](const std::string& path, const std::string& branch, bool override_table_model) {
+      [](const std::string& path, std::string branch, bool override_table_model, py::object phi) {
+        // Both branches in the table and none named: the one spanning phi (as `granmix predict`).
+        if (branch.empty() && !phi.is_none()) {
+          std::vector<double> phis;
+          for (auto v : py::array_t<double, py::array::forcecast>(phi).reshape({-1})) phis.push_back(v.cast<double>());
+          branch = chi_table_branch_for(path, phis);
+        }
         std::vector<double> melted;
         auto rows = read_chi_table(path, branch, &melted);
         if (!melted.empty()) {  // the CLI's note, as a Python warning
@@ -514,12 +520,13 @@ PYBIND11_MODULE(_granmix, m) {
         auto origin = override_table_model ? std::nullopt : granmix::workflows::chi_table_origin(path);
         return std::shared_ptr<ContactValueModel>(make_table_chi(std::move(rows), path, std::move(origin)));
       },
-      py::arg("path"), py::arg("branch") = "", py::arg("override_table_model") = false,
+      py::arg("path"), py::arg("branch") = "", py::arg("override_table_model") = false, py::arg("phi") = py::none(),
       "chi_ij(phi) from a granmix chi table (scan/sample output; branch 'fluid' or 's1', '' = all rows), "
       "interpolated as Eq. (21) (monotone Steffen splines; linear between two rows); InputError names file, line "
       "and column of a bad value. A granmix table keeps the model it was made with (its model line): predict and "
       "predict_coexistence with another mixture, restitution or driving raise InputError naming the quantity "
-      "(chi_table_model(path) gives the table's own; override_table_model=True to insist).");
+      "(chi_table_model(path) gives the table's own; override_table_model=True to insist). A table of both "
+      "branches with branch '' and phi given (a number or array) is read on the branch whose rows span phi.");
   m.def(
       "chi_table_model",
       [](const std::string& path) -> py::object {

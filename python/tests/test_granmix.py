@@ -692,3 +692,19 @@ def test_run_directories_are_one_format_for_the_cli_and_python(tmp_path):
     assert done.T_S.mean == ref["T_S"] and done.chi_LS.mean == ref["chi_LS"]
     with pytest.raises(g.ParameterError, match="path = .*run.json"):
         g.resume_directory(str(tmp_path / "nothing"))
+
+
+def test_read_chi_table_picks_the_branch_spanning_phi():
+    # One rule with `granmix predict` (theory::chi_table_branch_for): a table of both branches is
+    # read on the branch whose rows span the phi asked for; neither is an error naming the ranges.
+    two = os.path.join(os.path.dirname(__file__), "..", "..", "tests", "data", "chi_table_two_branches.csv")
+    mix, r, d = g.Mixture(), g.Restitution(0.9), g.Driving(gamma=1.0, Tb=1.0)
+    auto = g.predict(mix, np.array([0.4, 0.5]), r, d, chi=g.read_chi_table(two, phi=[0.4, 0.5]))
+    fluid = g.predict(mix, np.array([0.4, 0.5]), r, d, chi=g.read_chi_table(two, "fluid"))
+    assert (auto.T_S == fluid.T_S).all() and (auto.chi_LL == fluid.chi_LL).all()
+    s1 = g.read_chi_table(two, phi=0.87).evaluate(mix, 0.87)
+    assert s1.LS == g.read_chi_table(two, "s1").evaluate(mix, 0.87).LS and s1.SS == 0
+    with pytest.raises(g.ParameterError, match=r"holds both branches \(fluid 0.1 .. 0.7; s1 0.86 .. 0.9\) and neither spans"):
+        g.read_chi_table(two, phi=0.8)
+    with pytest.raises(g.InputError, match="several branches"):
+        g.read_chi_table(two)

@@ -486,4 +486,34 @@ std::vector<ChiTableRow> read_chi_table(const std::string& path, const std::stri
   return rows;
 }
 
+std::string chi_table_branch_for(const std::string& chi_table, const std::vector<double>& phis) {
+  if (phis.empty()) return "";
+  try {
+    read_chi_table(chi_table, "");
+    return "";  // one branch (or none named): nothing to choose
+  } catch (const InputError& e) {
+    if (std::string(e.what()).find("several branches") == std::string::npos) throw;
+  }
+  // A table of both branches (scan --branch auto): the branch whose rows span every phi asked for.
+  std::vector<std::string> spanning, ranges;
+  for (const char* b : {"fluid", "s1"}) {
+    std::vector<double> rows;
+    try {
+      for (const auto& r : read_chi_table(chi_table, b)) rows.push_back(r.phi);
+    } catch (const InputError&) {
+      continue;  // no rows of it (or every S1 row melted)
+    }
+    const auto [lo, hi] = std::minmax_element(rows.begin(), rows.end());
+    ranges.push_back(std::string(b) + " " + format_number(*lo) + " .. " + format_number(*hi));
+    if (std::all_of(phis.begin(), phis.end(), [&](double x) { return x >= *lo - 1e-9 && x <= *hi + 1e-9; }))
+      spanning.emplace_back(b);
+  }
+  if (spanning.size() == 1) return spanning.front();
+  std::string list;
+  for (const auto& r : ranges) list += (list.empty() ? "" : "; ") + r;
+  throw ParameterError("branch", "missing",
+                       "{fluid, s1}: " + chi_table + " holds both branches (" + list + ") and " +
+                           (spanning.empty() ? "neither spans" : "both span") + " the phi asked for");
+}
+
 }  // namespace granmix::theory

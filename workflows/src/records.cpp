@@ -129,65 +129,61 @@ nlohmann::json dsmc_summary(const sim::DsmcResult& r) {
   return j;
 }
 
+nlohmann::json model_record(const Mixture& m, const Restitution& r, const Driving& d) {
+  return {{"q", m.size_ratio},
+          {"xs", m.small_fraction},
+          {"alpha_SS", r.SS},
+          {"alpha_LS", r.LS},
+          {"alpha_LL", r.LL},
+          {"Tb", d.bath_temperature},
+          {"gamma", d.gamma},
+          {"driving", d.delta > 0.0 ? std::string("delta") : to_string(d.model)},
+          {"delta", d.delta},
+          {"mass_ratio", m.mass(kSmall) / m.mass(kLarge)},
+          {"sigma_LS", m.contact_distance(kSmall, kLarge)},
+          {"contact_rule", to_string(m.contact_rule)}};
+}
+
 nlohmann::json dsmc_parameters(const sim::DsmcOptions& o) {
-  const Mixture& m = o.mixture;
-  nlohmann::json j = {{"q", m.size_ratio},
-                      {"xs", m.small_fraction},
-                      {"mass_ratio", m.mass(kSmall)},
-                      {"sigma_LS", m.contact_distance(kSmall, kLarge)},
-                      {"contact_rule", to_string(m.contact_rule)},
-                      {"alpha_SS", o.restitution.SS},
-                      {"alpha_LS", o.restitution.LS},
-                      {"alpha_LL", o.restitution.LL},
-                      {"driving", o.delta > 0.0 ? std::string("delta") : sim::to_string(o.driving)},
-                      {"delta", o.delta},
-                      {"gamma", o.gamma},
-                      {"Tb", o.bath_temperature},
-                      {"phi", o.area_fraction},
-                      {"chi_SS", o.chi[0]},
-                      {"chi_LS", o.chi[1]},
-                      {"chi_LL", o.chi[2]},
-                      {"N", o.particles},
-                      {"dt_factor", o.time_step_factor},
-                      {"equilibrate", o.equilibrate},
-                      {"time", o.time},
-                      {"blocks", o.blocks},
-                      {"sample_every", o.sample_every},
-                      {"seed", o.seed}};
+  Driving d{o.driving == sim::DsmcDriving::white_noise ? DrivingModel::white_noise : DrivingModel::langevin, o.gamma,
+            o.bath_temperature, o.delta};
+  nlohmann::json j = model_record(o.mixture, o.restitution, d);
+  if (o.delta == 0.0) j["driving"] = sim::to_string(o.driving);  // also "cooling" (no bath)
+  j.update({{"phi", o.area_fraction},
+            {"chi_SS", o.chi[0]},
+            {"chi_LS", o.chi[1]},
+            {"chi_LL", o.chi[2]},
+            {"N", o.particles},
+            {"dt_factor", o.time_step_factor},
+            {"equilibrate", o.equilibrate},
+            {"time", o.time},
+            {"blocks", o.blocks},
+            {"sample_every", o.sample_every},
+            {"seed", o.seed}});
   return j;
 }
 
 nlohmann::json sample_parameters(const sim::ModelParameters& m, const StartSpec& start,
                                  const sim::SampleOptions& o, std::uint64_t seed) {
-  const Mixture mix = m.mixture();
-  nlohmann::json j = {{"q", m.size_ratio},
-                      {"xs", start.small_fraction},
-                      {"alpha_SS", m.alpha[0]},
-                      {"alpha_LS", m.alpha[1]},
-                      {"alpha_LL", m.alpha[2]},
-                      {"Tb", m.bath_temperature},
-                      {"gamma", m.gamma},
-                      {"driving", m.delta > 0.0 ? "delta" : "langevin"},
-                      {"delta", m.delta},
-                      {"mass_ratio", m.mass(kSmall)},
-                      {"sigma_LS", m.contact_distance(kSmall, kLarge)},
-                      {"contact_rule", to_string(mix.contact_rule)},
-                      {"N", start.N},
-                      {"aspect", start.aspect},
-                      {"dt", m.bath_interval},
-                      {"time", o.time},
-                      {"equilibrate", o.equilibrate},
-                      {"sample_interval", std::min(o.sample_interval, o.time)},
-                      {"blocks", o.blocks},
-                      {"seed", seed},
-                      {"rc", o.order_cutoff},
-                      {"profile_bin", o.profile_bin},
-                      {"elastic_threshold", m.elastic_threshold},
-                      {"a_x", start.a_x},
-                      {"a_y", start.a_y},
-                      {"init", start.kind},
-                      {"initial_temperature", start.temperature},
-                      {"neighbour_rule", "large particles only, r < rc"}};
+  Mixture mix = m.mixture();
+  mix.small_fraction = start.small_fraction;
+  nlohmann::json j = model_record(mix, m.restitution(), m.driving());
+  j.update({{"N", start.N},
+            {"aspect", start.aspect},
+            {"dt", m.bath_interval},
+            {"time", o.time},
+            {"equilibrate", o.equilibrate},
+            {"sample_interval", std::min(o.sample_interval, o.time)},
+            {"blocks", o.blocks},
+            {"seed", seed},
+            {"rc", o.order_cutoff},
+            {"profile_bin", o.profile_bin},
+            {"elastic_threshold", m.elastic_threshold},
+            {"a_x", start.a_x},
+            {"a_y", start.a_y},
+            {"init", start.kind},
+            {"initial_temperature", start.temperature},
+            {"neighbour_rule", "large particles only, r < rc"}});
   if (o.targeted()) {
     for (int k = 0; k < 5; ++k) j["target_error"][sim::kTargetNames[k]] = o.target_error[k];
     j["max_time"] = o.max_time;

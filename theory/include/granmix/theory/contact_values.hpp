@@ -101,6 +101,10 @@ void check_chi_origin(const ContactValueModel& model, const Mixture& mixture, co
 // The same for a table's origin itself (a table used by its rows, not as a chi model).
 void check_table_model(const ChiTableOrigin& origin, const Mixture& mixture, const Restitution& restitution,
                        const Driving& driving, const std::vector<std::string>& free = {});
+// The branch of a chi table to read for `phis`: "" for a table of one branch (or none named); for a
+// table of both (scan --branch auto) the one whose rows span every phi; neither or both is a
+// ParameterError("branch", ...) naming each branch's range.
+std::string chi_table_branch_for(const std::string& path, const std::vector<double>& phis);
 // The phi values of a table model's rows (empty for other models).
 std::vector<double> table_area_fractions(const ContactValueModel& model);
 

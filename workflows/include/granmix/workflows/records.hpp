@@ -33,6 +33,11 @@ nlohmann::json dsmc_summary(const sim::DsmcResult& result);
 // Every option of a DSMC run (its provenance parameters), the mixture spelled out.
 nlohmann::json dsmc_parameters(const sim::DsmcOptions& options);
 
+// The model as every record spells it: q, xs, alpha_SS, alpha_LS, alpha_LL, Tb, gamma, driving
+// ("langevin", "white-noise" or "delta": the Delta model on the bath), delta, mass_ratio (m_S/m_L),
+// sigma_LS, contact_rule. The chi table's model line (chi_table_origin) reads these keys back.
+nlohmann::json model_record(const theory::Mixture& mixture, const theory::Restitution& restitution,
+                            const theory::Driving& driving);
 // The model and run of a sampler run (or each point of a scan) under the names `granmix sample` /
 // `scan` record them in their provenance (so chi_table_origin reads a Python-written table too).
 nlohmann::json sample_parameters(const sim::ModelParameters& model, const StartSpec& start,
