@@ -11,6 +11,7 @@
 #include "granmix/core/csv.hpp"
 #include "granmix/core/errors.hpp"
 #include "granmix/core/termination.hpp"
+#include "granmix/workflows/records.hpp"
 
 namespace granmix::cli {
 
@@ -106,19 +107,9 @@ sim::SampleOptions RunFlags::sample_options() const {
 }
 
 nlohmann::json RunFlags::to_json() const {
-  nlohmann::json p = model.to_json();
-  p.update({{"N", N}, {"aspect", aspect}, {"dt", dt}, {"time", time}, {"equilibrate", equilibrate},
-            {"sample_interval", std::min(sample_interval, time)},
-            // the snapshots' actual interval: a whole number of them per block (docs/sampler.md §6)
-            {"snapshot_interval", sample_options().snapshot_interval()},
-            {"blocks", blocks}, {"seed", seed}, {"rc", rc},
-            {"profile_bin", profile_bin}, {"elastic_threshold", elastic_threshold}, {"a_x", a_x}, {"a_y", a_y},
-            {"neighbour_rule", "large particles only, r < rc"}});
-  const auto t = target_errors();
-  if (std::any_of(t.begin(), t.end(), [](double e) { return e > 0; })) {
-    for (int k = 0; k < 5; ++k) p["target_error"][sim::kTargetNames[k]] = t[k];
-    p["max_time"] = max_time > 0 ? max_time : 10.0 * time;
-  }
+  // The record Python's runs carry too (workflows::sample_parameters); the start's kind is the caller's.
+  nlohmann::json p = workflows::sample_parameters(sim_model(), start(""), sample_options(), seed);
+  p.erase("init");
   return p;
 }
 

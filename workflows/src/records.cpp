@@ -174,6 +174,8 @@ nlohmann::json sample_parameters(const sim::ModelParameters& m, const StartSpec&
             {"time", o.time},
             {"equilibrate", o.equilibrate},
             {"sample_interval", std::min(o.sample_interval, o.time)},
+            // the snapshots' actual interval: a whole number of them per block (docs/sampler.md §6)
+            {"snapshot_interval", o.snapshot_interval()},
             {"blocks", o.blocks},
             {"seed", seed},
             {"rc", o.order_cutoff},
