@@ -26,56 +26,10 @@ struct AnalyzeFlags {
   std::string output;
   workflows::AnalyzeOptions options;
   std::size_t skip = 0;
-  std::string input_format = "auto";  // auto (by extension) | xyz | lammps | gsd | h5md
-  std::string h5md_group;             // H5MD: the particles group (default: the only one)
-  std::string species = "1=S,2=L";    // LAMMPS atom types -> species
-  double timestep = 1.0;              // LAMMPS: time of one step (frames without ITEM: TIME)
+  workflows::TrajectoryInput input;  // --input-format, --species, --timestep, --h5md-group
   std::string profile_file, rdf_file; // --profile, --rdf outputs (one trajectory)
   double profile_bin = 2.2, rdf_max = 5.0;
 };
-
-// The format of `file`: --input-format, else its extension (.xyz/.extxyz: extended XYZ;
-// .dump/.lammpstrj/.lammps: LAMMPS text dump; .gsd: GSD; .h5md/.h5: H5MD).
-std::string format_of(const AnalyzeFlags& f, const std::string& file) {
-  std::string format = f.input_format;
-  if (format == "auto") {
-    const std::string ext = std::filesystem::path(file).extension().string();
-    if (ext == ".xyz" || ext == ".extxyz") format = "xyz";
-    else if (ext == ".dump" || ext == ".lammpstrj" || ext == ".lammps") format = "lammps";
-    else if (ext == ".gsd") format = "gsd";
-    else if (ext == ".h5md" || ext == ".h5") format = "h5md";
-    else throw ParameterError("input-format", "auto for " + file, "{xyz, lammps, gsd, h5md}: name the format of a file with another extension");
-  }
-  if (format != "xyz" && format != "lammps" && format != "gsd" && format != "h5md")
-    throw ParameterError("input-format", format, "{auto, xyz, lammps, gsd, h5md}");
-  return format;
-}
-
-std::vector<sim::Configuration> read_frames(const AnalyzeFlags& f, const std::string& format, const std::string& file) {
-  if (format == "xyz") return sim::read_xyz_frames(file);
-  if (format == "lammps") return sim::read_lammps_dump(file, f.species, f.timestep);
-  if (format == "gsd") return sim::read_gsd_frames(file, f.species, f.timestep);
-  if (format == "h5md") return sim::read_h5md_frames(file, f.species, f.h5md_group);
-  throw ParameterError("input-format", format, "{auto, xyz, lammps, gsd, h5md}");
-}
-
-// The analysis of one file; GSD frames are streamed (one frame in memory), the text formats and
-// H5MD read whole.
-workflows::TrajectoryAnalysis analyze_file(const AnalyzeFlags& f, const std::string& file, const sim::ModelParameters& m) {
-  const std::string format = format_of(f, file);
-  if (format == "gsd") {
-    sim::GsdReader reader(file, f.species, f.timestep);
-    sim::Configuration buffer;
-    return workflows::analyze_frames(
-        static_cast<std::size_t>(reader.frames()),
-        [&](std::size_t k) -> const sim::Configuration& {
-          reader.read(k, buffer);
-          return buffer;
-        },
-        m, f.options);
-  }
-  return workflows::analyze_frames(read_frames(f, format, file), m, f.options);
-}
 
 int run_analyze(AnalyzeFlags f) {
   if (f.files.empty()) throw ParameterError("files", "(none)", "one or more extended-XYZ trajectories");
@@ -92,8 +46,8 @@ int run_analyze(AnalyzeFlags f) {
     throw ParameterError(!f.profile_file.empty() ? "profile" : "rdf", std::to_string(f.files.size()) + " trajectories",
                          "one trajectory (one profile or g(r) table per run of analyze)");
   f.options.validate();
-  nlohmann::json parameters = {{"files", f.files}, {"input_format", f.input_format}, {"species", f.species}, {"h5md_group", f.h5md_group},
-                               {"timestep", f.timestep}, {"q", f.q}, {"branch", f.branch},
+  nlohmann::json parameters = {{"files", f.files}, {"input_format", f.input.format}, {"species", f.input.species}, {"h5md_group", f.input.h5md_group},
+                               {"timestep", f.input.timestep}, {"q", f.q}, {"branch", f.branch},
                                {"blocks", f.options.blocks}, {"skip", f.skip}, {"rc", f.options.rc},
                                {"additive", f.additive}};
   if (f.mass_ratio) parameters["mass_ratio"] = *f.mass_ratio;
@@ -101,14 +55,8 @@ int run_analyze(AnalyzeFlags f) {
   parameters["sigma_LS_used"] = m.contact_distance(kSmall, kLarge);
   std::vector<std::pair<std::string, workflows::TrajectoryAnalysis>> analysed;  // (branch, analysis) per file
   for (const auto& file : f.files) {
-    workflows::TrajectoryAnalysis a;
-    try {
-      a = analyze_file(f, file, m);
-    } catch (const InputError& e) {
-      throw InputError(std::string(e.what()).rfind(file, 0) == 0 ? e.what() : file + ": " + e.what());
-    }
-    // auto: a crystal if most large disks sit in S1 order (F_S1 >= 0.5, the melted-S1 threshold).
-    const std::string branch = f.branch != "auto" ? f.branch : a.F_S1.mean >= 0.5 ? "s1" : "fluid";
+    const workflows::TrajectoryAnalysis a = workflows::analyze_trajectory(file, m, f.options, f.input);
+    const std::string branch = f.branch != "auto" ? f.branch : workflows::analysis_branch(a);
     std::cerr << a.BriefReport() << " (" << file << ")\n";
     analysed.emplace_back(branch, a);
   }
@@ -150,10 +98,10 @@ void register_analyze(CLI::App& app, std::function<void(int)> set_exit) {
   sub->add_option("--rc", f->options.rc, "q4, q6 neighbour cutoff (large disks), in sigma_L")->capture_default_str();
   sub->add_option("--branch", f->branch, "auto (s1 if F_S1 >= 0.5) | fluid | s1: the table's branch column")->capture_default_str();
   sub->add_option("--format", f->format, "csv (a table fit temperature reads) | json")->capture_default_str();
-  sub->add_option("--input-format", f->input_format, "auto (.xyz/.extxyz: extended XYZ; .dump/.lammpstrj: LAMMPS; .gsd: GSD; .h5md/.h5: H5MD) | xyz | lammps | gsd | h5md")->capture_default_str();
-  sub->add_option("--h5md-group", f->h5md_group, "H5MD: the group under /particles to read (default: the only one)");
-  sub->add_option("--species", f->species, "LAMMPS atom types, H5MD integer species (default 1=S,2=L) or GSD type names (default S, L) to species, TYPE=S|L pairs")->capture_default_str();
-  sub->add_option("--timestep", f->timestep, "LAMMPS/GSD: time per step, for frames without ITEM: TIME (LAMMPS) or log/time (GSD)")->capture_default_str();
+  sub->add_option("--input-format", f->input.format, "auto (.xyz/.extxyz: extended XYZ; .dump/.lammpstrj: LAMMPS; .gsd: GSD; .h5md/.h5: H5MD) | xyz | lammps | gsd | h5md")->capture_default_str();
+  sub->add_option("--h5md-group", f->input.h5md_group, "H5MD: the group under /particles to read (default: the only one)");
+  sub->add_option("--species", f->input.species, "LAMMPS atom types, H5MD integer species (default 1=S,2=L) or GSD type names (default S, L) to species, TYPE=S|L pairs")->capture_default_str();
+  sub->add_option("--timestep", f->input.timestep, "LAMMPS/GSD: time per step, for frames without ITEM: TIME (LAMMPS) or log/time (GSD)")->capture_default_str();
   sub->add_option("--profile", f->profile_file, "write phi(x), x_S(x), q4(x), T_S(x), T_L(x) averaged over the frames here (CSV; one trajectory)");
   sub->add_option("--profile-bin", f->profile_bin, "profile bin width along x, in sigma_L (the actual width divides Lx)")->capture_default_str();
   sub->add_option("--rdf", f->rdf_file, "write the partial g_ij(r) with block errors here (CSV; one trajectory)");

@@ -11,7 +11,8 @@ Theory:   Mixture, Restitution, Driving, ContactValues, EnergyBalance, steady_st
           integrate_temperatures, homogeneous_cooling_state, haff_temperature.
 Sampler:  ModelParameters, Configuration, Simulation, Sampler, SampleOptions, make_fluid,
           make_s1_crystal, make_slab, make_hex_patches, read_xyz, write_xyz,
-          run_in_directory / resume_directory (`granmix sample --out / --resume` directories).
+          run_in_directory / resume_directory (`granmix sample --out / --resume` directories),
+          read_trajectory / analyze_trajectory (any file `granmix analyze` reads: XYZ, LAMMPS, GSD, H5MD).
 Fitting:  fit_chi_branch, ChiBranchModel, temperature_curve, coexistence_temperatures,
           fit_temperatures, fit_tanh_profile.
 Workflows: run_scan (-> ScanPointResult, chi_table), ScanTable, compare_table_temperatures,

@@ -393,6 +393,34 @@ void bind_workflows(py::module_& m) {
       py::arg("profile_bin") = 0.0, py::arg("rdf_max") = 0.0, py::arg("rdf_bin") = 0.02,
       "`granmix analyze`: the sampler's snapshot observables over frames, block-averaged with errors.");
 
+  m.def(
+      "read_trajectory",
+      [](const std::string& path, const std::string& format, const std::string& species, double timestep,
+         const std::string& h5md_group) {
+        return read_trajectory(path, {format, species, timestep, h5md_group});
+      },
+      py::arg("path"), py::arg("format") = "auto", py::arg("species") = "1=S,2=L", py::arg("timestep") = 1.0,
+      py::arg("h5md_group") = "",
+      "Every frame of a trajectory as Configurations, whatever its format (docs/sampler.md §9): extended XYZ, "
+      "LAMMPS text dump, GSD, H5MD; format 'auto' goes by the extension, as `granmix analyze --input-format`.");
+  m.def(
+      "analyze_trajectory",
+      [](const std::string& path, const sim::ModelParameters& model, int blocks, std::size_t skip, double rc,
+         double profile_bin, double rdf_max, double rdf_bin, const std::string& format, const std::string& species,
+         double timestep, const std::string& h5md_group) {
+        AnalyzeOptions o;
+        o.blocks = blocks, o.skip = skip, o.rc = rc, o.profile_bin = profile_bin, o.rdf_max = rdf_max, o.rdf_bin = rdf_bin;
+        o.validate();
+        py::gil_scoped_release release;
+        return analyze_trajectory(path, model, o, {format, species, timestep, h5md_group});
+      },
+      py::arg("path"), py::arg("model"), py::arg("blocks") = 10, py::arg("skip") = 0, py::arg("rc") = 1.25,
+      py::arg("profile_bin") = 0.0, py::arg("rdf_max") = 0.0, py::arg("rdf_bin") = 0.02, py::arg("format") = "auto",
+      py::arg("species") = "1=S,2=L", py::arg("timestep") = 1.0, py::arg("h5md_group") = "",
+      "`granmix analyze FILE` for one file of any format (GSD streamed frame by frame): a TrajectoryAnalysis.");
+  m.def("analysis_branch", &analysis_branch, py::arg("analysis"),
+        "'s1' when most large disks sit in S1 order (F_S1 >= 0.5), else 'fluid': `granmix analyze --branch auto`");
+
   // ---- coexistence ----
   py::class_<CoexistenceOptions>(m, "CoexistenceOptions", "Direct coexistence (docs/coexistence.md).")
       .def(py::init([](double phi, std::size_t N, double aspect, int replicas, double crystal_phi, double q4_solid,

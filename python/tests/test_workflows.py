@@ -270,3 +270,49 @@ def test_one_coexistence_replica_reports_no_error_rather_than_zero():
         assert "error" not in j[k] and "no error estimate" in j[k]["error_note"], k
     assert s.phi_liq is None or s.phi_liq[1] is None
     assert "one replica: no error" in repr(s) or "+-" not in repr(s)
+
+
+def test_analyze_trajectory_reads_every_format_the_cli_reads(tmp_path):
+    # One reader by format (workflows::read_trajectory / analyze_trajectory) behind `granmix analyze` and
+    # Python: a LAMMPS dump (atoms shuffled) and an H5MD file written from granmix's XYZ frames give the
+    # XYZ's numbers, and each file's analysis is the CLI's record for it.
+    h5py = pytest.importorskip("h5py")
+    import numpy as np
+    traj = tmp_path / "t.xyz"
+    subprocess.run([CLI, "sample", "--N", "200", "--phi", "0.5", "--alpha", "0.9", "--Tb", "2", "--equilibrate", "0.5",
+                    "--time", "2", "--sample-interval", "0.1", "--blocks", "4", "--seed", "4", "--trajectory", str(traj)],
+                   check=True, capture_output=True)
+    frames = g.read_trajectory(str(traj))
+    rng = np.random.default_rng(1)
+    with open(tmp_path / "t.dump", "w") as f:
+        for k, c in enumerate(frames):
+            order = rng.permutation(len(c.x))
+            f.write(f"ITEM: TIMESTEP\n{k}\nITEM: TIME\n{c.time!r}\nITEM: NUMBER OF ATOMS\n{len(order)}\n")
+            f.write(f"ITEM: BOX BOUNDS pp pp pp\n0 {c.Lx!r}\n0 {c.Ly!r}\n-0.5 0.5\nITEM: ATOMS id type x y vx vy\n")
+            for i in order:
+                f.write(f"{i + 1} {c.species[i] + 1} {c.x[i]!r} {c.y[i]!r} {c.vx[i]!r} {c.vy[i]!r}\n")
+    with h5py.File(tmp_path / "t.h5md", "w") as f:
+        f.create_group("h5md").attrs["version"] = np.array([1, 1], dtype=np.int32)
+        p = f.create_group("particles/all")
+        b = p.create_group("box")
+        b.attrs["dimension"] = np.int32(2)
+        b.attrs["boundary"] = np.array([b"periodic", b"periodic"])
+        b.create_dataset("edges", data=np.array([frames[0].Lx, frames[0].Ly]))
+        for name, data in (("position", [np.column_stack([c.x, c.y]) for c in frames]),
+                           ("velocity", [np.column_stack([c.vx, c.vy]) for c in frames])):
+            grp = p.create_group(name)
+            grp.create_dataset("value", data=np.array(data))
+            grp.create_dataset("step", data=np.arange(len(frames)))
+            grp.create_dataset("time", data=np.array([c.time for c in frames]))
+        p.create_dataset("species", data=np.array(frames[0].species, dtype=np.int32) + 1)
+    m = g.ModelParameters()
+    ref = g.analyze_trajectory(str(traj), m, blocks=4)
+    assert ref.frames == 20 and g.analysis_branch(ref) == "fluid"
+    for name in ("t.dump", "t.h5md"):
+        a = g.analyze_trajectory(str(tmp_path / name), m, blocks=4)
+        assert abs(a.T_S[0] - ref.T_S[0]) <= 1e-12 * ref.T_S[0] and abs(a.chi[1][0] - ref.chi[1][0]) <= 1e-9
+        j = json.loads(subprocess.run([CLI, "analyze", str(tmp_path / name), "--blocks", "4", "--format", "json"],
+                                      check=True, capture_output=True, text=True).stdout)["results"][0]
+        assert a.to_dict() == {k: v for k, v in j.items() if k not in ("file", "branch")} and j["branch"] == "fluid"
+    with pytest.raises(g.ParameterError, match="input-format = auto for .*t.txt"):
+        g.read_trajectory(str(tmp_path / "t.txt"))

@@ -6,11 +6,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <sstream>
 
 #include "granmix/core/errors.hpp"
 #include "granmix/sim/observables.hpp"
+#include "granmix/sim/trajectory.hpp"
+#include "granmix/theory/contact_values.hpp"
 
 namespace granmix::workflows {
 
@@ -196,5 +199,50 @@ std::string analysis_table_row(const std::string& branch, const TrajectoryAnalys
   row += fmt::format(",{}\n", a.frames);
   return row;
 }
+
+std::string trajectory_format(const std::string& path, const std::string& requested) {
+  std::string format = requested;
+  if (format == "auto") {
+    const std::string ext = std::filesystem::path(path).extension().string();
+    if (ext == ".xyz" || ext == ".extxyz") format = "xyz";
+    else if (ext == ".dump" || ext == ".lammpstrj" || ext == ".lammps") format = "lammps";
+    else if (ext == ".gsd") format = "gsd";
+    else if (ext == ".h5md" || ext == ".h5") format = "h5md";
+    else throw ParameterError("input-format", "auto for " + path, "{xyz, lammps, gsd, h5md}: name the format of a file with another extension");
+  }
+  if (format != "xyz" && format != "lammps" && format != "gsd" && format != "h5md")
+    throw ParameterError("input-format", format, "{auto, xyz, lammps, gsd, h5md}");
+  return format;
+}
+
+std::vector<sim::Configuration> read_trajectory(const std::string& path, const TrajectoryInput& in) {
+  const std::string format = trajectory_format(path, in.format);
+  if (format == "xyz") return sim::read_xyz_frames(path);
+  if (format == "lammps") return sim::read_lammps_dump(path, in.species, in.timestep);
+  if (format == "gsd") return sim::read_gsd_frames(path, in.species, in.timestep);
+  return sim::read_h5md_frames(path, in.species, in.h5md_group);
+}
+
+TrajectoryAnalysis analyze_trajectory(const std::string& path, const sim::ModelParameters& model,
+                                      const AnalyzeOptions& options, const TrajectoryInput& in) {
+  try {
+    if (trajectory_format(path, in.format) == "gsd") {
+      sim::GsdReader reader(path, in.species, in.timestep);
+      sim::Configuration buffer;
+      return analyze_frames(
+          static_cast<std::size_t>(reader.frames()),
+          [&](std::size_t k) -> const sim::Configuration& {
+            reader.read(k, buffer);
+            return buffer;
+          },
+          model, options);
+    }
+    return analyze_frames(read_trajectory(path, in), model, options);
+  } catch (const InputError& e) {
+    throw InputError(std::string(e.what()).rfind(path, 0) == 0 ? e.what() : path + ": " + e.what());
+  }
+}
+
+std::string analysis_branch(const TrajectoryAnalysis& a) { return a.F_S1.mean >= theory::kMeltedFS1 ? "s1" : "fluid"; }
 
 }  // namespace granmix::workflows

@@ -73,4 +73,25 @@ bool has_collision_route(const TrajectoryAnalysis& a);
 std::string profile_table(const TrajectoryAnalysis& a);
 std::string rdf_table(const TrajectoryAnalysis& a);
 
+// How to read a trajectory file (`granmix analyze --input-format --species --timestep --h5md-group`).
+struct TrajectoryInput {
+  std::string format = "auto";       // auto (by extension) | xyz | lammps | gsd | h5md
+  std::string species = "1=S,2=L";   // LAMMPS atom types / GSD, H5MD type ids -> species
+  double timestep = 1.0;             // LAMMPS, GSD: the time of one step (frames without a time)
+  std::string h5md_group;            // H5MD: the particles group ("" = the only one)
+};
+// The format of `path`: `format` unless "auto", else by extension (.xyz/.extxyz: extended XYZ;
+// .dump/.lammpstrj/.lammps: LAMMPS text dump; .gsd: GSD; .h5md/.h5: H5MD). ParameterError
+// ("input-format", ...) for another extension or format.
+std::string trajectory_format(const std::string& path, const std::string& format = "auto");
+// Every frame of the file, whatever its format.
+std::vector<sim::Configuration> read_trajectory(const std::string& path, const TrajectoryInput& input = {});
+// analyze_frames over the file's frames (GSD streamed, one frame in memory; the others read
+// whole). InputError messages start with the file's name.
+TrajectoryAnalysis analyze_trajectory(const std::string& path, const sim::ModelParameters& model,
+                                      const AnalyzeOptions& options, const TrajectoryInput& input = {});
+// The branch of an analysed state: "s1" when most large disks sit in S1 order (F_S1 >= 0.5, the
+// melted-S1 threshold theory::kMeltedFS1), else "fluid".
+std::string analysis_branch(const TrajectoryAnalysis& analysis);
+
 }  // namespace granmix::workflows
