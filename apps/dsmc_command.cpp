@@ -82,7 +82,9 @@ int run_dsmc(const DsmcFlags& f) {
     engine.emplace(o);
     if (!f.out.empty()) {
       out_dir = f.out;
-      fs::create_directories(out_dir);
+      std::error_code ec;
+      fs::create_directories(out_dir, ec);
+      if (ec) throw FileError(f.out + ": cannot create the run directory (" + ec.message() + ")");
       lock.emplace((out_dir / "lock").string(), "the run directory " + out_dir.string());
     }
   }

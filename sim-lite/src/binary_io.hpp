@@ -52,7 +52,7 @@ class BinaryReader {
   template <class T>
   std::vector<T> get_vector() {
     const auto n = get<std::uint64_t>();
-    if (n > (data_.size() - pos_) / sizeof(T)) throw SimulationError("checkpoint: truncated vector");
+    if (n > (data_.size() - pos_) / sizeof(T)) throw InputError("checkpoint: truncated vector");
     std::vector<T> v(n);
     if (n) std::memcpy(v.data(), data_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
@@ -69,7 +69,7 @@ class BinaryReader {
 
  private:
   void need(std::size_t n) const {
-    if (pos_ + n > data_.size()) throw SimulationError("checkpoint: truncated data");
+    if (pos_ + n > data_.size()) throw InputError("checkpoint: truncated data");
   }
   std::string_view data_;
   std::size_t pos_ = 0;
@@ -80,11 +80,11 @@ using granmix::write_file_atomically;  // core/files.hpp: the one atomic writer
 // The body of a checkpoint `data` (read from `path`) whose last 8 bytes are the FNV-1a checksum of
 // the rest: the one check every checkpoint reader (sampler, DSMC) makes before parsing.
 inline std::string_view checked_checkpoint_body(const std::string& data, const std::string& path) {
-  if (data.size() < 8) throw SimulationError(path + ": checkpoint too short");
+  if (data.size() < 8) throw InputError(path + ": checkpoint too short");
   const std::string_view body(data.data(), data.size() - 8);
   std::uint64_t stored;
   std::memcpy(&stored, data.data() + body.size(), 8);
-  if (stored != fnv1a(body)) throw SimulationError(path + ": checkpoint checksum mismatch (corrupted)");
+  if (stored != fnv1a(body)) throw InputError(path + ": checkpoint checksum mismatch (corrupted)");
   return body;
 }
 

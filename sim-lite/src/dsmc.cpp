@@ -425,7 +425,7 @@ Dsmc Dsmc::resume(const std::string& path) {
   const std::string data = granmix::read_file(path, "dsmc checkpoint");
   const std::string_view body = detail::checked_checkpoint_body(data, path);
   detail::BinaryReader r(body);
-  if (r.get_string() != kCheckpointMagic) throw SimulationError(path + ": not a granmix dsmc checkpoint");
+  if (r.get_string() != kCheckpointMagic) throw InputError(path + ": not a granmix dsmc checkpoint");
   auto st = std::make_unique<State>();
   DsmcOptions& o = st->options;
   o.mixture.size_ratio = r.get<double>(), o.mixture.small_fraction = r.get<double>();
@@ -433,12 +433,12 @@ Dsmc Dsmc::resume(const std::string& path) {
   const double mass_ratio = r.get<double>();
   if (has_mass) o.mixture.mass_ratio = mass_ratio;
   const auto rule = r.get<std::int32_t>();
-  if (rule < 0 || rule > 2) throw SimulationError(path + ": checkpoint: bad contact rule");
+  if (rule < 0 || rule > 2) throw InputError(path + ": checkpoint: bad contact rule");
   o.mixture.contact_rule = static_cast<ContactRule>(rule);
   o.mixture.explicit_sigma_LS = r.get<double>();
   o.restitution.SS = r.get<double>(), o.restitution.LS = r.get<double>(), o.restitution.LL = r.get<double>();
   const auto driving = r.get<std::int32_t>();
-  if (driving < 0 || driving > 2) throw SimulationError(path + ": checkpoint: bad driving");
+  if (driving < 0 || driving > 2) throw InputError(path + ": checkpoint: bad driving");
   o.driving = static_cast<DsmcDriving>(driving);
   o.gamma = r.get<double>(), o.bath_temperature = r.get<double>(), o.area_fraction = r.get<double>();
   o.chi = r.get<std::array<double, 3>>();
@@ -449,7 +449,7 @@ Dsmc Dsmc::resume(const std::string& path) {
   try {
     o.validate();
   } catch (const ParameterError& e) {
-    throw SimulationError(path + ": checkpoint holds invalid options: " + e.what());
+    throw InputError(path + ": checkpoint holds invalid options: " + e.what());
   }
   st->setup();
   st->step = r.get<std::uint64_t>(), st->carry = r.get<double>();
@@ -460,10 +460,10 @@ Dsmc Dsmc::resume(const std::string& path) {
     st->vx[s] = r.get_vector<double>();
     st->vy[s] = r.get_vector<double>();
     if (st->vx[s].size() != st->N[s] || st->vy[s].size() != st->N[s])
-      throw SimulationError(path + ": checkpoint: velocity arrays do not match N");
+      throw InputError(path + ": checkpoint: velocity arrays do not match N");
     for (std::uint64_t k = 0; k < st->N[s]; ++k)
       if (!std::isfinite(st->vx[s][k]) || !std::isfinite(st->vy[s][k]))
-        throw SimulationError(path + ": checkpoint: non-finite velocity");
+        throw InputError(path + ": checkpoint: non-finite velocity");
   }
   if (r.position() != body.size()) throw SimulationError(path + ": checkpoint: trailing data");
   if (st->step > st->equilibrate_steps + st->production_steps || !(st->carry >= 0.0 && st->carry < 1.0) ||

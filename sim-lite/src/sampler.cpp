@@ -410,7 +410,7 @@ Sampler Sampler::resume(const std::string& path) {
   std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::string_view body = detail::checked_checkpoint_body(data, path);
   detail::BinaryReader r(body);
-  if (r.get_string() != kCheckpointMagic) throw SimulationError(path + ": not a granmix sampler checkpoint");
+  if (r.get_string() != kCheckpointMagic) throw InputError(path + ": not a granmix sampler checkpoint");
   SampleOptions o;
   o.equilibrate = r.get<double>(), o.time = r.get<double>(), o.sample_interval = r.get<double>();
   o.blocks = r.get<int>(), o.checkpoint_every = r.get<double>();
@@ -444,7 +444,7 @@ Sampler Sampler::resume(const std::string& path) {
   // Checked like the state (a valid checksum is not valid contents): options, counters and
   // every restored array's size, before anything indexes with them.
   auto bad = [&path](const std::string& why) {
-    throw SimulationError(path + ": checkpoint " + why + " (not a checkpoint this sampler wrote)");
+    throw InputError(path + ": checkpoint " + why + " (not a checkpoint this sampler wrote)");
   };
   {
     SampleOptions check = o;

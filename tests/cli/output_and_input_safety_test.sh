@@ -63,6 +63,18 @@ c=(sample --N 300 --phi 0.5 --time 1 --equilibrate 0.2 --blocks 2 --checkpoint-e
 cp "$tmp/rb/checkpoint.bin" "$tmp/ra/checkpoint.bin"
 expect_error "the checkpoint is not the run of $tmp/ra/run.json (seed = 2 in the checkpoint, 1 in run.json)" sample --resume "$tmp/ra"
 expect_error "--time = given with --resume" sample --resume "$tmp/rb" --time 40
+# The exit codes README.md promises: a corrupted checkpoint is a bad input (2), not a failed run (3);
+# an output directory that cannot be made is an output not written (4), not "other" (1).
+printf 'garbage' | dd of="$tmp/rb/checkpoint.bin" bs=1 seek=100 conv=notrunc 2>/dev/null
+"$granmix" sample --resume "$tmp/rb" > /dev/null 2> "$tmp/err"; rc=$?
+{ [ "$rc" -eq 2 ] && grep -q "checkpoint checksum mismatch (corrupted)" "$tmp/err"; } ||
+  { echo "FAIL: a corrupted checkpoint exited $rc: $(cat "$tmp/err")"; failures=$((failures+1)); }
+for sub in "sample --N 100 --time 0.5 --equilibrate 0.1" "dsmc --N 500 --time 1 --equilibrate 0.5"; do
+  # shellcheck disable=SC2086
+  "$granmix" $sub --out /dev/null/x > /dev/null 2> "$tmp/err"; rc=$?
+  { [ "$rc" -eq 4 ] && grep -q "/dev/null/x: cannot create the run directory (Not a directory)" "$tmp/err"; } ||
+    { echo "FAIL: $sub --out /dev/null/x exited $rc: $(cat "$tmp/err")"; failures=$((failures+1)); }
+done
 expect_error "--Tb = given is outside the allowed range (none: hcs is free cooling without a bath" hcs --phi 0.2 --Tb 30
 expect_error "--gamma = given" hcs --phi 0.2 --gamma 2
 out=$("$granmix" sample --N 300 --phi 0.5 --time 0.5 --equilibrate 0.1 --blocks 2 --validate)

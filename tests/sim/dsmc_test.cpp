@@ -102,7 +102,7 @@ TEST_CASE("DSMC: the same seed gives the same run, and a resumed run is bit-iden
     std::fputc(0x55, f);
     std::fclose(f);
   }
-  CHECK_THROWS_AS(Dsmc::resume(path), NoSolution);
+  CHECK_THROWS_AS(Dsmc::resume(path), granmix::InputError);  // a bad file (exit 2), not a failed run
   std::filesystem::remove(path);
   o.seed = 2;
   CHECK(Dsmc(o).run().T_S.mean != a.T_S.mean);

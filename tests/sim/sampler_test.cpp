@@ -467,6 +467,8 @@ TEST_CASE("checkpoints with a valid checksum over mutated contents are refused, 
       ++refused;
     } catch (const granmix::ParameterError&) {
       ++refused;
+    } catch (const granmix::InputError&) {  // a bad file: exit 2, as any bad input
+      ++refused;
     }
   }
   std::remove(o.checkpoint_path.c_str());

@@ -44,7 +44,9 @@ RunDirectory RunDirectory::create(const std::string& dir, const nlohmann::json& 
   RunDirectory d;
   d.dir_ = dir;
   d.record_ = record;
-  fs::create_directories(dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw FileError(dir + ": cannot create the run directory (" + ec.message() + ")");
   d.lock_ = std::make_unique<FileLock>((fs::path(dir) / "lock").string(), "the run directory " + dir);
   // A fresh run must never leave an older run's checkpoint (or results) for a later resume.
   fs::remove(d.checkpoint_path());

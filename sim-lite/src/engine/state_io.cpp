@@ -64,13 +64,13 @@ std::string Simulation::state() const {
 }
 
 Simulation Simulation::from_state(std::string_view state) {
-  if (state.size() < sizeof(std::uint64_t)) throw SimulationError("state: too short");
+  if (state.size() < sizeof(std::uint64_t)) throw InputError("state: too short");
   const std::string_view body = state.substr(0, state.size() - sizeof(std::uint64_t));
   std::uint64_t stored;
   std::memcpy(&stored, state.data() + body.size(), sizeof stored);
-  if (stored != detail::fnv1a(body)) throw SimulationError("state: checksum mismatch (corrupted or truncated checkpoint)");
+  if (stored != detail::fnv1a(body)) throw InputError("state: checksum mismatch (corrupted or truncated checkpoint)");
   detail::BinaryReader r(body);
-  if (r.get_string() != kStateMagic) throw SimulationError("state: not a granmix simulation state (or another version)");
+  if (r.get_string() != kStateMagic) throw InputError("state: not a granmix simulation state (or another version)");
   auto e = std::make_unique<Engine>();
   e->model.size_ratio = r.get<double>();
   if (r.get<std::uint8_t>()) e->model.mass_ratio = r.get<double>(); else r.get<double>();
@@ -94,11 +94,11 @@ Simulation Simulation::from_state(std::string_view state) {
   e->rate_limit = r.get<double>();
   e->events_since_renumber = r.get<std::uint64_t>();
   const auto n = r.get<std::uint64_t>();
-  if (n > body.size()) throw SimulationError("state: implausible particle count");
+  if (n > body.size()) throw InputError("state: implausible particle count");
   // A checksum detects corruption, not a state that was valid when written by another build
   // or crafted: every restored number is checked before the engine trusts it.
   auto bad = [](const std::string& field, const std::string& why) {
-    throw SimulationError("state: " + field + " " + why + " (not a state this engine wrote)");
+    throw InputError("state: " + field + " " + why + " (not a state this engine wrote)");
   };
   if (n < 2 || n >= static_cast<std::uint64_t>(engine::kMaxParticles)) bad("N = " + std::to_string(n), "outside [2, 2^28)");
   if (!(std::isfinite(e->Lx) && std::isfinite(e->Ly) && e->Lx > 0 && e->Ly > 0))
@@ -137,7 +137,7 @@ Simulation Simulation::from_state(std::string_view state) {
     if (!(p.x >= 0 && p.x < e->Lx && p.y >= 0 && p.y < e->Ly)) bad(who, "is outside the box");
     if (c.id >= n) bad(who, "has id " + std::to_string(c.id) + " >= N");
   }
-  if (r.position() != body.size()) throw SimulationError("state: trailing data");
+  if (r.position() != body.size()) throw InputError("state: trailing data");
   {
     std::vector<bool> seen(n, false);
     for (const Cold& c : e->C) {
@@ -148,7 +148,11 @@ Simulation Simulation::from_state(std::string_view state) {
   e->set_cells();
   e->rebuild();
   Simulation restored(std::move(e));
-  restored.check_no_overlaps();  // throws SimulationError naming the pair
+  try {
+    restored.check_no_overlaps();
+  } catch (const SimulationError& e) {  // overlapping disks in the file: a bad input, not a failed run
+    throw InputError(std::string("state: ") + e.what());
+  }
   return restored;
 }
 
