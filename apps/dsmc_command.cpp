@@ -11,6 +11,7 @@
 #include "granmix/core/errors.hpp"
 #include "granmix/core/version.hpp"
 #include "granmix/sim/dsmc.hpp"
+#include "granmix/workflows/diagnostics.hpp"
 #include "granmix/theory/contact_values.hpp"
 
 namespace granmix::cli {
@@ -98,6 +99,8 @@ int run_dsmc(const DsmcFlags& f) {
   parameters["chi_source"] = chi_description;
   nlohmann::json j = workflows::dsmc_summary(r);
   j["provenance"] = provenance("dsmc", parameters);
+  for (const char* key : workflows::kDiagnosticKeys)
+    if (j.contains(key)) std::cerr << "granmix dsmc: warning: " << j[key].get<std::string>() << '\n';
   if (!out_dir.empty()) write_output((out_dir / "summary.json").string(), checked_dump(j, 2) + "\n");
   if (f.format == "json") {
     write_output("", checked_dump(j, 2) + "\n");

@@ -154,7 +154,9 @@ class DsmcResult(_Record):
 
     Estimates (mean, error): T_S, T_L, T (energy), T_ratio, a2_S, a2_L. Per ordered pair (dicts
     SS, SL, LS, LL of mean, error): collision_frequency, energy_loss_per_collision. Plain values:
-    N_S, N_L, time_step, steps, collisions, collisions_per_second. A read-only dict as well.
+    N_S, N_L, time_step, steps, collisions, collisions_per_second, block_time, ``timeseries`` (per
+    temperature: correlation_time, effective_samples) and ``warnings`` (summary.json's warning keys ->
+    message: ``error_warning`` when the blocks are too short for honest errors). A read-only dict as well.
     """
 
     __slots__ = ()

@@ -900,7 +900,13 @@ PYBIND11_MODULE(_granmix, m) {
               py::gil_scoped_release release;
               r = engine.run();
             }
-            return summary_dict(workflows::dsmc_summary(r));  // granmix dsmc's summary.json numbers
+            const nlohmann::json j = workflows::dsmc_summary(r);  // granmix dsmc's summary.json numbers
+            py::dict d = summary_dict(j);
+            py::dict warnings;  // the same warnings, gathered as key -> message (as SampleResult.warnings)
+            for (const char* key : workflows::kDiagnosticKeys)
+              if (j.contains(key)) warnings[key] = j[key].get<std::string>();
+            d["warnings"] = warnings;
+            return d;
           },
           "runs to the end; the numbers of `granmix dsmc`'s summary.json (results.py wraps them in a DsmcResult)");
 

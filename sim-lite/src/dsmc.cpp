@@ -11,6 +11,7 @@
 #include "binary_io.hpp"
 #include "granmix/core/errors.hpp"
 #include "granmix/core/files.hpp"
+#include "granmix/core/statistics.hpp"
 #include "random.hpp"
 
 namespace granmix::sim {
@@ -73,7 +74,7 @@ bool DsmcOptions::IsValid(std::string* error) const { return granmix::is_valid(*
 
 namespace {
 
-constexpr const char* kCheckpointMagic = "granmix-dsmc-checkpoint-2";
+constexpr const char* kCheckpointMagic = "granmix-dsmc-checkpoint-3";  // 3: the snapshot series
 constexpr int kPairs = 3;  // unordered types SS, SL, LL
 
 // 64-bit words of one counter (seed, stream, a, b), several Philox blocks in a row.
@@ -133,6 +134,9 @@ struct Dsmc::State {
   double kinetic_target = 0;  // cooling: the total kinetic energy restored every step
   BlockSums current;
   std::vector<BlockSums> done;
+  // Per production snapshot, m_i <v^2>_i / 2 of each species: their correlation times say whether
+  // the blocks are long enough for honest errors (DsmcResult::effective_samples).
+  std::vector<double> series[2];
   std::uint64_t collisions = 0;
   // Output control (not physics).
   std::string checkpoint_path;
@@ -349,6 +353,7 @@ struct Dsmc::State {
       }
       current.v2[s] += s2 / static_cast<double>(N[s]);
       current.v4[s] += s4 / static_cast<double>(N[s]);
+      series[s].push_back(0.5 * mass[s] * s2 / static_cast<double>(N[s]));
     }
   }
 
@@ -398,6 +403,7 @@ struct Dsmc::State {
     w.put(step), w.put(carry), w.put(kinetic_target), w.put(collisions);
     w.put(current);
     w.put_vector(done);
+    w.put_vector(series[0]), w.put_vector(series[1]);
     for (int s = 0; s < 2; ++s) w.put_vector(vx[s]), w.put_vector(vy[s]);
     w.put(detail::fnv1a(w.buffer()));
     return std::move(w.buffer());
@@ -456,6 +462,8 @@ Dsmc Dsmc::resume(const std::string& path) {
   st->kinetic_target = r.get<double>(), st->collisions = r.get<std::uint64_t>();
   st->current = r.get<BlockSums>();
   st->done = r.get_vector<BlockSums>();
+  st->series[0] = r.get_vector<double>();
+  st->series[1] = r.get_vector<double>();
   for (int s = 0; s < 2; ++s) {
     st->vx[s] = r.get_vector<double>();
     st->vy[s] = r.get_vector<double>();
@@ -465,10 +473,10 @@ Dsmc Dsmc::resume(const std::string& path) {
       if (!std::isfinite(st->vx[s][k]) || !std::isfinite(st->vy[s][k]))
         throw InputError(path + ": checkpoint: non-finite velocity");
   }
-  if (r.position() != body.size()) throw SimulationError(path + ": checkpoint: trailing data");
+  if (r.position() != body.size()) throw InputError(path + ": checkpoint: trailing data");
   if (st->step > st->equilibrate_steps + st->production_steps || !(st->carry >= 0.0 && st->carry < 1.0) ||
       st->done.size() > static_cast<std::size_t>(o.blocks))
-    throw SimulationError(path + ": checkpoint: counters out of range");
+    throw InputError(path + ": checkpoint: counters out of range");
   return Dsmc(std::move(st));
 }
 
@@ -525,6 +533,22 @@ DsmcResult Dsmc::run(const DsmcProgress& progress) {
         freq[ordered(i, j)].push_back(per_particle);
         if (c > 0) loss[ordered(i, j)].push_back(b.loss[ordered(i, j)] / ((i == j ? 2.0 : 1.0) * c));
       }
+  }
+  // Correlation times from the snapshot series (Chodera's statistical inefficiency, core/statistics.hpp).
+  out.snapshot_interval = static_cast<double>(s.sample_every) * s.dt / s.time_unit;
+  out.block_time = block_time / s.time_unit;
+  {
+    std::vector<double> mixed;
+    if (s.N[0] > 0 && s.N[1] > 0)
+      for (std::size_t k = 0; k < s.series[0].size() && k < s.series[1].size(); ++k)
+        mixed.push_back(xs * s.series[0][k] + (1.0 - xs) * s.series[1][k]);
+    const std::vector<double>* series[3] = {&s.series[0], &s.series[1], s.N[0] > 0 && s.N[1] > 0 ? &mixed : &s.series[s.N[0] > 0 ? 0 : 1]};
+    for (int k = 0; k < 3; ++k) {
+      if (series[k]->size() < 2) continue;
+      const double g = statistical_inefficiency(*series[k]);
+      out.correlation_time[k] = 0.5 * (g - 1.0) * out.snapshot_interval;
+      out.effective_samples[k] = static_cast<double>(series[k]->size()) / g;
+    }
   }
   out.T_S = mean_and_standard_error(T[0]);
   out.T_L = mean_and_standard_error(T[1]);

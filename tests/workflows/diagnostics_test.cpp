@@ -2,10 +2,14 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <numeric>
 
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/sampler.hpp"
+#include "granmix/sim/dsmc.hpp"
 #include "granmix/workflows/diagnostics.hpp"
+#include "granmix/workflows/records.hpp"
 
 using namespace granmix;
 
@@ -91,4 +95,50 @@ TEST_CASE("errors from too little data are flagged, and a long run's correlation
   // The short run's estimate is the low one the warning allows for (it never says more than it should).
   const auto& Ts = short_run.temperature_series[2];
   CHECK(0.5 * (Ts.statistical_inefficiency - 1.0) * short_run.snapshot_interval < 1.2 * exact_tau);
+}
+
+TEST_CASE("a DSMC run's errors from too little data are flagged, and its correlation time is the exact 1/(2 gamma)",
+          "[workflows][diagnostics][dsmc]") {
+  // The DSMC's T obeys the same law at alpha = 1 (collisions conserve the kinetic energy, the bath
+  // relaxes it at 2 gamma exactly): the correlation time of T is 1/(2 gamma) for any density.
+  auto run = [](double time, int blocks, std::uint64_t seed) {
+    sim::DsmcOptions o;
+    o.mixture.size_ratio = 0.476;
+    o.restitution = Restitution::uniform(1.0);
+    o.gamma = 1.0;
+    o.bath_temperature = 25.0;
+    o.area_fraction = 0.1;
+    o.chi = {1.0, 1.0, 1.0};
+    o.particles = 2000;
+    o.equilibrate = 2.0;
+    o.time = time;
+    o.blocks = blocks;
+    o.seed = seed;
+    return sim::Dsmc(o).run();
+  };
+  const double exact_tau = 0.5;
+  // 4 time units in 10 blocks: blocks of 0.4 < one correlation time. The reason for the warning: over
+  // 20 seeds the spread of T_S is well above its block error (measured: 2.0 at alpha = 0.94).
+  std::vector<double> means, errors;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const auto r = run(4, 10, seed);
+    INFO("seed " << seed);
+    CHECK(has(workflows::dsmc_diagnostics(r), "error_warning"));
+    means.push_back(r.T_S.mean);
+    errors.push_back(r.T_S.error);
+  }
+  const Estimate spread = mean_and_standard_error(means);
+  const double sd = spread.error * std::sqrt(static_cast<double>(means.size()));
+  const double mean_error = std::accumulate(errors.begin(), errors.end(), 0.0) / static_cast<double>(errors.size());
+  CHECK(sd > 1.3 * mean_error);
+  // 200 time units in 10 blocks: blocks of 40 correlation times.
+  const auto long_run = run(200, 10, 3);
+  const auto d = workflows::dsmc_diagnostics(long_run);
+  for (const auto& x : d) INFO(x.key << ": " << x.message);
+  CHECK_FALSE(has(d, "error_warning"));
+  CHECK(long_run.correlation_time[2] == Approx(exact_tau).epsilon(0.3));
+  // summary.json carries the judgement and the numbers behind it.
+  const auto j = workflows::dsmc_summary(run(4, 10, 1));
+  CHECK(j.contains("error_warning"));
+  CHECK(j["timeseries"]["T"]["effective_samples"].get<double>() < workflows::kMinEffectiveSamples);
 }

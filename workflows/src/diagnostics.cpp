@@ -89,4 +89,24 @@ std::vector<RunDiagnostic> run_diagnostics(const sim::SampleResult& r, const sim
   return out;
 }
 
+std::vector<RunDiagnostic> dsmc_diagnostics(const sim::DsmcResult& r) {
+  std::vector<RunDiagnostic> out;
+  const char* names[3] = {"T_S", "T_L", "T"};
+  int worst = -1;
+  for (int k = 0; k < 3; ++k) {
+    if ((k == 0 && r.N_S == 0) || (k == 1 && r.N_L == 0) || r.effective_samples[k] <= 0) continue;
+    const bool few = r.effective_samples[k] < kMinEffectiveSamples;
+    const bool short_blocks = r.block_time < kMinBlockCorrelationTimes * r.correlation_time[k];
+    if ((few || short_blocks) && (worst < 0 || r.effective_samples[k] < r.effective_samples[worst])) worst = k;
+  }
+  if (worst >= 0)
+    out.push_back({"error_warning",
+                   fmt::format("the errors may be too small: {} has {:.3g} independent samples in the production "
+                               "(correlation time {:.3g}, blocks of {:.3g}); honest errors need at least {:g} of "
+                               "them and blocks of at least {:g} correlation times: lengthen --time (or lower --blocks)",
+                               names[worst], r.effective_samples[worst], r.correlation_time[worst], r.block_time,
+                               kMinEffectiveSamples, kMinBlockCorrelationTimes)});
+  return out;
+}
+
 }  // namespace granmix::workflows

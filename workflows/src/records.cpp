@@ -124,7 +124,13 @@ nlohmann::json dsmc_summary(const sim::DsmcResult& r) {
   j["energy_loss_per_collision"] = per_ordered_pair(r.energy_loss_per_collision);
   j.update({{"N_S", r.N_S}, {"N_L", r.N_L}, {"time_step", r.time_step}, {"steps", r.steps},
             {"production_time", r.production_time},
-            {"collisions", r.collisions}, {"collisions_per_second", r.collisions_per_second}});
+            {"collisions", r.collisions}, {"collisions_per_second", r.collisions_per_second},
+            {"block_time", r.block_time}, {"snapshot_interval", r.snapshot_interval}});
+  const char* names[3] = {"T_S", "T_L", "T"};
+  for (int k = 0; k < 3; ++k)
+    if (r.effective_samples[k] > 0)
+      j["timeseries"][names[k]] = {{"correlation_time", r.correlation_time[k]}, {"effective_samples", r.effective_samples[k]}};
+  for (const auto& d : dsmc_diagnostics(r)) j[d.key] = d.message;
   drop_absent_species(j, r.N_S, r.N_L);
   return j;
 }

@@ -62,6 +62,11 @@ struct DsmcResult {
   std::uint64_t steps = 0, collisions = 0;  // steps: equilibration and production
   double production_time = 0.0;  // blocks x steps per block x time_step (in the time unit of --time)
   double collisions_per_second = 0.0;  // of this process's run (not of a resumed part)
+  // The errors' honesty (docs/dsmc.md §4): per T_S, T_L, T the correlation time of its snapshot
+  // series (time units of --time) and the independent samples in the production; 0 for an absent
+  // species. Block errors are honest when blocks span several correlation times.
+  double snapshot_interval = 0.0, block_time = 0.0;
+  std::array<double, 3> correlation_time{}, effective_samples{};
 };
 
 // Progress: fraction of the whole run done.

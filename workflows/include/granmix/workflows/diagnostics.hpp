@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "granmix/sim/dsmc.hpp"
 #include "granmix/sim/model.hpp"
 #include "granmix/sim/sampler.hpp"
 
@@ -31,5 +32,11 @@ bool stationary(const sim::ModelParameters& model);
 // docs/sampler.md §6 (a detected equilibration beyond a tenth of the production's snapshots
 // of an untargeted run, with at least 20 of them; the two above for the errors of T_S, T_L, T).
 std::vector<RunDiagnostic> run_diagnostics(const sim::SampleResult& result, const sim::ModelParameters& model);
+
+// The same judgement of a DSMC run's errors (docs/dsmc.md §4): `error_warning` when T_S, T_L or T
+// has fewer than kMinEffectiveSamples independent samples or blocks shorter than
+// kMinBlockCorrelationTimes correlation times (N = 2000, 4 time units in 10 blocks: the spread of
+// T_S over 20 seeds is 2.0 times its block error).
+std::vector<RunDiagnostic> dsmc_diagnostics(const sim::DsmcResult& result);
 
 }  // namespace granmix::workflows
