@@ -378,13 +378,18 @@ PYBIND11_MODULE(_granmix, m) {
       });
   m.def(
       "predict_coexistence",
-      [](const Mixture& mix, const Restitution& r, const Driving& d, double phi_liq, double phi_sol) {
-        return predict_coexistence(mix, r, d, phi_liq, phi_sol, *make_default_chi(Phase::fluid, mix, r),
-                                   *make_default_chi(Phase::s1, mix, r));
+      [](const Mixture& mix, const Restitution& r, const Driving& d, double phi_liq, double phi_sol,
+         std::shared_ptr<ContactValueModel> fluid_chi, std::shared_ptr<ContactValueModel> s1_chi) {
+        if (!fluid_chi) fluid_chi.reset(make_default_chi(Phase::fluid, mix, r).release());
+        if (!s1_chi) s1_chi.reset(make_default_chi(Phase::s1, mix, r).release());
+        return predict_coexistence(mix, r, d, phi_liq, phi_sol, *fluid_chi, *s1_chi);
       },
       py::arg("mixture"), py::arg("restitution"), py::arg("driving"), py::arg("phi_liq"), py::arg("phi_sol"),
-      "theory-only T_S, T_L, T of the fluid at phi_liq and the S1 crystal at phi_sol with the default chi "
-      "models (docs/coexistence.md §4); .difference = T_crystal - T_liquid");
+      py::arg("fluid_chi") = nullptr, py::arg("s1_chi") = nullptr,
+      "theory-only T_S, T_L, T of the fluid at phi_liq and the S1 crystal at phi_sol (docs/coexistence.md §4); "
+      ".difference = T_crystal - T_liquid. chi from the default models, or fluid_chi / s1_chi (e.g. "
+      "read_chi_table(path, 'fluid') and read_chi_table(path, 's1'): `granmix predict --coexistence --chi-table`; "
+      "a table made with another model raises InputError)");
   py::class_<PredictedPoint>(m, "PredictedPoint", "one area fraction of a Prediction")
       .def_readonly("phi", &PredictedPoint::phi)
       .def_readonly("chi", &PredictedPoint::chi, "chi_ij used (collision route, dimensionless)")

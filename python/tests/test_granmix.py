@@ -708,3 +708,17 @@ def test_read_chi_table_picks_the_branch_spanning_phi():
         g.read_chi_table(two, phi=0.8)
     with pytest.raises(g.InputError, match="several branches"):
         g.read_chi_table(two)
+
+
+def test_predict_coexistence_with_a_chi_table_is_the_cli():
+    # `granmix predict --coexistence --chi-table T` reads T's fluid rows at phi_liq and its s1 rows at
+    # phi_sol; Python passes those two models and gets the same numbers.
+    two = os.path.join(os.path.dirname(__file__), "..", "..", "tests", "data", "chi_table_two_branches.csv")
+    mix, r, d = g.Mixture(), g.Restitution(0.9), g.Driving(gamma=1.0, Tb=25.0)
+    c = g.predict_coexistence(mix, r, d, 0.6, 0.88, fluid_chi=g.read_chi_table(two, "fluid"),
+                              s1_chi=g.read_chi_table(two, "s1"))
+    j = cli("predict", "--coexistence", "0.6,0.88", "--chi-table", two, "--alpha", "0.9")
+    assert c.crystal.chi.LS == j["crystal"]["chi_LS"] == 5.5 and c.liquid.T == j["liquid"]["T"]
+    assert c.difference == j["difference"] and c.hotter == j["hotter"]
+    default = g.predict_coexistence(mix, r, d, 0.6, 0.88)
+    assert default.crystal.chi.LS != c.crystal.chi.LS  # the table, not the default model, was used
