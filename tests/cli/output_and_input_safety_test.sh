@@ -61,6 +61,7 @@ c=(sample --N 300 --phi 0.5 --time 1 --equilibrate 0.2 --blocks 2 --checkpoint-e
 "$granmix" "${c[@]}" --seed 1 --out "$tmp/ra" > /dev/null || failures=$((failures+1))
 "$granmix" "${c[@]}" --seed 2 --out "$tmp/rb" > /dev/null || failures=$((failures+1))
 cp "$tmp/rb/checkpoint.bin" "$tmp/ra/checkpoint.bin"
+rm "$tmp/ra/summary.json" "$tmp/rb/summary.json"  # as if killed after the last checkpoint: resumable
 expect_error "the checkpoint is not the run of $tmp/ra/run.json (seed = 2 in the checkpoint, 1 in run.json)" sample --resume "$tmp/ra"
 expect_error "--time = given with --resume" sample --resume "$tmp/rb" --time 40
 # The exit codes README.md promises: a corrupted checkpoint is a bad input (2), not a failed run (3);

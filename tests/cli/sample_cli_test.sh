@@ -69,8 +69,12 @@ pred=$("$granmix" predict --chi-table "$tmp/run/chi_table.csv" --branch fluid --
 # Checkpoint + resume: a run restarted from its last checkpoint ends with the same summary.
 common=(sample --N 300 --phi 0.5 --time 2 --equilibrate 0.5 --seed 9 --blocks 4 --checkpoint-every 0.5)
 "$granmix" "${common[@]}" --out "$tmp/full" > "$tmp/full.json" || failures=$((failures+1))
-# The last checkpoint of that run is at t = 2.0 (the run ends at 2.5): resuming it
-# redoes the last 0.5 time units and must land on the same numbers.
+# The last checkpoint of that run is at t = 2.0 (the run ends at 2.5): without its summary.json
+# (as if killed while writing the results) resuming it redoes the last 0.5 time units and must
+# land on the same numbers. With summary.json the run is finished: resume prints it, reruns nothing.
+"$granmix" sample --resume "$tmp/full" 2>&1 >/dev/null | grep -q "has finished; nothing to resume" ||
+  { echo "FAIL: a finished run with its last checkpoint was not reported finished"; failures=$((failures+1)); }
+rm "$tmp/full/summary.json"
 "$granmix" sample --resume "$tmp/full" > "$tmp/resumed.json" || { echo "FAIL: --resume"; failures=$((failures+1)); }
 strip() { grep -v -e collisions_per_second -e production_wall_seconds "$1"; }
 if ! diff <(strip "$tmp/full.json") <(strip "$tmp/resumed.json") >/dev/null; then

@@ -73,7 +73,7 @@ RunDirectory RunDirectory::open(const std::string& dir, const std::string& flag)
 
 std::string RunDirectory::checkpoint_path() const { return (fs::path(dir_) / "checkpoint.bin").string(); }
 std::string RunDirectory::summary_path() const { return (fs::path(dir_) / "summary.json").string(); }
-bool RunDirectory::finished() const { return !fs::exists(checkpoint_path()) && fs::exists(summary_path()); }
+bool RunDirectory::finished() const { return fs::exists(summary_path()); }
 
 sim::Sampler RunDirectory::resume(const std::string& flag) const {
   if (!fs::exists(checkpoint_path())) throw ParameterError(flag, dir_, "(a directory holding checkpoint.bin from --out)");

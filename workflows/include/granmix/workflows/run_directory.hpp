@@ -42,7 +42,8 @@ class RunDirectory {
   const nlohmann::json& record() const { return record_; }
   std::string checkpoint_path() const;
   std::string summary_path() const;
-  // summary.json without checkpoint.bin: this run, done (a fresh run removes both first).
+  // summary.json: this run, done (a fresh run removes it first, and it is written last), even
+  // when its last checkpoint.bin is still there.
   bool finished() const;
   // The sampler continued from checkpoint.bin (bit for bit), checked against run.json: InputError
   // naming the first of q, alpha_ij, gamma, Tb, dt, N, seed that differs; ParameterError(flag) when
