@@ -2,6 +2,7 @@
 // docs/fitting.md). NumPy arrays of a Configuration view its memory (no copy).
 #include <pybind11/numpy.h>
 
+#include <algorithm>
 #include <cmath>
 #include <pybind11/pybind11.h>
 
@@ -169,7 +170,15 @@ PYBIND11_MODULE(_granmix, m) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const ParameterError& e) {
-      PyErr_SetString(parameter_error.ptr(), e.what());
+      // The parameter as Python spells it: the CLI's --sample-interval is sample_interval here.
+      std::string message = e.what();
+      const std::string& name = e.parameter();
+      if (message.rfind(name, 0) == 0) {
+        std::string python_name = name;
+        std::replace(python_name.begin(), python_name.end(), '-', '_');
+        message.replace(0, name.size(), python_name);
+      }
+      PyErr_SetString(parameter_error.ptr(), message.c_str());
     } catch (const InputError& e) {
       PyErr_SetString(input_error.ptr(), e.what());
     } catch (const FileError& e) {

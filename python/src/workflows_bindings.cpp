@@ -399,10 +399,10 @@ void bind_workflows(py::module_& m) {
          const std::string& h5md_group) {
         return read_trajectory(path, {format, species, timestep, h5md_group});
       },
-      py::arg("path"), py::arg("format") = "auto", py::arg("species") = "1=S,2=L", py::arg("timestep") = 1.0,
+      py::arg("path"), py::arg("input_format") = "auto", py::arg("species") = "1=S,2=L", py::arg("timestep") = 1.0,
       py::arg("h5md_group") = "",
       "Every frame of a trajectory as Configurations, whatever its format (docs/sampler.md §9): extended XYZ, "
-      "LAMMPS text dump, GSD, H5MD; format 'auto' goes by the extension, as `granmix analyze --input-format`.");
+      "LAMMPS text dump, GSD, H5MD; input_format 'auto' goes by the extension, as `granmix analyze --input-format`.");
   m.def(
       "analyze_trajectory",
       [](const std::string& path, const sim::ModelParameters& model, int blocks, std::size_t skip, double rc,
@@ -415,7 +415,7 @@ void bind_workflows(py::module_& m) {
         return analyze_trajectory(path, model, o, {format, species, timestep, h5md_group});
       },
       py::arg("path"), py::arg("model"), py::arg("blocks") = 10, py::arg("skip") = 0, py::arg("rc") = 1.25,
-      py::arg("profile_bin") = 0.0, py::arg("rdf_max") = 0.0, py::arg("rdf_bin") = 0.02, py::arg("format") = "auto",
+      py::arg("profile_bin") = 0.0, py::arg("rdf_max") = 0.0, py::arg("rdf_bin") = 0.02, py::arg("input_format") = "auto",
       py::arg("species") = "1=S,2=L", py::arg("timestep") = 1.0, py::arg("h5md_group") = "",
       "`granmix analyze FILE` for one file of any format (GSD streamed frame by frame): a TrajectoryAnalysis.");
   m.def("analysis_branch", &analysis_branch, py::arg("analysis"),

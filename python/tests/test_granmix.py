@@ -133,7 +133,7 @@ def test_targeted_sampler_matches_the_cli(tmp_path):
     assert t["production_time"] >= 2.0
     with pytest.raises(g.ParameterError, match="target_error"):
         g.SampleOptions(target_error={"chi_XX": 0.1})
-    with pytest.raises(g.ParameterError, match="max-time"):
+    with pytest.raises(g.ParameterError, match="max_time"):
         g.SampleOptions(time=2.0, target_error=0.01, max_time=1.0)
 
 
@@ -182,7 +182,7 @@ def test_list_shell_is_a_speed_knob_not_physics():
         assert sim.statistics()["list_updates"] > 0
         lengths.append(sim.mean_list_length)
     assert lengths[1] > 2 * lengths[0]
-    with pytest.raises(ValueError, match="list-shell"):
+    with pytest.raises(ValueError, match="list_shell"):
         g.Simulation(m, c, 1).list_shell = -1.0
 
 
@@ -298,7 +298,7 @@ def test_default_chi_models_and_coexistence_match_the_cli():
     assert abs(d1.LL / (4 * (2 - 9 * math.sqrt(3) / (2 * math.pi) + 10 / math.pi**2)) - 1) < 1e-4
     with pytest.raises(g.ParameterError, match="xs = 0.6"):
         s1.evaluate(g.Mixture(q=0.476, xs=0.6), 0.88)
-    with pytest.raises(ValueError, match="chi-model = carnahan"):
+    with pytest.raises(ValueError, match="chi_model = carnahan"):
         g.chi_model("carnahan")
 
 
@@ -493,9 +493,9 @@ def test_sample_options_refuse_what_the_cli_refuses():
     # Python): before, Python accepted a 1e12 production and 1e-9 snapshot intervals (1e21 rows).
     for kw, needle in ((dict(time=1e12), r"time = 1e\+12 .*\(0, 1e9\]"),
                        (dict(equilibrate=2e9), r"equilibrate = 2e\+09 .*\[0, 1e9\]"),
-                       (dict(sample_interval=1e-9), r"sample-interval = 1e-09 .*\[1e-6, 20\]"),
-                       (dict(time=1e9, sample_interval=1.0), r"sample-interval = 1 .*at most 1e8 snapshots"),
-                       (dict(rc=float("inf")), r"rc = inf"), (dict(profile_bin=float("inf")), r"profile-bin = inf")):
+                       (dict(sample_interval=1e-9), r"sample_interval = 1e-09 .*\[1e-6, 20\]"),
+                       (dict(time=1e9, sample_interval=1.0), r"sample_interval = 1 .*at most 1e8 snapshots"),
+                       (dict(rc=float("inf")), r"rc = inf"), (dict(profile_bin=float("inf")), r"profile_bin = inf")):
         with pytest.raises(g.ParameterError, match=needle):
             g.SampleOptions(**kw)
     with pytest.raises(g.ParameterError, match=r"dt = 1e-09 .*\[1e-6, inf\)"):
@@ -722,3 +722,12 @@ def test_predict_coexistence_with_a_chi_table_is_the_cli():
     assert c.difference == j["difference"] and c.hotter == j["hotter"]
     default = g.predict_coexistence(mix, r, d, 0.6, 0.88)
     assert default.crystal.chi.LS != c.crystal.chi.LS  # the table, not the default model, was used
+
+
+def test_python_errors_name_the_python_parameter():
+    # One parameter, its own spelling on each side: the CLI says --sample-interval, Python sample_interval.
+    with pytest.raises(g.ParameterError) as e:
+        g.SampleOptions(sample_interval=-1.0)
+    assert str(e.value).startswith("sample_interval = -1 is outside the allowed range")
+    p = subprocess.run([CLI, "sample", "--sample-interval", "-1"], capture_output=True, text=True)
+    assert "--sample-interval = -1 is outside the allowed range" in p.stderr

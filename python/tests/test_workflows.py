@@ -91,7 +91,7 @@ def test_fit_temperature_table_is_the_cli_fit_temperature(tmp_path):
     assert p.stderr.splitlines() == ["granmix fit temperature: " + m for m in f.messages] and caught
     assert any(m.startswith("note: crystal at no fitted s1 branch") for m in f.messages)
     assert [str(w.message) for w in caught] == [m[len("warning: "):] for m in f.messages if m.startswith("warning: ")]
-    with pytest.raises(g.ParameterError, match="curve-points = 1"):
+    with pytest.raises(g.ParameterError, match="curve_points = 1"):
         g.fit_temperature_table(g.ScanTable.read(str(table)), mix, r, d, curve_points=1)
     with pytest.raises(g.ParameterError, match="not together with --coexistence-profile"):
         g.fit_temperature_table(g.ScanTable.read(str(table)), mix, r, d, coexistence=(0.5, 0.86),
@@ -314,5 +314,5 @@ def test_analyze_trajectory_reads_every_format_the_cli_reads(tmp_path):
         j = json.loads(subprocess.run([CLI, "analyze", str(tmp_path / name), "--blocks", "4", "--format", "json"],
                                       check=True, capture_output=True, text=True).stdout)["results"][0]
         assert a.to_dict() == {k: v for k, v in j.items() if k not in ("file", "branch")} and j["branch"] == "fluid"
-    with pytest.raises(g.ParameterError, match="input-format = auto for .*t.txt"):
+    with pytest.raises(g.ParameterError, match="input_format = auto for .*t.txt"):
         g.read_trajectory(str(tmp_path / "t.txt"))
