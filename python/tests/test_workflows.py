@@ -316,3 +316,19 @@ def test_analyze_trajectory_reads_every_format_the_cli_reads(tmp_path):
         assert a.to_dict() == {k: v for k, v in j.items() if k not in ("file", "branch")} and j["branch"] == "fluid"
     with pytest.raises(g.ParameterError, match="input_format = auto for .*t.txt"):
         g.read_trajectory(str(tmp_path / "t.txt"))
+
+
+def test_chi_table_warns_as_granmix_scan_notes():
+    # The notes `granmix scan` prints about its rows (a melted S1 start, a target missed at max_time)
+    # come with Python's chi_table too.
+    model = g.ModelParameters(alpha=0.9, Tb=1.0)
+    melted = g.run_scan(model, [0.5], "s1", g.StartSpec(N=64, temperature=1.0),
+                        g.SampleOptions(equilibrate=1, time=1, sample_interval=0.1, blocks=2), seed=2)
+    assert melted[0].values["F_S1"] < 0.5
+    with pytest.warns(UserWarning, match=r"the S1 crystal melted at phi = 0.5 \(F_S1 < 0.5\)"):
+        g.chi_table(melted)
+    missed = g.run_scan(model, [0.4], "fluid", g.StartSpec(N=64, temperature=1.0),
+                        g.SampleOptions(equilibrate=0.5, time=1, sample_interval=0.1, blocks=4, target_error=1e-6,
+                                        max_time=1.5), seed=2)
+    with pytest.warns(UserWarning, match="1 of 1 points reached max_time before their target errors"):
+        g.chi_table(missed)
