@@ -136,29 +136,18 @@ int run_scan(ScanFlags f) {
 #endif
   nlohmann::json parameters = f.run.to_json();
   parameters.update({{"branch", f.branch}, {"phi", phis}, {"seed_rule", "point k uses seed + k"}});
-  std::size_t ok = 0, bad = 0;
   // The table's model line leaves out the rank count: the table does not depend on it.
-  std::string table = chi_table_preamble(provenance("scan", parameters)) + chi_table_header();
+  std::vector<std::string> rows;
+  for (const auto& r : results)
+    if (r.ok) rows.push_back(r.row);
+  const auto table = workflows::scan_chi_table(provenance("scan", parameters), rows);
   parameters["ranks"] = ranks;
-  std::size_t missed = 0;
-  std::string melted;
-  for (const auto& r : results) {
-    if (r.ok) table += r.row, ++ok, missed += workflows::chi_table_row_missed_target(r.row);
-    else ++bad;
-    if (const auto phi = r.ok ? workflows::chi_table_row_melted_s1(r.row) : std::nullopt)
-      melted += (melted.empty() ? "" : ", ") + format_number(*phi);
-  }
-  write_output(f.out, table);
+  const std::size_t ok = rows.size(), bad = results.size() - ok, missed = table.missed_targets;
+  write_output(f.out, table.text);
   write_output(f.out + ".provenance.json", checked_dump(provenance("scan", parameters), 2) + "\n");
   std::cerr << fmt::format("scan: wrote {} ({} of {} points{})\n", f.out, ok, points.size(),
                            bad ? fmt::format(", {} failed: see above or {}", bad, options.work_dir) : "");
-  if (!melted.empty())
-    std::cerr << "scan: note: the S1 crystal melted at phi = " << melted << " (F_S1 < " << theory::kMeltedFS1
-              << "): those s1 rows are fluid states; predict, fit and the Python table readers leave them out\n";
-  if (missed)
-    std::cerr << fmt::format("scan: warning: {} of {} points reached --max-time before their --target-error "
-                             "(column target_missed = 1; their errors are the achieved ones): raise --max-time\n",
-                             missed, ok);
+  for (const auto& note : table.notes) std::cerr << "scan: " << note << '\n';
   return bad || missed ? kExitNoSolution : kExitOk;
 }
 

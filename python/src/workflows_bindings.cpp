@@ -155,26 +155,14 @@ void bind_workflows(py::module_& m) {
           if (std::find(branches.begin(), branches.end(), r.point.branch) == branches.end()) branches.push_back(r.point.branch);
           (*merged)["parameters"]["phi"].push_back(r.point.phi);
         }
-        std::string text = merged ? chi_table_preamble(*merged) : "";
-        text += chi_table_header();
-        std::size_t ok = 0, missed = 0;
-        std::string melted;
+        std::vector<std::string> rows;
         for (const auto& r : results)
-          if (r.result.ok) {
-            text += r.result.row, ++ok, missed += chi_table_row_missed_target(r.result.row);
-            if (const auto phi = chi_table_row_melted_s1(r.result.row))
-              melted += (melted.empty() ? "" : ", ") + format_number(*phi);
-          }
-        // The notes `granmix scan` prints about the same rows, as Python warnings.
-        std::vector<std::string> notes;
-        if (!melted.empty())
-          notes.push_back("the S1 crystal melted at phi = " + melted + " (F_S1 < 0.5): those s1 rows are fluid states; "
-                          "predict, fit and the table readers leave them out");
-        if (missed)
-          notes.push_back(std::to_string(missed) + " of " + std::to_string(ok) + " points reached max_time before their "
-                          "target errors (column target_missed = 1; their errors are the achieved ones): raise max_time");
-        for (const auto& n : notes)
-          if (PyErr_WarnEx(PyExc_UserWarning, n.c_str(), 1) != 0) throw py::error_already_set();
+          if (r.result.ok) rows.push_back(r.result.row);
+        const auto table = scan_chi_table(merged ? *merged : nlohmann::json(), rows);
+        for (const auto& note : table.notes)  // what `granmix scan` notes about the same rows, as warnings
+          if (PyErr_WarnEx(PyExc_UserWarning, note.substr(note.find(": ") + 2).c_str(), 1) != 0)
+            throw py::error_already_set();
+        const std::string& text = table.text;
         return text;
       },
       py::arg("results"),

@@ -330,5 +330,5 @@ def test_chi_table_warns_as_granmix_scan_notes():
     missed = g.run_scan(model, [0.4], "fluid", g.StartSpec(N=64, temperature=1.0),
                         g.SampleOptions(equilibrate=0.5, time=1, sample_interval=0.1, blocks=4, target_error=1e-6,
                                         max_time=1.5), seed=2)
-    with pytest.warns(UserWarning, match="1 of 1 points reached max_time before their target errors"):
+    with pytest.warns(UserWarning, match=r"1 of 1 points reached the production limit \(--max-time, max_time\) before their target errors"):
         g.chi_table(missed)

@@ -133,4 +133,27 @@ std::optional<double> chi_table_row_melted_s1(const std::string& row) {
   return std::stod(fields[1]);
 }
 
+ScanChiTable scan_chi_table(const nlohmann::json& provenance, const std::vector<std::string>& rows) {
+  ScanChiTable t;
+  t.text = (provenance.is_null() ? std::string() : chi_table_preamble(provenance)) + chi_table_header();
+  for (const auto& row : rows) {
+    t.text += row;
+    ++t.rows;
+    t.missed_targets += chi_table_row_missed_target(row);
+    if (const auto phi = chi_table_row_melted_s1(row)) t.melted_s1.push_back(*phi);
+  }
+  if (!t.melted_s1.empty()) {
+    std::string list;
+    for (double phi : t.melted_s1) list += (list.empty() ? "" : ", ") + format_number(phi);
+    t.notes.push_back("note: the S1 crystal melted at phi = " + list + " (F_S1 < " + format_number(theory::kMeltedFS1) +
+                      "): those s1 rows are fluid states; predict, fit and the table readers leave them out");
+  }
+  if (t.missed_targets)
+    t.notes.push_back(fmt::format("warning: {} of {} points reached the production limit (--max-time, max_time) "
+                                  "before their target errors (column target_missed = 1; their errors are the "
+                                  "achieved ones): raise it",
+                                  t.missed_targets, t.rows));
+  return t;
+}
+
 }  // namespace granmix::workflows

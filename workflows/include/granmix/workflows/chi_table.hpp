@@ -36,4 +36,16 @@ std::optional<nlohmann::json> read_chi_table_provenance(const std::string& path)
 // a use); nullopt for a user's own table. Throws InputError for a model line that lacks one.
 std::optional<theory::ChiTableOrigin> chi_table_origin(const std::string& path);
 
+// A scan's chi table (`granmix scan --out`, Python's chi_table): the model line of `provenance`
+// (omitted when it is null), the header and every row given, with what the rows say that the
+// user must hear: S1 starts that melted (F_S1 < theory::kMeltedFS1) and targets missed at the
+// production limit.
+struct ScanChiTable {
+  std::string text;
+  std::size_t rows = 0, missed_targets = 0;
+  std::vector<double> melted_s1;   // phi of the melted S1 rows
+  std::vector<std::string> notes;  // "note: ..." / "warning: ..." lines for the above
+};
+ScanChiTable scan_chi_table(const nlohmann::json& provenance, const std::vector<std::string>& rows);
+
 }  // namespace granmix::workflows
