@@ -150,6 +150,20 @@ py::dict sample_result_dict(const nlohmann::json& j, const sim::SampleResult& r)
   return d;
 }
 
+// Runs `sampler` to its end (the GIL released) and writes its results into `dir`, as `granmix
+// sample --out` does; the directory's notes become Python warnings.
+py::dict run_in(const workflows::RunDirectory& dir, sim::Sampler& sampler) {
+  sim::SampleResult r;
+  {
+    py::gil_scoped_release release;
+    r = sampler.run();
+  }
+  const nlohmann::json j = workflows::run_summary(r, sampler.simulation().model(), dir.record());
+  for (const auto& note : dir.write_results(r, sampler.simulation(), j))
+    if (PyErr_WarnEx(PyExc_UserWarning, note.c_str(), 1) != 0) throw py::error_already_set();
+  return sample_result_dict(j, r);
+}
+
 void bind_workflows(py::module_& m);  // workflows_bindings.cpp
 
 PYBIND11_MODULE(_granmix, m) {
@@ -830,15 +844,7 @@ PYBIND11_MODULE(_granmix, m) {
         auto dir = workflows::RunDirectory::create(out, record);
         if (checkpoint_every > 0) options.checkpoint_path = dir.checkpoint_path();
         sim::Sampler sampler(sim::Simulation(model, initial, seed), options);
-        sim::SampleResult r;
-        {
-          py::gil_scoped_release release;
-          r = sampler.run();
-        }
-        const nlohmann::json j = workflows::run_summary(r, sampler.simulation().model(), record);
-        for (const auto& note : dir.write_results(r, sampler.simulation(), j))
-          if (PyErr_WarnEx(PyExc_UserWarning, note.c_str(), 1) != 0) throw py::error_already_set();
-        return sample_result_dict(j, r);
+        return run_in(dir, sampler);
       },
       py::arg("out"), py::arg("model"), py::arg("phi"), py::arg("start"), py::arg("options"), py::arg("seed"),
       py::arg("checkpoint_every"));
@@ -849,15 +855,7 @@ PYBIND11_MODULE(_granmix, m) {
         if (dir.finished())
           return sample_result_dict(nlohmann::json::parse(granmix::read_file(dir.summary_path())), dir.read_series_and_profiles());
         sim::Sampler sampler = dir.resume("path");
-        sim::SampleResult r;
-        {
-          py::gil_scoped_release release;
-          r = sampler.run();
-        }
-        const nlohmann::json j = workflows::run_summary(r, sampler.simulation().model(), dir.record());
-        for (const auto& note : dir.write_results(r, sampler.simulation(), j))
-          if (PyErr_WarnEx(PyExc_UserWarning, note.c_str(), 1) != 0) throw py::error_already_set();
-        return sample_result_dict(j, r);
+        return run_in(dir, sampler);
       },
       py::arg("path"));
 
