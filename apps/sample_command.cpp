@@ -75,7 +75,7 @@ int run_sample(SampleFlags f) {
     if (f.checkpoint_every > 0 && f.out.empty()) throw ParameterError("checkpoint-every", f.checkpoint_every, "(needs --out DIR)");
     sim::SampleOptions o = f.run.sample_options();
     o.checkpoint_every = f.checkpoint_every;
-    if (!f.out.empty()) o.checkpoint_path = (fs::path(f.out) / "checkpoint.bin").string();
+    if (!f.out.empty()) o.checkpoint_path = workflows::RunDirectory::checkpoint_path_in(f.out);
     sim::Configuration initial = workflows::make_start(m, f.run.start(f.init), f.phi, f.run.seed);
     // A start file fixes N and phi: a flag that says otherwise would be silently ignored.
     if (f.init != "fluid" && f.init != "s1" && f.init != "hex-patches" && f.init != "slab") {
@@ -144,7 +144,6 @@ int run_sample(SampleFlags f) {
     validation = {{"overlapping_pairs", 0}, {"pairs_checked", n * (n - 1) / 2}, {"relative_tolerance", 1e-9}};
   }
 
-  // Averages, time-series statistics, warnings (workflows/records.hpp).
   // Averages, time-series statistics, warnings (workflows/records.hpp), provenance.
   nlohmann::json j = workflows::run_summary(r, sampler->simulation().model(), run_record);
   if (f.validate) j["validation"] = validation;

@@ -45,12 +45,17 @@ def test_a_resumed_python_scan_reads_its_work_directory(tmp_path):
     assert not first[0].resumed and again[0].resumed and again[0].row == first[0].row
 
 
-def test_table_temperatures_and_curves_match_fit_temperature(tmp_path):
-    model = g.ModelParameters(alpha=0.9, Tb=1.0)
-    results = g.run_scan(model, [0.2, 0.4, 0.6], "fluid", g.StartSpec(N=100, temperature=1.0),
-                         g.SampleOptions(**TINY), seed=2)
+def small_scan_table(tmp_path):
+    """A three-point fluid scan (alpha 0.9, T_b 1) written as a chi table: the table fits' input."""
+    results = g.run_scan(g.ModelParameters(alpha=0.9, Tb=1.0), [0.2, 0.4, 0.6], "fluid",
+                         g.StartSpec(N=100, temperature=1.0), g.SampleOptions(**TINY), seed=2)
     table = tmp_path / "t.csv"
     table.write_text(g.chi_table(results))
+    return table
+
+
+def test_table_temperatures_and_curves_match_fit_temperature(tmp_path):
+    table = small_scan_table(tmp_path)
     mix, r, d = g.Mixture(), g.Restitution(0.9), g.Driving(gamma=1.0, Tb=1.0)
     t = g.ScanTable.read(str(table))
     points = g.compare_table_temperatures(t, mix, r, d)
@@ -68,11 +73,7 @@ def test_table_temperatures_and_curves_match_fit_temperature(tmp_path):
 def test_fit_temperature_table_is_the_cli_fit_temperature(tmp_path):
     # One workflow behind both: the whole JSON of `granmix fit temperature --free alpha --coexistence`
     # (points, fit, curves, the two phases) equals Python's to_dict() key for key, number for number.
-    model = g.ModelParameters(alpha=0.9, Tb=1.0)
-    results = g.run_scan(model, [0.2, 0.4, 0.6], "fluid", g.StartSpec(N=100, temperature=1.0),
-                         g.SampleOptions(**TINY), seed=2)
-    table = tmp_path / "t.csv"
-    table.write_text(g.chi_table(results))
+    table = small_scan_table(tmp_path)
     mix, r, d = g.Mixture(), g.Restitution(0.85), g.Driving(gamma=1.0, Tb=1.0)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

@@ -71,7 +71,7 @@ RunDirectory RunDirectory::open(const std::string& dir, const std::string& flag)
   return d;
 }
 
-std::string RunDirectory::checkpoint_path() const { return (fs::path(dir_) / "checkpoint.bin").string(); }
+std::string RunDirectory::checkpoint_path_in(const std::string& dir) { return (fs::path(dir) / "checkpoint.bin").string(); }
 std::string RunDirectory::summary_path() const { return (fs::path(dir_) / "summary.json").string(); }
 bool RunDirectory::finished() const { return fs::exists(summary_path()); }
 

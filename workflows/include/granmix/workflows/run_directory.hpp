@@ -40,7 +40,8 @@ class RunDirectory {
 
   const std::string& path() const { return dir_; }
   const nlohmann::json& record() const { return record_; }
-  std::string checkpoint_path() const;
+  std::string checkpoint_path() const { return checkpoint_path_in(dir_); }
+  static std::string checkpoint_path_in(const std::string& dir);  // DIR/checkpoint.bin
   std::string summary_path() const;
   // summary.json: this run, done (a fresh run removes it first, and it is written last), even
   // when its last checkpoint.bin is still there.
