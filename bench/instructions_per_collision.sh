@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 N=${1:-2000}
 PHI=${2:-0.8}
 BATH=${3:-0}
-bin=./build/bin/granmix_bench_sampler_fixed
+bin=${GRANMIX_BENCH_BIN:-./build/bin/granmix_bench_sampler_fixed}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 for t in 0.2 0.6; do

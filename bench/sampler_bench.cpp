@@ -3,7 +3,7 @@
 // the cost of a bath kick relative to a collision. Prints a Markdown table.
 // Usage: granmix_bench_sampler [max_N=100000] [seconds_per_point=2] [min_N=1000] [phi,...]
 // Environment: GRANMIX_BENCH_ROWS=ebgk picks rows (elastic, seed bath, global kick,
-// kick cost; default all), GRANMIX_BENCH_DETAIL=1 adds list statistics,
+// kick cost; default all; p: neighbour prefetch on against off), GRANMIX_BENCH_DETAIL=1 adds list statistics,
 // GRANMIX_SHELL=d sets the list shell of the elastic row, GRANMIX_PAIR_SCAN=branching its
 // pair scan (profiling aids).
 #include <chrono>
@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("| N | phi | state | bath | collisions/s | kicks per collision | bytes/particle |\n|---|---|---|---|---|---|---|\n");
+  std::vector<std::string> ab_lines;  // row 'p', printed after the table
   double kick_ratio_sum = 0;
   int kick_ratio_count = 0;
   for (std::size_t N : {std::size_t{1000}, std::size_t{2000}, std::size_t{10000}, std::size_t{100000}, std::size_t{1000000}}) {
@@ -136,6 +137,19 @@ int main(int argc, char** argv) {
         std::printf("| %zu | %.2f | %s | seed, global kick every dt | %.3g | %.2f | %.0f |\n", N, phi, state,
                     coll / wall, static_cast<double>(kicks) / coll, static_cast<double>(sim.memory_bytes()) / N);
       }
+      if (row('p')) {
+        // The neighbour prefetch (tuning::kPrefetchRecordsAbove) on against off, the same
+        // elastic trajectory in interleaved slices (interleaved_run): the ratio of rates.
+        Simulation on(elastic, start, 1), off(elastic, start, 1);
+        granmix::sim::testing::EngineAccess::set_neighbour_prefetch(on, 1);
+        granmix::sim::testing::EngineAccess::set_neighbour_prefetch(off, 0);
+        Slices a, b;
+        interleaved_run(on, off, 2.0 * seconds, a, b);
+        char line[200];
+        std::snprintf(line, sizeof line, "prefetch on / off, N = %zu, phi = %.2f, elastic: %.3f (%.3g vs %.3g collisions/s)", N,
+                      phi, (a.collisions / a.wall) / (b.collisions / b.wall), a.collisions / a.wall, b.collisions / b.wall);
+        ab_lines.push_back(line);
+      }
       if (row('k')) {
         // Kick cost: a bath so weak it changes nothing, so the trajectory is (all but)
         // the elastic one and the extra wall time is the kicks' own cost; timed in
@@ -153,6 +167,7 @@ int main(int argc, char** argv) {
       }
     }
   }
+  for (const auto& line : ab_lines) std::printf("%s\n", line.c_str());
   std::printf("\nCost of one bath kick relative to one collision (mean over the rows): %.2f\n",
               kick_ratio_count ? kick_ratio_sum / kick_ratio_count : 0.0);
   return 0;

@@ -207,6 +207,10 @@ void EngineAccess::set_synchronous_kicks(Simulation& simulation, bool on) {
 void EngineAccess::set_pair_scan(Simulation& simulation, engine::PairScan scan) {
   simulation.engine_->pair_scan = scan;
 }
+void EngineAccess::set_neighbour_prefetch(Simulation& simulation, int request) {
+  simulation.engine_->prefetch_request = request;
+  simulation.engine_->rebuild();
+}
 }  // namespace testing
 
 }  // namespace granmix::sim

@@ -55,6 +55,7 @@ struct Simulation::Engine {
   double shell_request = 0.0;  // d / sigma_max asked for by set_list_shell, 0: default
   bool synchronous_kicks = false;  // engine/testing.hpp
   bool prefetch_neighbours = true;  // see prefetched_list
+  int prefetch_request = -1;        // engine/testing.hpp: -1 by size (tuning.hpp), 0 never, 1 always
   engine::PairScan pair_scan = engine::PairScan::automatic;  // engine/testing.hpp
   // Scratch of scan_pairs_compacting, room for one full list (size_scratch), one array
   // per field: measured 5% fewer instructions per prediction than an array of FixedPair.
@@ -219,11 +220,14 @@ struct Simulation::Engine {
     std::int32_t j;
     int species;
   };
-  Relative relative(std::uint32_t entry, double xi, double yi, double pvx, double pvy) const {
+  // `t_now` is `now` passed by value: the scans store their hits through pointers the
+  // compiler cannot tell from the engine's members, so a member would be reloaded per
+  // candidate (as p.vx, p.vy would: the scans take them as values too).
+  Relative relative(std::uint32_t entry, double xi, double yi, double pvx, double pvy, double t_now) const {
     const std::int32_t j = engine::entry_particle(entry);
     const int code = engine::entry_image(entry);
     const Hot& q = H[j];
-    const double dtj = now - q.t;
+    const double dtj = t_now - q.t;
     return {q.x + q.vx * dtj + (lists.image_x[code] - xi), q.y + q.vy * dtj + (lists.image_y[code] - yi),
             q.vx - pvx, q.vy - pvy, j, q.species};
   }
@@ -233,16 +237,17 @@ struct Simulation::Engine {
   template <bool kGrowing>
   void scan_pairs(std::int32_t i, double xi, double yi, double& best, std::uint8_t& type, std::int32_t& partner) const {
     const Hot& p = H[i];
-    const double s_now = scale_at(now);
+    const double s_now = scale_at(now), t_now = now, pvx = p.vx, pvy = p.vy;
     const double* sig_row = sigma[p.species];
+    // s_now = 1 except for a frozen shrunken start; the same products as per candidate.
+    const double contact[2] = {sig_row[0] * s_now, sig_row[1] * s_now};
     int n;
     const std::uint32_t* list = prefetched_list(i, n);
     for (int k = 0; k < n; ++k) {
-      const auto [dx, dy, dvx, dvy, j, species] = relative(list[k], xi, yi, p.vx, p.vy);
+      const auto [dx, dy, dvx, dvy, j, species] = relative(list[k], xi, yi, pvx, pvy, t_now);
       double t;
       if constexpr (!kGrowing) {
-        // s_now = 1 except for a frozen shrunken start
-        const engine::FixedPair pair = engine::fixed_pair(dx, dy, dvx, dvy, sig_row[species] * s_now);
+        const engine::FixedPair pair = engine::fixed_pair(dx, dy, dvx, dvy, contact[species]);
         if (!engine::may_collide_before(pair, best)) continue;
         t = engine::fixed_contact_time(pair);
       } else {
@@ -264,8 +269,9 @@ struct Simulation::Engine {
   void scan_pairs_compacting(std::int32_t i, double xi, double yi, double& best, std::uint8_t& type,
                              std::int32_t& partner) const {
     const Hot& p = H[i];
-    const double s_now = scale_at(now);
+    const double s_now = scale_at(now), t_now = now, pvx = p.vx, pvy = p.vy;
     const double* sig_row = sigma[p.species];
+    const double contact[2] = {sig_row[0] * s_now, sig_row[1] * s_now};  // as in scan_pairs
     int n;
     const std::uint32_t* list = prefetched_list(i, n);
     double* c = hit_c.data();
@@ -275,8 +281,8 @@ struct Simulation::Engine {
     int hits = 0;
     const double best0 = best;
     for (int k = 0; k < n; ++k) {
-      const auto [dx, dy, dvx, dvy, j, species] = relative(list[k], xi, yi, p.vx, p.vy);
-      const engine::FixedPair pair = engine::fixed_pair(dx, dy, dvx, dvy, sig_row[species] * s_now);
+      const auto [dx, dy, dvx, dvy, j, species] = relative(list[k], xi, yi, pvx, pvy, t_now);
+      const engine::FixedPair pair = engine::fixed_pair(dx, dy, dvx, dvy, contact[species]);
       c[hits] = pair.c;
       b[hits] = pair.b;
       disc[hits] = pair.disc;
@@ -569,7 +575,8 @@ struct Simulation::Engine {
   // order and state, so a resumed run rebuilds exactly what the original did.
   void rebuild() {
     const auto n = static_cast<std::int32_t>(size());
-    prefetch_neighbours = size() * sizeof(Hot) > engine::tuning::kPrefetchRecordsAbove;
+    prefetch_neighbours = prefetch_request >= 0 ? prefetch_request == 1
+                                                : size() * sizeof(Hot) > engine::tuning::kPrefetchRecordsAbove;
     std::vector<std::int32_t> cell(n), first(lists.cell_count() + 1, 0);
     for (std::int32_t i = 0; i < n; ++i) {
       Hot& p = H[i];

@@ -26,7 +26,9 @@ inline FixedPair fixed_pair(double dx, double dy, double dvx, double dvy, double
 // candidate approaches is a coin flip the predictor cannot learn. A hit approaches
 // (b < 0), has a real root (disc > 0) and has t >= c / (-2b) below best. With c <= 0
 // (a round-off overlap while approaching) the last two hold and the time is 0.
-inline bool before_bound(const FixedPair& p, double best) { return p.c < -2.0 * p.b * best; }
+// Written b (-2 best), not (-2 b) best: scaling by -2 is exact, so both are the same
+// number (below |best| = DBL_MAX / 2), and a scan's -2 best0 is one product per list.
+inline bool before_bound(const FixedPair& p, double best) { return p.c < p.b * (-2.0 * best); }
 inline bool may_collide_before(const FixedPair& p, double best) {
   return (p.b < 0.0) & (p.disc > 0.0) & before_bound(p, best);
 }

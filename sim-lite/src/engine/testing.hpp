@@ -22,6 +22,9 @@ struct EngineAccess {
   // Kick every particle at the same times k dt (a global kick, processed as N
   // simultaneous kick events) instead of at staggered phases; resynchronizes.
   static void set_synchronous_kicks(Simulation& simulation, bool on);
+  // Whether a pair scan first prefetches the neighbours' hot records: -1 by the records'
+  // size (tuning::kPrefetchRecordsAbove, the default), 0 never, 1 always; same events.
+  static void set_neighbour_prefetch(Simulation& simulation, int request);
 };
 }  // namespace testing
 }  // namespace granmix::sim

@@ -35,9 +35,11 @@ constexpr double kEventsPerBucket = 8.0;
 constexpr std::size_t kMinCalendarSlots = 64;
 
 // The neighbours' hot records are prefetched before a pair scan only when all hot
-// records outgrow this (the L2 cache): +2-5% at N <= 5000 without the prefetch loop,
-// -10% at N = 1e5 without it (bench/README.md, fourth session).
-constexpr std::size_t kPrefetchRecordsAbove = std::size_t{256} << 10;
+// records outgrow this (the L2 cache, 1 MiB per core here): +2-5% at N <= 5000 without
+// the prefetch loop, -10% at N = 1e5 without it (fourth session); tenth session, in one
+// process (GRANMIX_BENCH_ROWS=p): on / off = 0.975-0.996 at N = 1e4 (480 KiB of records:
+// was on below 1 MiB), 1.035 at 1e5 (bench/README.md).
+constexpr std::size_t kPrefetchRecordsAbove = std::size_t{1} << 20;
 // How many of the calendar's next events have their cold records prefetched at each pop
 // (bench/README.md: "prefetching at event pop", x1.2 at 1e4, x1.5 at 1e5).
 constexpr std::size_t kUpcomingPrefetch = 2;
