@@ -134,17 +134,8 @@ int run_coexist_scan(const CoexistScanFlags& f) {
   const int rank = options.rank, ranks = options.ranks;
 #ifdef GRANMIX_HAVE_MPI
   if (ranks > 1) {
-    std::string mine;
-    for (const auto& p : points)
-      if (static_cast<int>(p.index % ranks) == rank) mine += fmt::format("{}\t{}", p.index, rows[p.index]);
-    const std::string all = gather_text_on_root(mine);
+    gather_indexed_on_root(rows, rank, ranks);
     if (rank != 0) return failures ? kExitNoSolution : kExitOk;
-    std::istringstream lines(all);
-    std::string line;
-    while (std::getline(lines, line)) {
-      const auto tab = line.find('\t');
-      rows[std::stoul(line.substr(0, tab))] = line.substr(tab + 1) + "\n";
-    }
   }
 #endif
   (void)rank, (void)ranks;

@@ -353,10 +353,14 @@ std::vector<std::string> expand_config_files(const CLI::App& app, const std::vec
 }
 
 #ifdef GRANMIX_HAVE_MPI
-std::string gather_text_on_root(const std::string& mine) {
-  int rank = 0, ranks = 1;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+void gather_indexed_on_root(std::vector<std::string>& texts, int rank, int ranks) {
+  std::string mine;  // "index\ttext\n" records
+  for (std::size_t k = static_cast<std::size_t>(rank); k < texts.size(); k += static_cast<std::size_t>(ranks)) {
+    std::string text = texts[k];
+    if (!text.empty() && text.back() == '\n') text.pop_back();
+    std::replace(text.begin(), text.end(), '\n', ' ');
+    mine += std::to_string(k) + '\t' + text + '\n';
+  }
   int length = static_cast<int>(mine.size());
   std::vector<int> lengths(ranks), offsets(ranks);
   MPI_Gather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
@@ -367,7 +371,12 @@ std::string gather_text_on_root(const std::string& mine) {
     all.resize(total);
   }
   MPI_Gatherv(mine.data(), length, MPI_CHAR, all.data(), lengths.data(), offsets.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
-  return all;
+  if (rank != 0) return;
+  std::istringstream in(all);
+  for (std::string line; std::getline(in, line);) {
+    const auto tab = line.find('\t');
+    texts.at(std::stoul(line.substr(0, tab))) = line.substr(tab + 1) + '\n';
+  }
 }
 #endif
 

@@ -110,8 +110,10 @@ bool adopt_chi_table_model(ModelFlags& model, const std::string& table, bool ove
 std::vector<std::string> expand_config_files(const CLI::App& app, const std::vector<std::string>& args);
 
 #ifdef GRANMIX_HAVE_MPI
-// Concatenates every rank's `mine` on rank 0 (in rank order); other ranks get "".
-std::string gather_text_on_root(const std::string& mine);
+// Every rank's texts[k] for the indices k it owns (k % ranks == rank) collected on rank 0,
+// which gets all of `texts` filled in; other ranks keep theirs. A text is one line (its
+// newlines but a last one travel as spaces), so scan and coexist-scan exchange rows this way.
+void gather_indexed_on_root(std::vector<std::string>& texts, int rank, int ranks);
 #endif
 
 // A CLI11 check for integer flags: a plain decimal integer (no sign but an optional

@@ -108,29 +108,16 @@ int run_scan(ScanFlags f) {
   auto& results = summary.results;
 
 #ifdef GRANMIX_HAVE_MPI
-  if (ranks > 1) {
-    // Every rank sends its rows to rank 0 as "index\tok\trow-or-message\n" records.
-    std::string mine;
-    for (const auto& p : points)
-      if (static_cast<int>(p.index % ranks) == rank) {
-        const auto& r = results[p.index];
-        std::string text = r.ok ? r.row : r.message;
-        if (!text.empty() && text.back() == '\n') text.pop_back();
-        for (char& c : text)
-          if (c == '\n') c = ' ';
-        mine += fmt::format("{}\t{}\t{}\n", p.index, r.ok ? 1 : 0, text);
-      }
-    const std::string all = gather_text_on_root(mine);
+  if (ranks > 1) {  // rank 0 collects every point's "1row" or "0message"
+    std::vector<std::string> texts(results.size());
+    for (std::size_t k = 0; k < results.size(); ++k)
+      texts[k] = results[k].ok ? "1" + results[k].row : "0" + results[k].message;
+    gather_indexed_on_root(texts, rank, ranks);
     if (rank != 0) return summary.failed ? kExitNoSolution : kExitOk;
-    std::istringstream in(all);
-    std::string line;
-    while (std::getline(in, line)) {
-      const auto a = line.find('\t'), b = line.find('\t', a + 1);
-      const std::size_t index = std::stoul(line.substr(0, a));
-      workflows::ScanPointResult r;
-      r.ok = line.substr(a + 1, b - a - 1) == "1";
-      (r.ok ? r.row : r.message) = line.substr(b + 1) + (r.ok ? "\n" : "");
-      results[index] = r;
+    for (std::size_t k = 0; k < results.size(); ++k) {
+      results[k].ok = !texts[k].empty() && texts[k][0] == '1';
+      (results[k].ok ? results[k].row : results[k].message) = texts[k].empty() ? "" : texts[k].substr(1);
+      if (!results[k].ok && !results[k].message.empty()) results[k].message.pop_back();  // its line end
     }
   }
 #endif
