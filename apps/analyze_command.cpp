@@ -35,7 +35,7 @@ int run_analyze(AnalyzeFlags f) {
   if (f.files.empty()) throw ParameterError("files", "(none)", "one or more extended-XYZ trajectories");
   if (f.branch != "auto" && f.branch != "fluid" && f.branch != "s1")
     throw ParameterError("branch", f.branch, "{auto, fluid, s1}");
-  if (f.format != "csv" && f.format != "json") throw ParameterError("format", f.format, "{csv, json}");
+  if (f.format != "csv" && f.format != "json" && f.format != "table") throw ParameterError("format", f.format, "{csv, json, table}");
   sim::ModelParameters m;
   m.size_ratio = f.q, m.mass_ratio = f.mass_ratio, m.sigma_LS = f.sigma_ls, m.additive = f.additive;
   m.validate();
@@ -78,7 +78,7 @@ int run_analyze(AnalyzeFlags f) {
   if (!f.profile_file.empty()) write_output(f.profile_file, analysed.front().second.profiles.x.empty() ? "" : workflows::profile_table(analysed.front().second));
   if (!f.rdf_file.empty()) write_output(f.rdf_file, workflows::rdf_table(analysed.front().second));
   if (f.format == "csv") write_output(f.output, table);
-  else write_output(f.output, checked_dump({{"results", results}, {"provenance", provenance("analyze", parameters)}}, 2) + "\n");
+  else write_output(f.output, render_result({{"results", results}, {"provenance", provenance("analyze", parameters)}}, f.format, "analyze"));
   return kExitOk;
 }
 
@@ -97,7 +97,7 @@ void register_analyze(CLI::App& app, std::function<void(int)> set_exit) {
   sub->add_option("--skip", f->skip, "frames dropped at the start (equilibration)")->capture_default_str()->check(decimal_integer(0, 1000000000));
   sub->add_option("--rc", f->options.rc, "q4, q6 neighbour cutoff (large disks), in sigma_L")->capture_default_str();
   sub->add_option("--branch", f->branch, "auto (s1 if F_S1 >= 0.5) | fluid | s1: the table's branch column")->capture_default_str();
-  sub->add_option("--format", f->format, "csv (a table fit temperature reads) | json")->capture_default_str();
+  sub->add_option("--format", f->format, "csv (a table fit temperature reads) | json | table")->capture_default_str();
   sub->add_option("--input-format", f->input.format, "auto (.xyz/.extxyz: extended XYZ; .dump/.lammpstrj: LAMMPS; .gsd: GSD; .h5md/.h5: H5MD) | xyz | lammps | gsd | h5md")->capture_default_str();
   sub->add_option("--h5md-group", f->input.h5md_group, "H5MD: the group under /particles to read (default: the only one)");
   sub->add_option("--species", f->input.species, "LAMMPS atom types, H5MD integer species (default 1=S,2=L) or GSD type names (default S, L) to species, TYPE=S|L pairs")->capture_default_str();

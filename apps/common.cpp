@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <sstream>
 #include <iostream>
@@ -518,7 +519,7 @@ void write_output(const std::string& path, const std::string& text) {
 std::string checked_dump(const nlohmann::json& j, int indent) { return workflows::checked_json(j, indent); }
 
 void add_result_format(CLI::App& sub, std::string& format) {
-  sub.add_option("--format", format, "json | table")->capture_default_str();
+  sub.add_option("--format", format, "json | csv (one header line, one row) | table")->capture_default_str();
 }
 
 namespace {
@@ -550,10 +551,51 @@ void flatten(const nlohmann::json& j, const std::string& prefix, std::vector<std
 }
 }  // namespace
 
+namespace {
+// One CSV field (RFC 4180): quoted when it holds a comma, a quote or a line end.
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+// The CSV form: the flattened keys of the table as one header line, their values as one row, so
+// the results of many runs concatenate into one table (`tail -n +3`). A short numeric array
+// becomes one column per element (key/0, key/1, ...); a long one is named in a comment line.
+std::string render_csv(const nlohmann::json& result) {
+  std::string header, values, omitted;
+  auto column = [&](const std::string& key, const std::string& value) {
+    header += (header.empty() ? "" : ",") + csv_field(key);
+    values += (values.empty() ? "" : ",") + csv_field(value);
+  };
+  // The keys of the table (flatten): objects by key/subkey, arrays of objects by index.
+  std::function<void(const nlohmann::json&, const std::string&)> walk = [&](const nlohmann::json& j, const std::string& key) {
+    if (j.is_object()) {
+      for (auto it = j.begin(); it != j.end(); ++it)
+        if (!(key.empty() && it.key() == "provenance")) walk(it.value(), key.empty() ? it.key() : key + "/" + it.key());
+    } else if (j.is_array()) {
+      const bool numbers = std::all_of(j.begin(), j.end(), [](const nlohmann::json& v) { return v.is_number(); });
+      if (numbers && j.size() > 8) omitted += (omitted.empty() ? "" : ", ") + key + " (" + std::to_string(j.size()) + " values)";
+      else
+        for (std::size_t k = 0; k < j.size(); ++k) walk(j[k], key + "/" + std::to_string(k));
+    } else {
+      column(key, j.is_string() ? j.get<std::string>() : j.dump());  // numbers as the JSON's: shortest round trip
+    }
+  };
+  walk(result, "");
+  std::string out;
+  if (result.contains("provenance")) out += "# " + result["provenance"].dump() + "\n";
+  if (!omitted.empty()) out += "# not in this CSV (use --format json): " + omitted + "\n";
+  return out + header + "\n" + values + "\n";
+}
+}  // namespace
+
 std::string render_result(const nlohmann::json& result, const std::string& format, const std::string& command) {
   if (format == "json") return checked_dump(result, 2) + "\n";
-  if (format != "table") throw ParameterError("format", format, "{json, table}");
+  if (format != "table" && format != "csv") throw ParameterError("format", format, "{json, csv, table}");
   checked_dump(result, -1);  // the same refusal of non-finite numbers as the JSON
+  if (format == "csv") return render_csv(result);
   std::vector<std::pair<std::string, std::string>> rows;
   flatten(result, "", rows);
   std::size_t width = 0;

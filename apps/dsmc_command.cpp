@@ -38,7 +38,7 @@ struct DsmcFlags {
 };
 
 int run_dsmc(const DsmcFlags& f) {
-  if (f.format != "json" && f.format != "table") throw ParameterError("format", f.format, "{json, table}");
+  if (f.format != "json" && f.format != "csv" && f.format != "table") throw ParameterError("format", f.format, "{json, csv, table}");
   std::optional<sim::Dsmc> engine;
   fs::path out_dir;
   std::optional<DirectoryLock> lock;
@@ -102,8 +102,8 @@ int run_dsmc(const DsmcFlags& f) {
   for (const char* key : workflows::kDiagnosticKeys)
     if (j.contains(key)) std::cerr << "granmix dsmc: warning: " << j[key].get<std::string>() << '\n';
   if (!out_dir.empty()) write_output((out_dir / "summary.json").string(), checked_dump(j, 2) + "\n");
-  if (f.format == "json") {
-    write_output("", checked_dump(j, 2) + "\n");
+  if (f.format == "json" || f.format == "csv") {
+    write_output("", render_result(j, f.format, "dsmc"));
   } else {
     std::ostringstream t;
     t << fmt::format("# granmix {} ({}) dsmc: N={} phi={} driving={} seed={}\n", granmix::version(),
@@ -141,7 +141,7 @@ void register_dsmc(CLI::App& app, std::function<void(int)> set_exit) {
   sub->add_option("--checkpoint-every", f->checkpoint_every, "steps between checkpoints (needs --out; 0: none)")
       ->capture_default_str()->check(decimal_integer(0, -1));
   sub->add_option("--resume", f->resume, "continue the run checkpointed in this --out directory (no other flags)");
-  sub->add_option("--format", f->format, "json | table")->capture_default_str();
+  sub->add_option("--format", f->format, "json | csv (one header line, one row) | table")->capture_default_str();
   sub->callback([f, set_exit, sub] {
     if (!f->resume.empty())
       for (const CLI::Option* o : sub->get_options())

@@ -54,7 +54,7 @@ extern "C" void request_stop(int signal) {
 int run_sample(SampleFlags f) {
   if (f.resume.empty())
     f.run.apply_caps("sample", f.init == "fluid" || f.init == "s1" || f.init == "hex-patches" || f.init == "slab");
-  if (f.format != "json" && f.format != "table") throw ParameterError("format", f.format, "{json, table}");
+  if (f.format != "json" && f.format != "csv" && f.format != "table") throw ParameterError("format", f.format, "{json, csv, table}");
   std::optional<workflows::RunDirectory> dir;  // with --out or --resume (one process per directory)
   std::optional<sim::Sampler> sampler;
   nlohmann::json run_record;
@@ -152,8 +152,8 @@ int run_sample(SampleFlags f) {
   if (j.contains("melted_warning")) std::cerr << "granmix sample: warning: " << j["melted_warning"].get<std::string>() << '\n';
   if (dir)
     for (const auto& note : dir->write_results(r, sampler->simulation(), j)) std::cerr << "granmix sample: " << note << '\n';
-  if (f.format == "json") {
-    write_output("", checked_dump(j, 2) + "\n");
+  if (f.format == "json" || f.format == "csv") {
+    write_output("", render_result(j, f.format, "sample"));
   } else {
     std::ostringstream t;
     t << fmt::format("# granmix {} ({}) sample: N={} phi={:.4f} seed={}\n", granmix::version(), granmix::git_revision(),
@@ -185,7 +185,7 @@ void register_sample(CLI::App& app, std::function<void(int)> set_exit) {
   sub->add_option("--out", f->out, "output directory: summary.json, timeseries.csv, profiles.csv, chi_table.csv, final.xyz, checkpoint.bin");
   sub->add_option("--checkpoint-every", f->checkpoint_every, "simulation time between checkpoints (0: none)")->capture_default_str();
   sub->add_option("--resume", f->resume, "continue the run checkpointed in this --out directory");
-  sub->add_option("--format", f->format, "json | table")->capture_default_str();
+  sub->add_option("--format", f->format, "json | csv (one header line, one row) | table")->capture_default_str();
   sub->add_flag("--validate", f->validate, "check every pair for overlaps at the end");
   sub->add_option("--trajectory", f->trajectory,
                   "write production frames to this extended-XYZ (.xyz: ASE, OVITO) or GSD (.gsd: HOOMD, OVITO, freud) file; docs/sampler.md §8");
