@@ -76,23 +76,16 @@ int run_sample(SampleFlags f) {
     sim::SampleOptions o = f.run.sample_options();
     o.checkpoint_every = f.checkpoint_every;
     if (!f.out.empty()) o.checkpoint_path = workflows::RunDirectory::checkpoint_path_in(f.out);
-    sim::Configuration initial = workflows::make_start(m, f.run.start(f.init), f.phi, f.run.seed);
-    // A start file fixes N and phi: a flag that says otherwise would be silently ignored.
-    if (f.init != "fluid" && f.init != "s1" && f.init != "hex-patches" && f.init != "slab") {
-      if (f.N_given && initial.size() != f.run.N)
-        throw ParameterError("N", static_cast<double>(f.run.N),
-                             "{" + std::to_string(initial.size()) + "}: the disks of --init " + f.init);
-      const double phi_file = initial.area_fraction(m);
-      if (f.phi_given && std::abs(phi_file - f.phi) > 1e-9)
-        throw ParameterError("phi", f.phi, "{" + format_number(phi_file) + "}: the area fraction of --init " + f.init);
-      const double xs_file = static_cast<double>(initial.count(kSmall)) / static_cast<double>(initial.size());
-      if (f.run.model.given("xs") && std::abs(xs_file - f.run.model.xs) > 1e-9)
-        throw ParameterError("xs", f.run.model.xs, "{" + format_number(xs_file) + "}: the small fraction of --init " + f.init);
+    workflows::StartSpec start = f.run.start(f.init);
+    start.N_given = f.N_given, start.xs_given = f.run.model.given("xs");
+    sim::Configuration initial = workflows::make_start(m, start, f.phi, f.run.seed);
+    workflows::check_file_start(initial, m, start, f.phi_given ? std::optional<double>(f.phi) : std::nullopt, "--init " + f.init);
+    if (workflows::is_file_start(f.init)) {
       // The run's record (run.json, summary.json, the chi table's model line) is the file's system,
       // not the flags' defaults: predict --chi-table takes x_S from it, --resume checks N against it.
       f.run.N = initial.size();
-      f.run.model.xs = xs_file;
-      f.phi = phi_file;
+      f.run.model.xs = static_cast<double>(initial.count(kSmall)) / static_cast<double>(initial.size());
+      f.phi = initial.area_fraction(m);
     }
     sim::Simulation simulation(m, initial, f.run.seed);
     nlohmann::json parameters = f.run.to_json();

@@ -62,7 +62,8 @@ Dsmc.run = _run_dsmc  # noqa: F405
 
 
 def run_in_directory(out, model, phi, start, options, seed, checkpoint_every=0.0):
-    """`granmix sample --out OUT` from Python: the start `start` (StartSpec) at area fraction `phi`,
+    """`granmix sample --out OUT` from Python: the start `start` (StartSpec) at area fraction `phi`
+    (None for a file start: the file's; a phi, N or xs that contradicts the file is a ParameterError),
     sampled with `options` (SampleOptions) and `seed`, checkpointed every `checkpoint_every` time
     units to OUT/checkpoint.bin (0: never; --checkpoint-every), bit for bit the CLI's run. OUT gets
     run.json first and, at the end, timeseries.csv, profiles.csv, chi_table.csv, final.xyz and summary.json (docs/sampler.md §5, §7); either the CLI

@@ -826,15 +826,19 @@ PYBIND11_MODULE(_granmix, m) {
   // ---- run directories: `granmix sample --out DIR` / `--resume DIR` (workflows/run_directory.hpp) ----
   m.def(
       "_run_in_directory",
-      [](const std::string& out, const sim::ModelParameters& model, double phi, workflows::StartSpec start,
-         sim::SampleOptions options, std::uint64_t seed, double checkpoint_every) {
+      [](const std::string& out, const sim::ModelParameters& model, std::optional<double> phi_given,
+         workflows::StartSpec start, sim::SampleOptions options, std::uint64_t seed, double checkpoint_every) {
         if (options.checkpoint_every > 0)
           throw ParameterError("checkpoint_every", options.checkpoint_every,
                                "0 in the options: give run_in_directory's checkpoint_every (to OUT/checkpoint.bin)");
         require_parameter(checkpoint_every >= 0 && std::isfinite(checkpoint_every), "checkpoint_every", checkpoint_every, "[0, inf)");
         options.checkpoint_every = checkpoint_every;
-        sim::Configuration initial = workflows::make_start(model, start, phi, seed);
-        // A start file fixes N and x_S: the record is the file's system (as the CLI records it).
+        if (!phi_given && !workflows::is_file_start(start.kind))
+          throw ParameterError("phi", "None", "(0, 1): only a file start has its own area fraction");
+        sim::Configuration initial = workflows::make_start(model, start, phi_given.value_or(0.0), seed);
+        workflows::check_file_start(initial, model, start, phi_given, "the start file " + start.kind);
+        const double phi = workflows::is_file_start(start.kind) ? initial.area_fraction(model) : *phi_given;
+        // A start file fixes N, x_S and phi: the record is the file's system (as the CLI records it).
         start.N = initial.size();
         start.small_fraction = static_cast<double>(initial.count(kSmall)) / static_cast<double>(initial.size());
         nlohmann::json parameters = workflows::sample_parameters(model, start, options, seed);

@@ -64,16 +64,22 @@ void check_table_model(const fitting::ScanTable& t, const theory::Mixture& mix, 
 
 void bind_workflows(py::module_& m) {
   py::class_<StartSpec>(m, "StartSpec", "An initial state by name: fluid | s1 | hex-patches | slab | an XYZ path.")
-      .def(py::init([](std::string kind, std::size_t N, double xs, double aspect, double temperature, double a_x,
-                       double a_y, double crystal_phi) {
+      .def(py::init([](std::string kind, std::optional<std::size_t> N, std::optional<double> xs, double aspect,
+                       double temperature, double a_x, double a_y, double crystal_phi) {
              StartSpec s;
-             s.kind = std::move(kind), s.N = N, s.small_fraction = xs, s.aspect = aspect, s.temperature = temperature;
+             s.kind = std::move(kind), s.aspect = aspect, s.temperature = temperature;
+             // None: 4000 and 0.5 for a generated start, the file's for a file start; a given value
+             // must agree with the file (check_file_start, as the CLI's --N and --xs).
+             s.N_given = N.has_value(), s.xs_given = xs.has_value();
+             s.N = N.value_or(4000), s.small_fraction = xs.value_or(0.5);
              s.a_x = a_x, s.a_y = a_y, s.crystal_phi = crystal_phi;
              s.validate();  // ParameterError naming the field, not a failed point later
              return s;
            }),
-           py::arg("kind") = "fluid", py::arg("N") = 4000, py::arg("xs") = 0.5, py::arg("aspect") = 1.0,
-           py::arg("temperature") = 25.0, py::arg("a_x") = 0.0, py::arg("a_y") = 0.0, py::arg("crystal_phi") = 0.86)
+           py::arg("kind") = "fluid", py::arg("N") = py::none(), py::arg("xs") = py::none(), py::arg("aspect") = 1.0,
+           py::arg("temperature") = 25.0, py::arg("a_x") = 0.0, py::arg("a_y") = 0.0, py::arg("crystal_phi") = 0.86,
+           "N (default 4000) and xs (default 0.5) of a generated start; a file start (kind = a path) has the "
+           "file's, and N or xs given with it must agree (ParameterError otherwise).")
       .def_readonly("kind", &StartSpec::kind)
       .def_readonly("N", &StartSpec::N)
       .def_readonly("xs", &StartSpec::small_fraction)
@@ -83,8 +89,18 @@ void bind_workflows(py::module_& m) {
         return "StartSpec(kind='" + s.kind + "', N=" + std::to_string(s.N) + ", xs=" + format_number(s.small_fraction) +
                ", aspect=" + format_number(s.aspect) + ", temperature=" + format_number(s.temperature) + ")";
       });
-  m.def("make_start", &make_start, py::arg("model"), py::arg("start"), py::arg("phi"), py::arg("seed"),
-        "The configuration `start` names at area fraction phi.");
+  m.def(
+      "make_start",
+      [](const sim::ModelParameters& model, const StartSpec& start, std::optional<double> phi, std::uint64_t seed) {
+        if (!phi && !is_file_start(start.kind))
+          throw ParameterError("phi", "None", "(0, 1): only a file start has its own area fraction");
+        sim::Configuration c = make_start(model, start, phi.value_or(0.0), seed);
+        check_file_start(c, model, start, phi, "the start file " + start.kind);
+        return c;
+      },
+      py::arg("model"), py::arg("start"), py::arg("phi"), py::arg("seed"),
+      "The configuration `start` names at area fraction phi (None for a file start: the file's; a given phi "
+      "must be the file's, as N and xs given to StartSpec).");
 
   // ---- scan ----
   py::class_<PyScanPoint>(m, "ScanPointResult", "One point of run_scan: its grid place, the chi-table row or why it failed.")

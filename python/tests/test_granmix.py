@@ -731,3 +731,31 @@ def test_python_errors_name_the_python_parameter():
     assert str(e.value).startswith("sample_interval = -1 is outside the allowed range")
     p = subprocess.run([CLI, "sample", "--sample-interval", "-1"], capture_output=True, text=True)
     assert "--sample-interval = -1 is outside the allowed range" in p.stderr
+
+
+def test_a_file_start_refuses_contradicting_N_xs_and_phi_as_the_cli_does(tmp_path):
+    # A start file fixes N, x_S and phi (workflows::check_file_start): a value given with it that
+    # says otherwise was silently ignored by run_in_directory and make_start; now it is a
+    # ParameterError naming the parameter, and the CLI's --init refuses the same values.
+    m = g.ModelParameters(alpha=0.9, Tb=2.0)
+    opts = g.SampleOptions(equilibrate=0.2, time=0.5, sample_interval=0.05, blocks=2)
+    g.run_in_directory(str(tmp_path / "first"), m, 0.5, g.StartSpec(N=200, temperature=2.0), opts, 3)
+    start_file = str(tmp_path / "first" / "final.xyz")
+    c = g.make_start(m, g.StartSpec(kind=start_file), None, 1)
+    phi_file, n_file = c.area_fraction(m), len(c.x)
+    assert n_file == 200 and abs(phi_file - 0.5) < 1e-9
+    for start, phi, needle in [(g.StartSpec(kind=start_file, N=300), None, "N = 300 is outside the allowed range {200}"),
+                               (g.StartSpec(kind=start_file, xs=0.3), None, "xs = 0.3 is outside the allowed range {0.5}"),
+                               (g.StartSpec(kind=start_file), 0.6, "phi = 0.6 is outside the allowed range {0.4999")]:
+        with pytest.raises(g.ParameterError, match=re.escape(needle)):
+            g.run_in_directory(str(tmp_path / "bad"), m, phi, start, opts, 4)
+        with pytest.raises(g.ParameterError, match=re.escape(needle)):
+            g.make_start(m, start, phi, 4)
+        assert not (tmp_path / "bad").exists()  # refused before the directory is made
+    cli = subprocess.run([CLI, "sample", "--init", start_file, "--N", "300", "--time", "0.5"], capture_output=True, text=True)
+    assert cli.returncode == 2 and "--N = 300 is outside the allowed range {200}" in cli.stderr
+    # Given values that agree, or none: the file's system, recorded as such.
+    r = g.run_in_directory(str(tmp_path / "ok"), m, None, g.StartSpec(kind=start_file, N=200, xs=0.5), opts, 4)
+    assert r.provenance["parameters"]["N"] == 200 and r.provenance["parameters"]["phi_requested"] == phi_file
+    with pytest.raises(g.ParameterError, match="only a file start has its own area fraction"):
+        g.make_start(m, g.StartSpec(N=200), None, 1)

@@ -9,8 +9,7 @@
 namespace granmix::workflows {
 
 void StartSpec::validate() const {
-  const bool named = kind == "fluid" || kind == "s1" || kind == "hex-patches" || kind == "slab";
-  if (!named && !std::filesystem::exists(kind))
+  if (is_file_start(kind) && !std::filesystem::exists(kind))
     throw ParameterError("init", kind, "{fluid, s1, hex-patches, slab} or an existing extended-XYZ file");
   if (N < 2) throw ParameterError("N", static_cast<double>(N), "[2, inf)");
   if (!(small_fraction >= 0.0 && small_fraction <= 1.0)) throw ParameterError("xs", small_fraction, "[0, 1]");
@@ -19,6 +18,23 @@ void StartSpec::validate() const {
     throw ParameterError("temperature", temperature, "[0, inf): the initial velocities' temperature");
   if (!(a_x >= 0.0)) throw ParameterError("a-x", a_x, "[0, inf) (0: from the crystal density)");
   if (!(a_y >= 0.0)) throw ParameterError("a-y", a_y, "[0, inf) (0: from the crystal density)");
+}
+
+bool is_file_start(const std::string& kind) {
+  return kind != "fluid" && kind != "s1" && kind != "hex-patches" && kind != "slab";
+}
+
+void check_file_start(const sim::Configuration& initial, const sim::ModelParameters& m, const StartSpec& spec,
+                      std::optional<double> phi, const std::string& source) {
+  if (!is_file_start(spec.kind)) return;
+  if (spec.N_given && initial.size() != spec.N)
+    throw ParameterError("N", static_cast<double>(spec.N), "{" + std::to_string(initial.size()) + "}: the disks of " + source);
+  const double phi_file = initial.area_fraction(m);
+  if (phi && std::abs(phi_file - *phi) > 1e-9)
+    throw ParameterError("phi", *phi, "{" + format_number(phi_file) + "}: the area fraction of " + source);
+  const double xs_file = static_cast<double>(initial.count(kSmall)) / static_cast<double>(initial.size());
+  if (spec.xs_given && std::abs(xs_file - spec.small_fraction) > 1e-9)
+    throw ParameterError("xs", spec.small_fraction, "{" + format_number(xs_file) + "}: the small fraction of " + source);
 }
 
 sim::Configuration make_start(const sim::ModelParameters& m, const StartSpec& spec, double phi, std::uint64_t seed) {

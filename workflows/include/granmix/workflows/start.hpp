@@ -2,6 +2,7 @@
 // Initial states by name, as the CLI and Python ask for them (docs/sampler.md §1):
 // fluid | s1 | hex-patches | slab | an extended-XYZ file.
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "granmix/sim/model.hpp"
@@ -16,12 +17,25 @@ struct StartSpec {
   double temperature = 25.0;    // of the initial Maxwellian velocities (the bath's T_b)
   double a_x = 0, a_y = 0;      // slab lattice constants; 0 = from crystal_phi
   double crystal_phi = 0.86;    // slab density when a_x / a_y are 0
+  // A file start has its own N and x_S: values marked given here must agree with the file's
+  // (check_file_start), unmarked ones are the defaults and give way to the file.
+  bool N_given = false, xs_given = false;
   // Throws ParameterError naming the field (kind, N, xs, aspect, temperature) and its range.
   void validate() const;
 };
 
 // The configuration `spec` names at area fraction `phi`. Throws ParameterError.
 sim::Configuration make_start(const sim::ModelParameters& model, const StartSpec& spec, double phi, std::uint64_t seed);
+
+// Whether `kind` names a start file (not fluid | s1 | hex-patches | slab).
+bool is_file_start(const std::string& kind);
+
+// A start read from a file fixes N, x_S and phi: a value that says otherwise would be silently
+// ignored, so N and x_S marked given in `spec`, and `phi` when given, must be the file's (within
+// 1e-9); ParameterError naming N, xs or phi, its value, the file's and `source` (the CLI's
+// "--init FILE") otherwise. Does nothing for a named start.
+void check_file_start(const sim::Configuration& initial, const sim::ModelParameters& model, const StartSpec& spec,
+                      std::optional<double> phi, const std::string& source);
 
 // Trajectory frames are production snapshots: a frame every `every` time units (0: every snapshot)
 // is every k-th snapshot of interval `interval`; `path` must end in .xyz, .extxyz (extended XYZ) or
