@@ -93,6 +93,7 @@ const CollisionStatistics& Simulation::statistics() const { return engine_->stat
 void Simulation::reset_statistics() {
   engine_->stats = CollisionStatistics{};
   engine_->collisions_at_check = 0;
+  engine_->kicks_at_check = 0;
 }
 void Simulation::resynchronize() { engine_->rebuild(); }
 double Simulation::diameter_scale() const { return engine_->scale_at(engine_->now); }

@@ -269,3 +269,28 @@ TEST_CASE("long runs: no overlap, energy and momentum closed to round-off", "[si
     }
   }
 }
+
+TEST_CASE("an inelastic collapse ends the run with an error at any N, never a hang", "[sim][errors][collapse]") {
+  // alpha = 0.05 without the collapse guard (elastic_threshold 0), the seed's bath: clusters
+  // collapse within t ~ 0.1. Before, two ways never ended: at N = 300 a pair at contact with a
+  // normal velocity ~1e-17, which the predictor and the collision rule saw on opposite sides of
+  // round-off, repeated as a void event at one time (no collision counted); at N = 20 000 a real
+  // collapse (2^20 collisions in no time) stayed under the check's floor of 100 N collisions,
+  // which a check every 2^20 events can never pass above N = 10 485. (The CLI's
+  // `sample --N 300 --phi 0.2 --alpha 0.05 --elastic-threshold 0` ran for ever.)
+  ModelParameters m;
+  m.alpha = {0.05, 0.05, 0.05};
+  m.elastic_threshold = 0.0;
+  m.bath_temperature = 25.0;
+  for (const std::size_t N : {std::size_t{300}, std::size_t{20000}}) {
+    INFO("N = " << N);
+    Simulation sim(m, dense_fluid(m, N, 0.2, 1), 1);
+    CHECK_THROWS_WITH(sim.run_until(1.0), Catch::Contains("Inelastic collapse: raise --elastic-threshold or alpha"));
+    CHECK(sim.time() < 1.0);
+  }
+  // The collapse guard of the default threshold keeps the same system running.
+  ModelParameters guarded = m;
+  guarded.elastic_threshold = 1e-7;
+  Simulation sim(guarded, dense_fluid(guarded, 300, 0.2, 1), 1);
+  CHECK_NOTHROW(sim.run_until(1.0));
+}

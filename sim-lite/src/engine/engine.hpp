@@ -74,7 +74,7 @@ struct Simulation::Engine {
   const std::atomic<bool>* interrupt = nullptr;  // see Simulation::set_interrupt_flag
   bool interrupted = false;
   double rate_limit = 2e5;  // collisions per particle per sigma_L / thermal_speed() (docs/sampler.md §4)
-  std::uint64_t events_since_check = 0, collisions_at_check = 0;
+  std::uint64_t events_since_check = 0, collisions_at_check = 0, kicks_at_check = 0;
   double time_at_check = 0.0;
   // Renumbering particles in cell order keeps neighbours close in memory. It is a
   // pure relabelling (events, partners, lists and the event queue are remapped, nothing
@@ -389,8 +389,9 @@ struct Simulation::Engine {
     if (rate == 0.0) {
       if (un >= 0.0) {
         // Prediction and this test disagree at round-off (a t = 0 event of a pair that
-        // is not approaching): no impulse, but bump the counters so that neither
-        // particle re-predicts the same t = 0 event forever.
+        // is not approaching): no impulse; the counters are bumped so the partners' other
+        // events are re-predicted. If the predictor sees the same t = 0 contact again, this
+        // repeats at one time: check_rate counts such void events and ends the run.
         ++H[i].counter;
         ++H[j].counter;
         return;
@@ -465,11 +466,22 @@ struct Simulation::Engine {
   void check_rate() {
     const double elapsed = now - time_at_check;
     const std::uint64_t collisions = stats.total_collisions() - collisions_at_check;
+    // Every event but the bath's kicks (their rate is 1/dt per particle): collisions and what comes
+    // with them (list updates, stale events, and void contacts: a pair at contact that the predictor
+    // and the collision rule see on opposite sides of round-off, as when an inelastic collapse has
+    // driven its normal velocity to ~1e-17; it repeats at one time, no collision counted, and
+    // without this the run never ends).
+    const std::uint64_t kicks = stats.kicks - kicks_at_check;
+    const std::uint64_t events = std::max(collisions, events_since_check > kicks ? events_since_check - kicks : 0);
     const double limit = rate_limit * thermal_speed() / sigma[1][1] * static_cast<double>(size()) * elapsed;
-    if (static_cast<double>(collisions) > limit && collisions > 100 * size()) {
+    // A check sees at most kCheckEvents events: a floor of 100 N alone would never be passed at
+    // N > 10 485, so it is capped at half of them.
+    const std::uint64_t floor = std::min<std::uint64_t>(100 * size(), engine::tuning::kCheckEvents / 2);
+    if (static_cast<double>(events) > limit && events > floor) {
       std::ostringstream m;
-      m << "collision rate runaway at t = " << now << ": " << collisions << " collisions in " << elapsed
-        << " time units for " << size() << " particles (limit " << rate_limit
+      m << "collision rate runaway at t = " << now << ": " << collisions << " collisions";
+      if (events > collisions) m << " and " << events - collisions << " other events (void contacts at round-off, list updates)";
+      m << " in " << elapsed << " time units for " << size() << " particles (limit " << rate_limit
         << " per particle per sigma_L / sqrt(T / m_L)). "
         << (rate != 0.0 ? "The growing disks jammed: the target area fraction is not reachable from this start."
                         : "Inelastic collapse: raise --elastic-threshold or alpha.");
@@ -477,6 +489,7 @@ struct Simulation::Engine {
     }
     events_since_check = 0;
     collisions_at_check = stats.total_collisions();
+    kicks_at_check = stats.kicks;
     time_at_check = now;
   }
 
@@ -608,6 +621,7 @@ struct Simulation::Engine {
     recompute_kinetic();
     events_since_check = 0;
     collisions_at_check = stats.total_collisions();
+    kicks_at_check = stats.kicks;
     time_at_check = now;
   }
 
