@@ -149,10 +149,14 @@ int run_sample(SampleFlags f) {
     write_output("", render_result(j, f.format, "sample"));
   } else {
     std::ostringstream t;
-    t << fmt::format("# granmix {} ({}) sample: N={} phi={:.4f} seed={}\n", granmix::version(), granmix::git_revision(),
-                     r.N, r.phi, run_record["provenance"]["parameters"].value("seed", std::uint64_t{0}));
+    t << fmt::format("# granmix {} ({}) sample: N={} phi={:.4f} seed={}{}\n", granmix::version(), granmix::git_revision(),
+                     r.N, r.phi, run_record["provenance"]["parameters"].value("seed", std::uint64_t{0}),
+                     j.contains("absent_species") ? " (no " + j["absent_species"].get<std::string>() + " disks)" : "");
     const char* pairs[3] = {"SS", "LS", "LL"};
-    auto line = [&](const char* name, const sim::Estimate& e) { t << fmt::format("{:>22} {:>14.6g} +- {:.2g}\n", name, e.mean, e.error); };
+    // A key the summary dropped (a species absent: x_S = 0 or 1, its "absent_species") is not 0 +- 0.
+    auto line = [&](const char* name, const sim::Estimate& e) {
+      if (j.contains(name)) t << fmt::format("{:>22} {:>14.6g} +- {:.2g}\n", name, e.mean, e.error);
+    };
     line("T_S", r.T_S), line("T_L", r.T_L), line("T", r.T);
     for (int p = 0; p < 3; ++p) {
       line((std::string("chi_") + pairs[p]).c_str(), r.chi[p]);

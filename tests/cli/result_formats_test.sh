@@ -21,6 +21,10 @@ run=(--N 200 --phi 0.5 --time 1 --equilibrate 0.5 --seed 7)
   "$granmix" dsmc --N 500 --phi 0.3 --time 2 --equilibrate 1 --seed 3 --format csv > dsmc.csv 2> /dev/null || { echo "FAIL: dsmc"; failures=$((failures+1)); }
 "$granmix" analyze traj.xyz --format json > analyze.json 2> /dev/null && "$granmix" analyze traj.xyz --format csv --output /dev/null 2> /dev/null &&
   "$granmix" analyze traj.xyz --format table > analyze.table 2> /dev/null || { echo "FAIL: analyze"; failures=$((failures+1)); }
+# A one-species run's table leaves the absent species out (its JSON drops those keys), not 0 +- 0.
+"$granmix" sample --N 200 --xs 0 --phi 0.5 --time 1 --equilibrate 0.2 --format table > xs0.txt 2> /dev/null &&
+  grep -q "(no S disks)" xs0.txt && ! grep -qE "^ *(T_S|chi_SS|chi_LS)" xs0.txt && grep -qE "^ *T_L " xs0.txt ||
+  { echo "FAIL: the x_S = 0 table"; cat xs0.txt; failures=$((failures+1)); }
 for f in csv json table; do
   "$granmix" relax --phi 0.3 --from-Tb 10 --times 0:2:5 --format $f > relax.$f || { echo "FAIL: relax --format $f"; failures=$((failures+1)); }
 done
