@@ -15,7 +15,6 @@
 #include <cstdlib>
 #include <algorithm>
 #include <filesystem>
-#include <functional>
 #include <fstream>
 #include <sstream>
 #include <iostream>
@@ -523,35 +522,24 @@ void add_result_format(CLI::App& sub, std::string& format) {
 }
 
 namespace {
-void flatten(const nlohmann::json& j, const std::string& prefix, std::vector<std::pair<std::string, std::string>>& rows) {
-  auto scalar = [](const nlohmann::json& v) {
-    if (v.is_number_float()) return fmt::format("{:.10g}", v.get<double>());
-    if (v.is_string()) return v.get<std::string>();
-    return v.dump();
-  };
+// The leaves of a result under their flattened keys (key/subkey, arrays of objects by index,
+// provenance left out): a scalar, or an array of numbers kept whole. The table and the CSV
+// render the same leaves.
+void flatten(const nlohmann::json& j, const std::string& prefix,
+             std::vector<std::pair<std::string, const nlohmann::json*>>& leaves) {
   if (j.is_object()) {
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      if (prefix.empty() && it.key() == "provenance") continue;
-      flatten(it.value(), prefix.empty() ? it.key() : prefix + "/" + it.key(), rows);
-    }
-  } else if (j.is_array()) {
-    const bool numbers = std::all_of(j.begin(), j.end(), [](const nlohmann::json& v) { return v.is_number(); });
-    if (numbers && j.size() <= 8) {
-      std::string line;
-      for (const auto& v : j) line += (line.empty() ? "" : " ") + scalar(v);
-      rows.emplace_back(prefix, line);
-    } else if (numbers) {
-      rows.emplace_back(prefix, fmt::format("[{} values: use --format json]", j.size()));
-    } else {
-      for (std::size_t k = 0; k < j.size(); ++k) flatten(j[k], prefix + "/" + std::to_string(k), rows);
-    }
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (!(prefix.empty() && it.key() == "provenance")) flatten(it.value(), prefix.empty() ? it.key() : prefix + "/" + it.key(), leaves);
+  } else if (j.is_array() && !std::all_of(j.begin(), j.end(), [](const nlohmann::json& v) { return v.is_number(); })) {
+    for (std::size_t k = 0; k < j.size(); ++k) flatten(j[k], prefix + "/" + std::to_string(k), leaves);
   } else {
-    rows.emplace_back(prefix, scalar(j));
+    leaves.emplace_back(prefix, &j);
   }
 }
-}  // namespace
 
-namespace {
+// Arrays of up to this many numbers are shown (inline in the table, a column each in the CSV).
+constexpr std::size_t kShownArray = 8;
+
 // One CSV field (RFC 4180): quoted when it holds a comma, a quote or a line end.
 std::string csv_field(const std::string& text) {
   if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
@@ -560,34 +548,42 @@ std::string csv_field(const std::string& text) {
   return out + "\"";
 }
 
-// The CSV form: the flattened keys of the table as one header line, their values as one row, so
-// the results of many runs concatenate into one table (`tail -n +3`). A short numeric array
-// becomes one column per element (key/0, key/1, ...); a long one is named in a comment line.
+// The CSV form: the leaves' keys as one header line, their values as one row (numbers as the
+// JSON writes them: shortest round trip), so the results of many runs concatenate into one table.
+// A short numeric array is a column per element (key/0, key/1, ...); a long one is named in a
+// comment line.
 std::string render_csv(const nlohmann::json& result) {
+  std::vector<std::pair<std::string, const nlohmann::json*>> leaves;
+  flatten(result, "", leaves);
   std::string header, values, omitted;
-  auto column = [&](const std::string& key, const std::string& value) {
+  auto column = [&](const std::string& key, const nlohmann::json& v) {
     header += (header.empty() ? "" : ",") + csv_field(key);
-    values += (values.empty() ? "" : ",") + csv_field(value);
+    values += (values.empty() ? "" : ",") + csv_field(v.is_string() ? v.get<std::string>() : v.dump());
   };
-  // The keys of the table (flatten): objects by key/subkey, arrays of objects by index.
-  std::function<void(const nlohmann::json&, const std::string&)> walk = [&](const nlohmann::json& j, const std::string& key) {
-    if (j.is_object()) {
-      for (auto it = j.begin(); it != j.end(); ++it)
-        if (!(key.empty() && it.key() == "provenance")) walk(it.value(), key.empty() ? it.key() : key + "/" + it.key());
-    } else if (j.is_array()) {
-      const bool numbers = std::all_of(j.begin(), j.end(), [](const nlohmann::json& v) { return v.is_number(); });
-      if (numbers && j.size() > 8) omitted += (omitted.empty() ? "" : ", ") + key + " (" + std::to_string(j.size()) + " values)";
-      else
-        for (std::size_t k = 0; k < j.size(); ++k) walk(j[k], key + "/" + std::to_string(k));
-    } else {
-      column(key, j.is_string() ? j.get<std::string>() : j.dump());  // numbers as the JSON's: shortest round trip
-    }
-  };
-  walk(result, "");
+  for (const auto& [key, leaf] : leaves) {
+    if (!leaf->is_array()) column(key, *leaf);
+    else if (leaf->size() > kShownArray) omitted += (omitted.empty() ? "" : ", ") + key + " (" + std::to_string(leaf->size()) + " values)";
+    else
+      for (std::size_t k = 0; k < leaf->size(); ++k) column(key + "/" + std::to_string(k), (*leaf)[k]);
+  }
   std::string out;
   if (result.contains("provenance")) out += "# " + result["provenance"].dump() + "\n";
   if (!omitted.empty()) out += "# not in this CSV (use --format json): " + omitted + "\n";
   return out + header + "\n" + values + "\n";
+}
+
+// The table form of one leaf: 10 significant digits, a short array inline.
+std::string table_value(const nlohmann::json& leaf) {
+  auto scalar = [](const nlohmann::json& v) {
+    if (v.is_number_float()) return fmt::format("{:.10g}", v.get<double>());
+    if (v.is_string()) return v.get<std::string>();
+    return v.dump();
+  };
+  if (!leaf.is_array()) return scalar(leaf);
+  if (leaf.size() > kShownArray) return fmt::format("[{} values: use --format json]", leaf.size());
+  std::string line;
+  for (const auto& v : leaf) line += (line.empty() ? "" : " ") + scalar(v);
+  return line;
 }
 }  // namespace
 
@@ -596,8 +592,10 @@ std::string render_result(const nlohmann::json& result, const std::string& forma
   if (format != "table" && format != "csv") throw ParameterError("format", format, "{json, csv, table}");
   checked_dump(result, -1);  // the same refusal of non-finite numbers as the JSON
   if (format == "csv") return render_csv(result);
+  std::vector<std::pair<std::string, const nlohmann::json*>> leaves;
+  flatten(result, "", leaves);
   std::vector<std::pair<std::string, std::string>> rows;
-  flatten(result, "", rows);
+  for (const auto& [key, leaf] : leaves) rows.emplace_back(key, table_value(*leaf));
   std::size_t width = 0;
   for (const auto& r : rows) width = std::max(width, r.first.size());
   std::string out = fmt::format("# granmix {} {}\n", granmix::version(), command);
