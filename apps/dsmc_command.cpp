@@ -111,11 +111,10 @@ int run_dsmc(const DsmcFlags& f) {
                      engine->options().delta > 0 ? "delta" : sim::to_string(engine->options().driving),
                      engine->options().seed);
     // A key the summary dropped (a species absent: x_S = 0 or 1, its "absent_species") is not 0 +- 0.
-    auto line = [&](const char* name, const Estimate& e) {
-      if (j.contains(name)) t << fmt::format("{:>10} {:>14.6g} +- {:.2g}\n", name, e.mean, e.error);
+    auto line = [&](const char* name, const Estimate& e, const char* key = nullptr) {
+      if (j.contains(key ? key : name)) t << fmt::format("{:>10} {:>14.6g} +- {:.2g}\n", name, e.mean, e.error);
     };
-    line("T_S", r.T_S), line("T_L", r.T_L), line("T", r.T);
-    if (j.contains("T_ratio")) t << fmt::format("{:>10} {:>14.6g} +- {:.2g}\n", "T_S/T_L", r.T_ratio.mean, r.T_ratio.error);
+    line("T_S", r.T_S), line("T_L", r.T_L), line("T", r.T), line("T_S/T_L", r.T_ratio, "T_ratio");
     line("a2_S", r.a2_S), line("a2_L", r.a2_L);
     t << fmt::format("{:>10} {:>14}\n{:>10} {:>14.4g}\n", "collisions", r.collisions, "coll/s", r.collisions_per_second);
     write_output("", t.str());

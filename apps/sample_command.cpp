@@ -78,8 +78,9 @@ int run_sample(SampleFlags f) {
     if (!f.out.empty()) o.checkpoint_path = workflows::RunDirectory::checkpoint_path_in(f.out);
     workflows::StartSpec start = f.run.start(f.init);
     start.N_given = f.N_given, start.xs_given = f.run.model.given("xs");
-    sim::Configuration initial = workflows::make_start(m, start, f.phi, f.run.seed);
-    workflows::check_file_start(initial, m, start, f.phi_given ? std::optional<double>(f.phi) : std::nullopt, "--init " + f.init);
+    sim::Configuration initial =
+        workflows::make_checked_start(m, start, !workflows::is_file_start(f.init) || f.phi_given ? std::optional<double>(f.phi) : std::nullopt,
+                                      f.run.seed, "--init " + f.init);
     if (workflows::is_file_start(f.init)) {
       // The run's record (run.json, summary.json, the chi table's model line) is the file's system,
       // not the flags' defaults: predict --chi-table takes x_S from it, --resume checks N against it.

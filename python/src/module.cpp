@@ -833,10 +833,7 @@ PYBIND11_MODULE(_granmix, m) {
                                "0 in the options: give run_in_directory's checkpoint_every (to OUT/checkpoint.bin)");
         require_parameter(checkpoint_every >= 0 && std::isfinite(checkpoint_every), "checkpoint_every", checkpoint_every, "[0, inf)");
         options.checkpoint_every = checkpoint_every;
-        if (!phi_given && !workflows::is_file_start(start.kind))
-          throw ParameterError("phi", "None", "(0, 1): only a file start has its own area fraction");
-        sim::Configuration initial = workflows::make_start(model, start, phi_given.value_or(0.0), seed);
-        workflows::check_file_start(initial, model, start, phi_given, "the start file " + start.kind);
+        sim::Configuration initial = workflows::make_checked_start(model, start, phi_given, seed, "the start file " + start.kind);
         const double phi = workflows::is_file_start(start.kind) ? initial.area_fraction(model) : *phi_given;
         // A start file fixes N, x_S and phi: the record is the file's system (as the CLI records it).
         start.N = initial.size();

@@ -71,7 +71,8 @@ void bind_workflows(py::module_& m) {
              // None: 4000 and 0.5 for a generated start, the file's for a file start; a given value
              // must agree with the file (check_file_start, as the CLI's --N and --xs).
              s.N_given = N.has_value(), s.xs_given = xs.has_value();
-             s.N = N.value_or(4000), s.small_fraction = xs.value_or(0.5);
+             if (N) s.N = *N;
+             if (xs) s.small_fraction = *xs;
              s.a_x = a_x, s.a_y = a_y, s.crystal_phi = crystal_phi;
              s.validate();  // ParameterError naming the field, not a failed point later
              return s;
@@ -92,11 +93,7 @@ void bind_workflows(py::module_& m) {
   m.def(
       "make_start",
       [](const sim::ModelParameters& model, const StartSpec& start, std::optional<double> phi, std::uint64_t seed) {
-        if (!phi && !is_file_start(start.kind))
-          throw ParameterError("phi", "None", "(0, 1): only a file start has its own area fraction");
-        sim::Configuration c = make_start(model, start, phi.value_or(0.0), seed);
-        check_file_start(c, model, start, phi, "the start file " + start.kind);
-        return c;
+        return make_checked_start(model, start, phi, seed, "the start file " + start.kind);
       },
       py::arg("model"), py::arg("start"), py::arg("phi"), py::arg("seed"),
       "The configuration `start` names at area fraction phi (None for a file start: the file's; a given phi "

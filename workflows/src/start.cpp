@@ -71,6 +71,15 @@ sim::Configuration make_start(const sim::ModelParameters& m, const StartSpec& sp
   return sim::read_xyz(init, m);  // validate(): an existing file
 }
 
+sim::Configuration make_checked_start(const sim::ModelParameters& m, const StartSpec& spec, std::optional<double> phi,
+                                      std::uint64_t seed, const std::string& source) {
+  if (!phi && !is_file_start(spec.kind))
+    throw ParameterError("phi", "None", "(0, 1): only a file start has its own area fraction");
+  sim::Configuration c = make_start(m, spec, phi.value_or(0.0), seed);
+  check_file_start(c, m, spec, phi, source);
+  return c;
+}
+
 int trajectory_snapshots_per_frame(const std::string& path, double every_requested, double interval) {
   if (!(every_requested >= 0.0))
     throw ParameterError("trajectory-every", every_requested, "[0, inf) (0: every snapshot)");

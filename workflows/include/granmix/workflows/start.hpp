@@ -37,6 +37,11 @@ bool is_file_start(const std::string& kind);
 void check_file_start(const sim::Configuration& initial, const sim::ModelParameters& model, const StartSpec& spec,
                       std::optional<double> phi, const std::string& source);
 
+// make_start, then check_file_start: the start `spec` names at `phi` (nullopt: only for a file
+// start, which has its own), refused when a given N, x_S or phi contradicts a start file.
+sim::Configuration make_checked_start(const sim::ModelParameters& model, const StartSpec& spec,
+                                      std::optional<double> phi, std::uint64_t seed, const std::string& source);
+
 // Trajectory frames are production snapshots: a frame every `every` time units (0: every snapshot)
 // is every k-th snapshot of interval `interval`; `path` must end in .xyz, .extxyz (extended XYZ) or
 // .gsd (HOOMD's GSD). Returns k; ParameterError (trajectory-every, trajectory) otherwise.
