@@ -32,6 +32,10 @@ void RunFlags::add_to(CLI::App& app) {
   app.add_option("--elastic-threshold", elastic_threshold, "inelastic-collapse guard (units of sqrt(T_b/m_L))")->capture_default_str();
   app.add_option("--a-x", a_x, "slab lattice constant along x (0: from the crystal density 0.86)");
   app.add_option("--a-y", a_y, "slab lattice constant along y (0: from the crystal density 0.86)");
+  app.add_option("--kick-schedule", kick_schedule,
+                 "when the bath kicks: staggered (each disk at its own phase) or synchronous (all at k dt, "
+                 "re-predicted together: cheaper kicks, snapshots at one kick phase; docs/sampler.md §3)")
+      ->capture_default_str();
   app.add_flag("--allow-large-dt", allow_large_dt, "allow gamma dt > 0.01 (a biased bath, docs/sampler.md §3)");
   app.add_option("--target-error", target_error,
                  "run until the relative standard error of T_S, T_L, chi_SS, chi_LS, chi_LL is <= this, [0, 1) "
@@ -77,6 +81,7 @@ sim::ModelParameters RunFlags::sim_model() const {
   m.bath_temperature = model.Tb;
   m.bath_interval = dt;
   m.elastic_threshold = elastic_threshold;
+  m.kick_schedule = sim::parse_kick_schedule(kick_schedule);
   if (model.driving != "langevin" && model.driving != "delta")
     throw ParameterError("driving", model.driving, "{langevin, delta} for the sampler");
   m.delta = model.driving_model().delta;

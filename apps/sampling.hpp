@@ -27,6 +27,7 @@ struct RunFlags {
   double rc = 1.25;
   double profile_bin = 2.2;
   double elastic_threshold = 1e-7;
+  std::string kick_schedule = "staggered";  // sim::KickSchedule (docs/sampler.md §3)
   double a_x = 0.0, a_y = 0.0;
   bool allow_large_dt = false;
   // Run length chosen by the data (docs/sampler.md §6a): --target-error E for every key of

@@ -3,7 +3,7 @@
 // the cost of a bath kick relative to a collision. Prints a Markdown table.
 // Usage: granmix_bench_sampler [max_N=100000] [seconds_per_point=2] [min_N=1000] [phi,...]
 // Environment: GRANMIX_BENCH_ROWS=ebgk picks rows (elastic, seed bath, global kick,
-// kick cost; default all; p: neighbour prefetch on against off), GRANMIX_BENCH_DETAIL=1 adds list statistics,
+// kick cost; default all; K: kick cost of synchronous kicks; p: neighbour prefetch on against off), GRANMIX_BENCH_DETAIL=1 adds list statistics,
 // GRANMIX_SHELL=d sets the list shell of the elastic row, GRANMIX_PAIR_SCAN=branching its
 // pair scan (profiling aids).
 #include <chrono>
@@ -98,6 +98,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> ab_lines;  // row 'p', printed after the table
   double kick_ratio_sum = 0;
   int kick_ratio_count = 0;
+  double sync_ratio_sum = 0;  // row 'K'
+  int sync_ratio_count = 0;
   for (std::size_t N : {std::size_t{1000}, std::size_t{2000}, std::size_t{10000}, std::size_t{100000}, std::size_t{1000000}}) {
     if (N > max_N) break;
     if (N < min_N) continue;
@@ -128,13 +130,13 @@ int main(int argc, char** argv) {
         if (std::getenv("GRANMIX_BENCH_DETAIL")) print_detail(sim);
       }
       if (row('g')) {
-        // The same bath as one global kick every dt (every particle at k dt): the
-        // alternative to staggered per-particle kick events.
-        const ModelParameters seed_model = granmix::bench::seed_bath_model();
+        // The same bath with synchronous kicks (every particle at k dt, all re-predicted
+        // at once; docs/sampler.md §3): the alternative to staggered per-particle kicks.
+        ModelParameters seed_model = granmix::bench::seed_bath_model();
+        seed_model.kick_schedule = KickSchedule::synchronous;
         Simulation sim(seed_model, start, 1);
-        granmix::sim::testing::EngineAccess::set_synchronous_kicks(sim, true);
         timed_run(sim, seconds, wall, coll, kicks);
-        std::printf("| %zu | %.2f | %s | seed, global kick every dt | %.3g | %.2f | %.0f |\n", N, phi, state,
+        std::printf("| %zu | %.2f | %s | seed, synchronous kicks | %.3g | %.2f | %.0f |\n", N, phi, state,
                     coll / wall, static_cast<double>(kicks) / coll, static_cast<double>(sim.memory_bytes()) / N);
       }
       if (row('p')) {
@@ -148,6 +150,25 @@ int main(int argc, char** argv) {
         char line[200];
         std::snprintf(line, sizeof line, "prefetch on / off, N = %zu, phi = %.2f, elastic: %.3f (%.3g vs %.3g collisions/s)", N,
                       phi, (a.collisions / a.wall) / (b.collisions / b.wall), a.collisions / a.wall, b.collisions / b.wall);
+        ab_lines.push_back(line);
+      }
+      if (row('K')) {
+        // The same kick cost with synchronous kicks: every particle kicked at k dt and all
+        // re-predicted at once (docs/sampler.md §3), against the same elastic reference.
+        ModelParameters ghost = elastic;
+        ghost.gamma = 1e-12;
+        ghost.kick_schedule = KickSchedule::synchronous;
+        Simulation reference(elastic, start, 1), sim(ghost, start, 1);
+        granmix::sim::testing::EngineAccess::set_pair_scan(sim, granmix::sim::testing::PairScan::compacting);
+        Slices e, g;
+        interleaved_run(reference, sim, 2.0 * seconds, e, g);
+        const double per_elastic = e.wall / static_cast<double>(e.collisions);
+        const double per_kick = (g.wall - static_cast<double>(g.collisions) * per_elastic) / static_cast<double>(g.kicks);
+        sync_ratio_sum += per_kick / per_elastic;
+        ++sync_ratio_count;
+        char line[200];
+        std::snprintf(line, sizeof line, "synchronous kick cost, N = %zu, phi = %.2f: %.3f of a collision", N, phi,
+                      per_kick / per_elastic);
         ab_lines.push_back(line);
       }
       if (row('k')) {
@@ -170,5 +191,8 @@ int main(int argc, char** argv) {
   for (const auto& line : ab_lines) std::printf("%s\n", line.c_str());
   std::printf("\nCost of one bath kick relative to one collision (mean over the rows): %.2f\n",
               kick_ratio_count ? kick_ratio_sum / kick_ratio_count : 0.0);
+  if (sync_ratio_count)
+    std::printf("Cost of one synchronous kick relative to one collision (mean over the rows): %.2f\n",
+                sync_ratio_sum / sync_ratio_count);
   return 0;
 }

@@ -632,7 +632,7 @@ PYBIND11_MODULE(_granmix, m) {
   py::class_<sim::ModelParameters>(m, "ModelParameters", "The sampled model (docs/sampler.md §1).")
       .def(py::init([](double q, std::optional<double> mass_ratio, std::optional<double> sigma_ls, bool additive,
                        py::object alpha, double gamma, double Tb, double dt, double elastic_threshold, double delta,
-                       bool allow_large_dt) {
+                       bool allow_large_dt, const std::string& kick_schedule) {
              sim::ModelParameters p;
              p.size_ratio = q;
              p.mass_ratio = mass_ratio;
@@ -644,6 +644,7 @@ PYBIND11_MODULE(_granmix, m) {
              p.bath_interval = dt;
              p.elastic_threshold = elastic_threshold;
              p.delta = delta;
+             p.kick_schedule = sim::parse_kick_schedule(kick_schedule, "kick_schedule");
              p.validate();
              p.check_bath_interval(allow_large_dt);  // the CLI's --allow-large-dt
              return p;
@@ -651,9 +652,15 @@ PYBIND11_MODULE(_granmix, m) {
            py::arg("q") = 0.476, py::arg("mass_ratio") = py::none(), py::arg("sigma_ls") = py::none(),
            py::arg("additive") = false, py::arg("alpha") = 0.94, py::arg("gamma") = 1.0, py::arg("Tb") = 25.0,
            py::arg("dt") = 0.01, py::arg("elastic_threshold") = 1e-7, py::arg("delta") = 0.0,
-           py::arg("allow_large_dt") = false,
+           py::arg("allow_large_dt") = false, py::arg("kick_schedule") = "staggered",
            "alpha: one restitution or (SS, LS, LL); delta: the Delta model (docs/kinetic-theory.md Eq. 40); "
-           "gamma dt > 0.01 biases the bath and is refused unless allow_large_dt (docs/sampler.md §3)")
+           "gamma dt > 0.01 biases the bath and is refused unless allow_large_dt; kick_schedule: 'staggered' "
+           "(each disk at its own phase) or 'synchronous' (all at k dt, cheaper kicks; docs/sampler.md §3)")
+      .def_property(
+          "kick_schedule", [](const sim::ModelParameters& p) { return sim::to_string(p.kick_schedule); },
+          [](sim::ModelParameters& p, const std::string& name) {
+            p.kick_schedule = sim::parse_kick_schedule(name, "kick_schedule");
+          })
       .def_readwrite("alpha", &sim::ModelParameters::alpha)
       .def_readwrite("gamma", &sim::ModelParameters::gamma)
       .def_readwrite("bath_temperature", &sim::ModelParameters::bath_temperature)

@@ -20,6 +20,16 @@ granmix::Mixture ModelParameters::mixture() const {
   return m;
 }
 
+std::string to_string(KickSchedule schedule) {
+  return schedule == KickSchedule::synchronous ? "synchronous" : "staggered";
+}
+
+KickSchedule parse_kick_schedule(const std::string& name, const std::string& parameter) {
+  if (name == "staggered") return KickSchedule::staggered;
+  if (name == "synchronous") return KickSchedule::synchronous;
+  throw ParameterError(parameter, name, "staggered or synchronous (docs/sampler.md §3)");
+}
+
 void ModelParameters::validate() const {
   if (sigma_LS && additive) throw ParameterError("sigma-ls", *sigma_LS, "(not together with --additive)");
   mixture().validate();
@@ -30,6 +40,8 @@ void ModelParameters::validate() const {
     throw ParameterError("Tb", bath_temperature, "[1e-100, 1e100] for the sampler (units of epsilon)");
   // Below 1e-6 the kicks per particle are absurd (a denormal dt never ends).
   require_parameter(bath_interval >= 1e-6, "dt", bath_interval, "[1e-6, inf)");
+  if (kick_schedule != KickSchedule::staggered && kick_schedule != KickSchedule::synchronous)
+    throw ParameterError("kick-schedule", static_cast<double>(kick_schedule), "staggered (0) or synchronous (1)");
   require_parameter(elastic_threshold >= 0 && elastic_threshold < 1, "elastic-threshold", elastic_threshold, "[0, 1)");
   if (delta > 0 && gamma == 0 && alpha[0] == 1 && alpha[1] == 1 && alpha[2] == 1)
     throw ParameterError("delta", delta,

@@ -199,11 +199,17 @@ void Simulation::scale_velocities(double factor) {
 }
 
 namespace testing {
-void EngineAccess::set_synchronous_kicks(Simulation& simulation, bool on) {
-  Simulation::Engine& e = *simulation.engine_;
-  e.synchronous_kicks = on;
-  for (auto& c : e.C) e.first_kick_index(c);
-  e.rebuild();
+void EngineAccess::set_batched_kick_prediction(Simulation& simulation, bool on) {
+  simulation.engine_->batched_kick_prediction = on;
+}
+std::vector<EngineAccess::PendingEvent> EngineAccess::pending_events(const Simulation& simulation) {
+  const Simulation::Engine& e = *simulation.engine_;
+  std::vector<PendingEvent> events(e.size());
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    const auto& c = e.C[i];
+    events[c.id] = {c.event_time, c.event_type == engine::kCollision ? std::int64_t{e.C[c.partner].id} : -1};
+  }
+  return events;
 }
 void EngineAccess::set_pair_scan(Simulation& simulation, engine::PairScan scan) {
   simulation.engine_->pair_scan = scan;

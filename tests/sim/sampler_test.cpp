@@ -78,9 +78,11 @@ TEST_CASE("alpha = 1 with the bath: T_S = T_L = T_b at low and high density", "[
   o.time = 40;
   o.sample_interval = 0.2;
   o.blocks = 20;
+  // Both kick schedules (docs/sampler.md §3): each particle still gets one exact OU step per dt.
+  m.kick_schedule = GENERATE(KickSchedule::staggered, KickSchedule::synchronous);
   for (double phi : {0.1, 0.75}) {
     const SampleResult r = sample_fluid(m, 600, phi, 0.5, o, 21);
-    INFO("phi " << phi << " T_S " << r.T_S.mean << " +- " << r.T_S.error << " T_L " << r.T_L.mean << " +- " << r.T_L.error);
+    INFO("kick schedule " << to_string(m.kick_schedule) << " phi " << phi << " T_S " << r.T_S.mean << " +- " << r.T_S.error << " T_L " << r.T_L.mean << " +- " << r.T_L.error);
     CHECK(within(r.T_S, 25.0, 4.0));
     CHECK(within(r.T_L, 25.0, 4.0));
     CHECK(r.T_S.error < 0.02 * 25.0);  // precise enough to see a per-cent bias
@@ -322,6 +324,33 @@ TEST_CASE("equilibration detection on a run started at 10 T_b: the detected mean
   CHECK(reference.temperature_series[2].equilibration_index < reference.series.size() / 10);
 }
 
+TEST_CASE("synchronous and staggered kicks: the same steady state at the seed's parameters", "[sim][sampler][kicks]") {
+  // Two schedules of the same bath (docs/sampler.md §3): the time-averaged temperatures, the
+  // collision-route chi_ij and Z agree within errors (a second method for each). Snapshots
+  // differ: with synchronous kicks every snapshot sees the system at one phase of the kick
+  // cycle, so the snapshot temperature is off by a fraction of the kick's jump.
+  ModelParameters m = seed_model();
+  m.bath_interval = 0.01;
+  const SampleOptions o = sample_options(2, 24, 12, 0.05);
+  SampleResult r[2];
+  for (int k = 0; k < 2; ++k) {
+    m.kick_schedule = k == 0 ? KickSchedule::staggered : KickSchedule::synchronous;
+    r[k] = sample_fluid(m, 800, 0.6, 0.5, o, 8);
+  }
+  auto agree = [](const Estimate& a, const Estimate& b) {
+    INFO(a.mean << " +- " << a.error << " (staggered) vs " << b.mean << " +- " << b.error << " (synchronous)");
+    CHECK(std::abs(a.mean - b.mean) < 4 * std::hypot(a.error, b.error));
+    CHECK(a.error < 0.01 * std::abs(a.mean));  // precise enough to see a per-cent difference
+  };
+  agree(r[0].T_S, r[1].T_S);
+  agree(r[0].T_L, r[1].T_L);
+  for (int p = 0; p < 3; ++p) agree(r[0].chi[p], r[1].chi[p]);
+  agree(r[0].Z, r[1].Z);
+  WARN("T_S snapshot " << r[0].T_snapshot[0].mean << " +- " << r[0].T_snapshot[0].error << " (staggered) "
+       << r[1].T_snapshot[0].mean << " +- " << r[1].T_snapshot[0].error << " (synchronous); time average " << r[0].T_S.mean
+       << " " << r[1].T_S.mean);
+}
+
 TEST_CASE("bath interval: results converge as dt -> 0", "[sim][sampler][dt]") {
   // docs/sampler.md §3: the splitting error is O(gamma dt); at gamma dt = 0.32 the
   // temperature is visibly off, at gamma dt = 0.01 it agrees with gamma dt = 0.0025.
@@ -333,6 +362,8 @@ TEST_CASE("bath interval: results converge as dt -> 0", "[sim][sampler][dt]") {
   o.equilibrate = 20;
   o.time = 60;
   o.sample_interval = 0.5;
+  m.kick_schedule = GENERATE(KickSchedule::staggered, KickSchedule::synchronous);
+  INFO("kick schedule " << to_string(m.kick_schedule));
   double T[3], err[3];
   const double dts[3] = {0.025, 0.1, 3.2};
   for (int k = 0; k < 3; ++k) {
@@ -377,6 +408,8 @@ TEST_CASE("S1 crystal: chi_SS = 0, and stable at phi = 0.88, melts at phi = 0.78
 TEST_CASE("checkpoint and resume reproduce the uninterrupted run bit for bit", "[sim][sampler][checkpoint]") {
   ModelParameters m;
   m.bath_interval = 0.02;
+  m.kick_schedule = GENERATE(KickSchedule::staggered, KickSchedule::synchronous);
+  INFO("kick schedule " << to_string(m.kick_schedule));
   FluidOptions f;
   f.N = 400;
   f.area_fraction = 0.6;

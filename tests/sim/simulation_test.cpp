@@ -1,6 +1,7 @@
 // Tests of sim-lite/src/simulation.cpp: conservation laws, no overlaps,
 // determinism, exact state round trip, input errors.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <string>
@@ -75,6 +76,8 @@ TEST_CASE("inelastic free cooling conserves momentum and loses energy", "[sim][c
 TEST_CASE("the same seed gives the same trajectory bit for bit, and another seed does not", "[sim][determinism]") {
   ModelParameters m;  // bath on: the random kicks matter
   m.bath_interval = 0.02;
+  m.kick_schedule = GENERATE(KickSchedule::staggered, KickSchedule::synchronous);
+  INFO("kick schedule " << to_string(m.kick_schedule));
   const Configuration c = dense_fluid(m, 400, 0.6, 9);
   auto run = [&](std::uint64_t seed) {
     Simulation sim(m, c, seed);
@@ -125,6 +128,8 @@ TEST_CASE("a saved state restores the run exactly", "[sim][checkpoint]") {
   ModelParameters m;
   m.alpha = {0.9, 0.9, 0.9};
   m.bath_interval = 0.02;
+  m.kick_schedule = GENERATE(KickSchedule::staggered, KickSchedule::synchronous);
+  INFO("kick schedule " << to_string(m.kick_schedule));
   const Configuration c = dense_fluid(m, 400, 0.6, 10);
   Simulation reference(m, c, 77);
   reference.run_until(1.0);
@@ -142,6 +147,55 @@ TEST_CASE("a saved state restores the run exactly", "[sim][checkpoint]") {
   std::string broken = saved;
   broken[broken.size() / 2] ^= 0x5a;
   CHECK_THROWS_WITH(Simulation::from_state(broken), Catch::Contains("checksum"));
+}
+
+TEST_CASE("synchronous kicks: the batched prediction gives the events of the one-by-one prediction", "[sim][kicks]") {
+  // docs/sampler.md §3: a synchronous kick re-predicts every particle in one pass that tests
+  // each listed pair once; the reference path predicts each particle on its own (the
+  // prediction of every other event). Up to the first kick both runs are the same code.
+  ModelParameters m;
+  m.alpha = {0.9, 0.9, 0.9};
+  m.bath_interval = 0.02;
+  m.kick_schedule = KickSchedule::synchronous;
+  for (double phi : {0.3, 0.78}) {
+    INFO("phi " << phi);
+    const Configuration c = dense_fluid(m, 500, phi, 14);
+    Simulation batched(m, c, 3), reference(m, c, 3);
+    testing::EngineAccess::set_batched_kick_prediction(reference, false);
+    batched.run_until(m.bath_interval);  // the first kick, at exactly dt, is processed
+    reference.run_until(m.bath_interval);
+    CHECK(batched.statistics().kicks == 500);
+    CHECK(reference.statistics().kicks == 500);
+    const auto a = testing::EngineAccess::pending_events(batched), b = testing::EngineAccess::pending_events(reference);
+    REQUIRE(a.size() == b.size());
+    int collisions = 0, same_partner = 0, close_time = 0;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      collisions += a[k].partner >= 0;
+      same_partner += a[k].partner == b[k].partner;
+      close_time += std::abs(a[k].time - b[k].time) <= 1e-12 * m.bath_interval;
+    }
+    CHECK(collisions > 100);  // the test sees collisions, not only the next kicks
+    CHECK(same_partner == 500);
+    CHECK(close_time == 500);
+    // And the batched run goes on without overlaps (the reference run's trajectory diverges
+    // from it at round-off, chaotically, so only the batched one is checked).
+    batched.run_until(2.0);
+    const Configuration end = batched.configuration();
+    double worst = 0.0;
+    for (std::size_t i = 0; i < end.size(); ++i)
+      for (std::size_t j = i + 1; j < end.size(); ++j) {
+        double dx = std::abs(end.x[i] - end.x[j]), dy = std::abs(end.y[i] - end.y[j]);
+        dx = std::min(dx, end.Lx - dx);
+        dy = std::min(dy, end.Ly - dy);
+        const double sigma = m.contact_distance(end.species[i], end.species[j]);
+        worst = std::max(worst, (sigma - std::hypot(dx, dy)) / sigma);
+      }
+    CHECK(worst < 1e-9);
+    const auto kicks = batched.statistics().kicks;  // 99 or 100 kicks (t = 2.0 = 100 dt at round-off)
+    CHECK(kicks % 500 == 0);  // every kick kicks everyone
+    CHECK(kicks >= 500 * 99);
+    CHECK(kicks <= 500 * 100);
+  }
 }
 
 TEST_CASE("bad configurations and parameters are refused", "[sim][errors]") {
@@ -165,6 +219,10 @@ TEST_CASE("bad configurations and parameters are refused", "[sim][errors]") {
   ModelParameters ok;
   ok.bath_interval = 0;
   CHECK_THROWS_WITH(ok.validate(), Catch::Contains("dt = 0"));
+  CHECK_THROWS_WITH(parse_kick_schedule("global"), Catch::Contains("kick-schedule") && Catch::Contains("global") &&
+                                                       Catch::Contains("staggered or synchronous"));
+  CHECK(parse_kick_schedule(to_string(KickSchedule::synchronous)) == KickSchedule::synchronous);
+  CHECK(parse_kick_schedule(to_string(KickSchedule::staggered)) == KickSchedule::staggered);
 }
 
 TEST_CASE("Delta model: one collision follows g'.n = -alpha g.n + 2 Delta and its energy formula", "[sim][delta]") {

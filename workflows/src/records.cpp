@@ -177,6 +177,7 @@ nlohmann::json sample_parameters(const sim::ModelParameters& m, const StartSpec&
   j.update({{"N", start.N},
             {"aspect", start.aspect},
             {"dt", m.bath_interval},
+            {"kick_schedule", sim::to_string(m.kick_schedule)},
             {"time", o.time},
             {"equilibrate", o.equilibrate},
             {"sample_interval", std::min(o.sample_interval, o.time)},

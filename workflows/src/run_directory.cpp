@@ -91,6 +91,13 @@ sim::Sampler RunDirectory::resume(const std::string& flag) const {
       throw InputError(checkpoint_path() + ": the checkpoint is not the run of " + (fs::path(dir_) / "run.json").string() +
                        " (" + key + " = " + format_number(value) + " in the checkpoint, " +
                        (p.contains(key) ? p[key].dump() : std::string("missing")) + " in run.json)");
+  const std::string schedule = sim::to_string(m.kick_schedule);
+  const std::string recorded = p.contains("kick_schedule") && p["kick_schedule"].is_string()
+                                   ? p["kick_schedule"].get<std::string>()
+                                   : std::string("staggered");  // records from before the option
+  if (recorded != schedule)
+    throw InputError(checkpoint_path() + ": the checkpoint is not the run of " + (fs::path(dir_) / "run.json").string() +
+                     " (kick_schedule = " + schedule + " in the checkpoint, " + recorded + " in run.json)");
   return sampler;
 }
 

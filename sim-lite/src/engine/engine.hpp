@@ -53,10 +53,10 @@ struct Simulation::Engine {
   engine::NeighbourLists lists;
   double shell = 0.0;  // d: the displacement that triggers a list update
   double shell_request = 0.0;  // d / sigma_max asked for by set_list_shell, 0: default
-  bool synchronous_kicks = false;  // engine/testing.hpp
   bool prefetch_neighbours = true;  // see prefetched_list
   int prefetch_request = -1;        // engine/testing.hpp: -1 by size (tuning.hpp), 0 never, 1 always
   engine::PairScan pair_scan = engine::PairScan::automatic;  // engine/testing.hpp
+  bool batched_kick_prediction = true;  // engine/testing.hpp: false, global_kick predicts one by one (the reference)
   // Scratch of scan_pairs_compacting, room for one full list (size_scratch), one array
   // per field: measured 5% fewer instructions per prediction than an array of FixedPair.
   mutable std::vector<double> hit_c, hit_b, hit_disc;
@@ -83,6 +83,7 @@ struct Simulation::Engine {
   std::uint64_t events_since_renumber = 0;
 
   std::size_t size() const { return H.size(); }
+  bool synchronous_kicks() const { return model.kick_schedule == KickSchedule::synchronous; }
   std::uint64_t renumber_every() const { return engine::tuning::kRenumberEventsPerParticle * H.size(); }
 
   // ---- setup ----
@@ -129,7 +130,7 @@ struct Simulation::Engine {
   }
 
   double phase(std::uint32_t id) const {
-    if (synchronous_kicks) return 0.0;  // every particle at k dt: a global kick, for benchmarks
+    if (synchronous_kicks()) return 0.0;  // every particle at k dt (docs/sampler.md §3)
     return 1.0 - detail::uniform01(detail::philox(seed, detail::Stream::bath_phase, id, 0).v[0]);  // [0, 1)
   }
   double kick_time_of(const Cold& c) const {
@@ -323,6 +324,15 @@ struct Simulation::Engine {
     if (rate != 0.0) scan_pairs<true>(i, xi, yi, best, type, partner);
     else if (compacting_scan()) scan_pairs_compacting(i, xi, yi, best, type, partner);
     else scan_pairs<false>(i, xi, yi, best, type, partner);
+    finish_prediction(i, xi, yi, best, type, partner, kick_time);
+  }
+
+  // The end of a prediction of i (at xi, yi now), its earliest collision or kick in
+  // `best` from now: the list-exit test, then the event.
+  void finish_prediction(std::int32_t i, double xi, double yi, double best, std::uint8_t type, std::int32_t partner,
+                         double kick_time) {
+    const Hot& p = H[i];
+    Cold& pc = C[i];
     // Does i leave the disk of radius `shell` around its list centre before then?
     // The disk is convex: if i is inside it now and at `best`, it stays inside
     // in between, and the exit time (a square root) is not needed.
@@ -431,6 +441,84 @@ struct Simulation::Engine {
     const int pair = pair_index(a, b);
     ++stats.collisions[pair];
     stats.virial[pair] += r * impulse;
+  }
+
+  // Scratch of global_kick: each particle's earliest collision so far and its partner.
+  std::vector<double> batch_best;
+  std::vector<std::int32_t> batch_partner;
+  std::vector<std::uint32_t> batch_later;  // one list's entries with a later index
+
+  // Synchronous kicks (every particle at k dt): the kick event that comes out first
+  // (all the others are at the same time: predictions are bounded by it) kicks every
+  // particle and re-predicts them all at once, each listed pair tested once instead
+  // of once from each side (docs/sampler.md §3). The same OU step and normals per
+  // particle as N single kicks; events then follow from the all-kicked state.
+  void global_kick() {
+    const auto n = static_cast<std::int32_t>(size());
+    for (std::int32_t i = 0; i < n; ++i) kick(i);
+    if (rate != 0.0 || !batched_kick_prediction) {  // growing disks (never with a bath in practice), or the reference
+      for (std::int32_t i = 0; i < n; ++i) predict(i);
+      queue_build();
+      return;
+    }
+    batch_best.resize(size());
+    batch_partner.resize(size());
+    batch_later.resize(lists.stride());
+    const double horizon = kick_time_of(C[0]) - now;  // every particle's next kick
+    std::fill(batch_best.begin(), batch_best.end(), horizon);
+    std::fill(batch_partner.begin(), batch_partner.end(), -1);
+    double* best = batch_best.data();
+    std::int32_t* partner = batch_partner.data();
+    const double s_now = scale_at(now), t_now = now;
+    for (std::int32_t i = 0; i < n; ++i) {
+      const Hot& p = H[i];
+      const double xi = p.x, yi = p.y, pvx = p.vx, pvy = p.vy;  // p.t == now after the kick
+      const double contact[2] = {sigma[p.species][0] * s_now, sigma[p.species][1] * s_now};
+      int m;
+      const std::uint32_t* list = prefetched_list(i, m);
+      // Three branch-free passes, as in scan_pairs_compacting (whether j > i and whether a
+      // pair may collide are coin flips): the later neighbours, their pair tests, the hits.
+      std::uint32_t* later = batch_later.data();
+      int n_later = 0;
+      for (int k = 0; k < m; ++k) {
+        later[n_later] = list[k];
+        n_later += static_cast<int>(engine::entry_particle(list[k]) > i);
+      }
+      double* c = hit_c.data();
+      double* b = hit_b.data();
+      double* disc = hit_disc.data();
+      std::int32_t* hit_j = hit_index.data();
+      int hits = 0;
+      const double best_i0 = best[i];
+      for (int k = 0; k < n_later; ++k) {
+        const auto [dx, dy, dvx, dvy, j, species] = relative(later[k], xi, yi, pvx, pvy, t_now);
+        const engine::FixedPair pair = engine::fixed_pair(dx, dy, dvx, dvy, contact[species]);
+        c[hits] = pair.c;
+        b[hits] = pair.b;
+        disc[hits] = pair.disc;
+        hit_j[hits] = j;
+        hits += static_cast<int>(engine::may_collide_before(pair, std::max(best_i0, best[j])));
+      }
+      double best_i = best_i0;
+      std::int32_t partner_i = partner[i];
+      for (int h = 0; h < hits; ++h) {
+        const engine::FixedPair pair{c[h], b[h], disc[h]};
+        const double t = engine::fixed_contact_time(pair);
+        const std::int32_t j = hit_j[h];
+        const bool for_i = engine::before_bound(pair, best_i) & (t < best_i);
+        best_i = for_i ? t : best_i;
+        partner_i = for_i ? j : partner_i;
+        const bool for_j = engine::before_bound(pair, best[j]) & (t < best[j]);
+        best[j] = for_j ? t : best[j];
+        partner[j] = for_j ? i : partner[j];
+      }
+      best[i] = best_i;
+      partner[i] = partner_i;
+    }
+    for (std::int32_t i = 0; i < n; ++i)
+      finish_prediction(i, H[i].x, H[i].y, best[i], partner[i] >= 0 ? engine::kCollision : engine::kKick, partner[i],
+                        kick_time_of(C[i]));
+    queue_build();
   }
 
   void kick(std::int32_t i) {
@@ -560,6 +648,10 @@ struct Simulation::Engine {
           queue_update(i);
           break;
         case engine::kKick:
+          if (synchronous_kicks()) {
+            global_kick();
+            break;
+          }
           kick(i);
           predict(i);
           queue_update(i);

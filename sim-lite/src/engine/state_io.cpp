@@ -16,7 +16,8 @@ namespace {
 // v3: the bath kicks draw ziggurat normals; a v2 state resumed here would continue
 // with another noise stream than the run that wrote it, so it is refused.
 // v5: CollisionStatistics carries the kinetic-energy time integral.
-constexpr char kStateMagic[] = "granmix-sim-state-v5";
+// v6: the model's kick schedule (docs/sampler.md §3).
+constexpr char kStateMagic[] = "granmix-sim-state-v6";
 }  // namespace
 
 std::string Simulation::state() const {
@@ -33,6 +34,7 @@ std::string Simulation::state() const {
   w.put(e.model.gamma);
   w.put(e.model.bath_temperature);
   w.put(e.model.bath_interval);
+  w.put(static_cast<std::uint8_t>(e.model.kick_schedule));
   w.put(e.model.elastic_threshold);
   w.put(e.model.delta);
   w.put(e.seed);
@@ -80,6 +82,7 @@ Simulation Simulation::from_state(std::string_view state) {
   e->model.gamma = r.get<double>();
   e->model.bath_temperature = r.get<double>();
   e->model.bath_interval = r.get<double>();
+  e->model.kick_schedule = static_cast<KickSchedule>(r.get<std::uint8_t>());
   e->model.elastic_threshold = r.get<double>();
   e->model.delta = r.get<double>();
   e->model.validate();

@@ -1,7 +1,9 @@
 #pragma once
 // Knobs for tests and benchmarks only, kept out of the public headers: they change
-// how the engine computes, never what (the same trajectory bit for bit), or they
-// make a benchmark's bath unlike a run's. Neither is saved in a state.
+// how the engine computes, never what (the same trajectory bit for bit). Neither is saved in a state.
+#include <cstdint>
+#include <vector>
+
 #include "granmix/sim/simulation.hpp"
 
 namespace granmix::sim {
@@ -19,12 +21,20 @@ struct EngineAccess {
   // How a prediction scans its neighbour list (engine/engine.hpp): `automatic` (the
   // default), `branching` or `compacting`; the same events bit for bit.
   static void set_pair_scan(Simulation& simulation, engine::PairScan scan);
-  // Kick every particle at the same times k dt (a global kick, processed as N
-  // simultaneous kick events) instead of at staggered phases; resynchronizes.
-  static void set_synchronous_kicks(Simulation& simulation, bool on);
   // Whether a pair scan first prefetches the neighbours' hot records: -1 by the records'
   // size (tuning::kPrefetchRecordsAbove, the default), 0 never, 1 always; same events.
   static void set_neighbour_prefetch(Simulation& simulation, int request);
+  // Synchronous kicks re-predict every particle in one symmetric pass over the lists
+  // (the default, `true`) or one particle at a time with the ordinary prediction (the
+  // reference path): the same events up to the rounding of each pair's time.
+  static void set_batched_kick_prediction(Simulation& simulation, bool on);
+  // Every particle's pending event, by particle id: its time and the partner's id (-1 for
+  // a list update or a kick).
+  struct PendingEvent {
+    double time;
+    std::int64_t partner;
+  };
+  static std::vector<PendingEvent> pending_events(const Simulation& simulation);
 };
 }  // namespace testing
 }  // namespace granmix::sim

@@ -25,6 +25,15 @@ class SimulationError : public granmix::NoSolution {
   using granmix::NoSolution::NoSolution;
 };
 
+// When the bath's kicks happen (docs/sampler.md §3). `staggered`: each particle at its own
+// times (k + u_i) dt, u_i a fixed random phase; `synchronous`: every particle at k dt, all
+// kicked and re-predicted together (about half the cost of a kick, but every snapshot sees
+// the whole system at one phase of the kick cycle).
+enum class KickSchedule : std::uint8_t { staggered = 0, synchronous = 1 };
+std::string to_string(KickSchedule schedule);
+// "staggered" or "synchronous"; throws ParameterError naming `parameter` otherwise.
+KickSchedule parse_kick_schedule(const std::string& name, const std::string& parameter = "kick-schedule");
+
 struct ModelParameters {
   double size_ratio = 0.476;          // q = sigma_S / sigma_L, (0, 1]
   std::optional<double> mass_ratio;   // m_S / m_L, default q^2
@@ -34,6 +43,7 @@ struct ModelParameters {
   double gamma = 1.0;                 // bath friction rate; 0 = no bath (NVE / free cooling)
   double bath_temperature = 25.0;     // T_b > 0
   double bath_interval = 0.01;        // dt of the OU kicks, > 0
+  KickSchedule kick_schedule = KickSchedule::staggered;
   // Delta model (docs/kinetic-theory.md Eq. 40): every collision adds 2 Delta to the normal
   // relative velocity. >= 0; with Delta > 0, gamma = 0 is a driven (not cooling) system.
   double delta = 0.0;
