@@ -759,3 +759,21 @@ def test_a_file_start_refuses_contradicting_N_xs_and_phi_as_the_cli_does(tmp_pat
     assert r.provenance["parameters"]["N"] == 200 and r.provenance["parameters"]["phi_requested"] == phi_file
     with pytest.raises(g.ParameterError, match="only a file start has its own area fraction"):
         g.make_start(m, g.StartSpec(N=200), None, 1)
+
+
+def test_the_kick_schedule_is_a_model_parameter_as_in_the_cli():
+    # docs/sampler.md §3: staggered (default) or synchronous kicks, one name in both faces.
+    with pytest.raises(g.ParameterError, match="kick_schedule = global.*staggered or synchronous"):
+        g.ModelParameters(kick_schedule="global")
+    m = g.ModelParameters(alpha=0.94, Tb=25.0, kick_schedule="synchronous")
+    assert m.kick_schedule == "synchronous" and g.ModelParameters().kick_schedule == "staggered"
+    with pytest.raises(g.ParameterError, match="kick_schedule = sometimes"):
+        m.kick_schedule = "sometimes"
+    c = g.make_s1_crystal(m, 200, 0.86, temperature=25.0, seed=3)
+    r = g.Sampler(m, c, 3, g.SampleOptions(equilibrate=0.5, time=1.0, sample_interval=0.1, blocks=4)).run()
+    j = cli("sample", "--N", "200", "--phi", "0.86", "--init", "s1", "--seed", "3", "--equilibrate", "0.5",
+            "--time", "1", "--sample-interval", "0.1", "--blocks", "4", "--kick-schedule", "synchronous")
+    assert r.T_S.mean == j["T_S"] and r.chi_LL.mean == j["chi_LL"] and r.collisions == j["collisions"]
+    staggered = cli("sample", "--N", "200", "--phi", "0.86", "--init", "s1", "--seed", "3", "--equilibrate", "0.5",
+                    "--time", "1", "--sample-interval", "0.1", "--blocks", "4")
+    assert staggered["collisions"] != j["collisions"]  # another trajectory: the schedule was applied

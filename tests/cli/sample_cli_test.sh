@@ -105,5 +105,24 @@ expect_error "--trajectory-every = -1 is outside the allowed range [0, inf)" sam
 expect_error "--max-time = -1 is outside the allowed range [0, inf)" sample --N 200 --time 0.2 --max-time -1
 expect_error "--checkpoint-every = 5 is outside the allowed range (needs --out DIR)" dsmc --checkpoint-every 5
 
+# The kick schedule (docs/sampler.md §3): a bad name is refused naming the flag and the choices;
+# the record carries it; a synchronous run resumes to the same result; run.json and the
+# checkpoint must agree on it.
+expect_error "--kick-schedule = global is outside the allowed range staggered or synchronous" "${s[@]}" --N 200 --phi 0.3 --kick-schedule global
+sync=(sample --N 300 --phi 0.5 --time 2 --equilibrate 0.5 --seed 9 --blocks 4 --checkpoint-every 0.5 --kick-schedule synchronous)
+"$granmix" "${sync[@]}" --out "$tmp/sync" > "$tmp/sync.json" || { echo "FAIL: a synchronous run"; failures=$((failures+1)); }
+grep -q '"kick_schedule": "synchronous"' "$tmp/sync/run.json" || { echo "FAIL: run.json lacks kick_schedule"; failures=$((failures+1)); }
+grep -q '"kick_schedule": "staggered"' "$tmp/full/run.json" || { echo "FAIL: the default run's record lacks kick_schedule"; failures=$((failures+1)); }
+if diff <(strip "$tmp/full.json") <(strip "$tmp/sync.json") >/dev/null; then
+  echo "FAIL: the synchronous run gave the staggered run's result (the flag was ignored)"; failures=$((failures+1))
+fi
+rm "$tmp/sync/summary.json"
+"$granmix" sample --resume "$tmp/sync" > "$tmp/sync_resumed.json" || { echo "FAIL: --resume a synchronous run"; failures=$((failures+1)); }
+diff <(strip "$tmp/sync.json") <(strip "$tmp/sync_resumed.json") >/dev/null ||
+  { echo "FAIL: resuming a synchronous run changed the result"; failures=$((failures+1)); }
+sed -i 's/"kick_schedule": "synchronous"/"kick_schedule": "staggered"/' "$tmp/sync/run.json"
+rm -f "$tmp/sync/summary.json"
+expect_error "kick_schedule = synchronous in the checkpoint, staggered in run.json" sample --resume "$tmp/sync"
+
 echo "$failures failures"
 [ "$failures" -eq 0 ]
