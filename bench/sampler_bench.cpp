@@ -3,7 +3,8 @@
 // the cost of a bath kick relative to a collision. Prints a Markdown table.
 // Usage: granmix_bench_sampler [max_N=100000] [seconds_per_point=2] [min_N=1000] [phi,...]
 // Environment: GRANMIX_BENCH_ROWS=ebgk picks rows (elastic, seed bath, global kick,
-// kick cost; default all; K: kick cost of synchronous kicks; p: neighbour prefetch on against off), GRANMIX_BENCH_DETAIL=1 adds list statistics,
+// kick cost; default all; K: kick cost of synchronous kicks; S: seed bath, synchronous against
+// staggered kicks interleaved; p: neighbour prefetch on against off), GRANMIX_BENCH_DETAIL=1 adds list statistics,
 // GRANMIX_SHELL=d sets the list shell of the elastic row, GRANMIX_PAIR_SCAN=branching its
 // pair scan (profiling aids).
 #include <chrono>
@@ -152,6 +153,21 @@ int main(int argc, char** argv) {
                       phi, (a.collisions / a.wall) / (b.collisions / b.wall), a.collisions / a.wall, b.collisions / b.wall);
         ab_lines.push_back(line);
       }
+      if (row('S')) {
+        // The seed's bath with synchronous against staggered kicks, interleaved in one
+        // process (interleaved_run): the ratio of collision rates, same bath, same start.
+        ModelParameters staggered = granmix::bench::seed_bath_model(), synchronous = staggered;
+        synchronous.kick_schedule = KickSchedule::synchronous;
+        Simulation a(synchronous, start, 1), b(staggered, start, 1);
+        Slices sa, sb;
+        interleaved_run(a, b, 2.0 * seconds, sa, sb);
+        char line[200];
+        std::snprintf(line, sizeof line,
+                      "seed bath, synchronous / staggered kicks, N = %zu, phi = %.2f: %.3f (%.3g vs %.3g collisions/s)", N,
+                      phi, (sa.collisions / sa.wall) / (sb.collisions / sb.wall), sa.collisions / sa.wall,
+                      sb.collisions / sb.wall);
+        ab_lines.push_back(line);
+      }
       if (row('K')) {
         // The same kick cost with synchronous kicks: every particle kicked at k dt and all
         // re-predicted at once (docs/sampler.md §3), against the same elastic reference.
@@ -185,6 +201,10 @@ int main(int argc, char** argv) {
         const double per_kick = (g.wall - static_cast<double>(g.collisions) * per_elastic) / static_cast<double>(g.kicks);
         kick_ratio_sum += per_kick / per_elastic;
         ++kick_ratio_count;
+        char line[200];
+        std::snprintf(line, sizeof line, "staggered kick cost, N = %zu, phi = %.2f: %.3f of a collision", N, phi,
+                      per_kick / per_elastic);
+        ab_lines.push_back(line);
       }
     }
   }

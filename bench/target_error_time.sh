@@ -5,7 +5,8 @@
 # one core. Prints a Markdown table: the production time the rule chose, the equilibration it
 # detected, the achieved relative errors, whether the target was reached, and the wall seconds.
 # Usage: bench/target_error_time.sh [GRANMIX]; env N (10000), TARGET (0.003), SEED (1),
-# TARGET_KEYS ("" = all five keys, chi_SS dropped on S1; e.g. "T_S T_L" for temperatures only).
+# TARGET_KEYS ("" = all five keys, chi_SS dropped on S1; e.g. "T_S T_L" for temperatures only),
+# EXTRA (more sample flags, e.g. "--kick-schedule synchronous").
 set -euo pipefail
 g=${1:-build/bin/granmix}
 N=${N:-10000}; TARGET=${TARGET:-0.003}; SEED=${SEED:-1}
@@ -14,7 +15,7 @@ targets=(--target-error "$TARGET")
 if [ -n "${TARGET_KEYS:-}" ]; then
   targets=(); for k in $TARGET_KEYS; do targets+=(--target "$k=$TARGET"); done
 fi
-echo "N = $N, target $TARGET on ${TARGET_KEYS:-T_S T_L chi_SS chi_LS chi_LL}; granmix $("$g" --version 2>/dev/null | head -1)"
+echo "N = $N, target $TARGET on ${TARGET_KEYS:-T_S T_L chi_SS chi_LS chi_LL} ${EXTRA:-}; granmix $("$g" --version 2>/dev/null | head -1)"
 echo
 echo "| branch | phi | production | t0 | T_S err | T_L err | chi_SS err | chi_LS err | chi_LL err | reached | wall s |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|"
@@ -27,7 +28,7 @@ for point in fluid:0.05 fluid:0.2 fluid:0.4 fluid:0.6 fluid:0.75 fluid:0.8 s1:0.
   if [ "$branch" = s1 ] && [ -z "${TARGET_KEYS:-}" ]; then point_targets+=(--target chi_SS=0); fi
   start=$(date +%s.%N)
   "$g" sample --q 0.476 --xs 0.5 --alpha 0.94 --Tb 34.175 --gamma 1 --N "$N" --phi "$phi" "${init[@]}" \
-    --equilibrate 2 --time 4 --blocks 8 --max-time 400 "${point_targets[@]}" --seed "$SEED" --out "$work/$branch-$phi" \
+    --equilibrate 2 --time 4 --blocks 8 --max-time 400 "${point_targets[@]}" --seed "$SEED" ${EXTRA:-} --out "$work/$branch-$phi" \
     > /dev/null 2> "$work/err"
   end=$(date +%s.%N)
   /usr/bin/python3 - "$work/$branch-$phi/summary.json" "$branch" "$phi" "$start" "$end" <<'PY'
