@@ -179,12 +179,18 @@ int main(int argc, char** argv) {
         Slices e, g;
         interleaved_run(reference, sim, 2.0 * seconds, e, g);
         const double per_elastic = e.wall / static_cast<double>(e.collisions);
-        const double per_kick = (g.wall - static_cast<double>(g.collisions) * per_elastic) / static_cast<double>(g.kicks);
-        sync_ratio_sum += per_kick / per_elastic;
-        ++sync_ratio_count;
         char line[200];
-        std::snprintf(line, sizeof line, "synchronous kick cost, N = %zu, phi = %.2f: %.3f of a collision", N, phi,
-                      per_kick / per_elastic);
+        if (g.kicks < 5 * N) {  // a synchronous kick is one big event: a few in the window, or the ratio is noise
+          std::snprintf(line, sizeof line,
+                        "synchronous kick cost, N = %zu, phi = %.2f: not measured (%.3g kicks per particle in the window; "
+                        "raise the seconds per row)", N, phi, static_cast<double>(g.kicks) / N);
+        } else {
+          const double per_kick = (g.wall - static_cast<double>(g.collisions) * per_elastic) / static_cast<double>(g.kicks);
+          sync_ratio_sum += per_kick / per_elastic;
+          ++sync_ratio_count;
+          std::snprintf(line, sizeof line, "synchronous kick cost, N = %zu, phi = %.2f: %.3f of a collision", N, phi,
+                        per_kick / per_elastic);
+        }
         ab_lines.push_back(line);
       }
       if (row('k')) {

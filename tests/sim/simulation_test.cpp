@@ -340,8 +340,9 @@ TEST_CASE("an inelastic collapse ends the run with an error at any N, never a ha
   m.alpha = {0.05, 0.05, 0.05};
   m.elastic_threshold = 0.0;
   m.bath_temperature = 25.0;
+  m.kick_schedule = GENERATE(KickSchedule::staggered, KickSchedule::synchronous);
   for (const std::size_t N : {std::size_t{300}, std::size_t{20000}}) {
-    INFO("N = " << N);
+    INFO("N = " << N << ", kick schedule " << to_string(m.kick_schedule));
     Simulation sim(m, dense_fluid(m, N, 0.2, 1), 1);
     CHECK_THROWS_WITH(sim.run_until(1.0), Catch::Contains("Inelastic collapse: raise --elastic-threshold or alpha"));
     CHECK(sim.time() < 1.0);

@@ -559,7 +559,8 @@ struct Simulation::Engine {
     // and the collision rule see on opposite sides of round-off, as when an inelastic collapse has
     // driven its normal velocity to ~1e-17; it repeats at one time, no collision counted, and
     // without this the run never ends).
-    const std::uint64_t kicks = stats.kicks - kicks_at_check;
+    // Kick events: a synchronous kick is one event that kicks every particle.
+    const std::uint64_t kicks = (stats.kicks - kicks_at_check) / (synchronous_kicks() ? size() : 1);
     const std::uint64_t events = std::max(collisions, events_since_check > kicks ? events_since_check - kicks : 0);
     const double limit = rate_limit * thermal_speed() / sigma[1][1] * static_cast<double>(size()) * elapsed;
     // A check sees at most kCheckEvents events: a floor of 100 N alone would never be passed at
