@@ -261,6 +261,28 @@ struct Simulation::Engine {
     if (partner >= 0) type = engine::kCollision;
   }
 
+  // The branch-free first pass of the compacting scans: every entry's pair test, kept in the
+  // hit arrays (c, b, disc, partner) and counted when it may collide before bound(j).
+  template <class Bound>
+  int collect_hits(const std::uint32_t* entries, int n, double xi, double yi, double pvx, double pvy, double t_now,
+                   const double (&contact)[2], Bound bound) const {
+    double* c = hit_c.data();
+    double* b = hit_b.data();
+    double* disc = hit_disc.data();
+    std::int32_t* hit_j = hit_index.data();
+    int hits = 0;
+    for (int k = 0; k < n; ++k) {
+      const auto [dx, dy, dvx, dvy, j, species] = relative(entries[k], xi, yi, pvx, pvy, t_now);
+      const engine::FixedPair pair = engine::fixed_pair(dx, dy, dvx, dvy, contact[species]);
+      c[hits] = pair.c;
+      b[hits] = pair.b;
+      disc[hits] = pair.disc;
+      hit_j[hits] = j;
+      hits += static_cast<int>(engine::may_collide_before(pair, bound(j)));
+    }
+    return hits;
+  }
+
   // scan_pairs<false> in two passes (fixed diameters): the first tests every
   // candidate without a branch and keeps the hits (approaching, real root,
   // possibly before the starting `best`); the second computes their times,
@@ -275,21 +297,12 @@ struct Simulation::Engine {
     const double contact[2] = {sig_row[0] * s_now, sig_row[1] * s_now};  // as in scan_pairs
     int n;
     const std::uint32_t* list = prefetched_list(i, n);
-    double* c = hit_c.data();
-    double* b = hit_b.data();
-    double* disc = hit_disc.data();
-    std::int32_t* hit_j = hit_index.data();
-    int hits = 0;
     const double best0 = best;
-    for (int k = 0; k < n; ++k) {
-      const auto [dx, dy, dvx, dvy, j, species] = relative(list[k], xi, yi, pvx, pvy, t_now);
-      const engine::FixedPair pair = engine::fixed_pair(dx, dy, dvx, dvy, contact[species]);
-      c[hits] = pair.c;
-      b[hits] = pair.b;
-      disc[hits] = pair.disc;
-      hit_j[hits] = j;
-      hits += static_cast<int>(engine::may_collide_before(pair, best0));
-    }
+    const int hits = collect_hits(list, n, xi, yi, pvx, pvy, t_now, contact, [best0](std::int32_t) { return best0; });
+    const double* c = hit_c.data();
+    const double* b = hit_b.data();
+    const double* disc = hit_disc.data();
+    const std::int32_t* hit_j = hit_index.data();
     for (int h = 0; h < hits; ++h) {
       const engine::FixedPair pair{c[h], b[h], disc[h]};
       const double t = engine::fixed_contact_time(pair);
@@ -484,21 +497,13 @@ struct Simulation::Engine {
         later[n_later] = list[k];
         n_later += static_cast<int>(engine::entry_particle(list[k]) > i);
       }
-      double* c = hit_c.data();
-      double* b = hit_b.data();
-      double* disc = hit_disc.data();
-      std::int32_t* hit_j = hit_index.data();
-      int hits = 0;
       const double best_i0 = best[i];
-      for (int k = 0; k < n_later; ++k) {
-        const auto [dx, dy, dvx, dvy, j, species] = relative(later[k], xi, yi, pvx, pvy, t_now);
-        const engine::FixedPair pair = engine::fixed_pair(dx, dy, dvx, dvy, contact[species]);
-        c[hits] = pair.c;
-        b[hits] = pair.b;
-        disc[hits] = pair.disc;
-        hit_j[hits] = j;
-        hits += static_cast<int>(engine::may_collide_before(pair, std::max(best_i0, best[j])));
-      }
+      const int hits = collect_hits(later, n_later, xi, yi, pvx, pvy, t_now, contact,
+                                    [best_i0, best](std::int32_t j) { return std::max(best_i0, best[j]); });
+      const double* c = hit_c.data();
+      const double* b = hit_b.data();
+      const double* disc = hit_disc.data();
+      const std::int32_t* hit_j = hit_index.data();
       double best_i = best_i0;
       std::int32_t partner_i = partner[i];
       for (int h = 0; h < hits; ++h) {
