@@ -4,8 +4,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <string>
+#include <string_view>
 
+#include "granmix/core/files.hpp"
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/simulation.hpp"
 #include "engine/testing.hpp"
@@ -147,6 +150,18 @@ TEST_CASE("a saved state restores the run exactly", "[sim][checkpoint]") {
   std::string broken = saved;
   broken[broken.size() / 2] ^= 0x5a;
   CHECK_THROWS_WITH(Simulation::from_state(broken), Catch::Contains("checksum"));
+  // A resealed state whose particle holds a kick five dt ahead (or, synchronous, another kick
+  // index than the rest) is refused, not run: the last particle record's kick index, at 32
+  // bytes into the record (x, y, vx, vy; then kick index, id, counter, species: 49 bytes).
+  std::string crafted = saved;
+  const std::size_t record = crafted.size() - 8 - 49, at = record + 32;
+  std::uint64_t kick_index;
+  std::memcpy(&kick_index, &crafted[at], 8);
+  kick_index += 5;
+  std::memcpy(&crafted[at], &kick_index, 8);
+  const std::uint64_t h = granmix::fnv1a(std::string_view(crafted).substr(0, crafted.size() - 8));
+  std::memcpy(&crafted[crafted.size() - 8], &h, 8);
+  CHECK_THROWS_WITH(Simulation::from_state(crafted), Catch::Contains("next kick") && Catch::Contains("within one dt"));
 }
 
 TEST_CASE("synchronous kicks: the batched prediction gives the events of the one-by-one prediction", "[sim][kicks]") {

@@ -141,6 +141,18 @@ Simulation Simulation::from_state(std::string_view state) {
     if (c.id >= n) bad(who, "has id " + std::to_string(c.id) + " >= N");
   }
   if (r.position() != body.size()) throw InputError("state: trailing data");
+  if (e->model.gamma > 0.0) {
+    // Each particle's next kick is the first at or after now (an earlier one would step time back);
+    // with synchronous kicks every particle's is the same.
+    for (size_t i = 0; i < n; ++i) {
+      const double next = e->kick_time_of(e->C[i]);
+      if (!(next >= e->now && next - e->model.bath_interval <= e->now * (1 + 1e-12) + 1e-300))
+        bad("particle " + std::to_string(i), "has its next kick at " + format_number(next) + ", not within one dt after t = " +
+                                                 format_number(e->now));
+      if (e->synchronous_kicks() && e->C[i].kick_index != e->C[0].kick_index)
+        bad("particle " + std::to_string(i), "has another kick index than particle 0 under synchronous kicks");
+    }
+  }
   {
     std::vector<bool> seen(n, false);
     for (const Cold& c : e->C) {
