@@ -342,13 +342,12 @@ TEST_CASE("synchronous and staggered kicks: the same steady state at the seed's 
     CHECK(std::abs(a.mean - b.mean) < 4 * std::hypot(a.error, b.error));
     CHECK(a.error < 0.01 * std::abs(a.mean));  // precise enough to see a per-cent difference
   };
+  INFO("T_S snapshot " << r[0].T_snapshot[0].mean << " (staggered), " << r[1].T_snapshot[0].mean
+                         << " (synchronous: one phase of the kick cycle); time averages " << r[0].T_S.mean << ", " << r[1].T_S.mean);
   agree(r[0].T_S, r[1].T_S);
   agree(r[0].T_L, r[1].T_L);
   for (int p = 0; p < 3; ++p) agree(r[0].chi[p], r[1].chi[p]);
   agree(r[0].Z, r[1].Z);
-  WARN("T_S snapshot " << r[0].T_snapshot[0].mean << " +- " << r[0].T_snapshot[0].error << " (staggered) "
-       << r[1].T_snapshot[0].mean << " +- " << r[1].T_snapshot[0].error << " (synchronous); time average " << r[0].T_S.mean
-       << " " << r[1].T_S.mean);
 }
 
 TEST_CASE("bath interval: results converge as dt -> 0", "[sim][sampler][dt]") {
