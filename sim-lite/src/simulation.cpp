@@ -38,6 +38,11 @@ Simulation::Simulation(const ModelParameters& model, const Configuration& initia
   if (!(initial.Lx > 0 && initial.Ly > 0 && std::isnormal(initial.Lx) && std::isnormal(initial.Ly)))
     throw ParameterError("box", format_number(initial.Lx) + " x " + format_number(initial.Ly),
                          "(0, inf)^2, finite and not subnormal");
+  // The event calendar orders times by their bit patterns, which order like the numbers only
+  // for times >= 0 (engine/event_calendar.hpp): a start at a negative time (a start file's
+  // Time= key) would process events out of order.
+  if (!(std::isfinite(initial.time) && initial.time >= 0.0))
+    throw ParameterError("start time", initial.time, "[0, inf) (the configuration's time, e.g. an extended-XYZ Time= key)");
   e.Lx = initial.Lx;
   e.Ly = initial.Ly;
   e.now = initial.time;

@@ -162,6 +162,14 @@ TEST_CASE("a saved state restores the run exactly", "[sim][checkpoint]") {
   const std::uint64_t h = granmix::fnv1a(std::string_view(crafted).substr(0, crafted.size() - 8));
   std::memcpy(&crafted[crafted.size() - 8], &h, 8);
   CHECK_THROWS_WITH(Simulation::from_state(crafted), Catch::Contains("next kick") && Catch::Contains("within one dt"));
+  // A state saved without resynchronize() holds positions wrapped into the box: still valid.
+  reference.run_until(3.5);
+  CHECK_NOTHROW(Simulation::from_state(reference.state()));
+  // A start at a negative time (a start file's Time= key) is refused: the calendar orders times
+  // by their bit patterns, valid for t >= 0 only (a run from t = -1 had overlapping disks by -0.3).
+  Configuration early = c;
+  early.time = -1.0;
+  CHECK_THROWS_WITH(Simulation(m, early, 77), Catch::Contains("start time = -1") && Catch::Contains("[0, inf)"));
 }
 
 TEST_CASE("synchronous kicks: the batched prediction gives the events of the one-by-one prediction", "[sim][kicks]") {

@@ -1,6 +1,7 @@
 // Exact engine states for checkpoints (docs/sampler.md §7): Simulation::state() and
 // from_state(), a checksummed binary record that restores the run bit for bit, and
 // every restored number checked before the engine trusts it.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -50,10 +51,11 @@ std::string Simulation::state() const {
   w.put<std::uint64_t>(e.size());
   for (size_t i = 0; i < e.size(); ++i) {  // in the engine's current (cell) order
     const Hot& p = e.H[i];
-    // Positions advanced to `now` (exact when saved right after resynchronize()).
+    // Positions advanced to `now` and wrapped into the box, as resynchronize() leaves them (so a
+    // state saved right after it restores the run exactly, and any other one is still valid).
     const double dt = e.now - p.t;
-    w.put(p.x + p.vx * dt);
-    w.put(p.y + p.vy * dt);
+    w.put(engine::wrap(p.x + p.vx * dt, e.Lx));
+    w.put(engine::wrap(p.y + p.vy * dt, e.Ly));
     w.put(p.vx);
     w.put(p.vy);
     w.put(e.C[i].kick_index);
@@ -111,6 +113,7 @@ Simulation Simulation::from_state(std::string_view state) {
   for (auto [name, v] : {std::pair<const char*, double>{"time", e->now}, {"t_ref", e->t_ref}, {"rate", e->rate},
                          {"rate_limit", e->rate_limit}})
     if (!std::isfinite(v)) bad(name, "is not finite");
+  if (e->now < 0.0) bad("time " + format_number(e->now), "is negative (event times are >= 0)");
   for (double v : e->stats.kinetic_time_integral)
     if (!(std::isfinite(v) && v >= 0)) bad("kinetic-energy time integral", "is not finite and >= 0");
   e->kinetic_time = e->now;
