@@ -125,6 +125,10 @@ void bind_workflows(py::module_& m) {
          const std::string& work_dir) {
         ScanSetup setup;
         setup.model = model, setup.start = start, setup.sampling = sampling, setup.seed = seed;
+        // Every parameter in each point's key, as the CLI's flags are: a work directory resumed
+        // with another model, start or sampling recomputes its points instead of reusing them.
+        nlohmann::json parameters = sample_parameters(model, start, sampling, seed);
+        setup.identity = parameters.dump();
         const auto points = scan_points(phis, branch);
         ScanOptions o;
         o.jobs = jobs, o.work_dir = work_dir;
@@ -133,7 +137,6 @@ void bind_workflows(py::module_& m) {
           py::gil_scoped_release release;
           s = run_scan(setup, points, o);
         }
-        nlohmann::json parameters = sample_parameters(model, start, sampling, seed);
         parameters.update({{"branch", branch}, {"phi", phis}, {"seed_rule", "point k uses seed + k"}});
         const std::string provenance = provenance_record("scan", parameters).dump();
         std::vector<PyScanPoint> out;

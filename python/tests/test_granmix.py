@@ -777,3 +777,22 @@ def test_the_kick_schedule_is_a_model_parameter_as_in_the_cli():
     staggered = cli("sample", "--N", "200", "--phi", "0.86", "--init", "s1", "--seed", "3", "--equilibrate", "0.5",
                     "--time", "1", "--sample-interval", "0.1", "--blocks", "4")
     assert staggered["collisions"] != j["collisions"]  # another trajectory: the schedule was applied
+
+
+def test_a_resumed_python_scan_reuses_only_points_of_the_same_run(tmp_path):
+    # run_scan(work_dir=...) keys every point on all the run's parameters, as the CLI does: the same
+    # call resumes every point; another model (here the kick schedule, or alpha) is refused loudly
+    # instead of silently reusing points of another run (before, Python keyed on phi and seed only).
+    opts = g.SampleOptions(equilibrate=0.2, time=0.5, sample_interval=0.1, blocks=2)
+    start = g.StartSpec(N=200)
+    args = dict(phi=[0.3, 0.5], branch="fluid", start=start, sampling=opts, seed=2, jobs=1, work_dir=str(tmp_path / "w"))
+    first = g.run_scan(g.ModelParameters(alpha=0.9, Tb=25.0), **args)
+    again = g.run_scan(g.ModelParameters(alpha=0.9, Tb=25.0), **args)
+    assert all(p.ok for p in first) and not any(p.resumed for p in first)
+    assert all(p.resumed for p in again) and [p.row for p in again] == [p.row for p in first]
+    for other in (g.ModelParameters(alpha=0.9, Tb=25.0, kick_schedule="synchronous"), g.ModelParameters(alpha=0.8, Tb=25.0)):
+        with pytest.raises(g.InputError, match="different scan"):
+            g.run_scan(other, **args)
+    fresh = g.run_scan(g.ModelParameters(alpha=0.9, Tb=25.0, kick_schedule="synchronous"),
+                       **{**args, "work_dir": str(tmp_path / "w2")})
+    assert all(p.ok for p in fresh) and [p.row for p in fresh] != [p.row for p in first]
