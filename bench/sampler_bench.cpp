@@ -168,50 +168,36 @@ int main(int argc, char** argv) {
                       sb.collisions / sb.wall);
         ab_lines.push_back(line);
       }
-      if (row('K')) {
-        // The same kick cost with synchronous kicks: every particle kicked at k dt and all
-        // re-predicted at once (docs/sampler.md §3), against the same elastic reference.
+      // Kick cost (rows k: staggered, K: synchronous kicks, docs/sampler.md §3): a bath so weak it
+      // changes nothing, so the trajectory is (all but) the elastic one and the extra wall time is
+      // the kicks' own cost; timed in slices interleaved with the elastic run (interleaved_run).
+      const auto kick_cost = [&](KickSchedule schedule, double& ratio_sum, int& ratio_count) {
         ModelParameters ghost = elastic;
         ghost.gamma = 1e-12;
-        ghost.kick_schedule = KickSchedule::synchronous;
+        ghost.kick_schedule = schedule;
         Simulation reference(elastic, start, 1), sim(ghost, start, 1);
+        // the elastic row's scan, so only the kicks differ
         granmix::sim::testing::EngineAccess::set_pair_scan(sim, granmix::sim::testing::PairScan::compacting);
         Slices e, g;
         interleaved_run(reference, sim, 2.0 * seconds, e, g);
         const double per_elastic = e.wall / static_cast<double>(e.collisions);
+        const std::string name = to_string(schedule);
         char line[200];
         if (g.kicks < 5 * N) {  // a synchronous kick is one big event: a few in the window, or the ratio is noise
           std::snprintf(line, sizeof line,
-                        "synchronous kick cost, N = %zu, phi = %.2f: not measured (%.3g kicks per particle in the window; "
-                        "raise the seconds per row)", N, phi, static_cast<double>(g.kicks) / N);
+                        "%s kick cost, N = %zu, phi = %.2f: not measured (%.3g kicks per particle in the window; "
+                        "raise the seconds per row)", name.c_str(), N, phi, static_cast<double>(g.kicks) / N);
         } else {
           const double per_kick = (g.wall - static_cast<double>(g.collisions) * per_elastic) / static_cast<double>(g.kicks);
-          sync_ratio_sum += per_kick / per_elastic;
-          ++sync_ratio_count;
-          std::snprintf(line, sizeof line, "synchronous kick cost, N = %zu, phi = %.2f: %.3f of a collision", N, phi,
+          ratio_sum += per_kick / per_elastic;
+          ++ratio_count;
+          std::snprintf(line, sizeof line, "%s kick cost, N = %zu, phi = %.2f: %.3f of a collision", name.c_str(), N, phi,
                         per_kick / per_elastic);
         }
         ab_lines.push_back(line);
-      }
-      if (row('k')) {
-        // Kick cost: a bath so weak it changes nothing, so the trajectory is (all but)
-        // the elastic one and the extra wall time is the kicks' own cost; timed in
-        // slices interleaved with the elastic run (interleaved_run).
-        ModelParameters ghost = elastic;
-        ghost.gamma = 1e-12;
-        Simulation reference(elastic, start, 1), sim(ghost, start, 1);
-        granmix::sim::testing::EngineAccess::set_pair_scan(sim, granmix::sim::testing::PairScan::compacting);  // the elastic row's scan, so only the kicks differ
-        Slices e, g;
-        interleaved_run(reference, sim, 2.0 * seconds, e, g);
-        const double per_elastic = e.wall / static_cast<double>(e.collisions);
-        const double per_kick = (g.wall - static_cast<double>(g.collisions) * per_elastic) / static_cast<double>(g.kicks);
-        kick_ratio_sum += per_kick / per_elastic;
-        ++kick_ratio_count;
-        char line[200];
-        std::snprintf(line, sizeof line, "staggered kick cost, N = %zu, phi = %.2f: %.3f of a collision", N, phi,
-                      per_kick / per_elastic);
-        ab_lines.push_back(line);
-      }
+      };
+      if (row('K')) kick_cost(KickSchedule::synchronous, sync_ratio_sum, sync_ratio_count);
+      if (row('k')) kick_cost(KickSchedule::staggered, kick_ratio_sum, kick_ratio_count);
     }
   }
   for (const auto& line : ab_lines) std::printf("%s\n", line.c_str());
