@@ -4,12 +4,14 @@
 // Usage: granmix_bench_sampler [max_N=100000] [seconds_per_point=2] [min_N=1000] [phi,...]
 // Environment: GRANMIX_BENCH_ROWS=ebgk picks rows (elastic, seed bath, global kick,
 // kick cost; default all; K: kick cost of synchronous kicks; S: seed bath, synchronous against
-// staggered kicks interleaved; p: neighbour prefetch on against off), GRANMIX_BENCH_DETAIL=1 adds list statistics,
+// staggered kicks interleaved; p: neighbour prefetch on against off; h: huge pages on against
+// off), GRANMIX_BENCH_DETAIL=1 adds list statistics,
 // GRANMIX_SHELL=d sets the list shell of the elastic row, GRANMIX_PAIR_SCAN=branching its
 // pair scan (profiling aids).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -46,19 +48,27 @@ struct Slices {
   double wall = 0;
   std::uint64_t collisions = 0, kicks = 0;
 };
-void interleaved_run(Simulation& a, Simulation& b, double seconds, Slices& sa, Slices& sb) {
+// `before_a`, `before_b` run before each of a's and b's slices (untimed).
+void interleaved_run(Simulation& a, Simulation& b, double seconds, Slices& sa, Slices& sb,
+                     const std::function<void()>& before_a = [] {}, const std::function<void()>& before_b = [] {}) {
+  before_a();
   a.run_until(a.time() + 0.05);
+  before_b();
   b.run_until(b.time() + 0.05);
   const auto a0 = a.statistics(), b0 = b.statistics();
   // A slice of ~10 ms: long enough to keep the caches warm, short against the drift.
   double slice = 0.001;
+  before_a();
   for (auto t0 = clock_type::now(); std::chrono::duration<double>(clock_type::now() - t0).count() < 0.01;)
     a.run_until(a.time() + slice), slice *= 1.2;
+  before_b();
   b.run_until(a.time());
   while (sa.wall + sb.wall < seconds) {
+    before_a();
     auto t0 = clock_type::now();
     a.run_until(a.time() + slice);
     sa.wall += std::chrono::duration<double>(clock_type::now() - t0).count();
+    before_b();
     t0 = clock_type::now();
     b.run_until(b.time() + slice);
     sb.wall += std::chrono::duration<double>(clock_type::now() - t0).count();
@@ -152,6 +162,31 @@ int main(int argc, char** argv) {
         std::snprintf(line, sizeof line, "prefetch on / off, N = %zu, phi = %.2f, elastic: %.3f (%.3g vs %.3g collisions/s)", N,
                       phi, (a.collisions / a.wall) / (b.collisions / b.wall), a.collisions / a.wall, b.collisions / b.wall);
         ab_lines.push_back(line);
+      }
+      if (row('h')) {
+        // Transparent huge pages for the engine's large arrays (engine/records.hpp) against
+        // 4 KiB pages, the same elastic trajectory in interleaved slices; the flag is set
+        // before each slice, so each run's (re)allocations get its own kind of page.
+        using granmix::sim::testing::EngineAccess;
+        for (int with_bath = 0; with_bath < 2; ++with_bath) {
+          const ModelParameters m = with_bath ? granmix::bench::seed_bath_model() : elastic;
+          EngineAccess::set_huge_pages(true);
+          Simulation huge(m, start, 1);
+          const std::size_t huge_bytes = EngineAccess::huge_page_bytes();
+          EngineAccess::set_huge_pages(false);
+          Simulation small(m, start, 1);
+          Slices a, b;
+          interleaved_run(huge, small, 2.0 * seconds, a, b, [] { EngineAccess::set_huge_pages(true); },
+                          [] { EngineAccess::set_huge_pages(false); });
+          EngineAccess::set_huge_pages(true);
+          char line[240];
+          std::snprintf(line, sizeof line,
+                        "huge pages on / off, N = %zu, phi = %.2f, %s: %.3f (%.3g vs %.3g collisions/s; %.0f MiB in huge "
+                        "pages after the first run's set-up)",
+                        N, phi, with_bath ? "seed bath" : "elastic", (a.collisions / a.wall) / (b.collisions / b.wall),
+                        a.collisions / a.wall, b.collisions / b.wall, static_cast<double>(huge_bytes) / (1 << 20));
+          ab_lines.push_back(line);
+        }
       }
       if (row('S')) {
         // The seed's bath with synchronous against staggered kicks, interleaved in one

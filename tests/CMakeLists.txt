@@ -107,6 +107,7 @@ add_executable(granmix_sim_tests
   sim/observables_test.cpp
   sim/sampler_test.cpp
   sim/event_calendar_test.cpp
+  sim/records_test.cpp
   sim/random_test.cpp
   sim/trajectory_test.cpp
   sim/dsmc_test.cpp)

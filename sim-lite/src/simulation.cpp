@@ -4,6 +4,8 @@
 #include "granmix/sim/simulation.hpp"
 
 #include <cmath>
+#include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "engine/engine.hpp"
@@ -218,6 +220,21 @@ std::vector<EngineAccess::PendingEvent> EngineAccess::pending_events(const Simul
 }
 void EngineAccess::set_pair_scan(Simulation& simulation, engine::PairScan scan) {
   simulation.engine_->pair_scan = scan;
+}
+void EngineAccess::set_huge_pages(bool on) { engine::huge_pages_wanted() = on; }
+std::size_t EngineAccess::huge_page_bytes() {
+  // AnonHugePages of this process (kB in /proc/self/smaps_rollup); 0 where there is none.
+  std::ifstream in("/proc/self/smaps_rollup");
+  std::string key;
+  std::size_t kb = 0;
+  while (in >> key) {
+    if (key == "AnonHugePages:") {
+      in >> kb;
+      return kb * 1024;
+    }
+    in.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+  }
+  return 0;
 }
 void EngineAccess::set_neighbour_prefetch(Simulation& simulation, int request) {
   simulation.engine_->prefetch_request = request;

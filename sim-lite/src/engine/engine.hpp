@@ -47,7 +47,7 @@ struct Simulation::Engine {
   double now = 0;
   // diameter scale s(t) = scale_ref + rate (t - t_ref)
   double scale_ref = 1.0, rate = 0.0, t_ref = 0.0;
-  std::vector<Hot> H;
+  engine::AlignedVector<Hot> H;  // huge pages when large (engine/records.hpp)
   engine::AlignedVector<Cold> C;
   detail::EventCalendar calendar;
   engine::NeighbourLists lists;
@@ -242,13 +242,14 @@ struct Simulation::Engine {
     const double* sig_row = sigma[p.species];
     // s_now = 1 except for a frozen shrunken start; the same products as per candidate.
     const double contact[2] = {sig_row[0] * s_now, sig_row[1] * s_now};
+    const double contact2[2] = {contact[0] * contact[0], contact[1] * contact[1]};
     int n;
     const std::uint32_t* list = prefetched_list(i, n);
     for (int k = 0; k < n; ++k) {
       const auto [dx, dy, dvx, dvy, j, species] = relative(list[k], xi, yi, pvx, pvy, t_now);
       double t;
       if constexpr (!kGrowing) {
-        const engine::FixedPair pair = engine::fixed_pair(dx, dy, dvx, dvy, contact[species]);
+        const engine::FixedPair pair = engine::fixed_pair(dx, dy, dvx, dvy, contact2[species]);
         if (!engine::may_collide_before(pair, best)) continue;
         t = engine::fixed_contact_time(pair);
       } else {
@@ -265,7 +266,7 @@ struct Simulation::Engine {
   // hit arrays (c, b, disc, partner) and counted when it may collide before bound(j).
   template <class Bound>
   int collect_hits(const std::uint32_t* entries, int n, double xi, double yi, double pvx, double pvy, double t_now,
-                   const double (&contact)[2], Bound bound) const {
+                   const double (&contact2)[2], Bound bound) const {
     double* c = hit_c.data();
     double* b = hit_b.data();
     double* disc = hit_disc.data();
@@ -273,7 +274,7 @@ struct Simulation::Engine {
     int hits = 0;
     for (int k = 0; k < n; ++k) {
       const auto [dx, dy, dvx, dvy, j, species] = relative(entries[k], xi, yi, pvx, pvy, t_now);
-      const engine::FixedPair pair = engine::fixed_pair(dx, dy, dvx, dvy, contact[species]);
+      const engine::FixedPair pair = engine::fixed_pair(dx, dy, dvx, dvy, contact2[species]);
       c[hits] = pair.c;
       b[hits] = pair.b;
       disc[hits] = pair.disc;
@@ -295,10 +296,11 @@ struct Simulation::Engine {
     const double s_now = scale_at(now), t_now = now, pvx = p.vx, pvy = p.vy;
     const double* sig_row = sigma[p.species];
     const double contact[2] = {sig_row[0] * s_now, sig_row[1] * s_now};  // as in scan_pairs
+    const double contact2[2] = {contact[0] * contact[0], contact[1] * contact[1]};
     int n;
     const std::uint32_t* list = prefetched_list(i, n);
     const double best0 = best;
-    const int hits = collect_hits(list, n, xi, yi, pvx, pvy, t_now, contact, [best0](std::int32_t) { return best0; });
+    const int hits = collect_hits(list, n, xi, yi, pvx, pvy, t_now, contact2, [best0](std::int32_t) { return best0; });
     const double* c = hit_c.data();
     const double* b = hit_b.data();
     const double* disc = hit_disc.data();
@@ -487,6 +489,7 @@ struct Simulation::Engine {
       const Hot& p = H[i];
       const double xi = p.x, yi = p.y, pvx = p.vx, pvy = p.vy;  // p.t == now after the kick
       const double contact[2] = {sigma[p.species][0] * s_now, sigma[p.species][1] * s_now};
+      const double contact2[2] = {contact[0] * contact[0], contact[1] * contact[1]};
       int m;
       const std::uint32_t* list = prefetched_list(i, m);
       // Three branch-free passes, as in scan_pairs_compacting (whether j > i and whether a
@@ -498,7 +501,7 @@ struct Simulation::Engine {
         n_later += static_cast<int>(engine::entry_particle(list[k]) > i);
       }
       const double best_i0 = best[i];
-      const int hits = collect_hits(later, n_later, xi, yi, pvx, pvy, t_now, contact,
+      const int hits = collect_hits(later, n_later, xi, yi, pvx, pvy, t_now, contact2,
                                     [best_i0, best](std::int32_t j) { return std::max(best_i0, best[j]); });
       const double* c = hit_c.data();
       const double* b = hit_b.data();
@@ -590,7 +593,7 @@ struct Simulation::Engine {
   // Relabels particles in cell order (see events_since_renumber). Trajectory-neutral.
   // Particle k's records become those of particle order[k] (indices inside them are the caller's).
   void permute_records(const std::vector<std::int32_t>& order) {
-    std::vector<Hot> H2(order.size());
+    engine::AlignedVector<Hot> H2(order.size());
     engine::AlignedVector<Cold> C2(order.size());
     for (size_t k = 0; k < order.size(); ++k) H2[k] = H[order[k]], C2[k] = C[order[k]];
     H.swap(H2);

@@ -17,6 +17,8 @@
 #include <limits>
 #include <vector>
 
+#include "engine/records.hpp"
+
 namespace granmix::sim::detail {
 
 class EventCalendar {
@@ -36,6 +38,19 @@ class EventCalendar {
 
   // Sets (or replaces) particle i's event time.
   void update(std::int32_t i, double time) {
+    Link& l = link_[i];
+    // The particle whose event was just taken (the heap's top) staying in the current
+    // bucket, the common case: one sift down instead of an erase and a push.
+    if (l.where == kNear && l.place == 0) {
+      const double b = time * inverse_width_;
+      if (b < static_cast<double>(current_ + static_cast<std::int64_t>(mask_) + 1) &&
+          static_cast<std::int64_t>(b) <= current_) {
+        l.time = time;
+        near_[0].key = std::bit_cast<std::uint64_t>(time);
+        sift_down(0);
+        return;
+      }
+    }
     remove(i);
     insert(i, time);
   }
@@ -208,8 +223,8 @@ class EventCalendar {
     link_[e.index].place = pos;
   }
 
-  std::vector<Link> link_;
-  std::vector<std::int32_t> head_;
+  engine::AlignedVector<Link> link_;  // huge pages when large (engine/records.hpp)
+  engine::AlignedVector<std::int32_t> head_;
   std::vector<Node> near_;
   std::size_t mask_ = 0;
   double inverse_width_ = 1.0;

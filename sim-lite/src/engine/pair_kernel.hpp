@@ -15,8 +15,9 @@ struct FixedPair {
   double disc;  // b^2 - g^2 c
 };
 
-inline FixedPair fixed_pair(double dx, double dy, double dvx, double dvy, double sigma) {
-  const double c = dx * dx + dy * dy - sigma * sigma;
+// `sigma2` = sigma * sigma, formed once per scan (contact_squared): the same number.
+inline FixedPair fixed_pair(double dx, double dy, double dvx, double dvy, double sigma2) {
+  const double c = dx * dx + dy * dy - sigma2;
   const double b = dx * dvx + dy * dvy;
   const double v2 = dvx * dvx + dvy * dvy;
   return {c, b, b * b - v2 * c};

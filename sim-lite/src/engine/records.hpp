@@ -2,10 +2,16 @@
 // The engine's particle records and list entries (docs/sampler.md §2). The hot
 // record holds exactly what a pair prediction reads, so a neighbour costs one
 // 48-byte load; everything else sits in a one-cache-line cold record.
+#include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <new>
 #include <vector>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 namespace granmix::sim::engine {
 
@@ -37,15 +43,47 @@ struct alignas(64) Cold {
 };
 static_assert(sizeof(Cold) == 64);
 
-// Cache-line-aligned storage (the neighbour lists: one list, one line).
+// Transparent huge pages for the engine's large arrays (records, lists, calendar links):
+// past ~10^5 particles they span more 4 KiB pages than the TLB holds, and every event
+// touches a few random ones (bench/README.md, "Huge pages"). Where the kernel offers THP
+// ("madvise" or "always" in /sys/kernel/mm/transparent_hugepage/enabled) an array of at
+// least kHugePage bytes is aligned to 2 MiB and advised; elsewhere nothing changes. Pure
+// memory placement: no trajectory depends on it. The flag (engine/testing.hpp) is read at
+// each allocation, process-wide, so a benchmark can compare both in one process.
+constexpr std::size_t kHugePage = std::size_t{2} << 20;
+inline std::atomic<bool>& huge_pages_wanted() {
+  static std::atomic<bool> wanted{true};
+  return wanted;
+}
+inline void advise_pages(void* p, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  // Whole 4 KiB pages inside the block only (the block is 2 MiB aligned); the advice is
+  // set either way, because freed memory keeps the advice it had and is handed out again.
+  const std::size_t length = bytes & ~std::size_t{4095};
+  if (length > 0) madvise(p, length, huge_pages_wanted().load(std::memory_order_relaxed) ? MADV_HUGEPAGE : MADV_NOHUGEPAGE);
+#else
+  (void)p, (void)bytes;
+#endif
+}
+
+// Cache-line-aligned storage (the neighbour lists: one list, one line); huge pages for
+// large blocks (above).
 template <class T>
 struct CacheLineAllocator {
   using value_type = T;
   CacheLineAllocator() = default;
   template <class U>
   CacheLineAllocator(const CacheLineAllocator<U>&) {}
-  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{64})); }
-  void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t{64}); }
+  static constexpr std::size_t alignment(std::size_t bytes) {
+    return bytes >= kHugePage ? kHugePage : std::max<std::size_t>(64, alignof(T));
+  }
+  T* allocate(std::size_t n) {
+    const std::size_t bytes = n * sizeof(T);
+    void* p = ::operator new(bytes, std::align_val_t{alignment(bytes)});
+    if (bytes >= kHugePage) advise_pages(p, bytes);
+    return static_cast<T*>(p);
+  }
+  void deallocate(T* p, std::size_t n) { ::operator delete(p, std::align_val_t{alignment(n * sizeof(T))}); }
   friend bool operator==(const CacheLineAllocator&, const CacheLineAllocator&) { return true; }
 };
 template <class T>

@@ -1,6 +1,7 @@
 #pragma once
 // Knobs for tests and benchmarks only, kept out of the public headers: they change
 // how the engine computes, never what (the same trajectory bit for bit). Neither is saved in a state.
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -24,6 +25,11 @@ struct EngineAccess {
   // Whether a pair scan first prefetches the neighbours' hot records: -1 by the records'
   // size (tuning::kPrefetchRecordsAbove, the default), 0 never, 1 always; same events.
   static void set_neighbour_prefetch(Simulation& simulation, int request);
+  // Whether the engine's large arrays allocated from now on ask for transparent huge pages
+  // (engine/records.hpp; default true), process-wide; the same events either way.
+  static void set_huge_pages(bool on);
+  // Bytes of this process's memory in transparent huge pages now (Linux; 0 elsewhere).
+  static std::size_t huge_page_bytes();
   // Synchronous kicks re-predict every particle in one symmetric pass over the lists
   // (the default, `true`) or one particle at a time with the ordinary prediction (the
   // reference path): the same events up to the rounding of each pair's time.
