@@ -221,6 +221,7 @@ std::vector<EngineAccess::PendingEvent> EngineAccess::pending_events(const Simul
 void EngineAccess::set_pair_scan(Simulation& simulation, engine::PairScan scan) {
   simulation.engine_->pair_scan = scan;
 }
+void EngineAccess::set_upcoming_prefetch(Simulation& simulation, bool on) { simulation.engine_->prefetch_upcoming_records = on; }
 void EngineAccess::set_huge_pages(bool on) { engine::huge_pages_wanted() = on; }
 std::size_t EngineAccess::huge_page_bytes() {
   // AnonHugePages of this process (kB in /proc/self/smaps_rollup); 0 where there is none.

@@ -56,6 +56,7 @@ struct Simulation::Engine {
   bool prefetch_neighbours = true;  // see prefetched_list
   int prefetch_request = -1;        // engine/testing.hpp: -1 by size (tuning.hpp), 0 never, 1 always
   engine::PairScan pair_scan = engine::PairScan::automatic;  // engine/testing.hpp
+  bool prefetch_upcoming_records = true;  // engine/testing.hpp: false, only their cold records
   bool batched_kick_prediction = true;  // engine/testing.hpp: false, global_kick predicts one by one (the reference)
   // Scratch of scan_pairs_compacting, room for one full list (size_scratch), one array
   // per field: measured 5% fewer instructions per prediction than an array of FixedPair.
@@ -627,8 +628,15 @@ struct Simulation::Engine {
       // cache: start the loads this event and the likely next ones will need.
       __builtin_prefetch(&H[i]);
       __builtin_prefetch(lists.list_of(i));
+      // The likely next events' particles: cold record, hot record and list (tuning.hpp).
       for (std::size_t k = 1; k <= engine::tuning::kUpcomingPrefetch; ++k)
-        if (const std::int32_t u = calendar.upcoming_particle(k); u >= 0) __builtin_prefetch(&C[u]);
+        if (const std::int32_t u = calendar.upcoming_particle(k); u >= 0) {
+          __builtin_prefetch(&C[u]);
+          if (prefetch_upcoming_records) {
+            __builtin_prefetch(&H[u]);
+            __builtin_prefetch(lists.list_of(u));
+          }
+        }
       Cold& pc = C[i];
       now = pc.event_time;
       switch (pc.event_type) {

@@ -28,6 +28,9 @@ struct EngineAccess {
   // Whether the engine's large arrays allocated from now on ask for transparent huge pages
   // (engine/records.hpp; default true), process-wide; the same events either way.
   static void set_huge_pages(bool on);
+  // Whether each event prefetches the hot records and lists of the next two events'
+  // particles (the default, `true`) or only their cold records; the same events.
+  static void set_upcoming_prefetch(Simulation& simulation, bool on);
   // Bytes of this process's memory in transparent huge pages now (Linux; 0 elsewhere).
   static std::size_t huge_page_bytes();
   // Synchronous kicks re-predict every particle in one symmetric pass over the lists

@@ -40,8 +40,10 @@ constexpr std::size_t kMinCalendarSlots = 64;
 // process (GRANMIX_BENCH_ROWS=p): on / off = 0.975-0.996 at N = 1e4 (480 KiB of records:
 // was on below 1 MiB), 1.035 at 1e5 (bench/README.md).
 constexpr std::size_t kPrefetchRecordsAbove = std::size_t{1} << 20;
-// How many of the calendar's next events have their cold records prefetched at each pop
-// (bench/README.md: "prefetching at event pop", x1.2 at 1e4, x1.5 at 1e5).
+// How many of the calendar's next events have their records prefetched at each pop
+// (bench/README.md: "prefetching at event pop", cold records: x1.2 at 1e4, x1.5 at 1e5; their
+// hot records and lists too, twelfth session, in one process: x1.08-1.13 at 1e5, x1.00-1.01 at
+// 1e4; four events instead of two: no further gain; the partners' records too: 0.92-0.98).
 constexpr std::size_t kUpcomingPrefetch = 2;
 
 // Particles are relabelled in cell order every this many events per particle, so
