@@ -7,6 +7,7 @@
 // granmix/sim/simulation.hpp; tests and benchmarks reach the knobs through
 // engine/testing.hpp.
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -234,6 +235,13 @@ struct Simulation::Engine {
             q.vx - pvx, q.vy - pvy, j, q.species};
   }
 
+  // (sigma_a0 s)^2 and (sigma_a1 s)^2: the squared contact distances of species a at diameter
+  // scale s (1 except while disks grow or for a frozen shrunken start), once per scan.
+  std::array<double, 2> contact_squares(int a, double s) const {
+    const double c0 = sigma[a][0] * s, c1 = sigma[a][1] * s;
+    return {c0 * c0, c1 * c1};
+  }
+
   // Earliest collision of i (at xi, yi now) with its list neighbours, if earlier
   // than `best`. Each entry's image shift replaces the minimum-image convention.
   template <bool kGrowing>
@@ -241,9 +249,7 @@ struct Simulation::Engine {
     const Hot& p = H[i];
     const double s_now = scale_at(now), t_now = now, pvx = p.vx, pvy = p.vy;
     const double* sig_row = sigma[p.species];
-    // s_now = 1 except for a frozen shrunken start; the same products as per candidate.
-    const double contact[2] = {sig_row[0] * s_now, sig_row[1] * s_now};
-    const double contact2[2] = {contact[0] * contact[0], contact[1] * contact[1]};
+    const std::array<double, 2> contact2 = contact_squares(p.species, s_now);
     int n;
     const std::uint32_t* list = prefetched_list(i, n);
     for (int k = 0; k < n; ++k) {
@@ -267,7 +273,7 @@ struct Simulation::Engine {
   // hit arrays (c, b, disc, partner) and counted when it may collide before bound(j).
   template <class Bound>
   int collect_hits(const std::uint32_t* entries, int n, double xi, double yi, double pvx, double pvy, double t_now,
-                   const double (&contact2)[2], Bound bound) const {
+                   const std::array<double, 2>& contact2, Bound bound) const {
     double* c = hit_c.data();
     double* b = hit_b.data();
     double* disc = hit_disc.data();
@@ -295,9 +301,7 @@ struct Simulation::Engine {
                              std::int32_t& partner) const {
     const Hot& p = H[i];
     const double s_now = scale_at(now), t_now = now, pvx = p.vx, pvy = p.vy;
-    const double* sig_row = sigma[p.species];
-    const double contact[2] = {sig_row[0] * s_now, sig_row[1] * s_now};  // as in scan_pairs
-    const double contact2[2] = {contact[0] * contact[0], contact[1] * contact[1]};
+    const std::array<double, 2> contact2 = contact_squares(p.species, s_now);
     int n;
     const std::uint32_t* list = prefetched_list(i, n);
     const double best0 = best;
@@ -489,8 +493,7 @@ struct Simulation::Engine {
     for (std::int32_t i = 0; i < n; ++i) {
       const Hot& p = H[i];
       const double xi = p.x, yi = p.y, pvx = p.vx, pvy = p.vy;  // p.t == now after the kick
-      const double contact[2] = {sigma[p.species][0] * s_now, sigma[p.species][1] * s_now};
-      const double contact2[2] = {contact[0] * contact[0], contact[1] * contact[1]};
+      const std::array<double, 2> contact2 = contact_squares(p.species, s_now);
       int m;
       const std::uint32_t* list = prefetched_list(i, m);
       // Three branch-free passes, as in scan_pairs_compacting (whether j > i and whether a

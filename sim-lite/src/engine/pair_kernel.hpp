@@ -15,7 +15,7 @@ struct FixedPair {
   double disc;  // b^2 - g^2 c
 };
 
-// `sigma2` = sigma * sigma, formed once per scan (contact_squared): the same number.
+// `sigma2` = sigma * sigma, formed once per scan (Engine::contact_squares): the same number.
 inline FixedPair fixed_pair(double dx, double dy, double dvx, double dvy, double sigma2) {
   const double c = dx * dx + dy * dy - sigma2;
   const double b = dx * dvx + dy * dvy;

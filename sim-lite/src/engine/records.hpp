@@ -45,7 +45,7 @@ static_assert(sizeof(Cold) == 64);
 
 // Transparent huge pages for the engine's large arrays (records, lists, calendar links):
 // past ~10^5 particles they span more 4 KiB pages than the TLB holds, and every event
-// touches a few random ones (bench/README.md, "Huge pages"). Where the kernel offers THP
+// touches a few random ones (bench/README.md, twelfth session). Where the kernel offers THP
 // ("madvise" or "always" in /sys/kernel/mm/transparent_hugepage/enabled) an array of at
 // least kHugePage bytes is aligned to 2 MiB and advised; elsewhere nothing changes. Pure
 // memory placement: no trajectory depends on it. The flag (engine/testing.hpp) is read at
