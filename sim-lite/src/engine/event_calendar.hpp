@@ -41,15 +41,11 @@ class EventCalendar {
     Link& l = link_[i];
     // The particle whose event was just taken (the heap's top) staying in the current
     // bucket, the common case: one sift down instead of an erase and a push.
-    if (l.where == kNear && l.place == 0) {
-      const double b = time * inverse_width_;
-      if (b < static_cast<double>(current_ + static_cast<std::int64_t>(mask_) + 1) &&
-          static_cast<std::int64_t>(b) <= current_) {
-        l.time = time;
-        near_[0].key = std::bit_cast<std::uint64_t>(time);
-        sift_down(0);
-        return;
-      }
+    if (l.where == kNear && l.place == 0 && place_of(time) == kNear) {
+      l.time = time;
+      near_[0].key = std::bit_cast<std::uint64_t>(time);
+      sift_down(0);
+      return;
     }
     remove(i);
     insert(i, time);
@@ -90,22 +86,29 @@ class EventCalendar {
     return a.key < b.key || (a.key == b.key && a.index < b.index);
   }
 
+  // Where an event at `time` goes: the current bucket's heap, a later bucket of the
+  // calendar's window, or the overflow list beyond it.
+  Where place_of(double time) const {
+    const double b = time * inverse_width_;
+    if (!(b < static_cast<double>(current_ + static_cast<std::int64_t>(mask_) + 1))) return kOverflow;
+    return static_cast<std::int64_t>(b) <= current_ ? kNear : kBucket;  // the cast floors: b >= 0
+  }
+
   void insert(std::int32_t i, double time) {
     Link& l = link_[i];
     l.time = time;
-    const double b = time * inverse_width_;
-    if (!(b < static_cast<double>(current_ + static_cast<std::int64_t>(mask_) + 1))) {
+    const Where where = place_of(time);
+    if (where == kOverflow) {
       l.where = kOverflow;
       push_list(overflow_, i);
       ++in_overflow_;
       return;
     }
-    const auto bucket = static_cast<std::int64_t>(b);  // floor: b >= 0
-    if (bucket <= current_) {
+    if (where == kNear) {
       near_push(i, time);
     } else {
       l.where = kBucket;
-      l.place = static_cast<std::int32_t>(bucket & static_cast<std::int64_t>(mask_));
+      l.place = static_cast<std::int32_t>(static_cast<std::int64_t>(time * inverse_width_) & static_cast<std::int64_t>(mask_));
       push_list(head_[l.place], i);
       ++in_buckets_;
     }
