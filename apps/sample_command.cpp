@@ -167,7 +167,9 @@ int run_sample(SampleFlags f) {
     t << fmt::format("{:>22} {:>14}\n{:>22} {:>14.4g}\n", "collisions", r.collisions, "collisions/s", r.collisions_per_second);
     write_output("", t.str());
   }
-  return kExitOk;
+  // A missed --target-error is a failed run, as in scan (exit 3), although every result is written:
+  // a script that checks only the exit code must not take the achieved errors for the requested ones.
+  return r.target.active && !r.target.reached ? kExitNoSolution : kExitOk;
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # --target-error / --target / --max-time through the CLI (docs/sampler.md §6a): a reachable
 # target is reached and reported per key; an unreachable one ends at --max-time with a warning
-# (sample) or exit 3 and target_missed = 1 (scan); bad values are named; coexist refuses.
+# and exit 3 (sample; results written) or exit 3 and target_missed = 1 (scan); bad values are named; coexist refuses.
 # Usage: target_error_test.sh GRANMIX
 # shellcheck source=scratch.sh
 source "$(dirname "$0")/scratch.sh"
@@ -28,8 +28,9 @@ if "target_warning" in j: bad.append("a warning on a reached target")
 print("FAIL:", bad) if bad else print("ok: target reached after", t["production_time"], "time units, t0 =", t["equilibration_time"])
 sys.exit(1 if bad else 0)
 PY
-"$granmix" sample "${run[@]}" --target-error 0.0005 --max-time 3 --out miss > /dev/null 2> miss.err ||
-  { echo "FAIL: an unreachable target must still finish with exit 0"; failures=$((failures+1)); }
+"$granmix" sample "${run[@]}" --target-error 0.0005 --max-time 3 --out miss > miss.json 2> miss.err; rc=$?
+[ "$rc" -eq 3 ] || { echo "FAIL: sample with a missed target exited $rc (want 3, as scan)"; failures=$((failures+1)); }
+grep -q '"reached": false' miss.json || { echo "FAIL: a missed target's results were not written to stdout"; failures=$((failures+1)); }
 grep -q "max-time 3 reached before the target errors" miss.err || { echo "FAIL: no warning: $(cat miss.err)"; failures=$((failures+1)); }
 grep -q '"reached": false' miss/summary.json && grep -q '"termination": "no_convergence"' miss/summary.json ||
   { echo "FAIL: reached not false, or termination not no_convergence"; failures=$((failures+1)); }
