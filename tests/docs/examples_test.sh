@@ -94,7 +94,12 @@ while IFS=$'\t' read -r where line; do
     *) eval "$line" < /dev/null > out.txt 2> err.txt ;;  # mpirun would read the example list
   esac
   rc=$?
-  if [ "$rc" -ne 0 ]; then
+  # A --target-error example shortened by this test's own GRANMIX_MAX_TIME cap cannot reach its
+  # target: exit 3 with the cap and the missed-target warning named is the documented outcome.
+  if [ "$rc" -eq 3 ] && grep -q "GRANMIX_MAX_TIME caps --max-time" err.txt &&
+    grep -q "reached before the target errors" err.txt; then
+    echo "ok (target missed under this test's GRANMIX_MAX_TIME cap: exit 3, as documented): $where: $line"
+  elif [ "$rc" -ne 0 ]; then
     echo "FAIL (exit $rc): $where: $line"; tail -5 err.txt; failures=$((failures+1))
   elif grep -Eqiw 'nan|-nan|inf' out.txt; then
     echo "FAIL: NaN or inf in the output of $where: $line"; failures=$((failures+1))
