@@ -30,7 +30,8 @@ def main(path, out):
     colors = {"fluid": "tab:blue", "s1": "tab:red"}
     fig, axes = plt.subplots(1, 3, figsize=(13, 4), constrained_layout=True)
     ax = axes[0]
-    pairs = [("chi_SS", "S", "o"), ("chi_LS", "S", "s"), ("chi_LL", "L", "^")]
+    # The four products of docs Eq. 14: phi_S chi_SS and phi_L chi_LS in T_S, phi_S chi_LS and phi_L chi_LL in T_L.
+    pairs = [("chi_SS", "S", "o"), ("chi_LS", "L", "D"), ("chi_LS", "S", "s"), ("chi_LL", "L", "^")]
     for branch in ("fluid", "s1"):
         pts = sorted((p for p in fit["points"] if p["branch"] == branch), key=lambda p: p["phi"])
         for key, j, marker in pairs:
