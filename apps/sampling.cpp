@@ -41,7 +41,7 @@ void RunFlags::add_to(CLI::App& app) {
                  "run until the relative standard error of T_S, T_L, chi_SS, chi_LS, chi_LL is <= this, [0, 1) "
                  "(0: the fixed --time); --time is then the minimum production, --blocks / --time the block length");
   app.add_option("--target", targets, "KEY=E: a target for one key (T_S, T_L, chi_SS, chi_LS, chi_LL; repeatable)");
-  app.add_option("--max-time", max_time, "production limit of a targeted run (default 10 x --time)");
+  app.add_option("--max-time", max_time, "production limit of a targeted run (default 10 x --time; reaching it first: results written, exit 3)");
 }
 
 void RunFlags::apply_caps(const std::string& command, bool cap_N) {
