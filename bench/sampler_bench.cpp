@@ -5,7 +5,8 @@
 // Environment: GRANMIX_BENCH_ROWS=ebgk picks rows (elastic, seed bath, global kick,
 // kick cost; default all; K: kick cost of synchronous kicks; S: seed bath, synchronous against
 // staggered kicks interleaved; p: neighbour prefetch on against off; h: huge pages on against
-// off; u: the next events' hot records and lists prefetched against not), GRANMIX_BENCH_DETAIL=1 adds list statistics,
+// off; u: the next events' hot records and lists prefetched against not; c: a collision's calendar links
+// prefetched behind both predictions against not), GRANMIX_BENCH_DETAIL=1 adds list statistics,
 // GRANMIX_SHELL=d sets the list shell of the elastic row, GRANMIX_PAIR_SCAN=branching its
 // pair scan (profiling aids).
 #include <chrono>
@@ -177,6 +178,24 @@ int main(int argc, char** argv) {
                         "upcoming events' hot records and lists prefetched / not, N = %zu, phi = %.2f, %s: %.3f (%.3g vs %.3g "
                         "collisions/s)",
                         N, phi, with_bath ? "seed bath" : "elastic", (a.collisions / a.wall) / (b.collisions / b.wall),
+                        a.collisions / a.wall, b.collisions / b.wall);
+          ab_lines.push_back(line);
+        }
+      }
+      if (row('c')) {
+        // A collision's calendar links prefetched behind both predictions, on against off,
+        // the same trajectory in interleaved slices.
+        for (int with_bath = 0; with_bath < 2; ++with_bath) {
+          const ModelParameters m = with_bath ? granmix::bench::seed_bath_model() : elastic;
+          Simulation on(m, start, 1), off(m, start, 1);
+          granmix::sim::testing::EngineAccess::set_calendar_prefetch(on, 1);
+          granmix::sim::testing::EngineAccess::set_calendar_prefetch(off, 0);
+          Slices a, b;
+          interleaved_run(on, off, 2.0 * seconds, a, b);
+          char line[220];
+          std::snprintf(line, sizeof line,
+                        "calendar links prefetched / not, N = %zu, phi = %.2f, %s: %.3f (%.3g vs %.3g collisions/s)", N, phi,
+                        with_bath ? "seed bath" : "elastic", (a.collisions / a.wall) / (b.collisions / b.wall),
                         a.collisions / a.wall, b.collisions / b.wall);
           ab_lines.push_back(line);
         }

@@ -222,6 +222,11 @@ void EngineAccess::set_pair_scan(Simulation& simulation, engine::PairScan scan) 
   simulation.engine_->pair_scan = scan;
 }
 void EngineAccess::set_upcoming_prefetch(Simulation& simulation, bool on) { simulation.engine_->prefetch_upcoming_records = on; }
+void EngineAccess::set_calendar_prefetch(Simulation& simulation, int request) {
+  Simulation::Engine& e = *simulation.engine_;
+  e.calendar_prefetch_request = request;
+  if (request >= 0) e.prefetch_calendar = request == 1;
+}
 void EngineAccess::set_huge_pages(bool on) { engine::huge_pages_wanted() = on; }
 std::size_t EngineAccess::huge_page_bytes() {
   // AnonHugePages of this process (kB in /proc/self/smaps_rollup); 0 where there is none.

@@ -127,6 +127,44 @@ TEST_CASE("both pair scans give the same trajectory bit for bit", "[sim][determi
   }
 }
 
+TEST_CASE("the engine's memory knobs change no event: the same trajectory bit for bit", "[sim][determinism]") {
+  // engine/testing.hpp: prefetches (neighbours, the next events' records, a collision's calendar
+  // links behind both predictions) only change when memory is asked for, never what is computed.
+  using Knob = void (*)(Simulation&);
+  struct Case {
+    const char* name;
+    Knob off;
+  };
+  const Case cases[] = {
+      {"neighbour prefetch", [](Simulation& s) { testing::EngineAccess::set_neighbour_prefetch(s, 0); }},
+      {"neighbour prefetch forced", [](Simulation& s) { testing::EngineAccess::set_neighbour_prefetch(s, 1); }},
+      {"upcoming records", [](Simulation& s) { testing::EngineAccess::set_upcoming_prefetch(s, false); }},
+      {"calendar links forced", [](Simulation& s) { testing::EngineAccess::set_calendar_prefetch(s, 1); }},
+  };
+  for (const double alpha : {1.0, 0.9}) {
+    ModelParameters m;
+    m.alpha = {alpha, alpha, alpha};
+    m.gamma = alpha < 1.0 ? 1.0 : 0.0;
+    const Configuration c = dense_fluid(m, 500, 0.78, 21);
+    Simulation reference(m, c, 8);
+    reference.run_until(1.5);
+    const Configuration a = reference.configuration();
+    for (const Case& k : cases) {
+      INFO(k.name << ", alpha " << alpha);
+      Simulation sim(m, c, 8);
+      k.off(sim);
+      sim.run_until(1.5);
+      const Configuration b = sim.configuration();
+      CHECK(sim.statistics().total_collisions() == reference.statistics().total_collisions());
+      CHECK(reference.statistics().total_collisions() > 10000);
+      CHECK(a.x == b.x);
+      CHECK(a.y == b.y);
+      CHECK(a.vx == b.vx);
+      CHECK(a.vy == b.vy);
+    }
+  }
+}
+
 TEST_CASE("a saved state restores the run exactly", "[sim][checkpoint]") {
   ModelParameters m;
   m.alpha = {0.9, 0.9, 0.9};

@@ -58,6 +58,8 @@ struct Simulation::Engine {
   int prefetch_request = -1;        // engine/testing.hpp: -1 by size (tuning.hpp), 0 never, 1 always
   engine::PairScan pair_scan = engine::PairScan::automatic;  // engine/testing.hpp
   bool prefetch_upcoming_records = true;  // engine/testing.hpp: false, only their cold records
+  bool prefetch_calendar = false;  // see run_until's collision
+  int calendar_prefetch_request = -1;  // engine/testing.hpp: -1 by size (tuning.hpp), 0 never, 1 always
   bool batched_kick_prediction = true;  // engine/testing.hpp: false, global_kick predicts one by one (the reference)
   // Scratch of scan_pairs_compacting, room for one full list (size_scratch), one array
   // per field: measured 5% fewer instructions per prediction than an array of FixedPair.
@@ -656,9 +658,24 @@ struct Simulation::Engine {
             break;
           }
           collide(i, j);
+          if (!prefetch_calendar) {
+            predict(i);
+            queue_update(i);
+            predict(j);
+            queue_update(j);
+            break;
+          }
+          // Past the last-level cache (tuning.hpp): both predictions before either calendar update
+          // (the same events: a prediction reads no calendar), so the links of the partner's bucket
+          // neighbours and of the new buckets' heads load behind the predictions' work.
+          calendar.prefetch_unlink(j);
           predict(i);
-          queue_update(i);
+          calendar.prefetch_bucket(C[i].event_time);
           predict(j);
+          calendar.prefetch_bucket(C[j].event_time);
+          calendar.prefetch_bucket_head(C[i].event_time);
+          calendar.prefetch_bucket_head(C[j].event_time);
+          queue_update(i);
           queue_update(j);
           break;
         }
@@ -702,6 +719,9 @@ struct Simulation::Engine {
     const auto n = static_cast<std::int32_t>(size());
     prefetch_neighbours = prefetch_request >= 0 ? prefetch_request == 1
                                                 : size() * sizeof(Hot) > engine::tuning::kPrefetchRecordsAbove;
+    prefetch_calendar = calendar_prefetch_request >= 0
+                            ? calendar_prefetch_request == 1
+                            : size() * (sizeof(Hot) + sizeof(Cold)) > engine::tuning::kPrefetchCalendarAbove;
     std::vector<std::int32_t> cell(n), first(lists.cell_count() + 1, 0);
     for (std::int32_t i = 0; i < n; ++i) {
       Hot& p = H[i];

@@ -63,6 +63,24 @@ class EventCalendar {
 
   // Starts loading what update(i, ...) will touch first.
   void prefetch(std::int32_t i) const { __builtin_prefetch(&link_[i], 1); }
+  // The particles an update of i would touch besides i, in two stages for callers with work to do
+  // in between (bench/README.md, thirteenth session): i's neighbours in its bucket list (reads
+  // link_[i], prefetched earlier), then the bucket a new time goes to and, once that has arrived,
+  // its head's link. Hints only: nothing changes.
+  void prefetch_unlink(std::int32_t i) const {
+    const Link& l = link_[i];
+    if (l.where == kBucket || l.where == kOverflow) {
+      if (l.prev != kNone) __builtin_prefetch(&link_[l.prev], 1);
+      if (l.next != kNone) __builtin_prefetch(&link_[l.next], 1);
+    }
+  }
+  void prefetch_bucket(double time) const {
+    if (place_of(time) == kBucket) __builtin_prefetch(&head_[slot_of(time)]);
+  }
+  void prefetch_bucket_head(double time) const {
+    if (place_of(time) != kBucket) return;
+    if (const std::int32_t head = head_[slot_of(time)]; head != kNone) __builtin_prefetch(&link_[head], 1);
+  }
 
   std::size_t memory_bytes() const {
     return link_.capacity() * sizeof(Link) + head_.capacity() * sizeof(std::int32_t) +
@@ -94,6 +112,11 @@ class EventCalendar {
     return static_cast<std::int64_t>(b) <= current_ ? kNear : kBucket;  // the cast floors: b >= 0
   }
 
+  // The calendar slot of a time in the window (place_of(time) == kBucket).
+  std::int32_t slot_of(double time) const {
+    return static_cast<std::int32_t>(static_cast<std::int64_t>(time * inverse_width_) & static_cast<std::int64_t>(mask_));
+  }
+
   void insert(std::int32_t i, double time) {
     Link& l = link_[i];
     l.time = time;
@@ -108,7 +131,7 @@ class EventCalendar {
       near_push(i, time);
     } else {
       l.where = kBucket;
-      l.place = static_cast<std::int32_t>(static_cast<std::int64_t>(time * inverse_width_) & static_cast<std::int64_t>(mask_));
+      l.place = slot_of(time);
       push_list(head_[l.place], i);
       ++in_buckets_;
     }

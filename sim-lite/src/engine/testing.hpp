@@ -31,6 +31,10 @@ struct EngineAccess {
   // Whether each event prefetches the hot records and lists of the next two events'
   // particles (the default, `true`) or only their cold records; the same events.
   static void set_upcoming_prefetch(Simulation& simulation, bool on);
+  // Whether a collision predicts both partners before updating the calendar and prefetches
+  // the calendar links those updates touch: -1 by the records' size (tuning::kPrefetchCalendarAbove,
+  // the default), 0 never, 1 always; the same events. Takes effect at once.
+  static void set_calendar_prefetch(Simulation& simulation, int request);
   // Bytes of this process's memory in transparent huge pages now (Linux; 0 elsewhere).
   static std::size_t huge_page_bytes();
   // Synchronous kicks re-predict every particle in one symmetric pass over the lists

@@ -46,6 +46,14 @@ constexpr std::size_t kPrefetchRecordsAbove = std::size_t{1} << 20;
 // 1e4; four events instead of two: no further gain; the partners' records too: 0.92-0.98).
 constexpr std::size_t kUpcomingPrefetch = 2;
 
+// A collision predicts both partners before it updates the calendar, prefetching the calendar
+// links those updates touch (the partner's bucket neighbours, the new buckets' heads), only when
+// the records outgrow this (the last-level cache, 32 MiB here): at N = 10^6, where the calendar's
+// random links hold ~30-45 % of the time, on / off = 1.047 and 1.028 elastic, 1.010 and 1.053 with
+// the bath (two runs, in one process each); at 10^5 1.00, at 10^4 0.975-0.989 (bench/README.md,
+// thirteenth session).
+constexpr std::size_t kPrefetchCalendarAbove = std::size_t{32} << 20;
+
 // Particles are relabelled in cell order every this many events per particle, so
 // neighbours stay near in memory (bench/README.md: "cell-sorting the particles").
 constexpr std::uint64_t kRenumberEventsPerParticle = 64;
