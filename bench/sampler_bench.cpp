@@ -164,42 +164,33 @@ int main(int argc, char** argv) {
                       phi, (a.collisions / a.wall) / (b.collisions / b.wall), a.collisions / a.wall, b.collisions / b.wall);
         ab_lines.push_back(line);
       }
-      if (row('u')) {
-        // Prefetching the hot records and lists of the next two events' particles (not only
-        // their cold records) on against off, the same trajectory in interleaved slices.
+      // A speed knob on against off, elastic and with the seed's bath: the same trajectory in
+      // interleaved slices, one line per bath with the ratio of rates.
+      const auto on_off = [&](const char* what, const std::function<void(Simulation&, Simulation&)>& knob) {
         for (int with_bath = 0; with_bath < 2; ++with_bath) {
           const ModelParameters m = with_bath ? granmix::bench::seed_bath_model() : elastic;
           Simulation on(m, start, 1), off(m, start, 1);
-          granmix::sim::testing::EngineAccess::set_upcoming_prefetch(off, false);
+          knob(on, off);
           Slices a, b;
           interleaved_run(on, off, 2.0 * seconds, a, b);
-          char line[220];
-          std::snprintf(line, sizeof line,
-                        "upcoming events' hot records and lists prefetched / not, N = %zu, phi = %.2f, %s: %.3f (%.3g vs %.3g "
-                        "collisions/s)",
-                        N, phi, with_bath ? "seed bath" : "elastic", (a.collisions / a.wall) / (b.collisions / b.wall),
-                        a.collisions / a.wall, b.collisions / b.wall);
-          ab_lines.push_back(line);
-        }
-      }
-      if (row('c')) {
-        // A collision's calendar links prefetched behind both predictions, on against off,
-        // the same trajectory in interleaved slices.
-        for (int with_bath = 0; with_bath < 2; ++with_bath) {
-          const ModelParameters m = with_bath ? granmix::bench::seed_bath_model() : elastic;
-          Simulation on(m, start, 1), off(m, start, 1);
-          granmix::sim::testing::EngineAccess::set_calendar_prefetch(on, 1);
-          granmix::sim::testing::EngineAccess::set_calendar_prefetch(off, 0);
-          Slices a, b;
-          interleaved_run(on, off, 2.0 * seconds, a, b);
-          char line[220];
-          std::snprintf(line, sizeof line,
-                        "calendar links prefetched / not, N = %zu, phi = %.2f, %s: %.3f (%.3g vs %.3g collisions/s)", N, phi,
+          char line[240];
+          std::snprintf(line, sizeof line, "%s / not, N = %zu, phi = %.2f, %s: %.3f (%.3g vs %.3g collisions/s)", what, N, phi,
                         with_bath ? "seed bath" : "elastic", (a.collisions / a.wall) / (b.collisions / b.wall),
                         a.collisions / a.wall, b.collisions / b.wall);
           ab_lines.push_back(line);
         }
-      }
+      };
+      using granmix::sim::testing::EngineAccess;
+      // The hot records and lists of the next two events' particles (not only their cold records).
+      if (row('u'))
+        on_off("upcoming events' hot records and lists prefetched",
+               [](Simulation&, Simulation& off) { EngineAccess::set_upcoming_prefetch(off, false); });
+      // A collision's calendar links prefetched behind both predictions (tuning::kPrefetchCalendarAbove).
+      if (row('c'))
+        on_off("calendar links prefetched", [](Simulation& on, Simulation& off) {
+          EngineAccess::set_calendar_prefetch(on, 1);
+          EngineAccess::set_calendar_prefetch(off, 0);
+        });
       if (row('h')) {
         // Transparent huge pages for the engine's large arrays (engine/records.hpp) against
         // 4 KiB pages, the same elastic trajectory in interleaved slices; the flag is set
