@@ -6,7 +6,8 @@
 // kick cost; default all; K: kick cost of synchronous kicks; S: seed bath, synchronous against
 // staggered kicks interleaved; p: neighbour prefetch on against off; h: huge pages on against
 // off; u: the next events' hot records and lists prefetched against not; c: a collision's calendar links
-// prefetched behind both predictions against not), GRANMIX_BENCH_DETAIL=1 adds list statistics,
+// prefetched behind both predictions against not; l: the lazy-deletion calendar against the
+// doubly linked one), GRANMIX_BENCH_DETAIL=1 adds list statistics,
 // GRANMIX_SHELL=d sets the list shell of the elastic row, GRANMIX_PAIR_SCAN=branching its
 // pair scan (profiling aids).
 #include <chrono>
@@ -190,6 +191,12 @@ int main(int argc, char** argv) {
         on_off("calendar links prefetched", [](Simulation& on, Simulation& off) {
           EngineAccess::set_calendar_prefetch(on, 1);
           EngineAccess::set_calendar_prefetch(off, 0);
+        });
+      // The lazy-deletion calendar (the default) against the doubly linked bucket lists.
+      if (row('l'))
+        on_off("lazy calendar", [](Simulation& on, Simulation& off) {
+          EngineAccess::set_lazy_calendar(on, 1);
+          EngineAccess::set_lazy_calendar(off, 0);
         });
       if (row('h')) {
         // Transparent huge pages for the engine's large arrays (engine/records.hpp) against

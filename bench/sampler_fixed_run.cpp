@@ -4,7 +4,8 @@
 // cancels the identical preparation. Usage: granmix_bench_sampler_fixed N PHI TIME [bath=0|1]
 // bath = 2: a bath so weak it changes nothing (gamma = 1e-12), whose extra instructions over
 // bath = 0 are the kicks' own; GRANMIX_SYNCHRONOUS_KICKS=1 kicks every particle at k dt
-// (docs/sampler.md §3). Prints "collisions C events E kicks K" of the production run.
+// (docs/sampler.md §3); GRANMIX_LAZY_CALENDAR=0 or 1 orders events with the doubly linked or the
+// lazy calendar whatever N (engine/testing.hpp). Prints "collisions C events E kicks K" of the production run.
 #include <cstdio>
 #include <cstdlib>
 
@@ -30,6 +31,8 @@ int main(int argc, char** argv) {
   Simulation sim(m, start, 1);
   if (bath == 2)  // the elastic run's scan, so only the kicks differ
     granmix::sim::testing::EngineAccess::set_pair_scan(sim, granmix::sim::testing::PairScan::compacting);
+  if (const char* lazy = std::getenv("GRANMIX_LAZY_CALENDAR"); lazy && *lazy)
+    granmix::sim::testing::EngineAccess::set_lazy_calendar(sim, std::atoi(lazy) != 0 ? 1 : 0);
   sim.run_until(0.05);
   const auto s0 = sim.statistics();
   sim.run_until(0.05 + time);

@@ -1,6 +1,11 @@
 #pragma once
 // What the sampler benchmarks run (granmix_bench_sampler, granmix_bench_sampler_fixed):
 // the elastic model and the seed's bath, and their starting states.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/model.hpp"
 
@@ -23,7 +28,7 @@ inline sim::ModelParameters seed_bath_model() {
 }
 
 // An S1 crystal above phi = 0.84, a compressed random fluid below (seed 1).
-inline sim::Configuration prepare(const sim::ModelParameters& m, std::size_t N, double phi) {
+inline sim::Configuration make_start(const sim::ModelParameters& m, std::size_t N, double phi) {
   if (phi > 0.84) {
     sim::LatticeOptions l;
     l.N = N;
@@ -34,6 +39,23 @@ inline sim::Configuration prepare(const sim::ModelParameters& m, std::size_t N, 
   f.N = N;
   f.area_fraction = phi;
   return sim::make_fluid(m, f, m.bath_temperature, 1);
+}
+
+// make_start, or with GRANMIX_BENCH_START_CACHE=dir the start saved there by an earlier run
+// (extended XYZ): a fluid start at N = 10^6 takes ~8 minutes to prepare, a comparison of two
+// binaries at that size then costs one preparation. Both models here share sizes, masses and T_b,
+// all a start depends on (make_fluid grows the disks elastically, without the bath).
+inline sim::Configuration prepare(const sim::ModelParameters& m, std::size_t N, double phi) {
+  const char* dir = std::getenv("GRANMIX_BENCH_START_CACHE");
+  if (dir == nullptr || *dir == '\0') return make_start(m, N, phi);
+  char name[160];
+  std::snprintf(name, sizeof name, "start-N%zu-phi%.4f-q%.4f-Tb%.4f.xyz", N, phi, m.size_ratio, m.bath_temperature);
+  const std::string path = (std::filesystem::path(dir) / name).string();
+  if (std::filesystem::exists(path)) return sim::read_xyz(path, m);
+  sim::Configuration c = make_start(m, N, phi);
+  std::filesystem::create_directories(dir);
+  sim::write_xyz(path, c, m);
+  return c;
 }
 
 }  // namespace granmix::bench

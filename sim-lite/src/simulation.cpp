@@ -107,7 +107,7 @@ double Simulation::diameter_scale() const { return engine_->scale_at(engine_->no
 double Simulation::thermal_speed() const { return engine_->thermal_speed(); }
 std::size_t Simulation::memory_bytes() const {
   const Engine& e = *engine_;
-  return e.H.capacity() * sizeof(Hot) + e.C.capacity() * sizeof(Cold) + e.calendar.memory_bytes() +
+  return e.H.capacity() * sizeof(Hot) + e.C.capacity() * sizeof(Cold) + (e.lazy_calendar_on ? e.lazy_calendar.memory_bytes() : e.list_calendar.memory_bytes()) +
          e.lists.memory_bytes();
 }
 
@@ -226,6 +226,15 @@ void EngineAccess::set_calendar_prefetch(Simulation& simulation, int request) {
   Simulation::Engine& e = *simulation.engine_;
   e.calendar_prefetch_request = request;
   if (request >= 0) e.prefetch_calendar = request == 1;
+  e.lazy_calendar.set_look_ahead(e.prefetch_calendar);
+}
+void EngineAccess::set_lazy_calendar(Simulation& simulation, int request) {
+  Simulation::Engine& e = *simulation.engine_;
+  e.lazy_calendar_request = request;
+  const bool on = request >= 0 ? request == 1 : e.lazy_calendar_on;
+  if (e.lazy_calendar_on == on) return;
+  e.lazy_calendar_on = on;
+  e.queue_build();
 }
 void EngineAccess::set_huge_pages(bool on) { engine::huge_pages_wanted() = on; }
 std::size_t EngineAccess::huge_page_bytes() {

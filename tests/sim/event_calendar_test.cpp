@@ -1,8 +1,10 @@
-// The event calendar (sim-lite/src/engine/event_calendar.hpp) against a reference
-// queue (std::set of (time, index)): the same events must come out in the same
-// order for any bucket width and calendar size, including events far beyond the
-// calendar's window (overflow), events that never happen (inf) and ties.
+// Both event calendars (sim-lite/src/engine/event_calendar.hpp, doubly linked buckets, and
+// engine/lazy_event_calendar.hpp, lazy deletion) against a reference queue (std::set of
+// (time, index)): the same events must come out in the same order for any bucket width and
+// calendar size, including events far beyond the calendar's window (overflow), events that
+// never happen (inf), ties, and (lazy calendar) many stale entries per bucket.
 #include "engine/event_calendar.hpp"
+#include "engine/lazy_event_calendar.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -15,12 +17,14 @@
 #include <vector>
 
 using granmix::sim::detail::EventCalendar;
+using granmix::sim::detail::LazyEventCalendar;
 
 namespace {
 
 // Runs `steps` pops; after each pop the popped particle and `touched` random
 // others get new times drawn ahead of the current time (as the engine does).
-void compare_with_reference(double width, std::size_t slots, std::uint32_t seed) {
+template <class Calendar>
+void compare_with_reference(double width, std::size_t slots, std::uint32_t seed, int touched = 2) {
   const int n = 200;
   std::mt19937_64 rng(seed);
   std::exponential_distribution<double> ahead(1.0);
@@ -33,7 +37,7 @@ void compare_with_reference(double width, std::size_t slots, std::uint32_t seed)
     if (r < 0.10) return std::floor((now + ahead(rng)) * 8.0) / 8.0; // ties likely
     return now + ahead(rng);
   };
-  EventCalendar calendar;
+  Calendar calendar;
   calendar.reset(n, 0.0, width, slots);
   std::set<std::pair<double, int>> reference;
   std::vector<double> time(n);
@@ -55,24 +59,28 @@ void compare_with_reference(double width, std::size_t slots, std::uint32_t seed)
     const int i = calendar.next_particle();
     REQUIRE(i == reference.begin()->second);
     set_time(i, draw(t));
-    for (int k = 0; k < 2; ++k) set_time(pick(rng), draw(t));
+    for (int k = 0; k < touched; ++k) set_time(pick(rng), draw(t));
   }
 }
 
 }  // namespace
 
-TEST_CASE("event calendar pops events in (time, index) order like a reference queue", "[sim][calendar]") {
+TEMPLATE_TEST_CASE("event calendar pops events in (time, index) order like a reference queue", "[sim][calendar]",
+                   EventCalendar, LazyEventCalendar) {
   // Widths from "everything in one bucket" to "most buckets empty"; calendars
   // from tiny (most events overflow) to large.
   for (double width : {1e-3, 0.05, 1.0, 100.0})
     for (std::size_t slots : {std::size_t{4}, std::size_t{64}, std::size_t{4096}}) {
       INFO("width " << width << ", slots " << slots);
-      compare_with_reference(width, slots, 7);
+      compare_with_reference<TestType>(width, slots, 7);
+      // Ten replaced events per pop: buckets full of stale entries, chains of several blocks.
+      compare_with_reference<TestType>(width, slots, 8, 10);
     }
 }
 
-TEST_CASE("event calendar with no finite event reports inf", "[sim][calendar]") {
-  EventCalendar calendar;
+TEMPLATE_TEST_CASE("event calendar with no finite event reports inf", "[sim][calendar]", EventCalendar,
+                   LazyEventCalendar) {
+  TestType calendar;
   calendar.reset(3, 0.0, 0.1, 8);
   for (int i = 0; i < 3; ++i) calendar.update(i, std::numeric_limits<double>::infinity());
   CHECK(std::isinf(calendar.next_time()));

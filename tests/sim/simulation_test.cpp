@@ -129,7 +129,8 @@ TEST_CASE("both pair scans give the same trajectory bit for bit", "[sim][determi
 
 TEST_CASE("the engine's memory knobs change no event: the same trajectory bit for bit", "[sim][determinism]") {
   // engine/testing.hpp: prefetches (neighbours, the next events' records, a collision's calendar
-  // links behind both predictions) only change when memory is asked for, never what is computed.
+  // links behind both predictions) only change when memory is asked for, never what is computed;
+  // the lazy-deletion calendar (N = 500 is far below its size test) orders the same events.
   using Knob = void (*)(Simulation&);
   struct Case {
     const char* name;
@@ -140,6 +141,11 @@ TEST_CASE("the engine's memory knobs change no event: the same trajectory bit fo
       {"neighbour prefetch forced", [](Simulation& s) { testing::EngineAccess::set_neighbour_prefetch(s, 1); }},
       {"upcoming records", [](Simulation& s) { testing::EngineAccess::set_upcoming_prefetch(s, false); }},
       {"calendar links forced", [](Simulation& s) { testing::EngineAccess::set_calendar_prefetch(s, 1); }},
+      {"lazy calendar", [](Simulation& s) { testing::EngineAccess::set_lazy_calendar(s, 1); }},
+      {"lazy calendar looking ahead", [](Simulation& s) {
+         testing::EngineAccess::set_lazy_calendar(s, 1);
+         testing::EngineAccess::set_calendar_prefetch(s, 1);
+       }},
   };
   for (const double alpha : {1.0, 0.9}) {
     ModelParameters m;

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "engine/event_calendar.hpp"
+#include "engine/lazy_event_calendar.hpp"
 #include "engine/neighbour_lists.hpp"
 #include "engine/pair_kernel.hpp"
 #include "engine/records.hpp"
@@ -50,7 +51,12 @@ struct Simulation::Engine {
   double scale_ref = 1.0, rate = 0.0, t_ref = 0.0;
   engine::AlignedVector<Hot> H;  // huge pages when large (engine/records.hpp)
   engine::AlignedVector<Cold> C;
-  detail::EventCalendar calendar;
+  // The event calendar: doubly linked bucket lists, or lazy deletion past the last-level cache
+  // (tuning::kLazyCalendarAbove); the same events bit for bit, only speed differs.
+  detail::LazyEventCalendar lazy_calendar;
+  detail::EventCalendar list_calendar;
+  bool lazy_calendar_on = false;
+  int lazy_calendar_request = -1;  // engine/testing.hpp: -1 by size (tuning.hpp), 0 never, 1 always
   engine::NeighbourLists lists;
   double shell = 0.0;  // d: the displacement that triggers a list update
   double shell_request = 0.0;  // d / sigma_max asked for by set_list_shell, 0: default
@@ -155,7 +161,8 @@ struct Simulation::Engine {
   double scale_at(double t) const { return scale_ref + rate * (t - t_ref); }
 
   // ---- event queue (engine/event_calendar.hpp) ----
-  void queue_update(std::int32_t i) { calendar.update(i, C[i].event_time); }
+  template <class Calendar>
+  void queue_update(Calendar& calendar, std::int32_t i) { calendar.update(i, C[i].event_time); }
   // Buckets sized for ~kEventsPerBucket events each, from the mean time to the
   // particles' next events; the calendar spans a few such times. Only speed
   // depends on this choice.
@@ -164,14 +171,21 @@ struct Simulation::Engine {
     std::size_t finite = 0;
     for (const Cold& c : C)
       if (std::isfinite(c.event_time)) ahead += c.event_time - now, ++finite;
-    double width = finite > 0 && ahead > 0
-                       ? engine::tuning::kEventsPerBucket * ahead / (static_cast<double>(finite) * finite)
-                       : 1.0;
+    // Per calendar (tuning.hpp): the lazy one wants fewer, fuller buckets.
+    const double per_bucket =
+        lazy_calendar_on ? engine::tuning::kLazyEventsPerBucket : engine::tuning::kEventsPerBucket;
+    const std::size_t particles_per_slot =
+        lazy_calendar_on ? engine::tuning::kLazyParticlesPerSlot : engine::tuning::kParticlesPerSlot;
+    double width = finite > 0 && ahead > 0 ? per_bucket * ahead / (static_cast<double>(finite) * finite) : 1.0;
     width = std::max(width, 1e-300);
     std::size_t slots = engine::tuning::kMinCalendarSlots;
-    while (slots < size() / 2) slots <<= 1;
-    calendar.reset(size(), now, width, slots);
-    for (std::size_t i = 0; i < size(); ++i) calendar.update(static_cast<std::int32_t>(i), C[i].event_time);
+    while (slots < size() / particles_per_slot) slots <<= 1;
+    auto build = [&](auto& calendar) {
+      calendar.reset(size(), now, width, slots);
+      for (std::size_t i = 0; i < size(); ++i) calendar.update(static_cast<std::int32_t>(i), C[i].event_time);
+    };
+    if (lazy_calendar_on) build(lazy_calendar);
+    else build(list_calendar);
   }
 
   // ---- neighbour lists (engine/neighbour_lists.hpp) ----
@@ -626,6 +640,15 @@ struct Simulation::Engine {
       throw ParameterError("time", t_stop, "[now, " + std::to_string(t_ref + (1.0 - scale_ref) / rate) +
                                                 "]: the growing disks would exceed their full size");
     interrupted = false;
+    if (!(lazy_calendar_on ? run_events(lazy_calendar, t_stop) : run_events(list_calendar, t_stop))) return;
+    now = t_stop;
+    integrate_kinetic();
+    if (events_since_check > 0 && now > time_at_check) check_rate();
+  }
+
+  // The events up to t_stop from `calendar`; false when the stop flag ended them early.
+  template <class Calendar>
+  bool run_events(Calendar& calendar, double t_stop) {
     while (true) {
       if (calendar.next_time() > t_stop) break;
       const std::int32_t i = calendar.next_particle();
@@ -654,15 +677,15 @@ struct Simulation::Engine {
           if (H[j].counter != pc.partner_counter) {  // stale: the partner moved differently since
             ++stats.stale_events;
             predict(i);
-            queue_update(i);
+            queue_update(calendar, i);
             break;
           }
           collide(i, j);
           if (!prefetch_calendar) {
             predict(i);
-            queue_update(i);
+            queue_update(calendar, i);
             predict(j);
-            queue_update(j);
+            queue_update(calendar, j);
             break;
           }
           // Past the last-level cache (tuning.hpp): both predictions before either calendar update
@@ -675,14 +698,14 @@ struct Simulation::Engine {
           calendar.prefetch_bucket(C[j].event_time);
           calendar.prefetch_bucket_head(C[i].event_time);
           calendar.prefetch_bucket_head(C[j].event_time);
-          queue_update(i);
-          queue_update(j);
+          queue_update(calendar, i);
+          queue_update(calendar, j);
           break;
         }
         case engine::kListUpdate:
           update_list(i);
           predict(i);
-          queue_update(i);
+          queue_update(calendar, i);
           break;
         case engine::kKick:
           if (synchronous_kicks()) {
@@ -691,25 +714,23 @@ struct Simulation::Engine {
           }
           kick(i);
           predict(i);
-          queue_update(i);
+          queue_update(calendar, i);
           break;
         default:
           predict(i);
-          queue_update(i);
+          queue_update(calendar, i);
       }
       if (++events_since_check >= engine::tuning::kCheckEvents) {
         check_rate();
         if (interrupt && interrupt->load()) {
           interrupted = true;  // stop at this event's time; the caller decides what to do
           integrate_kinetic();
-          return;
+          return false;
         }
       }
       if (++events_since_renumber >= renumber_every()) renumber();
     }
-    now = t_stop;
-    integrate_kinetic();
-    if (events_since_check > 0 && now > time_at_check) check_rate();
+    return true;
   }
 
   // Everything at `now`: list centres at the positions, cells and lists built
@@ -722,6 +743,10 @@ struct Simulation::Engine {
     prefetch_calendar = calendar_prefetch_request >= 0
                             ? calendar_prefetch_request == 1
                             : size() * (sizeof(Hot) + sizeof(Cold)) > engine::tuning::kPrefetchCalendarAbove;
+    lazy_calendar.set_look_ahead(prefetch_calendar);
+    lazy_calendar_on = lazy_calendar_request >= 0
+                           ? lazy_calendar_request == 1
+                           : size() * (sizeof(Hot) + sizeof(Cold)) > engine::tuning::kLazyCalendarAbove;
     std::vector<std::int32_t> cell(n), first(lists.cell_count() + 1, 0);
     for (std::int32_t i = 0; i < n; ++i) {
       Hot& p = H[i];

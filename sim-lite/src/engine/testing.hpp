@@ -35,6 +35,11 @@ struct EngineAccess {
   // the calendar links those updates touch: -1 by the records' size (tuning::kPrefetchCalendarAbove,
   // the default), 0 never, 1 always; the same events. Takes effect at once.
   static void set_calendar_prefetch(Simulation& simulation, int request);
+  // Which event calendar orders the events: lazy deletion (engine/lazy_event_calendar.hpp) or
+  // doubly linked bucket lists (engine/event_calendar.hpp): -1 by the records' size
+  // (tuning::kLazyCalendarAbove, the default), 0 the lists, 1 the lazy one; the same events bit
+  // for bit. Takes effect at once (the chosen calendar is built from the pending events).
+  static void set_lazy_calendar(Simulation& simulation, int request);
   // Bytes of this process's memory in transparent huge pages now (Linux; 0 elsewhere).
   static std::size_t huge_page_bytes();
   // Synchronous kicks re-predict every particle in one symmetric pass over the lists

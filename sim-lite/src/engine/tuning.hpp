@@ -31,8 +31,22 @@ constexpr int kInitialCellCapacity = 8;
 // Events per calendar bucket (G. Paul's calendar): bench/README.md, "3 instead of 8
 // events per bucket" tried and slower.
 constexpr double kEventsPerBucket = 8.0;
-// Calendar buckets: a power of two, at least this many and at least N / 2.
+// Calendar buckets: a power of two, at least kMinCalendarSlots and at least N / kParticlesPerSlot.
 constexpr std::size_t kMinCalendarSlots = 64;
+constexpr std::size_t kParticlesPerSlot = 2;
+
+// The lazy-deletion calendar (engine/lazy_event_calendar.hpp) replaces the doubly linked one when
+// the hot and cold records outgrow this (N > ~75 000). In one process (GRANMIX_BENCH_ROWS=l,
+// bench/README.md, fourteenth session), phi = 0.8, lazy / linked: N = 10^6 1.15 elastic, 1.16
+// with the seed's bath; 10^5 1.04 / 1.06-1.09; 10^4 0.94-0.97 (the crossover lies between).
+constexpr std::size_t kLazyCalendarAbove = std::size_t{8} << 20;
+// Its buckets hold ~32 events and there is a bucket per 8 particles: a bucket's header array
+// stays small (1 MiB at N = 10^6) and its last block is written often enough to stay cached.
+// N = 10^6, phi = 0.8, lazy / linked (8 per bucket, N / 2 buckets): 8 and N / 2: 1.07 / 1.03;
+// 16, N / 4: 1.13 / 1.10; 32, N / 8: 1.16 / 1.16; 64, N / 16: 1.15 / 1.19; 128, N / 32: 1.12 / 1.16.
+// The linked calendar at 32 and N / 8 is no faster there (lazy / linked 1.15 / 1.16).
+constexpr double kLazyEventsPerBucket = 32.0;
+constexpr std::size_t kLazyParticlesPerSlot = 8;
 
 // The neighbours' hot records are prefetched before a pair scan only when all hot
 // records outgrow this (the L2 cache, 1 MiB per core here): +2-5% at N <= 5000 without
