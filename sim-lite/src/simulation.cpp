@@ -228,6 +228,11 @@ void EngineAccess::set_calendar_prefetch(Simulation& simulation, int request) {
   if (request >= 0) e.prefetch_calendar = request == 1;
   e.lazy_calendar.set_look_ahead(e.prefetch_calendar);
 }
+void EngineAccess::set_neighbour_prefetch_ahead(Simulation& simulation, int request) {
+  Simulation::Engine& e = *simulation.engine_;
+  e.neighbours_ahead_request = request;
+  if (request >= 0) e.prefetch_neighbours_ahead = request == 1;
+}
 void EngineAccess::set_lazy_calendar(Simulation& simulation, int request) {
   Simulation::Engine& e = *simulation.engine_;
   e.lazy_calendar_request = request;

@@ -65,6 +65,8 @@ struct Simulation::Engine {
   engine::PairScan pair_scan = engine::PairScan::automatic;  // engine/testing.hpp
   bool prefetch_upcoming_records = true;  // engine/testing.hpp: false, only their cold records
   bool prefetch_calendar = false;  // see run_until's collision
+  bool prefetch_neighbours_ahead = false;  // see run_events: an event ahead, and the partner's
+  int neighbours_ahead_request = -1;  // engine/testing.hpp: -1 by size (tuning.hpp), 0 never, 1 always
   int calendar_prefetch_request = -1;  // engine/testing.hpp: -1 by size (tuning.hpp), 0 never, 1 always
   bool batched_kick_prediction = true;  // engine/testing.hpp: false, global_kick predicts one by one (the reference)
   // Scratch of scan_pairs_compacting, room for one full list (size_scratch), one array
@@ -225,6 +227,12 @@ struct Simulation::Engine {
   // loaded when the records outgrow the cache: the scans branch unpredictably, and
   // a mispredicted branch would otherwise serialise the cache misses. Below that
   // size the prefetch loop is pure overhead (tuning::kPrefetchRecordsAbove).
+  // Starts loading the hot records of i's listed neighbours (a hint only).
+  void prefetch_neighbour_records(std::int32_t i) const {
+    const std::uint32_t* list = lists.list_of(i) + 1;
+    const int n = static_cast<int>(list[-1]);
+    for (int k = 0; k < n; ++k) __builtin_prefetch(H.data() + engine::entry_particle(list[k]));
+  }
   const std::uint32_t* prefetched_list(std::int32_t i, int& n) const {
     const std::uint32_t* list = lists.list_of(i) + 1;
     n = static_cast<int>(list[-1]);
@@ -692,6 +700,7 @@ struct Simulation::Engine {
           // (the same events: a prediction reads no calendar), so the links of the partner's bucket
           // neighbours and of the new buckets' heads load behind the predictions' work.
           calendar.prefetch_unlink(j);
+          if (prefetch_neighbours_ahead) prefetch_neighbour_records(j);  // read by predict(j), after predict(i)
           predict(i);
           calendar.prefetch_bucket(C[i].event_time);
           predict(j);
@@ -729,6 +738,10 @@ struct Simulation::Engine {
         }
       }
       if (++events_since_renumber >= renumber_every()) renumber();
+      // Past the last-level cache (tuning.hpp): the next event's particle, whose list this
+      // event's start asked for, will scan its neighbours' hot records: start loading them.
+      if (prefetch_neighbours_ahead)
+        if (const std::int32_t u = calendar.upcoming_particle(0); u >= 0) prefetch_neighbour_records(u);
     }
     return true;
   }
@@ -744,6 +757,9 @@ struct Simulation::Engine {
                             ? calendar_prefetch_request == 1
                             : size() * (sizeof(Hot) + sizeof(Cold)) > engine::tuning::kPrefetchCalendarAbove;
     lazy_calendar.set_look_ahead(prefetch_calendar);
+    prefetch_neighbours_ahead = neighbours_ahead_request >= 0
+                                    ? neighbours_ahead_request == 1
+                                    : size() * (sizeof(Hot) + sizeof(Cold)) > engine::tuning::kPrefetchNeighboursAheadAbove;
     lazy_calendar_on = lazy_calendar_request >= 0
                            ? lazy_calendar_request == 1
                            : size() * (sizeof(Hot) + sizeof(Cold)) > engine::tuning::kLazyCalendarAbove;

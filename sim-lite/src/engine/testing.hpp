@@ -40,6 +40,12 @@ struct EngineAccess {
   // (tuning::kLazyCalendarAbove, the default), 0 the lists, 1 the lazy one; the same events bit
   // for bit. Takes effect at once (the chosen calendar is built from the pending events).
   static void set_lazy_calendar(Simulation& simulation, int request);
+  // Whether the neighbours' hot records are prefetched an event ahead (the next event's particle's,
+  // at the end of each event) and, where a collision predicts both partners first
+  // (set_calendar_prefetch), the partner's before the first prediction:
+  // -1 by the records' size (tuning::kPrefetchNeighboursAheadAbove, the default), 0 never,
+  // 1 always; the same events. Takes effect at once.
+  static void set_neighbour_prefetch_ahead(Simulation& simulation, int request);
   // Bytes of this process's memory in transparent huge pages now (Linux; 0 elsewhere).
   static std::size_t huge_page_bytes();
   // Synchronous kicks re-predict every particle in one symmetric pass over the lists

@@ -68,6 +68,14 @@ constexpr std::size_t kUpcomingPrefetch = 2;
 // thirteenth session).
 constexpr std::size_t kPrefetchCalendarAbove = std::size_t{32} << 20;
 
+// Past the last-level cache (records > 32 MiB, N > ~300 000), the hot records of the next event's
+// particle's neighbours are prefetched at the end of each event (its list was asked for at the
+// event's start), and in a collision the partner's neighbours' before the first prediction. In one
+// process (GRANMIX_BENCH_ROWS=n, bench/README.md, fourteenth session), on / off, N = 10^6:
+// phi = 0.8 1.049 elastic, 1.056 with the seed's bath; 0.86 (S1) 1.091 / 1.096; at 10^5 1.04 / 1.03
+// (within the noise: left off there). The next three events' neighbours instead: 0.97-0.98.
+constexpr std::size_t kPrefetchNeighboursAheadAbove = std::size_t{32} << 20;
+
 // Particles are relabelled in cell order every this many events per particle, so
 // neighbours stay near in memory (bench/README.md: "cell-sorting the particles").
 constexpr std::uint64_t kRenumberEventsPerParticle = 64;
