@@ -162,7 +162,7 @@ struct Simulation::Engine {
 
   double scale_at(double t) const { return scale_ref + rate * (t - t_ref); }
 
-  // ---- event queue (engine/event_calendar.hpp) ----
+  // ---- event queue (engine/event_calendar.hpp, engine/lazy_event_calendar.hpp) ----
   template <class Calendar>
   void queue_update(Calendar& calendar, std::int32_t i) { calendar.update(i, C[i].event_time); }
   // Buckets sized for ~kEventsPerBucket events each, from the mean time to the
@@ -222,17 +222,18 @@ struct Simulation::Engine {
     p.t = now;
   }
 
-  // ---- prediction ----
-  // i's list (its length in n), with every neighbour's hot record already being
-  // loaded when the records outgrow the cache: the scans branch unpredictably, and
-  // a mispredicted branch would otherwise serialise the cache misses. Below that
-  // size the prefetch loop is pure overhead (tuning::kPrefetchRecordsAbove).
   // Starts loading the hot records of i's listed neighbours (a hint only).
   void prefetch_neighbour_records(std::int32_t i) const {
     const std::uint32_t* list = lists.list_of(i) + 1;
     const int n = static_cast<int>(list[-1]);
     for (int k = 0; k < n; ++k) __builtin_prefetch(H.data() + engine::entry_particle(list[k]));
   }
+
+  // ---- prediction ----
+  // i's list (its length in n), with every neighbour's hot record already being
+  // loaded when the records outgrow the cache: the scans branch unpredictably, and
+  // a mispredicted branch would otherwise serialise the cache misses. Below that
+  // size the prefetch loop is pure overhead (tuning::kPrefetchRecordsAbove).
   const std::uint32_t* prefetched_list(std::int32_t i, int& n) const {
     const std::uint32_t* list = lists.list_of(i) + 1;
     n = static_cast<int>(list[-1]);
