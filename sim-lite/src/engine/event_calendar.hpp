@@ -17,19 +17,18 @@
 #include <limits>
 #include <vector>
 
+#include "engine/calendar_parts.hpp"
 #include "engine/records.hpp"
 
 namespace granmix::sim::detail {
 
-class EventCalendar {
+class EventCalendar : private CalendarWindow {
  public:
   // `n` particles, all without an event; `width` > 0; `slots` a power of two.
   void reset(std::size_t n, double start_time, double width, std::size_t slots) {
     link_.assign(n, Link{});
     head_.assign(slots, kNone);
-    mask_ = slots - 1;
-    inverse_width_ = 1.0 / width;
-    current_ = static_cast<std::int64_t>(std::floor(start_time * inverse_width_));
+    start_window(start_time, width, slots);
     near_.clear();
     overflow_ = kNone;
     in_buckets_ = 0;
@@ -43,8 +42,7 @@ class EventCalendar {
     // bucket, the common case: one sift down instead of an erase and a push.
     if (l.where == kNear && l.place == 0 && place_of(time) == kNear) {
       l.time = time;
-      near_[0].key = std::bit_cast<std::uint64_t>(time);
-      sift_down(0);
+      near_.replace_top(link_, time);
       return;
     }
     remove(i);
@@ -54,7 +52,7 @@ class EventCalendar {
   // The earliest event (inf if there is none) and its particle.
   double next_time() {
     if (near_.empty() && !advance()) return std::numeric_limits<double>::infinity();
-    return std::bit_cast<double>(near_[0].key);
+    return near_.top_time();
   }
   std::int32_t next_particle() const { return near_[0].index; }
   // The particle at position k of the current bucket's heap, or -1: positions 1
@@ -84,38 +82,17 @@ class EventCalendar {
 
   std::size_t memory_bytes() const {
     return link_.capacity() * sizeof(Link) + head_.capacity() * sizeof(std::int32_t) +
-           near_.capacity() * sizeof(Node);
+           near_.memory_bytes();
   }
 
  private:
   static constexpr std::int32_t kNone = -1;
-  enum Where : std::int32_t { kAbsent = 0, kNear = 1, kBucket = 2, kOverflow = 3 };
   struct Link {
     std::int32_t prev = kNone, next = kNone;
     std::int32_t place = 0;  // bucket slot (kBucket) or heap position (kNear)
     std::int32_t where = kAbsent;
     double time = 0.0;
   };
-  struct Node {
-    std::uint64_t key;  // bits of the time
-    std::int32_t index;
-  };
-  static bool earlier(const Node& a, const Node& b) {
-    return a.key < b.key || (a.key == b.key && a.index < b.index);
-  }
-
-  // Where an event at `time` goes: the current bucket's heap, a later bucket of the
-  // calendar's window, or the overflow list beyond it.
-  Where place_of(double time) const {
-    const double b = time * inverse_width_;
-    if (!(b < static_cast<double>(current_ + static_cast<std::int64_t>(mask_) + 1))) return kOverflow;
-    return static_cast<std::int64_t>(b) <= current_ ? kNear : kBucket;  // the cast floors: b >= 0
-  }
-
-  // The calendar slot of a time in the window (place_of(time) == kBucket).
-  std::int32_t slot_of(double time) const {
-    return static_cast<std::int32_t>(static_cast<std::int64_t>(time * inverse_width_) & static_cast<std::int64_t>(mask_));
-  }
 
   void insert(std::int32_t i, double time) {
     Link& l = link_[i];
@@ -204,57 +181,16 @@ class EventCalendar {
     }
   }
 
-  // ---- the binary heap of the current bucket ----
+  // ---- the binary heap of the current bucket (engine/calendar_parts.hpp) ----
   void near_push(std::int32_t i, double time) {
-    Link& l = link_[i];
-    l.where = kNear;
-    near_.push_back({std::bit_cast<std::uint64_t>(time), i});
-    sift_up(static_cast<std::int32_t>(near_.size()) - 1);
+    link_[i].where = kNear;
+    near_.push(link_, i, time);
   }
-  void near_erase(std::int32_t pos) {
-    const Node last = near_.back();
-    near_.pop_back();
-    if (pos == static_cast<std::int32_t>(near_.size())) return;
-    near_[pos] = last;
-    link_[last.index].place = pos;
-    if (pos > 0 && earlier(last, near_[(pos - 1) >> 1])) sift_up(pos);
-    else sift_down(pos);
-  }
-  void sift_up(std::int32_t pos) {
-    const Node e = near_[pos];
-    while (pos > 0) {
-      const std::int32_t parent = (pos - 1) >> 1;
-      if (!earlier(e, near_[parent])) break;
-      near_[pos] = near_[parent];
-      link_[near_[pos].index].place = pos;
-      pos = parent;
-    }
-    near_[pos] = e;
-    link_[e.index].place = pos;
-  }
-  void sift_down(std::int32_t pos) {
-    const auto n = static_cast<std::int32_t>(near_.size());
-    const Node e = near_[pos];
-    while (true) {
-      const std::int32_t l = 2 * pos + 1;
-      if (l >= n) break;
-      std::int32_t m = l;
-      if (l + 1 < n && earlier(near_[l + 1], near_[l])) m = l + 1;
-      if (!earlier(near_[m], e)) break;
-      near_[pos] = near_[m];
-      link_[near_[pos].index].place = pos;
-      pos = m;
-    }
-    near_[pos] = e;
-    link_[e.index].place = pos;
-  }
+  void near_erase(std::int32_t pos) { near_.erase(link_, pos); }
 
   engine::AlignedVector<Link> link_;  // huge pages when large (engine/records.hpp)
   engine::AlignedVector<std::int32_t> head_;
-  std::vector<Node> near_;
-  std::size_t mask_ = 0;
-  double inverse_width_ = 1.0;
-  std::int64_t current_ = 0;
+  BucketHeap<engine::AlignedVector<Link>> near_;
   std::int32_t overflow_ = kNone;
   std::size_t in_buckets_ = 0, in_overflow_ = 0;
 };

@@ -22,11 +22,12 @@
 #include <limits>
 #include <vector>
 
+#include "engine/calendar_parts.hpp"
 #include "engine/records.hpp"
 
 namespace granmix::sim::detail {
 
-class LazyEventCalendar {
+class LazyEventCalendar : private CalendarWindow {
  public:
   // `n` particles, all without an event; `width` > 0; `slots` a power of two.
   void reset(std::size_t n, double start_time, double width, std::size_t slots) {
@@ -34,9 +35,7 @@ class LazyEventCalendar {
     slot_.assign(slots, Slot{});
     blocks_.clear();  // keeps the capacity: a rebuild allocates nothing
     free_ = kNoBlock;
-    mask_ = slots - 1;
-    inverse_width_ = 1.0 / width;
-    current_ = static_cast<std::int64_t>(std::floor(start_time * inverse_width_));
+    start_window(start_time, width, slots);
     near_.clear();
     overflow_.clear();
     in_buckets_ = 0;
@@ -49,8 +48,7 @@ class LazyEventCalendar {
     // The particle whose event was just taken (the heap's top) staying in the current
     // bucket, the common case: one sift down instead of an erase and a push.
     if (l.where == kNear && l.place == 0 && place_of(time) == kNear) {
-      near_[0].key = std::bit_cast<std::uint64_t>(time);
-      sift_down(0);
+      near_.replace_top(link_, time);
       return;
     }
     remove(i);
@@ -60,7 +58,7 @@ class LazyEventCalendar {
   // The earliest event (inf if there is none) and its particle.
   double next_time() {
     if (near_.empty() && !advance()) return std::numeric_limits<double>::infinity();
-    return std::bit_cast<double>(near_[0].key);
+    return near_.top_time();
   }
   std::int32_t next_particle() const { return near_[0].index; }
   // The particle at position k of the current bucket's heap, or -1: positions 1
@@ -88,21 +86,16 @@ class LazyEventCalendar {
 
   std::size_t memory_bytes() const {
     return link_.capacity() * sizeof(Link) + slot_.capacity() * sizeof(Slot) + blocks_.capacity() * sizeof(Block) +
-           near_.capacity() * sizeof(Node) + overflow_.capacity() * sizeof(Entry);
+           near_.memory_bytes() + overflow_.capacity() * sizeof(Entry);
   }
 
  private:
   static constexpr std::int32_t kNone = -1;
   static constexpr std::uint32_t kNoBlock = 0xffffffffu;
-  enum Where : std::uint8_t { kAbsent = 0, kNear = 1, kBucket = 2, kOverflow = 3 };
   struct Link {
     std::int32_t place = 0;   // heap position (kNear)
     std::uint32_t stamp = 0;  // moved on when the particle leaves a bucket or the overflow: older entries are stale
     Where where = kAbsent;
-  };
-  struct Node {
-    std::uint64_t key;  // bits of the time
-    std::int32_t index;
   };
   struct Entry {
     std::uint64_t key;
@@ -122,23 +115,7 @@ class LazyEventCalendar {
     std::uint32_t block = kNoBlock;
     std::uint32_t count = 0;
   };
-  static bool earlier(const Node& a, const Node& b) {
-    return a.key < b.key || (a.key == b.key && a.index < b.index);
-  }
   bool current_entry(const Entry& e) const { return link_[e.index].stamp == e.stamp; }
-
-  // Where an event at `time` goes: the current bucket's heap, a later bucket of the
-  // calendar's window, or the overflow beyond it.
-  Where place_of(double time) const {
-    const double b = time * inverse_width_;
-    if (!(b < static_cast<double>(current_ + static_cast<std::int64_t>(mask_) + 1))) return kOverflow;
-    return static_cast<std::int64_t>(b) <= current_ ? kNear : kBucket;  // the cast floors: b >= 0
-  }
-
-  // The calendar slot of a time in the window (place_of(time) == kBucket).
-  std::int32_t slot_of(double time) const {
-    return static_cast<std::int32_t>(static_cast<std::int64_t>(time * inverse_width_) & static_cast<std::int64_t>(mask_));
-  }
 
   void insert(std::int32_t i, double time) {
     Link& l = link_[i];
@@ -270,61 +247,20 @@ class LazyEventCalendar {
     refiling_.clear();
   }
 
-  // ---- the binary heap of the current bucket ----
+  // ---- the binary heap of the current bucket (engine/calendar_parts.hpp) ----
   void near_push(std::int32_t i, double time) {
-    Link& l = link_[i];
-    l.where = kNear;
-    near_.push_back({std::bit_cast<std::uint64_t>(time), i});
-    sift_up(static_cast<std::int32_t>(near_.size()) - 1);
+    link_[i].where = kNear;
+    near_.push(link_, i, time);
   }
-  void near_erase(std::int32_t pos) {
-    const Node last = near_.back();
-    near_.pop_back();
-    if (pos == static_cast<std::int32_t>(near_.size())) return;
-    near_[pos] = last;
-    link_[last.index].place = pos;
-    if (pos > 0 && earlier(last, near_[(pos - 1) >> 1])) sift_up(pos);
-    else sift_down(pos);
-  }
-  void sift_up(std::int32_t pos) {
-    const Node e = near_[pos];
-    while (pos > 0) {
-      const std::int32_t parent = (pos - 1) >> 1;
-      if (!earlier(e, near_[parent])) break;
-      near_[pos] = near_[parent];
-      link_[near_[pos].index].place = pos;
-      pos = parent;
-    }
-    near_[pos] = e;
-    link_[e.index].place = pos;
-  }
-  void sift_down(std::int32_t pos) {
-    const auto n = static_cast<std::int32_t>(near_.size());
-    const Node e = near_[pos];
-    while (true) {
-      const std::int32_t l = 2 * pos + 1;
-      if (l >= n) break;
-      std::int32_t m = l;
-      if (l + 1 < n && earlier(near_[l + 1], near_[l])) m = l + 1;
-      if (!earlier(near_[m], e)) break;
-      near_[pos] = near_[m];
-      link_[near_[pos].index].place = pos;
-      pos = m;
-    }
-    near_[pos] = e;
-    link_[e.index].place = pos;
-  }
+  void near_erase(std::int32_t pos) { near_.erase(link_, pos); }
 
   engine::AlignedVector<Link> link_;  // huge pages when large (engine/records.hpp)
   engine::AlignedVector<Slot> slot_;
   engine::AlignedVector<Block> blocks_;
   std::uint32_t free_ = kNoBlock;  // the free blocks, chained by `next`
-  std::vector<Node> near_;
+  BucketHeap<engine::AlignedVector<Link>> near_;
   std::vector<Entry> overflow_, refiling_;
   std::vector<Entry> taking_;  // scratch of advance: the current entries of the bucket being emptied
-  std::size_t mask_ = 0;
-  double inverse_width_ = 1.0;
-  std::int64_t current_ = 0;
   std::size_t in_buckets_ = 0, in_overflow_ = 0;
   bool look_ahead_ = false;
 };
