@@ -165,9 +165,9 @@ struct Simulation::Engine {
   // ---- event queue (engine/event_calendar.hpp, engine/lazy_event_calendar.hpp) ----
   template <class Calendar>
   void queue_update(Calendar& calendar, std::int32_t i) { calendar.update(i, C[i].event_time); }
-  // Buckets sized for ~kEventsPerBucket events each, from the mean time to the
-  // particles' next events; the calendar spans a few such times. Only speed
-  // depends on this choice.
+  // Builds the active calendar: buckets sized for ~kEventsPerBucket events each
+  // (kLazyEventsPerBucket for the lazy one), from the mean time to the particles'
+  // next events; the calendar spans a few such times. Only speed depends on this choice.
   void queue_build() {
     double ahead = 0.0;
     std::size_t finite = 0;
