@@ -33,7 +33,7 @@ Simulation::Simulation(const ModelParameters& model, const Configuration& initia
   const size_t n = initial.size();
   if (n < 2) throw ParameterError("N", static_cast<double>(n), "[2, inf)");
   if (n >= static_cast<size_t>(engine::kMaxParticles))
-    throw ParameterError("N", static_cast<double>(n), "[2, 2^28)");
+    throw ParameterError("N", static_cast<double>(n), "[2, 2^27)");
   if (initial.x.size() != n || initial.y.size() != n || initial.vx.size() != n || initial.vy.size() != n)
     throw ParameterError("configuration", "inconsistent array sizes", "(one x, y, vx, vy per particle)");
   // Normal, not merely positive: a subnormal box length overflows every position / L.
@@ -54,6 +54,8 @@ Simulation::Simulation(const ModelParameters& model, const Configuration& initia
   e.set_constants();
   e.H.resize(n);
   e.C.resize(n);
+  e.counters.assign(n, 0);
+  e.t_origin = e.now;
   for (size_t i = 0; i < n; ++i) {
     Hot& p = e.H[i];
     Cold& pc = e.C[i];
@@ -74,8 +76,7 @@ Simulation::Simulation(const ModelParameters& model, const Configuration& initia
     p.y = initial.y[i];
     p.vx = initial.vx[i];
     p.vy = initial.vy[i];
-    p.t = e.now;
-    p.species = initial.species[i];
+    pc.species = initial.species[i];
     pc.id = static_cast<std::uint32_t>(i);
     e.first_kick_index(pc);
   }
@@ -107,7 +108,7 @@ double Simulation::diameter_scale() const { return engine_->scale_at(engine_->no
 double Simulation::thermal_speed() const { return engine_->thermal_speed(); }
 std::size_t Simulation::memory_bytes() const {
   const Engine& e = *engine_;
-  return e.H.capacity() * sizeof(Hot) + e.C.capacity() * sizeof(Cold) + (e.lazy_calendar_on ? e.lazy_calendar.memory_bytes() : e.list_calendar.memory_bytes()) +
+  return e.H.capacity() * sizeof(Hot) + e.C.capacity() * sizeof(Cold) + e.counters.capacity() * sizeof(std::uint32_t) + (e.lazy_calendar_on ? e.lazy_calendar.memory_bytes() : e.list_calendar.memory_bytes()) +
          e.lists.memory_bytes();
 }
 
@@ -141,7 +142,7 @@ Configuration Simulation::configuration() const {
   std::vector<double> x(n), y(n);
   for (size_t i = 0; i < n; ++i) {
     const std::uint32_t id = e.C[i].id;
-    c.species[id] = e.H[i].species;
+    c.species[id] = e.C[i].species;
     c.vx[id] = e.H[i].vx;
     c.vy[id] = e.H[i].vy;
     x[id] = c.x[i];
@@ -172,7 +173,7 @@ void Simulation::check_no_overlaps(double tolerance) const {
           dx -= e.Lx * std::nearbyint(dx / e.Lx);
           dy -= e.Ly * std::nearbyint(dy / e.Ly);
           const double r = std::sqrt(dx * dx + dy * dy);
-          const double sig = e.sigma[e.H[i].species][e.H[j].species] * s;
+          const double sig = e.sigma[e.C[i].species][e.C[j].species] * s;
           if (r < sig * (1.0 - tolerance)) {
             std::ostringstream m;
             m.precision(17);
@@ -197,10 +198,12 @@ void Simulation::scale_velocities(double factor) {
   if (!(factor > 0.0 && std::isfinite(factor))) throw ParameterError("velocity-scale", factor, "(0, inf)");
   Engine& e = *engine_;
   for (size_t i = 0; i < e.size(); ++i) {
-    e.advance(e.H[i]);
-    e.H[i].vx *= factor;
-    e.H[i].vy *= factor;
-    ++e.H[i].counter;
+    Engine::Hot& p = e.H[i];
+    const double x = e.x_now(p), y = e.y_now(p);
+    p.vx *= factor;
+    p.vy *= factor;
+    e.set_position_now(p, x, y);
+    ++e.counters[i];
   }
   e.rebuild();
 }

@@ -92,7 +92,9 @@ for phi in 0.1 0.2 0.3; do
 done
 "$granmix" analyze p0.1.xyz p0.2.xyz p0.3.xyz --blocks 4 -o pipeline.csv 2>/dev/null || failures=$((failures+1))
 # From the temperatures alone with a chi model, and with the collision-route chi_ij analyze measured
-# from the frames' velocities (docs/sampler.md Eq. S6): both recover alpha = 0.9 within 2 sigma.
+# from the frames' velocities (docs/sampler.md Eq. S6): both recover alpha = 0.9 within 0.01. Not
+# within 2 sigma: the Maxwellian theory runs a few per cent cold, so a fitted alpha sits ~0.002 above
+# the truth with errors of ~0.001 (docs/fitting.md §5; seeds 4-11 gave 0.8978-0.9063).
 "$granmix" fit temperature --table pipeline.csv --chi-model lens --free alpha --alpha 0.8 --Tb 25 > fit.json 2>/dev/null || { echo "FAIL: fit of the analyze table"; failures=$((failures+1)); }
 "$granmix" fit temperature --table pipeline.csv --free alpha --alpha 0.8 --Tb 25 > fit_measured.json 2>/dev/null || { echo "FAIL: fit with the measured chi"; failures=$((failures+1)); }
 /usr/bin/python3 -c "
@@ -101,7 +103,7 @@ ok = True
 for name in ('fit.json', 'fit_measured.json'):
     a = json.load(open(name))['fit']['parameters']['alpha']
     print('pipeline alpha', name, a)
-    ok = ok and abs(a['value'] - 0.9) < min(0.01, 2 * a['error'])
+    ok = ok and abs(a['value'] - 0.9) < 0.01 and 0 < a['error'] < 0.01
 sys.exit(0 if ok else 1)" || { echo "FAIL: the pipeline's alpha"; failures=$((failures+1)); }
 # Bad input names the file, frame and line.
 printf '2\nLattice="5 0 0 0 5 0 0 0 1" Properties=species:S:1:pos:R:3\nH 1 1 0\n' > torn.xyz

@@ -81,9 +81,14 @@ for k, v in ra.items():
     for name, r in (("granmix gsd", rb), ("python gsd", rc)):
         if k not in r: print(f"FAIL: {name} lacks {k}"); ok = False; continue
         compared += 1
-        # float32 positions and velocities: agreement to ~1e-5 relative (contact values, bin edges: 1e-3)
+        # float32 positions and velocities: agreement to ~1e-5 relative (chi, 2e-3). The contact route
+        # counts pairs in a shell at contact: float32 rounding moves a pair across its edge now and
+        # then, one count each (N = 400: ~3e-3 of chi_SS_contact), so there a tenth of the value's
+        # statistical error, which such counts must stay far below, is allowed as well.
         tol = 2e-3 if "chi" in k else 1e-4
-        if abs(r[k]["mean"] - v["mean"]) > tol * max(abs(v["mean"]), 1e-2): print(f"FAIL: {name}: {k} = {r[k]['mean']} vs xyz {v['mean']}"); ok = False
+        allowed = tol * max(abs(v["mean"]), 1e-2)
+        if k.endswith("_contact"): allowed = max(allowed, 0.1 * v["error"])
+        if abs(r[k]["mean"] - v["mean"]) > allowed: print(f"FAIL: {name}: {k} = {r[k]['mean']} vs xyz {v['mean']}"); ok = False
 if compared < 10: print(f"FAIL: only {compared} quantities compared"); ok = False
 for name, r in (("granmix gsd", rb), ("python gsd", rc)):
     if r["N_S"] != ra["N_S"] or r["N_L"] != ra["N_L"]: print(f"FAIL: {name}: species counts"); ok = False

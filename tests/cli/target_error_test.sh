@@ -6,7 +6,9 @@
 # shellcheck source=scratch.sh
 source "$(dirname "$0")/scratch.sh"
 run=(--N 300 --phi 0.5 --alpha 0.94 --Tb 34.175 --equilibrate 0.5 --time 2 --blocks 4 --sample-interval 0.05 --seed 5)
-"$granmix" sample "${run[@]}" --target-error 0.01 --target chi_SS=0.02 --out reach > /dev/null 2> reach.err ||
+# --max-time well above the ~10-25 time units this point needs (seeds 5-8 measured): the default,
+# 10 --time = 20, is checked on its own below.
+"$granmix" sample "${run[@]}" --target-error 0.01 --target chi_SS=0.02 --max-time 100 --out reach > /dev/null 2> reach.err ||
   { echo "FAIL: a reachable target: $(cat reach.err)"; failures=$((failures+1)); }
 /usr/bin/python3 - <<'PY' || failures=$((failures+1))
 import json, sys
@@ -23,11 +25,15 @@ for k, e in want.items():
 if abs(j["T_S_err"] / j["T_S"] - t["keys"]["T_S"]["relative_error"]) > 1e-12: bad.append("T_S_err is not the judged error")
 if not t["production_time"] >= 2: bad.append("production shorter than --time")
 p = j["provenance"]["parameters"]
-if p["target_error"]["chi_SS"] != 0.02 or p["max_time"] != 20: bad.append("provenance lacks the targets")
+if p["target_error"]["chi_SS"] != 0.02 or p["max_time"] != 100: bad.append("provenance lacks the targets")
 if "target_warning" in j: bad.append("a warning on a reached target")
 print("FAIL:", bad) if bad else print("ok: target reached after", t["production_time"], "time units, t0 =", t["equilibration_time"])
 sys.exit(1 if bad else 0)
 PY
+# The default limit: 10 --time.
+"$granmix" sample "${run[@]}" --target-error 0.5 --out loose > /dev/null 2> loose.err || { echo "FAIL: loose target"; failures=$((failures+1)); }
+/usr/bin/python3 -c 'import json, sys; sys.exit(json.load(open("loose/summary.json"))["provenance"]["parameters"]["max_time"] != 20)' ||
+  { echo "FAIL: the default --max-time is not 10 --time = 20"; failures=$((failures+1)); }
 "$granmix" sample "${run[@]}" --target-error 0.0005 --max-time 3 --out miss > miss.json 2> miss.err; rc=$?
 [ "$rc" -eq 3 ] || { echo "FAIL: sample with a missed target exited $rc (want 3, as scan)"; failures=$((failures+1)); }
 grep -q '"reached": false' miss.json || { echo "FAIL: a missed target's results were not written to stdout"; failures=$((failures+1)); }

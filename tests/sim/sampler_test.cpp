@@ -510,17 +510,20 @@ TEST_CASE("checkpoints with a valid checksum over mutated contents are refused, 
 
 // ---- Run lengths chosen by the data (--target-error, docs/sampler.md §6a) ----
 
-TEST_CASE("targeted runs: errors are honest over 20 seeds, and the run stops at the target", "[sim][sampler][target]") {
-  // Issue 17's done-when at a small size: 20 independent runs of one point, each stopped by the
+TEST_CASE("targeted runs: errors are honest over 60 seeds, and the run stops at the target", "[sim][sampler][target]") {
+  // Issue 17's done-when at a small size: independent runs of one point, each stopped by the
   // rule at 1 % on T_S, T_L and chi_ij. The spread of their T_S (and chi_LL) means must match
-  // the errors they report within 30 % (the sample standard deviation of 20 values is itself
-  // uncertain by ~16 %), and every run must report reaching its target.
+  // the errors they report within 30 %, and every run must report reaching its target. Sixty
+  // runs, not the issue's twenty: the sample standard deviation of 20 values is itself uncertain
+  // by ~16 %, so 30 % would be a 2-sigma test that a change of trajectories at round-off can
+  // fail by chance (measured: four sets of 20 seeds gave 1.32, 1.08, 0.95, 1.16; all 80, 1.13).
+  // With 60 the spread is known to ~9 %.
   const ModelParameters m = seed_model();
   SampleOptions o = sample_options(0.5, 2, 4, 0.05);
   o.target_error.fill(0.01);
   o.max_time = 200;
   std::vector<double> TS, TS_err, chi, chi_err, production;
-  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+  for (std::uint64_t seed = 1; seed <= 60; ++seed) {
     const SampleResult r = sample_fluid(m, 200, 0.5, 0.5, o, 100 + seed);
     REQUIRE(r.target.active);
     CHECK(r.target.reached);

@@ -2,8 +2,8 @@
 // The EDMD engine (docs/sampler.md §2-4): one predicted event per particle
 // (collision, neighbour-list update or bath kick) kept in an event calendar,
 // lazy invalidation through per-particle collision counters, symmetric
-// neighbour lists with a shell (cells are used only to rebuild a list), lazy
-// positions (each particle has its own time). Internal: the public face is
+// neighbour lists with a shell (cells are used only to rebuild a list), positions
+// kept at a common origin time (Engine::t_origin, moved on at every renumbering). Internal: the public face is
 // granmix/sim/simulation.hpp; tests and benchmarks reach the knobs through
 // engine/testing.hpp.
 #include <algorithm>
@@ -51,6 +51,13 @@ struct Simulation::Engine {
   double scale_ref = 1.0, rate = 0.0, t_ref = 0.0;
   engine::AlignedVector<Hot> H;  // huge pages when large (engine/records.hpp)
   engine::AlignedVector<Cold> C;
+  // Bumped when a particle's velocity changes: invalidates its partners' events. An array of
+  // its own (4 bytes a particle), so the hot record stays at 32 bytes.
+  engine::AlignedVector<std::uint32_t> counters;
+  // The time the hot records' positions refer to: particle i is at H[i].x + H[i].vx (t - t_origin)
+  // at time t. Moved to `now` by rebuild() and renumber() (rebase()), so (now - t_origin) stays
+  // a few mean free times and the positions keep their precision.
+  double t_origin = 0.0;
   // The event calendar: doubly linked bucket lists, or lazy deletion past the last-level cache
   // (tuning::kLazyCalendarAbove); the same events bit for bit, only speed differs.
   detail::LazyEventCalendar lazy_calendar;
@@ -122,7 +129,7 @@ struct Simulation::Engine {
     // From the species counts, not a sum over particles: independent of their order
     // (a restored state, saved in cell order, must choose the same shell).
     std::size_t n_large = 0;
-    for (const Hot& p : H) n_large += p.species;
+    for (const Cold& c : C) n_large += c.species;
     const double occupied = 0.25 * M_PI *
                             (static_cast<double>(size() - n_large) * sigma[0][0] * sigma[0][0] +
                              static_cast<double>(n_large) * sigma[1][1] * sigma[1][1]);
@@ -193,19 +200,18 @@ struct Simulation::Engine {
   // ---- neighbour lists (engine/neighbour_lists.hpp) ----
   void cell_insert(std::int32_t i) {
     Cold& c = C[i];
-    lists.cell_insert(i, lists.cell_of(c.centre_x, c.centre_y), c.centre_x, c.centre_y, H[i].species, c.slot);
+    lists.cell_insert(i, lists.cell_of(c.centre_x, c.centre_y), c.centre_x, c.centre_y, c.species, c.slot);
   }
   // i has moved `shell` from its list centre: re-centre and rebuild its list.
   void update_list(std::int32_t i) {
     Hot& p = H[i];
     Cold& pc = C[i];
-    advance(p);
-    p.x = engine::wrap(p.x, Lx);
-    p.y = engine::wrap(p.y, Ly);
+    const double x = engine::wrap(x_now(p), Lx), y = engine::wrap(y_now(p), Ly);
+    set_position_now(p, x, y);
     const double old_x = pc.centre_x, old_y = pc.centre_y;
-    pc.centre_x = p.x;
-    pc.centre_y = p.y;
-    lists.recentre(i, old_x, old_y, p.x, p.y, p.species, pc.slot, C, size());
+    pc.centre_x = x;
+    pc.centre_y = y;
+    lists.recentre(i, old_x, old_y, x, y, pc.species, pc.slot, C, size());
     if (hit_index.size() < lists.stride()) size_scratch();  // the lists grew
     ++stats.list_updates;
   }
@@ -215,11 +221,25 @@ struct Simulation::Engine {
     hit_index.resize(lists.stride());
   }
 
-  void advance(Hot& p) const {
-    const double dt = now - p.t;
-    p.x += p.vx * dt;
-    p.y += p.vy * dt;
-    p.t = now;
+  // Where p is now (the records hold positions at t_origin).
+  double x_now(const Hot& p) const { return p.x + p.vx * (now - t_origin); }
+  double y_now(const Hot& p) const { return p.y + p.vy * (now - t_origin); }
+  // Sets p's record so that it is at (x, y) now with its current velocity; after a velocity
+  // change, pass the position now taken before it.
+  void set_position_now(Hot& p, double x, double y) const {
+    const double d = now - t_origin;
+    p.x = x - p.vx * d;
+    p.y = y - p.vy * d;
+  }
+  // Every record's origin moved to now (O(N)); positions are not wrapped, so the lists' image
+  // codes, taken from the list centres, stay right.
+  void rebase() {
+    const double d = now - t_origin;
+    for (Hot& p : H) {
+      p.x += p.vx * d;
+      p.y += p.vy * d;
+    }
+    t_origin = now;
   }
 
   // Starts loading the hot records of i's listed neighbours (a hint only).
@@ -248,16 +268,15 @@ struct Simulation::Engine {
     std::int32_t j;
     int species;
   };
-  // `t_now` is `now` passed by value: the scans store their hits through pointers the
+  // `d_now` is now - t_origin passed by value: the scans store their hits through pointers the
   // compiler cannot tell from the engine's members, so a member would be reloaded per
   // candidate (as p.vx, p.vy would: the scans take them as values too).
-  Relative relative(std::uint32_t entry, double xi, double yi, double pvx, double pvy, double t_now) const {
+  Relative relative(std::uint32_t entry, double xi, double yi, double pvx, double pvy, double d_now) const {
     const std::int32_t j = engine::entry_particle(entry);
     const int code = engine::entry_image(entry);
     const Hot& q = H[j];
-    const double dtj = t_now - q.t;
-    return {q.x + q.vx * dtj + (lists.image_x[code] - xi), q.y + q.vy * dtj + (lists.image_y[code] - yi),
-            q.vx - pvx, q.vy - pvy, j, q.species};
+    return {q.x + q.vx * d_now + (lists.image_x[code] - xi), q.y + q.vy * d_now + (lists.image_y[code] - yi),
+            q.vx - pvx, q.vy - pvy, j, engine::entry_species(entry)};
   }
 
   // (sigma_a0 s)^2 and (sigma_a1 s)^2: the squared contact distances of species a at diameter
@@ -272,13 +291,14 @@ struct Simulation::Engine {
   template <bool kGrowing>
   void scan_pairs(std::int32_t i, double xi, double yi, double& best, std::uint8_t& type, std::int32_t& partner) const {
     const Hot& p = H[i];
-    const double s_now = scale_at(now), t_now = now, pvx = p.vx, pvy = p.vy;
-    const double* sig_row = sigma[p.species];
-    const std::array<double, 2> contact2 = contact_squares(p.species, s_now);
+    const int a = C[i].species;
+    const double s_now = scale_at(now), d_now = now - t_origin, pvx = p.vx, pvy = p.vy;
+    const double* sig_row = sigma[a];
+    const std::array<double, 2> contact2 = contact_squares(a, s_now);
     int n;
     const std::uint32_t* list = prefetched_list(i, n);
     for (int k = 0; k < n; ++k) {
-      const auto [dx, dy, dvx, dvy, j, species] = relative(list[k], xi, yi, pvx, pvy, t_now);
+      const auto [dx, dy, dvx, dvy, j, species] = relative(list[k], xi, yi, pvx, pvy, d_now);
       double t;
       if constexpr (!kGrowing) {
         const engine::FixedPair pair = engine::fixed_pair(dx, dy, dvx, dvy, contact2[species]);
@@ -297,7 +317,7 @@ struct Simulation::Engine {
   // The branch-free first pass of the compacting scans: every entry's pair test, kept in the
   // hit arrays (c, b, disc, partner) and counted when it may collide before bound(j).
   template <class Bound>
-  int collect_hits(const std::uint32_t* entries, int n, double xi, double yi, double pvx, double pvy, double t_now,
+  int collect_hits(const std::uint32_t* entries, int n, double xi, double yi, double pvx, double pvy, double d_now,
                    const std::array<double, 2>& contact2, Bound bound) const {
     double* c = hit_c.data();
     double* b = hit_b.data();
@@ -305,7 +325,7 @@ struct Simulation::Engine {
     std::int32_t* hit_j = hit_index.data();
     int hits = 0;
     for (int k = 0; k < n; ++k) {
-      const auto [dx, dy, dvx, dvy, j, species] = relative(entries[k], xi, yi, pvx, pvy, t_now);
+      const auto [dx, dy, dvx, dvy, j, species] = relative(entries[k], xi, yi, pvx, pvy, d_now);
       const engine::FixedPair pair = engine::fixed_pair(dx, dy, dvx, dvy, contact2[species]);
       c[hits] = pair.c;
       b[hits] = pair.b;
@@ -325,12 +345,12 @@ struct Simulation::Engine {
   void scan_pairs_compacting(std::int32_t i, double xi, double yi, double& best, std::uint8_t& type,
                              std::int32_t& partner) const {
     const Hot& p = H[i];
-    const double s_now = scale_at(now), t_now = now, pvx = p.vx, pvy = p.vy;
-    const std::array<double, 2> contact2 = contact_squares(p.species, s_now);
+    const double s_now = scale_at(now), d_now = now - t_origin, pvx = p.vx, pvy = p.vy;
+    const std::array<double, 2> contact2 = contact_squares(C[i].species, s_now);
     int n;
     const std::uint32_t* list = prefetched_list(i, n);
     const double best0 = best;
-    const int hits = collect_hits(list, n, xi, yi, pvx, pvy, t_now, contact2, [best0](std::int32_t) { return best0; });
+    const int hits = collect_hits(list, n, xi, yi, pvx, pvy, d_now, contact2, [best0](std::int32_t) { return best0; });
     const double* c = hit_c.data();
     const double* b = hit_b.data();
     const double* disc = hit_disc.data();
@@ -356,8 +376,7 @@ struct Simulation::Engine {
   void predict(std::int32_t i) {
     const Hot& p = H[i];
     Cold& pc = C[i];
-    const double dti = now - p.t;
-    const double xi = p.x + p.vx * dti, yi = p.y + p.vy * dti;
+    const double xi = x_now(p), yi = y_now(p);
     double best = engine::kInf;
     std::uint8_t type = engine::kNoEvent;
     std::int32_t partner = -1;
@@ -402,7 +421,7 @@ struct Simulation::Engine {
     }
     pc.event_type = type;
     pc.partner = partner;
-    pc.partner_counter = partner >= 0 ? H[partner].counter : 0;
+    pc.partner_counter = partner >= 0 ? counters[partner] : 0;
     pc.event_time = type == engine::kKick ? kick_time : now + best;
   }
 
@@ -419,8 +438,8 @@ struct Simulation::Engine {
     std::vector<std::uint8_t> species(size());
     for (size_t i = 0; i < size(); ++i) {
       const Hot& p = H[i];
-      by_id[C[i].id] = 0.5 * (p.vx * p.vx + p.vy * p.vy) / inv_mass[p.species];
-      species[C[i].id] = p.species;
+      by_id[C[i].id] = 0.5 * (p.vx * p.vx + p.vy * p.vy) / inv_mass[C[i].species];
+      species[C[i].id] = C[i].species;
     }
     kinetic[0] = kinetic[1] = 0.0;
     for (size_t k = 0; k < size(); ++k) kinetic[species[k]] += by_id[k];
@@ -430,15 +449,14 @@ struct Simulation::Engine {
   void collide(std::int32_t i, std::int32_t j) {
     Hot& p = H[i];
     Hot& q = H[j];
-    advance(p);
-    advance(q);
-    double dx = q.x - p.x, dy = q.y - p.y;
+    const double px = x_now(p), py = y_now(p), qx = x_now(q), qy = y_now(q);
+    double dx = qx - px, dy = qy - py;
     if (dx > 0.5 * Lx) dx -= Lx; else if (dx < -0.5 * Lx) dx += Lx;
     if (dy > 0.5 * Ly) dy -= Ly; else if (dy < -0.5 * Ly) dy += Ly;
     const double r = std::sqrt(dx * dx + dy * dy);
     const double nx = dx / r, ny = dy / r;  // from i to j
     const double un = (q.vx - p.vx) * nx + (q.vy - p.vy) * ny;  // < 0 when approaching
-    const int a = p.species, b = q.species;
+    const int a = C[i].species, b = C[j].species;
     const double mred = reduced_mass[a][b];
     double impulse;  // J: v_i -= J/m_i n, v_j += J/m_j n
     if (rate == 0.0) {
@@ -447,8 +465,8 @@ struct Simulation::Engine {
         // is not approaching): no impulse; the counters are bumped so the partners' other
         // events are re-predicted. If the predictor sees the same t = 0 contact again, this
         // repeats at one time: check_rate counts such void events and ends the run.
-        ++H[i].counter;
-        ++H[j].counter;
+        ++counters[i];
+        ++counters[j];
         return;
       }
       double alpha_eff = alpha[a][b];
@@ -462,8 +480,8 @@ struct Simulation::Engine {
       // Growing disks: reflect the normal velocity in the frame of the growing contact.
       const double grow = sigma[a][b] * rate;
       if (un - grow >= 0.0) {
-        ++H[i].counter;  // as above: no impulse, no endless t = 0 re-prediction
-        ++H[j].counter;
+        ++counters[i];  // as above: no impulse, no endless t = 0 re-prediction
+        ++counters[j];
         return;
       }
       impulse = 2.0 * mred * (grow - un);
@@ -481,8 +499,10 @@ struct Simulation::Engine {
     p.vy -= ia * ny;
     q.vx += ib * nx;
     q.vy += ib * ny;
-    ++H[i].counter;
-    ++H[j].counter;
+    set_position_now(p, px, py);
+    set_position_now(q, qx, qy);
+    ++counters[i];
+    ++counters[j];
     const int pair = pair_index(a, b);
     ++stats.collisions[pair];
     stats.virial[pair] += r * impulse;
@@ -514,11 +534,11 @@ struct Simulation::Engine {
     std::fill(batch_partner.begin(), batch_partner.end(), -1);
     double* best = batch_best.data();
     std::int32_t* partner = batch_partner.data();
-    const double s_now = scale_at(now), t_now = now;
+    const double s_now = scale_at(now), d_now = now - t_origin;
     for (std::int32_t i = 0; i < n; ++i) {
       const Hot& p = H[i];
-      const double xi = p.x, yi = p.y, pvx = p.vx, pvy = p.vy;  // p.t == now after the kick
-      const std::array<double, 2> contact2 = contact_squares(p.species, s_now);
+      const double xi = x_now(p), yi = y_now(p), pvx = p.vx, pvy = p.vy;
+      const std::array<double, 2> contact2 = contact_squares(C[i].species, s_now);
       int m;
       const std::uint32_t* list = prefetched_list(i, m);
       // Three branch-free passes, as in scan_pairs_compacting (whether j > i and whether a
@@ -530,7 +550,7 @@ struct Simulation::Engine {
         n_later += static_cast<int>(engine::entry_particle(list[k]) > i);
       }
       const double best_i0 = best[i];
-      const int hits = collect_hits(later, n_later, xi, yi, pvx, pvy, t_now, contact2,
+      const int hits = collect_hits(later, n_later, xi, yi, pvx, pvy, d_now, contact2,
                                     [best_i0, best](std::int32_t j) { return std::max(best_i0, best[j]); });
       const double* c = hit_c.data();
       const double* b = hit_b.data();
@@ -553,7 +573,7 @@ struct Simulation::Engine {
       partner[i] = partner_i;
     }
     for (std::int32_t i = 0; i < n; ++i)
-      finish_prediction(i, H[i].x, H[i].y, best[i], partner[i] >= 0 ? engine::kCollision : engine::kKick, partner[i],
+      finish_prediction(i, x_now(H[i]), y_now(H[i]), best[i], partner[i] >= 0 ? engine::kCollision : engine::kKick, partner[i],
                         kick_time_of(C[i]));
     queue_build();
   }
@@ -561,16 +581,17 @@ struct Simulation::Engine {
   void kick(std::int32_t i) {
     Hot& p = H[i];
     Cold& c = C[i];
-    advance(p);
+    const double x = x_now(p), y = y_now(p);
     detail::CounterNormals normal(seed, detail::Stream::bath_kick, c.id, c.kick_index);
     const double n1 = normal.next(), n2 = normal.next();
-    const double sd = kick_sd[p.species];
+    const double sd = kick_sd[c.species];
     const double v2 = p.vx * p.vx + p.vy * p.vy;
     p.vx = p.vx * decay + sd * n1;  // exact Ornstein-Uhlenbeck update (docs/sampler.md Eq. S1)
     p.vy = p.vy * decay + sd * n2;
+    set_position_now(p, x, y);
     integrate_kinetic();
-    kinetic[p.species] += 0.5 * (p.vx * p.vx + p.vy * p.vy - v2) / inv_mass[p.species];
-    ++p.counter;
+    kinetic[c.species] += 0.5 * (p.vx * p.vx + p.vy * p.vy - v2) / inv_mass[c.species];
+    ++counters[i];
     ++c.kick_index;
     ++stats.kicks;
   }
@@ -580,7 +601,8 @@ struct Simulation::Engine {
   // means the same at any T_b (velocities are in raw units of sqrt(T_b / m)).
   double thermal_speed() const {
     double twice_kinetic = 0.0;
-    for (const Hot& p : H) twice_kinetic += (p.vx * p.vx + p.vy * p.vy) / inv_mass[p.species];
+    for (std::size_t i = 0; i < size(); ++i)
+      twice_kinetic += (H[i].vx * H[i].vx + H[i].vy * H[i].vy) / inv_mass[C[i].species];
     const double T = std::max(model.bath_temperature, 0.5 * twice_kinetic / static_cast<double>(size()));
     return std::sqrt(T * inv_mass[1]);
   }
@@ -624,9 +646,11 @@ struct Simulation::Engine {
   void permute_records(const std::vector<std::int32_t>& order) {
     engine::AlignedVector<Hot> H2(order.size());
     engine::AlignedVector<Cold> C2(order.size());
-    for (size_t k = 0; k < order.size(); ++k) H2[k] = H[order[k]], C2[k] = C[order[k]];
+    engine::AlignedVector<std::uint32_t> counters2(order.size());
+    for (size_t k = 0; k < order.size(); ++k) H2[k] = H[order[k]], C2[k] = C[order[k]], counters2[k] = counters[order[k]];
     H.swap(H2);
     C.swap(C2);
+    counters.swap(counters2);
   }
 
   void renumber() {
@@ -638,6 +662,7 @@ struct Simulation::Engine {
       if (C[k].partner >= 0) C[k].partner = new_index[C[k].partner];
     lists.relabel(order, new_index);
     permute_records(order);
+    rebase();
     queue_build();  // ties are broken by index: rebuild for the new labels
     events_since_renumber = 0;
   }
@@ -683,7 +708,7 @@ struct Simulation::Engine {
           __builtin_prefetch(&C[j], 1);
           calendar.prefetch(i);
           calendar.prefetch(j);
-          if (H[j].counter != pc.partner_counter) {  // stale: the partner moved differently since
+          if (counters[j] != pc.partner_counter) {  // stale: the partner moved differently since
             ++stats.stale_events;
             predict(i);
             queue_update(calendar, i);
@@ -767,12 +792,12 @@ struct Simulation::Engine {
     std::vector<std::int32_t> cell(n), first(lists.cell_count() + 1, 0);
     for (std::int32_t i = 0; i < n; ++i) {
       Hot& p = H[i];
-      advance(p);
-      p.x = engine::wrap(p.x, Lx);
-      p.y = engine::wrap(p.y, Ly);
+      p.x = engine::wrap(x_now(p), Lx);
+      p.y = engine::wrap(y_now(p), Ly);
       cell[i] = lists.cell_of(p.x, p.y);
       ++first[cell[i] + 1];
     }
+    t_origin = now;
     // Particles in cell order (a stable counting sort): neighbours near in memory
     // from the start, not only after the first renumbering.
     for (size_t c = 0; c < lists.cell_count(); ++c) first[c + 1] += first[c];
@@ -787,7 +812,7 @@ struct Simulation::Engine {
     }
     events_since_renumber = 0;
     lists.clear_lists(size());
-    for (std::int32_t i = 0; i < n; ++i) lists.collect(i, C[i].centre_x, C[i].centre_y, H[i].species, true, size());
+    for (std::int32_t i = 0; i < n; ++i) lists.collect(i, C[i].centre_x, C[i].centre_y, C[i].species, true, size());
     size_scratch();
     for (std::int32_t i = 0; i < n; ++i) predict(i);
     queue_build();
@@ -804,8 +829,8 @@ struct Simulation::Engine {
     y.resize(size());
     for (size_t i = 0; i < size(); ++i) {
       const Hot& p = H[i];
-      x[i] = engine::wrap(p.x + p.vx * (now - p.t), Lx);
-      y[i] = engine::wrap(p.y + p.vy * (now - p.t), Ly);
+      x[i] = engine::wrap(x_now(p), Lx);
+      y[i] = engine::wrap(y_now(p), Ly);
     }
   }
 };

@@ -123,8 +123,8 @@ class NeighbourLists {
         if (j == i || (only_higher && j < i)) continue;
         const double dx = cell[m].x + ox, dy = cell[m].y + oy;
         if (dx * dx + dy * dy >= cutoff2_[a][cell[m].species]) continue;
-        append(i, list_entry(j, code), n);
-        append(j, list_entry(i, 8 - code), n);
+        append(i, list_entry(j, code, cell[m].species), n);
+        append(j, list_entry(i, 8 - code, a), n);
       }
     }
   }
@@ -167,7 +167,7 @@ class NeighbourLists {
       const std::uint32_t* old_list = list_of(order[k]);
       relabelled[k * stride_] = old_list[0];
       for (std::uint32_t m = 1; m <= old_list[0]; ++m)
-        relabelled[k * stride_ + m] = list_entry(new_index[entry_particle(old_list[m])], entry_image(old_list[m]));
+        relabelled[k * stride_ + m] = relabelled_entry(old_list[m], new_index[entry_particle(old_list[m])]);
     }
     lists_.swap(relabelled);
   }

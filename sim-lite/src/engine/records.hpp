@@ -1,7 +1,8 @@
 #pragma once
 // The engine's particle records and list entries (docs/sampler.md §2). The hot
-// record holds exactly what a pair prediction reads, so a neighbour costs one
-// 48-byte load; everything else sits in a one-cache-line cold record.
+// record holds exactly what a pair prediction reads (positions and velocities), so a
+// neighbour costs one 32-byte load, half a cache line; everything else sits in a
+// one-cache-line cold record.
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
@@ -17,17 +18,16 @@ namespace granmix::sim::engine {
 
 enum EventType : std::uint8_t { kNoEvent = 0, kCollision = 1, kListUpdate = 2, kKick = 3 };
 
-// The data a pair prediction reads, packed into 48 bytes.
+// The data a pair prediction reads, packed into 32 bytes: half a cache line, so a
+// neighbour costs one line (and a neighbour next in memory often none). Positions are
+// those at the engine's common origin time (Engine::t_origin), not at a time per
+// particle: the position now is x + vx (now - t_origin), and a velocity change at `now`
+// moves x so that the position now is kept (docs/sampler.md §2, "Records"). The species
+// travels in the list entries, the collision counter in its own array.
 struct Hot {
-  double x, y, vx, vy;  // state at the particle's own time t
-  double t;
-  // Bumped when the velocity changes: invalidates partners' events. Kept here, not
-  // in Cold, because a prediction reads it for the partner it just scanned.
-  std::uint32_t counter;
-  std::uint8_t species;
-  std::uint8_t pad[3];
+  double x, y, vx, vy;
 };
-static_assert(sizeof(Hot) == 48);
+static_assert(sizeof(Hot) == 32);
 
 // Everything else, one cache line (its cell is that of the list centre, computed).
 struct alignas(64) Cold {
@@ -40,6 +40,7 @@ struct alignas(64) Cold {
   std::uint32_t partner_counter;
   std::int32_t slot;  // index within the cell's member array
   std::uint8_t event_type;
+  std::uint8_t species;
 };
 static_assert(sizeof(Cold) == 64);
 
@@ -97,16 +98,24 @@ struct CellEntry {
   std::int32_t species = 0;
 };
 
-// A neighbour-list entry: the neighbour's index and which periodic image of it
-// (code = (sx + 1) + 3 (sy + 1), shift = (sx Lx, sy Ly)); the partner's entry
-// for this particle carries the opposite image, 8 - code.
+// A neighbour-list entry: the neighbour's index, its species (bit kImageBits) and
+// which periodic image of it (code = (sx + 1) + 3 (sy + 1), shift = (sx Lx, sy Ly));
+// the partner's entry for this particle carries the opposite image, 8 - code.
 constexpr int kImageBits = 4;
 constexpr std::uint32_t kImageMask = (1u << kImageBits) - 1;
-constexpr std::int64_t kMaxParticles = std::int64_t{1} << (32 - kImageBits);
-inline std::uint32_t list_entry(std::int32_t j, int code) {
-  return (static_cast<std::uint32_t>(j) << kImageBits) | static_cast<std::uint32_t>(code);
+constexpr int kEntryShift = kImageBits + 1;
+constexpr std::uint32_t kEntryLowMask = (1u << kEntryShift) - 1;
+constexpr std::int64_t kMaxParticles = std::int64_t{1} << (32 - kEntryShift);
+inline std::uint32_t list_entry(std::int32_t j, int code, int species) {
+  return (static_cast<std::uint32_t>(j) << kEntryShift) | (static_cast<std::uint32_t>(species) << kImageBits) |
+         static_cast<std::uint32_t>(code);
 }
-inline std::int32_t entry_particle(std::uint32_t entry) { return static_cast<std::int32_t>(entry >> kImageBits); }
+inline std::int32_t entry_particle(std::uint32_t entry) { return static_cast<std::int32_t>(entry >> kEntryShift); }
 inline int entry_image(std::uint32_t entry) { return static_cast<int>(entry & kImageMask); }
+inline int entry_species(std::uint32_t entry) { return static_cast<int>((entry >> kImageBits) & 1u); }
+// The same entry for the neighbour's new index (Engine::renumber).
+inline std::uint32_t relabelled_entry(std::uint32_t entry, std::int32_t j) {
+  return (static_cast<std::uint32_t>(j) << kEntryShift) | (entry & kEntryLowMask);
+}
 
 }  // namespace granmix::sim::engine

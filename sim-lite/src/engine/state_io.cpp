@@ -53,15 +53,14 @@ std::string Simulation::state() const {
     const Hot& p = e.H[i];
     // Positions advanced to `now` and wrapped into the box, as resynchronize() leaves them (so a
     // state saved right after it restores the run exactly, and any other one is still valid).
-    const double dt = e.now - p.t;
-    w.put(engine::wrap(p.x + p.vx * dt, e.Lx));
-    w.put(engine::wrap(p.y + p.vy * dt, e.Ly));
+    w.put(engine::wrap(e.x_now(p), e.Lx));
+    w.put(engine::wrap(e.y_now(p), e.Ly));
     w.put(p.vx);
     w.put(p.vy);
     w.put(e.C[i].kick_index);
     w.put(e.C[i].id);
-    w.put(p.counter);
-    w.put(p.species);
+    w.put(e.counters[i]);
+    w.put(e.C[i].species);
   }
   w.put(detail::fnv1a(w.buffer()));
   return std::move(w.buffer());
@@ -105,7 +104,7 @@ Simulation Simulation::from_state(std::string_view state) {
   auto bad = [](const std::string& field, const std::string& why) {
     throw InputError("state: " + field + " " + why + " (not a state this engine wrote)");
   };
-  if (n < 2 || n >= static_cast<std::uint64_t>(engine::kMaxParticles)) bad("N = " + std::to_string(n), "outside [2, 2^28)");
+  if (n < 2 || n >= static_cast<std::uint64_t>(engine::kMaxParticles)) bad("N = " + std::to_string(n), "outside [2, 2^27)");
   if (!(std::isfinite(e->Lx) && std::isfinite(e->Ly) && e->Lx > 0 && e->Ly > 0))
     bad("box " + format_number(e->Lx) + " x " + format_number(e->Ly), "is not finite and positive");
   // More than ~1e8 area per disk would ask the cell grid for absurd memory.
@@ -121,6 +120,8 @@ Simulation Simulation::from_state(std::string_view state) {
   e->set_constants();
   e->H.resize(n);
   e->C.resize(n);
+  e->counters.assign(n, 0);
+  e->t_origin = e->now;
   for (size_t i = 0; i < n; ++i) {
     Hot& p = e->H[i];
     Cold& c = e->C[i];
@@ -133,12 +134,11 @@ Simulation Simulation::from_state(std::string_view state) {
     c.kick_index = r.get<std::uint64_t>();
     c.id = r.get<std::uint32_t>();
     c.kick_phase = e->phase(c.id);  // the kick index is restored as saved
-    p.counter = r.get<std::uint32_t>();
-    p.species = r.get<std::uint8_t>();
-    p.t = e->now;
+    e->counters[i] = r.get<std::uint32_t>();
+    c.species = r.get<std::uint8_t>();
     const std::string who = "particle " + std::to_string(i);
-    if (p.species > 1) bad(who, "has species " + std::to_string(p.species));
-    if (!(std::isfinite(p.vx) && std::isfinite(p.vy) && std::hypot(p.vx, p.vy) <= e->speed_bound(p.species)))
+    if (c.species > 1) bad(who, "has species " + std::to_string(c.species));
+    if (!(std::isfinite(p.vx) && std::isfinite(p.vy) && std::hypot(p.vx, p.vy) <= e->speed_bound(c.species)))
       bad(who, "has a non-finite velocity or one above 1e6 sqrt(T_b / m)");
     if (!(p.x >= 0 && p.x < e->Lx && p.y >= 0 && p.y < e->Ly)) bad(who, "is outside the box");
     if (c.id >= n) bad(who, "has id " + std::to_string(c.id) + " >= N");

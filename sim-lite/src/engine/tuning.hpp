@@ -36,7 +36,7 @@ constexpr std::size_t kMinCalendarSlots = 64;
 constexpr std::size_t kParticlesPerSlot = 2;
 
 // The lazy-deletion calendar (engine/lazy_event_calendar.hpp) replaces the doubly linked one when
-// the hot and cold records outgrow this (N > ~75 000). In one process (GRANMIX_BENCH_ROWS=l,
+// the hot and cold records outgrow this (N > ~87 000). In one process (GRANMIX_BENCH_ROWS=l,
 // bench/README.md, fourteenth session), phi = 0.8, lazy / linked: N = 10^6 1.15 elastic, 1.16
 // with the seed's bath; 10^5 1.04 / 1.06-1.09; 10^4 0.94-0.97 (the crossover lies between).
 constexpr std::size_t kLazyCalendarAbove = std::size_t{8} << 20;
@@ -51,7 +51,7 @@ constexpr std::size_t kLazyParticlesPerSlot = 8;
 // The neighbours' hot records are prefetched before a pair scan only when all hot
 // records outgrow this (the L2 cache, 1 MiB per core here): +2-5% at N <= 5000 without
 // the prefetch loop, -10% at N = 1e5 without it (fourth session); tenth session, in one
-// process (GRANMIX_BENCH_ROWS=p): on / off = 0.975-0.996 at N = 1e4 (480 KiB of records:
+// process (GRANMIX_BENCH_ROWS=p): on / off = 0.975-0.996 at N = 1e4 (480 KiB of 48-byte records:
 // was on below 1 MiB), 1.035 at 1e5 (bench/README.md).
 constexpr std::size_t kPrefetchRecordsAbove = std::size_t{1} << 20;
 // How many of the calendar's next events have their records prefetched at each pop
@@ -68,7 +68,7 @@ constexpr std::size_t kUpcomingPrefetch = 2;
 // thirteenth session).
 constexpr std::size_t kPrefetchCalendarAbove = std::size_t{32} << 20;
 
-// Past the last-level cache (records > 32 MiB, N > ~300 000), the hot records of the next event's
+// Past the last-level cache (records > 32 MiB, N > ~350 000), the hot records of the next event's
 // particle's neighbours are prefetched at the end of each event (its list was asked for at the
 // event's start), and in a collision the partner's neighbours' before the first prediction. In one
 // process (GRANMIX_BENCH_ROWS=n, bench/README.md, fourteenth session), on / off, N = 10^6:
