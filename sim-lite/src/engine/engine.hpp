@@ -79,7 +79,7 @@ struct Simulation::Engine {
   // Scratch of scan_pairs_compacting, room for one full list (size_scratch), one array
   // per field: measured 5% fewer instructions per prediction than an array of FixedPair.
   mutable std::vector<double> hit_c, hit_b, hit_disc;
-  mutable std::vector<std::int32_t> hit_index;
+  mutable std::vector<std::uint32_t> hit_entry;  // the hits' list entries (engine::entry_particle)
   // pair constants, indexed [a][b]
   double sigma[2][2]{}, alpha[2][2]{}, reduced_mass[2][2]{}, inv_mass[2]{};
   double decay = 1.0, kick_sd[2]{}, guard_velocity = 0.0;
@@ -212,13 +212,13 @@ struct Simulation::Engine {
     pc.centre_x = x;
     pc.centre_y = y;
     lists.recentre(i, old_x, old_y, x, y, pc.species, pc.slot, C, size());
-    if (hit_index.size() < lists.stride()) size_scratch();  // the lists grew
+    if (hit_entry.size() < lists.stride()) size_scratch();  // the lists grew
     ++stats.list_updates;
   }
 
   void size_scratch() {
     for (auto* v : {&hit_c, &hit_b, &hit_disc}) v->resize(lists.stride());
-    hit_index.resize(lists.stride());
+    hit_entry.resize(lists.stride());
   }
 
   // Where p is now (the records hold positions at t_origin).
@@ -265,18 +265,16 @@ struct Simulation::Engine {
   // (pvx, pvy), both now, in the periodic image the entry names.
   struct Relative {
     double dx, dy, dvx, dvy;
-    std::int32_t j;
     int species;
   };
   // `d_now` is now - t_origin passed by value: the scans store their hits through pointers the
   // compiler cannot tell from the engine's members, so a member would be reloaded per
   // candidate (as p.vx, p.vy would: the scans take them as values too).
   Relative relative(std::uint32_t entry, double xi, double yi, double pvx, double pvy, double d_now) const {
-    const std::int32_t j = engine::entry_particle(entry);
     const int code = engine::entry_image(entry);
-    const Hot& q = H[j];
+    const Hot& q = engine::entry_record(H.data(), entry);
     return {q.x + q.vx * d_now + (lists.image_x[code] - xi), q.y + q.vy * d_now + (lists.image_y[code] - yi),
-            q.vx - pvx, q.vy - pvy, j, engine::entry_species(entry)};
+            q.vx - pvx, q.vy - pvy, engine::entry_species(entry)};
   }
 
   // (sigma_a0 s)^2 and (sigma_a1 s)^2: the squared contact distances of species a at diameter
@@ -298,7 +296,7 @@ struct Simulation::Engine {
     int n;
     const std::uint32_t* list = prefetched_list(i, n);
     for (int k = 0; k < n; ++k) {
-      const auto [dx, dy, dvx, dvy, j, species] = relative(list[k], xi, yi, pvx, pvy, d_now);
+      const auto [dx, dy, dvx, dvy, species] = relative(list[k], xi, yi, pvx, pvy, d_now);
       double t;
       if constexpr (!kGrowing) {
         const engine::FixedPair pair = engine::fixed_pair(dx, dy, dvx, dvy, contact2[species]);
@@ -309,7 +307,7 @@ struct Simulation::Engine {
       }
       const bool earlier = t < best;
       best = earlier ? t : best;
-      partner = earlier ? j : partner;
+      partner = earlier ? engine::entry_particle(list[k]) : partner;
     }
     if (partner >= 0) type = engine::kCollision;
   }
@@ -322,16 +320,16 @@ struct Simulation::Engine {
     double* c = hit_c.data();
     double* b = hit_b.data();
     double* disc = hit_disc.data();
-    std::int32_t* hit_j = hit_index.data();
+    std::uint32_t* hit = hit_entry.data();
     int hits = 0;
     for (int k = 0; k < n; ++k) {
-      const auto [dx, dy, dvx, dvy, j, species] = relative(entries[k], xi, yi, pvx, pvy, d_now);
+      const auto [dx, dy, dvx, dvy, species] = relative(entries[k], xi, yi, pvx, pvy, d_now);
       const engine::FixedPair pair = engine::fixed_pair(dx, dy, dvx, dvy, contact2[species]);
       c[hits] = pair.c;
       b[hits] = pair.b;
       disc[hits] = pair.disc;
-      hit_j[hits] = j;
-      hits += static_cast<int>(engine::may_collide_before(pair, bound(j)));
+      hit[hits] = entries[k];
+      hits += static_cast<int>(engine::may_collide_before(pair, bound(engine::entry_particle(entries[k]))));
     }
     return hits;
   }
@@ -354,7 +352,7 @@ struct Simulation::Engine {
     const double* c = hit_c.data();
     const double* b = hit_b.data();
     const double* disc = hit_disc.data();
-    const std::int32_t* hit_j = hit_index.data();
+    const std::uint32_t* hit = hit_entry.data();
     for (int h = 0; h < hits; ++h) {
       const engine::FixedPair pair{c[h], b[h], disc[h]};
       const double t = engine::fixed_contact_time(pair);
@@ -363,7 +361,7 @@ struct Simulation::Engine {
       // "t < best" from the kernel's bound.
       const bool earlier = engine::before_bound(pair, best) & (t < best);
       best = earlier ? t : best;
-      partner = earlier ? hit_j[h] : partner;
+      partner = earlier ? engine::entry_particle(hit[h]) : partner;
     }
     if (partner >= 0) type = engine::kCollision;
   }
@@ -555,13 +553,13 @@ struct Simulation::Engine {
       const double* c = hit_c.data();
       const double* b = hit_b.data();
       const double* disc = hit_disc.data();
-      const std::int32_t* hit_j = hit_index.data();
+      const std::uint32_t* hit = hit_entry.data();
       double best_i = best_i0;
       std::int32_t partner_i = partner[i];
       for (int h = 0; h < hits; ++h) {
         const engine::FixedPair pair{c[h], b[h], disc[h]};
         const double t = engine::fixed_contact_time(pair);
-        const std::int32_t j = hit_j[h];
+        const std::int32_t j = engine::entry_particle(hit[h]);
         const bool for_i = engine::before_bound(pair, best_i) & (t < best_i);
         best_i = for_i ? t : best_i;
         partner_i = for_i ? j : partner_i;

@@ -113,6 +113,12 @@ inline std::uint32_t list_entry(std::int32_t j, int code, int species) {
 inline std::int32_t entry_particle(std::uint32_t entry) { return static_cast<std::int32_t>(entry >> kEntryShift); }
 inline int entry_image(std::uint32_t entry) { return static_cast<int>(entry & kImageMask); }
 inline int entry_species(std::uint32_t entry) { return static_cast<int>((entry >> kImageBits) & 1u); }
+// The neighbour's hot record: its byte offset is the entry with the low bits cleared, since
+// a record is 1 << kEntryShift bytes (one AND instead of a shift and a multiply).
+static_assert(sizeof(Hot) == (std::size_t{1} << kEntryShift));
+inline const Hot& entry_record(const Hot* records, std::uint32_t entry) {
+  return *reinterpret_cast<const Hot*>(reinterpret_cast<const char*>(records) + (entry & ~kEntryLowMask));
+}
 // The same entry for the neighbour's new index (Engine::renumber).
 inline std::uint32_t relabelled_entry(std::uint32_t entry, std::int32_t j) {
   return (static_cast<std::uint32_t>(j) << kEntryShift) | (entry & kEntryLowMask);
