@@ -236,6 +236,11 @@ void EngineAccess::set_neighbour_prefetch_ahead(Simulation& simulation, int requ
   e.neighbours_ahead_request = request;
   if (request >= 0) e.prefetch_neighbours_ahead = request == 1;
 }
+void EngineAccess::set_counter_prefetch(Simulation& simulation, int request) {
+  Simulation::Engine& e = *simulation.engine_;
+  e.counter_prefetch_request = request;
+  if (request >= 0) e.prefetch_counters = request == 1;
+}
 void EngineAccess::set_lazy_calendar(Simulation& simulation, int request) {
   Simulation::Engine& e = *simulation.engine_;
   e.lazy_calendar_request = request;

@@ -143,6 +143,7 @@ TEST_CASE("the engine's memory knobs change no event: the same trajectory bit fo
       {"calendar links forced", [](Simulation& s) { testing::EngineAccess::set_calendar_prefetch(s, 1); }},
       {"lazy calendar", [](Simulation& s) { testing::EngineAccess::set_lazy_calendar(s, 1); }},
       {"neighbours ahead", [](Simulation& s) { testing::EngineAccess::set_neighbour_prefetch_ahead(s, 1); }},
+      {"counters prefetched", [](Simulation& s) { testing::EngineAccess::set_counter_prefetch(s, 1); }},
       {"lazy calendar looking ahead", [](Simulation& s) {
          testing::EngineAccess::set_lazy_calendar(s, 1);
          testing::EngineAccess::set_calendar_prefetch(s, 1);

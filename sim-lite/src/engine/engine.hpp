@@ -73,6 +73,8 @@ struct Simulation::Engine {
   bool prefetch_upcoming_records = true;  // engine/testing.hpp: false, only their cold records
   bool prefetch_calendar = false;  // see run_until's collision
   bool prefetch_neighbours_ahead = false;  // see run_events: an event ahead, and the partner's
+  bool prefetch_counters = false;  // see note_partner_counter and run_events' end
+  int counter_prefetch_request = -1;  // engine/testing.hpp: -1 by size (tuning.hpp), 0 never, 1 always
   int neighbours_ahead_request = -1;  // engine/testing.hpp: -1 by size (tuning.hpp), 0 never, 1 always
   int calendar_prefetch_request = -1;  // engine/testing.hpp: -1 by size (tuning.hpp), 0 never, 1 always
   bool batched_kick_prediction = true;  // engine/testing.hpp: false, global_kick predicts one by one (the reference)
@@ -171,7 +173,24 @@ struct Simulation::Engine {
 
   // ---- event queue (engine/event_calendar.hpp, engine/lazy_event_calendar.hpp) ----
   template <class Calendar>
-  void queue_update(Calendar& calendar, std::int32_t i) { calendar.update(i, C[i].event_time); }
+  void queue_update(Calendar& calendar, std::int32_t i) {
+    note_partner_counter(i);
+    calendar.update(i, C[i].event_time);
+  }
+  // The counter of i's predicted partner, which the stale test compares, read when the event is
+  // queued rather than by finish_prediction: predictions change no counter, so it is the same
+  // value, and past the cache the read (a random line of `counters`) has had the rest of the
+  // event's predictions to arrive (finish_prediction prefetched it).
+  // Never later than the next velocity change: a stale event's counter must stay the old one
+  // (queue_build, which also re-queues at a renumbering, leaves them alone).
+  void note_partner_counter(std::int32_t i) {
+    Cold& c = C[i];
+    c.partner_counter = c.partner >= 0 ? counters[c.partner] : 0;
+  }
+  // After predicting every particle (rebuild, synchronous kicks).
+  void note_partner_counters() {
+    for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) note_partner_counter(i);
+  }
   // Builds the active calendar: buckets sized for ~kEventsPerBucket events each
   // (kLazyEventsPerBucket for the lazy one), from the mean time to the particles'
   // next events; the calendar spans a few such times. Only speed depends on this choice.
@@ -419,7 +438,7 @@ struct Simulation::Engine {
     }
     pc.event_type = type;
     pc.partner = partner;
-    pc.partner_counter = partner >= 0 ? counters[partner] : 0;
+    if (prefetch_counters && partner >= 0) __builtin_prefetch(&counters[partner]);  // read when queued
     pc.event_time = type == engine::kKick ? kick_time : now + best;
   }
 
@@ -452,9 +471,20 @@ struct Simulation::Engine {
     if (dx > 0.5 * Lx) dx -= Lx; else if (dx < -0.5 * Lx) dx += Lx;
     if (dy > 0.5 * Ly) dy -= Ly; else if (dy < -0.5 * Ly) dy += Ly;
     const double r = std::sqrt(dx * dx + dy * dy);
+    const int a = C[i].species, b = C[j].species;
+    // Every collision is at contact (up to the round-off of its predicted time). A pair elsewhere
+    // means an event taken as current that was not (a broken stale test): nothing later would
+    // notice, so the run stops here rather than carry on with a wrong trajectory.
+    if (const double contact = sigma[a][b] * scale_at(now); !(std::abs(r - contact) <= 1e-6 * contact)) {
+      std::ostringstream m;
+      m.precision(17);
+      m << "internal error at t = " << now << ": particles " << C[i].id << " and " << C[j].id
+        << " collide at distance " << r << ", not at their contact distance " << contact
+        << " (an outdated event was taken as current; please report)";
+      throw SimulationError(m.str());
+    }
     const double nx = dx / r, ny = dy / r;  // from i to j
     const double un = (q.vx - p.vx) * nx + (q.vy - p.vy) * ny;  // < 0 when approaching
-    const int a = C[i].species, b = C[j].species;
     const double mred = reduced_mass[a][b];
     double impulse;  // J: v_i -= J/m_i n, v_j += J/m_j n
     if (rate == 0.0) {
@@ -521,6 +551,7 @@ struct Simulation::Engine {
     for (std::int32_t i = 0; i < n; ++i) kick(i);
     if (rate != 0.0 || !batched_kick_prediction) {  // growing disks (never with a bath in practice), or the reference
       for (std::int32_t i = 0; i < n; ++i) predict(i);
+      note_partner_counters();
       queue_build();
       return;
     }
@@ -573,6 +604,7 @@ struct Simulation::Engine {
     for (std::int32_t i = 0; i < n; ++i)
       finish_prediction(i, x_now(H[i]), y_now(H[i]), best[i], partner[i] >= 0 ? engine::kCollision : engine::kKick, partner[i],
                         kick_time_of(C[i]));
+    note_partner_counters();
     queue_build();
   }
 
@@ -764,8 +796,13 @@ struct Simulation::Engine {
       if (++events_since_renumber >= renumber_every()) renumber();
       // Past the last-level cache (tuning.hpp): the next event's particle, whose list this
       // event's start asked for, will scan its neighbours' hot records: start loading them.
-      if (prefetch_neighbours_ahead)
-        if (const std::int32_t u = calendar.upcoming_particle(0); u >= 0) prefetch_neighbour_records(u);
+      if (prefetch_neighbours_ahead | prefetch_counters)
+        if (const std::int32_t u = calendar.upcoming_particle(0); u >= 0) {
+          if (prefetch_neighbours_ahead) prefetch_neighbour_records(u);
+          // Its stale test's read of the partner's counter (its cold record was asked for an
+          // event ago, when it was the next-but-one).
+          if (prefetch_counters && C[u].event_type == engine::kCollision) __builtin_prefetch(&counters[C[u].partner]);
+        }
     }
     return true;
   }
@@ -784,6 +821,9 @@ struct Simulation::Engine {
     prefetch_neighbours_ahead = neighbours_ahead_request >= 0
                                     ? neighbours_ahead_request == 1
                                     : size() * (sizeof(Hot) + sizeof(Cold)) > engine::tuning::kPrefetchNeighboursAheadAbove;
+    prefetch_counters = counter_prefetch_request >= 0
+                            ? counter_prefetch_request == 1
+                            : size() * (sizeof(Hot) + sizeof(Cold)) > engine::tuning::kPrefetchCountersAbove;
     lazy_calendar_on = lazy_calendar_request >= 0
                            ? lazy_calendar_request == 1
                            : size() * (sizeof(Hot) + sizeof(Cold)) > engine::tuning::kLazyCalendarAbove;
@@ -813,6 +853,7 @@ struct Simulation::Engine {
     for (std::int32_t i = 0; i < n; ++i) lists.collect(i, C[i].centre_x, C[i].centre_y, C[i].species, true, size());
     size_scratch();
     for (std::int32_t i = 0; i < n; ++i) predict(i);
+    note_partner_counters();
     queue_build();
     integrate_kinetic();  // with the energies of the interval that ends here
     recompute_kinetic();

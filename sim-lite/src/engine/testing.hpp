@@ -46,6 +46,9 @@ struct EngineAccess {
   // -1 by the records' size (tuning::kPrefetchNeighboursAheadAbove, the default), 0 never,
   // 1 always; the same events. Takes effect at once.
   static void set_neighbour_prefetch_ahead(Simulation& simulation, int request);
+  // The collision counters prefetched (the predicted partner's, the next event's partner's):
+  // -1 by size (tuning::kPrefetchCountersAbove), 0 never, 1 always. Only speed depends on it.
+  static void set_counter_prefetch(Simulation& simulation, int request);
   // Bytes of this process's memory in transparent huge pages now (Linux; 0 elsewhere).
   static std::size_t huge_page_bytes();
   // Synchronous kicks re-predict every particle in one symmetric pass over the lists

@@ -76,6 +76,12 @@ constexpr std::size_t kPrefetchCalendarAbove = std::size_t{32} << 20;
 // (within the noise: left off there). The next three events' neighbours instead: 0.97-0.98.
 constexpr std::size_t kPrefetchNeighboursAheadAbove = std::size_t{32} << 20;
 
+// Past this (hot and cold records; N > ~87 000), the collision counters (4 bytes a particle, their
+// own array) are prefetched where they will be read: the predicted partner's at the end of each
+// prediction (read when the event is queued) and the next event's partner's at the end of each
+// event (its stale test). Measured in bench/README.md (fifteenth session, GRANMIX_BENCH_ROWS=q).
+constexpr std::size_t kPrefetchCountersAbove = std::size_t{8} << 20;
+
 // Particles are relabelled in cell order every this many events per particle, so
 // neighbours stay near in memory (bench/README.md: "cell-sorting the particles").
 constexpr std::uint64_t kRenumberEventsPerParticle = 64;
