@@ -7,8 +7,7 @@
 // staggered kicks interleaved; p: neighbour prefetch on against off; h: huge pages on against
 // off; u: the next events' hot records and lists prefetched against not; c: a collision's calendar links
 // prefetched behind both predictions against not; l: the lazy-deletion calendar against the
-// doubly linked one; n: the neighbours' hot records prefetched an event ahead against not; q: the
-// collision counters prefetched against not), GRANMIX_BENCH_DETAIL=1 adds list statistics,
+// doubly linked one; n: the neighbours' hot records prefetched an event ahead against not), GRANMIX_BENCH_DETAIL=1 adds list statistics,
 // GRANMIX_SHELL=d sets the list shell of the elastic row, GRANMIX_PAIR_SCAN=branching its
 // pair scan (profiling aids).
 #include <chrono>
@@ -205,12 +204,6 @@ int main(int argc, char** argv) {
         on_off("neighbours prefetched ahead", [](Simulation& on, Simulation& off) {
           EngineAccess::set_neighbour_prefetch_ahead(on, 1);
           EngineAccess::set_neighbour_prefetch_ahead(off, 0);
-        });
-      // The collision counters prefetched (tuning::kPrefetchCountersAbove).
-      if (row('q'))
-        on_off("counters prefetched", [](Simulation& on, Simulation& off) {
-          EngineAccess::set_counter_prefetch(on, 1);
-          EngineAccess::set_counter_prefetch(off, 0);
         });
       if (row('h')) {
         // Transparent huge pages for the engine's large arrays (engine/records.hpp) against

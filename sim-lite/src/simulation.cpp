@@ -54,7 +54,6 @@ Simulation::Simulation(const ModelParameters& model, const Configuration& initia
   e.set_constants();
   e.H.resize(n);
   e.C.resize(n);
-  e.counters.assign(n, 0);
   e.t_origin = e.now;
   for (size_t i = 0; i < n; ++i) {
     Hot& p = e.H[i];
@@ -108,7 +107,7 @@ double Simulation::diameter_scale() const { return engine_->scale_at(engine_->no
 double Simulation::thermal_speed() const { return engine_->thermal_speed(); }
 std::size_t Simulation::memory_bytes() const {
   const Engine& e = *engine_;
-  return e.H.capacity() * sizeof(Hot) + e.C.capacity() * sizeof(Cold) + e.counters.capacity() * sizeof(std::uint32_t) + (e.lazy_calendar_on ? e.lazy_calendar.memory_bytes() : e.list_calendar.memory_bytes()) +
+  return e.H.capacity() * sizeof(Hot) + e.C.capacity() * sizeof(Cold) + (e.lazy_calendar_on ? e.lazy_calendar.memory_bytes() : e.list_calendar.memory_bytes()) +
          e.lists.memory_bytes();
 }
 
@@ -203,7 +202,6 @@ void Simulation::scale_velocities(double factor) {
     p.vx *= factor;
     p.vy *= factor;
     e.set_position_now(p, x, y);
-    ++e.counters[i];
   }
   e.rebuild();
 }
@@ -236,10 +234,15 @@ void EngineAccess::set_neighbour_prefetch_ahead(Simulation& simulation, int requ
   e.neighbours_ahead_request = request;
   if (request >= 0) e.prefetch_neighbours_ahead = request == 1;
 }
-void EngineAccess::set_counter_prefetch(Simulation& simulation, int request) {
+void EngineAccess::set_event_stamps(Simulation& simulation, std::uint32_t stamp, std::uint32_t horizon) {
   Simulation::Engine& e = *simulation.engine_;
-  e.counter_prefetch_request = request;
-  if (request >= 0) e.prefetch_counters = request == 1;
+  if (horizon == 0 || horizon > engine::tuning::kStampHorizon)
+    throw ParameterError("stamp horizon", static_cast<double>(horizon), "[1, 2^30 - 1]");
+  // Shift every stamp in use by the same amount: the same comparisons.
+  const std::uint32_t shift = stamp - e.stamp;
+  for (auto& c : e.C) c.changed_at += shift, c.predicted_at += shift;
+  e.stamp = stamp;
+  e.stamp_horizon = horizon;
 }
 void EngineAccess::set_lazy_calendar(Simulation& simulation, int request) {
   Simulation::Engine& e = *simulation.engine_;

@@ -57,6 +57,29 @@ TEST_CASE("elastic dynamics without bath conserve energy and momentum and never 
   CHECK(sim.statistics().guarded_elastic == 0);
 }
 
+TEST_CASE("event stamps normalized every 300 events across 2^32: the dynamics stay exact", "[sim][conservation]") {
+  // engine.hpp, normalize_stamps: with a horizon of 300 events (~0.5 per particle) most
+  // predictions are remade at every normalization and the stamps wrap every ~1.4e7 events; a
+  // stale event judged current would collide a pair away from contact (the engine then stops).
+  ModelParameters m;
+  m.alpha = {1, 1, 1};
+  m.gamma = 0;
+  const Configuration c = dense_fluid(m, 600, 0.7, 5);
+  Simulation sim(m, c, 1);
+  testing::EngineAccess::set_event_stamps(sim, 0xFFFF0000u, 300);
+  const Totals t0 = totals(sim.configuration(), m);
+  for (int k = 1; k <= 5; ++k) {
+    REQUIRE_NOTHROW(sim.run_until(k * 1.0));
+    REQUIRE_NOTHROW(sim.check_no_overlaps());
+    const Totals t = totals(sim.configuration(), m);
+    CHECK(std::abs(t.px - t0.px) < 1e-12 * t0.momentum_scale);
+    CHECK(std::abs(t.py - t0.py) < 1e-12 * t0.momentum_scale);
+    CHECK(t.energy == Approx(t0.energy).epsilon(1e-11));
+  }
+  CHECK(sim.statistics().total_collisions() > 50000);
+  CHECK_THROWS_AS(testing::EngineAccess::set_event_stamps(sim, 0, 0), granmix::ParameterError);
+}
+
 TEST_CASE("inelastic free cooling conserves momentum and loses energy", "[sim][conservation]") {
   ModelParameters m;
   m.alpha = {0.8, 0.8, 0.8};
@@ -143,7 +166,9 @@ TEST_CASE("the engine's memory knobs change no event: the same trajectory bit fo
       {"calendar links forced", [](Simulation& s) { testing::EngineAccess::set_calendar_prefetch(s, 1); }},
       {"lazy calendar", [](Simulation& s) { testing::EngineAccess::set_lazy_calendar(s, 1); }},
       {"neighbours ahead", [](Simulation& s) { testing::EngineAccess::set_neighbour_prefetch_ahead(s, 1); }},
-      {"counters prefetched", [](Simulation& s) { testing::EngineAccess::set_counter_prefetch(s, 1); }},
+      // The event stamps started 4096 events below 2^32: stale events judged the same across the wrap.
+      {"stamps across 2^32",
+       [](Simulation& s) { testing::EngineAccess::set_event_stamps(s, 0xFFFFF000u, (std::uint32_t{1} << 30) - 1); }},
       {"lazy calendar looking ahead", [](Simulation& s) {
          testing::EngineAccess::set_lazy_calendar(s, 1);
          testing::EngineAccess::set_calendar_prefetch(s, 1);

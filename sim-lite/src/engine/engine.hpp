@@ -1,7 +1,7 @@
 #pragma once
 // The EDMD engine (docs/sampler.md §2-4): one predicted event per particle
 // (collision, neighbour-list update or bath kick) kept in an event calendar,
-// lazy invalidation through per-particle collision counters, symmetric
+// lazy invalidation through event stamps (Engine::stamp), symmetric
 // neighbour lists with a shell (cells are used only to rebuild a list), positions
 // kept at a common origin time (Engine::t_origin, moved on at every renumbering). Internal: the public face is
 // granmix/sim/simulation.hpp; tests and benchmarks reach the knobs through
@@ -51,9 +51,14 @@ struct Simulation::Engine {
   double scale_ref = 1.0, rate = 0.0, t_ref = 0.0;
   engine::AlignedVector<Hot> H;  // huge pages when large (engine/records.hpp)
   engine::AlignedVector<Cold> C;
-  // Bumped when a particle's velocity changes: invalidates its partners' events. An array of
-  // its own (4 bytes a particle), so the hot record stays at 32 bytes.
-  engine::AlignedVector<std::uint32_t> counters;
+  // Event stamps (docs/sampler.md §2, "Stale events"): every event gets the next stamp; a
+  // prediction records the stamp of its event (Cold::predicted_at), a velocity change that of
+  // its own (Cold::changed_at). An event with partner j is stale when j's velocity changed in a
+  // later event. 32 bits, compared modulo 2^32: normalize_stamps() keeps every stamp within
+  // 2^30 events of the current one, so differences never reach 2^31.
+  std::uint32_t stamp = 0;
+  std::uint32_t events_since_normalized = 0;
+  std::uint32_t stamp_horizon = engine::tuning::kStampHorizon;  // engine/testing.hpp
   // The time the hot records' positions refer to: particle i is at H[i].x + H[i].vx (t - t_origin)
   // at time t. Moved to `now` by rebuild() and renumber() (rebase()), so (now - t_origin) stays
   // a few mean free times and the positions keep their precision.
@@ -73,8 +78,6 @@ struct Simulation::Engine {
   bool prefetch_upcoming_records = true;  // engine/testing.hpp: false, only their cold records
   bool prefetch_calendar = false;  // see run_until's collision
   bool prefetch_neighbours_ahead = false;  // see run_events: an event ahead, and the partner's
-  bool prefetch_counters = false;  // see note_partner_counter and run_events' end
-  int counter_prefetch_request = -1;  // engine/testing.hpp: -1 by size (tuning.hpp), 0 never, 1 always
   int neighbours_ahead_request = -1;  // engine/testing.hpp: -1 by size (tuning.hpp), 0 never, 1 always
   int calendar_prefetch_request = -1;  // engine/testing.hpp: -1 by size (tuning.hpp), 0 never, 1 always
   bool batched_kick_prediction = true;  // engine/testing.hpp: false, global_kick predicts one by one (the reference)
@@ -98,8 +101,9 @@ struct Simulation::Engine {
   std::uint64_t events_since_check = 0, collisions_at_check = 0, kicks_at_check = 0;
   double time_at_check = 0.0;
   // Renumbering particles in cell order keeps neighbours close in memory. It is a
-  // pure relabelling (events, partners, lists and the event queue are remapped, nothing
-  // is re-predicted), done every tuning::kRenumberEventsPerParticle N events:
+  // relabelling (events, partners, lists and the event queue are remapped, nothing is
+  // re-predicted) that also moves the positions' origin to now (rebase), done every
+  // tuning::kRenumberEventsPerParticle N events:
   // deterministic, and saved with the state so a resumed run renumbers at the same events.
   std::uint64_t events_since_renumber = 0;
 
@@ -173,23 +177,34 @@ struct Simulation::Engine {
 
   // ---- event queue (engine/event_calendar.hpp, engine/lazy_event_calendar.hpp) ----
   template <class Calendar>
-  void queue_update(Calendar& calendar, std::int32_t i) {
-    note_partner_counter(i);
-    calendar.update(i, C[i].event_time);
+  void queue_update(Calendar& calendar, std::int32_t i) { calendar.update(i, C[i].event_time); }
+
+  // ---- stale events ----
+  // Within one event every velocity change comes before every prediction, and both carry the
+  // event's stamp: an event with partner j is stale exactly when j changed in a later event.
+  // This reads only j's cold record, which the collision needs anyway, and a prediction reads
+  // nothing of its partner (a counter compared at both ends would cost a random line each).
+  bool stale(const Cold& c, const Cold& partner) const {
+    return static_cast<std::int32_t>(partner.changed_at - c.predicted_at) > 0;
   }
-  // The counter of i's predicted partner, which the stale test compares, read when the event is
-  // queued rather than by finish_prediction: predictions change no counter, so it is the same
-  // value, and past the cache the read (a random line of `counters`) has had the rest of the
-  // event's predictions to arrive (finish_prediction prefetched it).
-  // Never later than the next velocity change: a stale event's counter must stay the old one
-  // (queue_build, which also re-queues at a renumbering, leaves them alone).
-  void note_partner_counter(std::int32_t i) {
-    Cold& c = C[i];
-    c.partner_counter = c.partner >= 0 ? counters[c.partner] : 0;
-  }
-  // After predicting every particle (rebuild, synchronous kicks).
-  void note_partner_counters() {
-    for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) note_partner_counter(i);
+  void velocity_changed(std::int32_t i) { C[i].changed_at = stamp; }
+  // Every stamp within stamp_horizon (2^30) events of the current one, once every
+  // stamp_horizon events: a prediction older than that is made anew (the same event, up to the
+  // round-off of its time: in practice never, since it takes ~1000 events per particle at N =
+  // 10^6 for a disk to go that long unchanged), an older change is moved up to the horizon
+  // (still before every prediction). Then all stamps lie within 2^31 of each other.
+  template <class Calendar>
+  void normalize_stamps(Calendar& calendar) {
+    const std::uint32_t oldest = stamp - stamp_horizon;
+    for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) {
+      Cold& c = C[i];
+      if (stamp - c.changed_at > stamp_horizon) c.changed_at = oldest;
+      if (stamp - c.predicted_at > stamp_horizon) {
+        predict(i);
+        queue_update(calendar, i);
+      }
+    }
+    events_since_normalized = 0;
   }
   // Builds the active calendar: buckets sized for ~kEventsPerBucket events each
   // (kLazyEventsPerBucket for the lazy one), from the mean time to the particles'
@@ -438,7 +453,7 @@ struct Simulation::Engine {
     }
     pc.event_type = type;
     pc.partner = partner;
-    if (prefetch_counters && partner >= 0) __builtin_prefetch(&counters[partner]);  // read when queued
+    pc.predicted_at = stamp;
     pc.event_time = type == engine::kKick ? kick_time : now + best;
   }
 
@@ -490,11 +505,11 @@ struct Simulation::Engine {
     if (rate == 0.0) {
       if (un >= 0.0) {
         // Prediction and this test disagree at round-off (a t = 0 event of a pair that
-        // is not approaching): no impulse; the counters are bumped so the partners' other
+        // is not approaching): no impulse; both are marked changed so the partners' other
         // events are re-predicted. If the predictor sees the same t = 0 contact again, this
         // repeats at one time: check_rate counts such void events and ends the run.
-        ++counters[i];
-        ++counters[j];
+        velocity_changed(i);
+        velocity_changed(j);
         return;
       }
       double alpha_eff = alpha[a][b];
@@ -508,8 +523,8 @@ struct Simulation::Engine {
       // Growing disks: reflect the normal velocity in the frame of the growing contact.
       const double grow = sigma[a][b] * rate;
       if (un - grow >= 0.0) {
-        ++counters[i];  // as above: no impulse, no endless t = 0 re-prediction
-        ++counters[j];
+        velocity_changed(i);  // as above: no impulse, no endless t = 0 re-prediction
+        velocity_changed(j);
         return;
       }
       impulse = 2.0 * mred * (grow - un);
@@ -529,8 +544,8 @@ struct Simulation::Engine {
     q.vy += ib * ny;
     set_position_now(p, px, py);
     set_position_now(q, qx, qy);
-    ++counters[i];
-    ++counters[j];
+    velocity_changed(i);
+    velocity_changed(j);
     const int pair = pair_index(a, b);
     ++stats.collisions[pair];
     stats.virial[pair] += r * impulse;
@@ -551,7 +566,6 @@ struct Simulation::Engine {
     for (std::int32_t i = 0; i < n; ++i) kick(i);
     if (rate != 0.0 || !batched_kick_prediction) {  // growing disks (never with a bath in practice), or the reference
       for (std::int32_t i = 0; i < n; ++i) predict(i);
-      note_partner_counters();
       queue_build();
       return;
     }
@@ -604,7 +618,6 @@ struct Simulation::Engine {
     for (std::int32_t i = 0; i < n; ++i)
       finish_prediction(i, x_now(H[i]), y_now(H[i]), best[i], partner[i] >= 0 ? engine::kCollision : engine::kKick, partner[i],
                         kick_time_of(C[i]));
-    note_partner_counters();
     queue_build();
   }
 
@@ -621,7 +634,7 @@ struct Simulation::Engine {
     set_position_now(p, x, y);
     integrate_kinetic();
     kinetic[c.species] += 0.5 * (p.vx * p.vx + p.vy * p.vy - v2) / inv_mass[c.species];
-    ++counters[i];
+    velocity_changed(i);
     ++c.kick_index;
     ++stats.kicks;
   }
@@ -671,16 +684,15 @@ struct Simulation::Engine {
     time_at_check = now;
   }
 
-  // Relabels particles in cell order (see events_since_renumber). Trajectory-neutral.
+  // Relabels particles in cell order (see events_since_renumber); the rebase rounds positions
+  // anew, so the schedule is part of the trajectory (deterministic, saved with the state).
   // Particle k's records become those of particle order[k] (indices inside them are the caller's).
   void permute_records(const std::vector<std::int32_t>& order) {
     engine::AlignedVector<Hot> H2(order.size());
     engine::AlignedVector<Cold> C2(order.size());
-    engine::AlignedVector<std::uint32_t> counters2(order.size());
-    for (size_t k = 0; k < order.size(); ++k) H2[k] = H[order[k]], C2[k] = C[order[k]], counters2[k] = counters[order[k]];
+    for (size_t k = 0; k < order.size(); ++k) H2[k] = H[order[k]], C2[k] = C[order[k]];
     H.swap(H2);
     C.swap(C2);
-    counters.swap(counters2);
   }
 
   void renumber() {
@@ -731,6 +743,7 @@ struct Simulation::Engine {
         }
       Cold& pc = C[i];
       now = pc.event_time;
+      ++stamp;  // this event's (see stale)
       switch (pc.event_type) {
         case engine::kCollision: {
           const std::int32_t j = pc.partner;
@@ -738,7 +751,7 @@ struct Simulation::Engine {
           __builtin_prefetch(&C[j], 1);
           calendar.prefetch(i);
           calendar.prefetch(j);
-          if (counters[j] != pc.partner_counter) {  // stale: the partner moved differently since
+          if (stale(pc, C[j])) {  // the partner moved differently since
             ++stats.stale_events;
             predict(i);
             queue_update(calendar, i);
@@ -796,13 +809,9 @@ struct Simulation::Engine {
       if (++events_since_renumber >= renumber_every()) renumber();
       // Past the last-level cache (tuning.hpp): the next event's particle, whose list this
       // event's start asked for, will scan its neighbours' hot records: start loading them.
-      if (prefetch_neighbours_ahead | prefetch_counters)
-        if (const std::int32_t u = calendar.upcoming_particle(0); u >= 0) {
-          if (prefetch_neighbours_ahead) prefetch_neighbour_records(u);
-          // Its stale test's read of the partner's counter (its cold record was asked for an
-          // event ago, when it was the next-but-one).
-          if (prefetch_counters && C[u].event_type == engine::kCollision) __builtin_prefetch(&counters[C[u].partner]);
-        }
+      if (prefetch_neighbours_ahead)
+        if (const std::int32_t u = calendar.upcoming_particle(0); u >= 0) prefetch_neighbour_records(u);
+      if (++events_since_normalized >= stamp_horizon) normalize_stamps(calendar);
     }
     return true;
   }
@@ -821,9 +830,6 @@ struct Simulation::Engine {
     prefetch_neighbours_ahead = neighbours_ahead_request >= 0
                                     ? neighbours_ahead_request == 1
                                     : size() * (sizeof(Hot) + sizeof(Cold)) > engine::tuning::kPrefetchNeighboursAheadAbove;
-    prefetch_counters = counter_prefetch_request >= 0
-                            ? counter_prefetch_request == 1
-                            : size() * (sizeof(Hot) + sizeof(Cold)) > engine::tuning::kPrefetchCountersAbove;
     lazy_calendar_on = lazy_calendar_request >= 0
                            ? lazy_calendar_request == 1
                            : size() * (sizeof(Hot) + sizeof(Cold)) > engine::tuning::kLazyCalendarAbove;
@@ -852,8 +858,11 @@ struct Simulation::Engine {
     lists.clear_lists(size());
     for (std::int32_t i = 0; i < n; ++i) lists.collect(i, C[i].centre_x, C[i].centre_y, C[i].species, true, size());
     size_scratch();
+    // Fresh stamps: every change before the predictions below.
+    stamp = 0;
+    events_since_normalized = 0;
+    for (Cold& c : C) c.changed_at = 0;
     for (std::int32_t i = 0; i < n; ++i) predict(i);
-    note_partner_counters();
     queue_build();
     integrate_kinetic();  // with the energies of the interval that ends here
     recompute_kinetic();

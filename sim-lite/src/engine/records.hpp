@@ -37,7 +37,8 @@ struct alignas(64) Cold {
   std::uint64_t kick_index;
   std::uint32_t id;
   std::int32_t partner;
-  std::uint32_t partner_counter;
+  std::uint32_t predicted_at;  // the stamp of the event that predicted this one (Engine::stale)
+  std::uint32_t changed_at;    // the stamp of the event that last changed the velocity
   std::int32_t slot;  // index within the cell's member array
   std::uint8_t event_type;
   std::uint8_t species;

@@ -59,7 +59,7 @@ std::string Simulation::state() const {
     w.put(p.vy);
     w.put(e.C[i].kick_index);
     w.put(e.C[i].id);
-    w.put(e.counters[i]);
+    w.put(std::uint32_t{0});  // was the collision counter: stale events are judged by stamps, reset on restore
     w.put(e.C[i].species);
   }
   w.put(detail::fnv1a(w.buffer()));
@@ -120,7 +120,6 @@ Simulation Simulation::from_state(std::string_view state) {
   e->set_constants();
   e->H.resize(n);
   e->C.resize(n);
-  e->counters.assign(n, 0);
   e->t_origin = e->now;
   for (size_t i = 0; i < n; ++i) {
     Hot& p = e->H[i];
@@ -134,7 +133,7 @@ Simulation Simulation::from_state(std::string_view state) {
     c.kick_index = r.get<std::uint64_t>();
     c.id = r.get<std::uint32_t>();
     c.kick_phase = e->phase(c.id);  // the kick index is restored as saved
-    e->counters[i] = r.get<std::uint32_t>();
+    r.get<std::uint32_t>();  // the former collision counter (see state())
     c.species = r.get<std::uint8_t>();
     const std::string who = "particle " + std::to_string(i);
     if (c.species > 1) bad(who, "has species " + std::to_string(c.species));

@@ -46,9 +46,10 @@ struct EngineAccess {
   // -1 by the records' size (tuning::kPrefetchNeighboursAheadAbove, the default), 0 never,
   // 1 always; the same events. Takes effect at once.
   static void set_neighbour_prefetch_ahead(Simulation& simulation, int request);
-  // The collision counters prefetched (the predicted partner's, the next event's partner's):
-  // -1 by size (tuning::kPrefetchCountersAbove), 0 never, 1 always. Only speed depends on it.
-  static void set_counter_prefetch(Simulation& simulation, int request);
+  // The event stamps (engine.hpp, stale): start them at `stamp` (to cross 2^32 soon: the same
+  // trajectory), and normalize them every `horizon` events (tuning::kStampHorizon = 2^30 - 1 by default;
+  // a small one re-predicts old events, so only round-off may change).
+  static void set_event_stamps(Simulation& simulation, std::uint32_t stamp, std::uint32_t horizon);
   // Bytes of this process's memory in transparent huge pages now (Linux; 0 elsewhere).
   static std::size_t huge_page_bytes();
   // Synchronous kicks re-predict every particle in one symmetric pass over the lists

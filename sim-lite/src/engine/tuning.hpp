@@ -76,11 +76,10 @@ constexpr std::size_t kPrefetchCalendarAbove = std::size_t{32} << 20;
 // (within the noise: left off there). The next three events' neighbours instead: 0.97-0.98.
 constexpr std::size_t kPrefetchNeighboursAheadAbove = std::size_t{32} << 20;
 
-// Past this (hot and cold records; N > ~87 000), the collision counters (4 bytes a particle, their
-// own array) are prefetched where they will be read: the predicted partner's at the end of each
-// prediction (read when the event is queued) and the next event's partner's at the end of each
-// event (its stale test). Measured in bench/README.md (fifteenth session, GRANMIX_BENCH_ROWS=q).
-constexpr std::size_t kPrefetchCountersAbove = std::size_t{8} << 20;
+// Event stamps are normalized every this many events, and none is left older (Engine::
+// normalize_stamps): just under 2^30, so two stamps compared are always less than 2^31 apart
+// (a prediction at most one horizon old at a normalization, a change up to one horizon later).
+constexpr std::uint32_t kStampHorizon = (std::uint32_t{1} << 30) - 1;
 
 // Particles are relabelled in cell order every this many events per particle, so
 // neighbours stay near in memory (bench/README.md: "cell-sorting the particles").
