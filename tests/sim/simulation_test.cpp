@@ -223,7 +223,7 @@ TEST_CASE("a saved state restores the run exactly", "[sim][checkpoint]") {
   CHECK_THROWS_WITH(Simulation::from_state(broken), Catch::Contains("checksum"));
   // A resealed state whose particle holds a kick five dt ahead (or, synchronous, another kick
   // index than the rest) is refused, not run: the last particle record's kick index, at 32
-  // bytes into the record (x, y, vx, vy; then kick index, id, counter, species: 49 bytes).
+  // bytes into the record (x, y, vx, vy; then kick index, id, a former counter (0), species: 49 bytes).
   std::string crafted = saved;
   const std::size_t record = crafted.size() - 8 - 49, at = record + 32;
   std::uint64_t kick_index;

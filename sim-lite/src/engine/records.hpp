@@ -22,8 +22,8 @@ enum EventType : std::uint8_t { kNoEvent = 0, kCollision = 1, kListUpdate = 2, k
 // neighbour costs one line (and a neighbour next in memory often none). Positions are
 // those at the engine's common origin time (Engine::t_origin), not at a time per
 // particle: the position now is x + vx (now - t_origin), and a velocity change at `now`
-// moves x so that the position now is kept (docs/sampler.md §2, "Records"). The species
-// travels in the list entries, the collision counter in its own array.
+// moves x so that the position now is kept (docs/sampler.md §2, "Positions at a common origin"). The species
+// travels in the list entries; stale events are judged by event stamps in the cold record.
 struct Hot {
   double x, y, vx, vy;
 };
