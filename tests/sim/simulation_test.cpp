@@ -36,23 +36,33 @@ Configuration dense_fluid(const ModelParameters& m, std::size_t N, double phi, s
   o.area_fraction = phi;
   return make_fluid(m, o, m.bath_temperature, seed);
 }
-}  // namespace
 
-TEST_CASE("elastic dynamics without bath conserve energy and momentum and never overlap", "[sim][conservation]") {
+ModelParameters elastic_without_bath() {
   ModelParameters m;
   m.alpha = {1, 1, 1};
   m.gamma = 0;
-  const Configuration c = dense_fluid(m, 600, 0.7, 5);
-  Simulation sim(m, c, 1);
+  return m;
+}
+
+// Runs an elastic simulation without bath for `steps` time units, checking at each that no disks
+// overlap and that momentum and energy are conserved to round-off.
+void run_conserving(Simulation& sim, const ModelParameters& m, int steps) {
   const Totals t0 = totals(sim.configuration(), m);
-  for (int k = 1; k <= 10; ++k) {
-    sim.run_until(k * 1.0);
+  for (int k = 1; k <= steps; ++k) {
+    REQUIRE_NOTHROW(sim.run_until(sim.time() + 1.0));
     REQUIRE_NOTHROW(sim.check_no_overlaps());
     const Totals t = totals(sim.configuration(), m);
     CHECK(std::abs(t.px - t0.px) < 1e-12 * t0.momentum_scale);
     CHECK(std::abs(t.py - t0.py) < 1e-12 * t0.momentum_scale);
     CHECK(t.energy == Approx(t0.energy).epsilon(1e-11));
   }
+}
+}  // namespace
+
+TEST_CASE("elastic dynamics without bath conserve energy and momentum and never overlap", "[sim][conservation]") {
+  const ModelParameters m = elastic_without_bath();
+  Simulation sim(m, dense_fluid(m, 600, 0.7, 5), 1);
+  run_conserving(sim, m, 10);
   CHECK(sim.statistics().total_collisions() > 100000);
   CHECK(sim.statistics().guarded_elastic == 0);
 }
@@ -61,21 +71,10 @@ TEST_CASE("event stamps normalized every 300 events across 2^32: the dynamics st
   // engine.hpp, normalize_stamps: with a horizon of 300 events (~0.5 per particle) most
   // predictions are remade at every normalization and the stamps wrap every ~1.4e7 events; a
   // stale event judged current would collide a pair away from contact (the engine then stops).
-  ModelParameters m;
-  m.alpha = {1, 1, 1};
-  m.gamma = 0;
-  const Configuration c = dense_fluid(m, 600, 0.7, 5);
-  Simulation sim(m, c, 1);
+  const ModelParameters m = elastic_without_bath();
+  Simulation sim(m, dense_fluid(m, 600, 0.7, 5), 1);
   testing::EngineAccess::set_event_stamps(sim, 0xFFFF0000u, 300);
-  const Totals t0 = totals(sim.configuration(), m);
-  for (int k = 1; k <= 5; ++k) {
-    REQUIRE_NOTHROW(sim.run_until(k * 1.0));
-    REQUIRE_NOTHROW(sim.check_no_overlaps());
-    const Totals t = totals(sim.configuration(), m);
-    CHECK(std::abs(t.px - t0.px) < 1e-12 * t0.momentum_scale);
-    CHECK(std::abs(t.py - t0.py) < 1e-12 * t0.momentum_scale);
-    CHECK(t.energy == Approx(t0.energy).epsilon(1e-11));
-  }
+  run_conserving(sim, m, 5);
   CHECK(sim.statistics().total_collisions() > 50000);
   CHECK_THROWS_AS(testing::EngineAccess::set_event_stamps(sim, 0, 0), granmix::ParameterError);
 }
