@@ -188,7 +188,7 @@ struct Simulation::Engine {
     return static_cast<std::int32_t>(partner.changed_at - c.predicted_at) > 0;
   }
   void velocity_changed(std::int32_t i) { C[i].changed_at = stamp; }
-  // Every stamp within stamp_horizon (2^30) events of the current one, once every
+  // Every stamp within stamp_horizon (2^30 - 1) events of the current one, once every
   // stamp_horizon events: a prediction older than that is made anew (the same event, up to the
   // round-off of its time: in practice never, since it takes ~1000 events per particle at N =
   // 10^6 for a disk to go that long unchanged), an older change is moved up to the horizon
