@@ -7,7 +7,8 @@
 // staggered kicks interleaved; p: neighbour prefetch on against off; h: huge pages on against
 // off; u: the next events' hot records and lists prefetched against not; c: a collision's calendar links
 // prefetched behind both predictions against not; l: the lazy-deletion calendar against the
-// doubly linked one; n: the neighbours' hot records prefetched an event ahead against not), GRANMIX_BENCH_DETAIL=1 adds list statistics,
+// doubly linked one; n: the neighbours' hot records prefetched an event ahead against not; v: the vector
+// pair test against the default scan), GRANMIX_BENCH_DETAIL=1 adds list statistics,
 // GRANMIX_SHELL=d sets the list shell of the elastic row, GRANMIX_PAIR_SCAN=branching its
 // pair scan (profiling aids).
 #include <chrono>
@@ -204,6 +205,14 @@ int main(int argc, char** argv) {
         on_off("neighbours prefetched ahead", [](Simulation& on, Simulation& off) {
           EngineAccess::set_neighbour_prefetch_ahead(on, 1);
           EngineAccess::set_neighbour_prefetch_ahead(off, 0);
+        });
+      // The vector pair test (engine/vector_pair_scan.hpp, the default with AVX2) against the
+      // scalar scan the engine takes without AVX2 (compacting without a bath, branching with it).
+      if (row('v'))
+        on_off("vector pair test", [](Simulation& on, Simulation& off) {
+          using granmix::sim::testing::PairScan;
+          EngineAccess::set_pair_scan(on, PairScan::vector);
+          EngineAccess::set_pair_scan(off, off.model().gamma > 0.0 ? PairScan::branching : PairScan::compacting);
         });
       if (row('h')) {
         // Transparent huge pages for the engine's large arrays (engine/records.hpp) against

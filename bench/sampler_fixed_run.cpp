@@ -8,12 +8,14 @@
 // lazy calendar whatever N (engine/testing.hpp). Prints "collisions C events E kicks K" of the production run.
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 
 #include "engine/testing.hpp"
 #include "granmix/sim/simulation.hpp"
 #include "sampler_states.hpp"
 
 using namespace granmix::sim;
+using granmix::sim::testing::PairScan;
 
 int main(int argc, char** argv) {
   if (argc < 4) {
@@ -31,6 +33,11 @@ int main(int argc, char** argv) {
   Simulation sim(m, start, 1);
   if (bath == 2)  // the elastic run's scan, so only the kicks differ
     granmix::sim::testing::EngineAccess::set_pair_scan(sim, granmix::sim::testing::PairScan::compacting);
+  if (const char* scan = std::getenv("GRANMIX_PAIR_SCAN"); scan && *scan) {
+    const std::string s = scan;
+    granmix::sim::testing::EngineAccess::set_pair_scan(
+        sim, s == "branching" ? PairScan::branching : s == "vector" ? PairScan::vector : s == "compacting" ? PairScan::compacting : PairScan::automatic);
+  }
   if (const char* lazy = std::getenv("GRANMIX_LAZY_CALENDAR"); lazy && *lazy)
     granmix::sim::testing::EngineAccess::set_lazy_calendar(sim, std::atoi(lazy) != 0 ? 1 : 0);
   sim.run_until(0.05);

@@ -2,6 +2,7 @@ granmix_add_library(sim
   src/model.cpp
   src/simulation.cpp
   src/engine/state_io.cpp
+  src/engine/vector_pair_scan.cpp
   src/initial_states.cpp
   src/observables.cpp
   src/sampler.cpp

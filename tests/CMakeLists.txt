@@ -108,6 +108,7 @@ add_executable(granmix_sim_tests
   sim/sampler_test.cpp
   sim/event_calendar_test.cpp
   sim/records_test.cpp
+  sim/vector_pair_scan_test.cpp
   sim/random_test.cpp
   sim/trajectory_test.cpp
   sim/dsmc_test.cpp)

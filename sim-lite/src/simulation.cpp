@@ -221,6 +221,7 @@ std::vector<EngineAccess::PendingEvent> EngineAccess::pending_events(const Simul
 }
 void EngineAccess::set_pair_scan(Simulation& simulation, engine::PairScan scan) {
   simulation.engine_->pair_scan = scan;
+  simulation.engine_->choose_pair_scan();
 }
 void EngineAccess::set_upcoming_prefetch(Simulation& simulation, bool on) { simulation.engine_->prefetch_upcoming_records = on; }
 void EngineAccess::set_calendar_prefetch(Simulation& simulation, int request) {

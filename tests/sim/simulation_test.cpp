@@ -117,9 +117,9 @@ TEST_CASE("the same seed gives the same trajectory bit for bit, and another seed
   CHECK(a.vx != d.vx);
 }
 
-TEST_CASE("both pair scans give the same trajectory bit for bit", "[sim][determinism]") {
-  // The compacting scan is the fast path, the branching one the reference
-  // (docs/sampler.md §2). Elastic without bath, inelastic with it, and a thick
+TEST_CASE("every pair scan gives the same trajectory bit for bit", "[sim][determinism]") {
+  // The compacting scan (scalar or with the vector first pass, engine/vector_pair_scan.hpp) is
+  // the fast path, the branching one the reference (docs/sampler.md §2). Elastic without bath, inelastic with it, and a thick
   // list shell so long lists overflow the compacting scan's hit buffer.
   struct Case {
     const char* name;
@@ -139,13 +139,16 @@ TEST_CASE("both pair scans give the same trajectory bit for bit", "[sim][determi
       return std::make_pair(sim.configuration(), sim.statistics().total_collisions());
     };
     const auto [a, na] = run(testing::PairScan::branching);
-    const auto [b, nb] = run(testing::PairScan::compacting);
     CHECK(na > 10000);
-    CHECK(na == nb);
-    CHECK(a.x == b.x);
-    CHECK(a.y == b.y);
-    CHECK(a.vx == b.vx);
-    CHECK(a.vy == b.vy);
+    for (const auto scan : {testing::PairScan::compacting, testing::PairScan::vector, testing::PairScan::automatic}) {
+      INFO("scan " << static_cast<int>(scan));
+      const auto [b, nb] = run(scan);
+      CHECK(na == nb);
+      CHECK(a.x == b.x);
+      CHECK(a.y == b.y);
+      CHECK(a.vx == b.vx);
+      CHECK(a.vy == b.vy);
+    }
   }
 }
 

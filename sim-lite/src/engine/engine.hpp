@@ -23,6 +23,7 @@
 #include "engine/records.hpp"
 #include "engine/testing.hpp"
 #include "engine/tuning.hpp"
+#include "engine/vector_pair_scan.hpp"
 #include "granmix/sim/simulation.hpp"
 #include "random.hpp"
 
@@ -75,6 +76,15 @@ struct Simulation::Engine {
   bool prefetch_neighbours = true;  // see prefetched_list
   int prefetch_request = -1;        // engine/testing.hpp: -1 by size (tuning.hpp), 0 never, 1 always
   engine::PairScan pair_scan = engine::PairScan::automatic;  // engine/testing.hpp
+  // The compacting scan's first pass four candidates at a time (engine/vector_pair_scan.hpp):
+  // set from pair_scan and the processor by choose_pair_scan().
+  // `automatic` takes it wherever the processor has AVX2, with or without a bath (fewer
+  // instructions, and as fast or faster than either scalar scan: bench/README.md, sixteenth session).
+  bool vector_scan = engine::vector_scan_available();
+  void choose_pair_scan() {
+    vector_scan = (pair_scan == engine::PairScan::vector || pair_scan == engine::PairScan::automatic) &&
+                  engine::vector_scan_available();
+  }
   bool prefetch_upcoming_records = true;  // engine/testing.hpp: false, only their cold records
   bool prefetch_calendar = false;  // see run_until's collision
   bool prefetch_neighbours_ahead = false;  // see run_events: an event ahead, and the partner's
@@ -246,13 +256,13 @@ struct Simulation::Engine {
     pc.centre_x = x;
     pc.centre_y = y;
     lists.recentre(i, old_x, old_y, x, y, pc.species, pc.slot, C, size());
-    if (hit_entry.size() < lists.stride()) size_scratch();  // the lists grew
+    if (hit_entry.size() < lists.stride() + engine::kVectorScanSlack) size_scratch();  // the lists grew
     ++stats.list_updates;
   }
 
-  void size_scratch() {
-    for (auto* v : {&hit_c, &hit_b, &hit_disc}) v->resize(lists.stride());
-    hit_entry.resize(lists.stride());
+  void size_scratch() {  // a full list, and the vector pass's writes past its hits
+    for (auto* v : {&hit_c, &hit_b, &hit_disc}) v->resize(lists.stride() + engine::kVectorScanSlack);
+    hit_entry.resize(lists.stride() + engine::kVectorScanSlack);
   }
 
   // Where p is now (the records hold positions at t_origin).
@@ -382,7 +392,11 @@ struct Simulation::Engine {
     int n;
     const std::uint32_t* list = prefetched_list(i, n);
     const double best0 = best;
-    const int hits = collect_hits(list, n, xi, yi, pvx, pvy, d_now, contact2, [best0](std::int32_t) { return best0; });
+    const int hits = vector_scan ? engine::collect_hits_vector(list, n, H.data(), lists.image_x, lists.image_y, xi, yi, pvx,
+                                                               pvy, d_now, contact2.data(), best0, hit_c.data(),
+                                                               hit_b.data(), hit_disc.data(), hit_entry.data())
+                                 : collect_hits(list, n, xi, yi, pvx, pvy, d_now, contact2,
+                                                [best0](std::int32_t) { return best0; });
     const double* c = hit_c.data();
     const double* b = hit_b.data();
     const double* disc = hit_disc.data();
@@ -401,8 +415,8 @@ struct Simulation::Engine {
   }
 
   bool compacting_scan() const {
-    return pair_scan == engine::PairScan::compacting ||
-           (pair_scan == engine::PairScan::automatic && model.gamma <= 0.0);
+    return pair_scan == engine::PairScan::compacting || pair_scan == engine::PairScan::vector ||
+           (pair_scan == engine::PairScan::automatic && (vector_scan || model.gamma <= 0.0));
   }
 
   void predict(std::int32_t i) {

@@ -13,6 +13,7 @@
 
 #include "engine/records.hpp"
 #include "engine/tuning.hpp"
+#include "engine/vector_pair_scan.hpp"
 
 namespace granmix::sim::engine {
 
@@ -100,7 +101,8 @@ class NeighbourLists {
   std::uint32_t* list_of(std::int32_t i) { return lists_.data() + static_cast<std::size_t>(i) * stride_; }
   const std::uint32_t* list_of(std::int32_t i) const { return lists_.data() + static_cast<std::size_t>(i) * stride_; }
   std::size_t stride() const { return stride_; }
-  void clear_lists(std::size_t n) { lists_.assign(n * stride_, 0); }
+  // kVectorScanSlack entries of room after the last list: the vector pair test reads past a list's end.
+  void clear_lists(std::size_t n) { lists_.assign(n * stride_ + kVectorScanSlack, 0); }
   double mean_length(std::size_t n) const {
     double total = 0;
     for (std::size_t i = 0; i < n; ++i) total += lists_[i * stride_];
@@ -178,8 +180,9 @@ class NeighbourLists {
            stencil_.capacity() * (sizeof(stencil_[0]) + sizeof(stencil_image_[0]));
   }
 
-  // Shift of periodic image `code` (list_entry), read by every pair prediction.
-  double image_x[9]{}, image_y[9]{};
+  // Shift of periodic image `code` (list_entry), read by every pair prediction; 16 long, so
+  // that any 4-bit code read past a list's end (vector_pair_scan.hpp) stays inside.
+  double image_x[16]{}, image_y[16]{};
 
  private:
   void grow_cells() {  // a cell is full: double every cell's capacity (rare, O(N))
@@ -193,7 +196,7 @@ class NeighbourLists {
   void grow_lists(std::size_t n) {  // a list is full: double every list's room (rare, O(N))
     const std::size_t old_stride = stride_;
     stride_ *= 2;
-    AlignedVector<std::uint32_t> bigger(n * stride_);
+    AlignedVector<std::uint32_t> bigger(n * stride_ + kVectorScanSlack);
     for (std::size_t i = 0; i < n; ++i)
       std::copy_n(lists_.begin() + i * old_stride, 1 + lists_[i * old_stride], bigger.begin() + i * stride_);
     lists_.swap(bigger);

@@ -10,9 +10,11 @@
 namespace granmix::sim {
 namespace engine {
 // How a prediction scans its neighbour list (docs/sampler.md §2): the same events bit
-// for bit, only speed differs. `automatic` takes the compacting scan without a bath
-// and the branching one with it (bench/README.md).
-enum class PairScan { automatic, branching, compacting };
+// for bit, only speed differs. `vector` is the compacting scan with its first pass four
+// candidates at a time (engine/vector_pair_scan.hpp), the scalar compacting scan where the
+// processor lacks AVX2. `automatic` takes `vector` where the processor has AVX2, else the
+// compacting scan without a bath and the branching one with it (bench/README.md).
+enum class PairScan { automatic, branching, compacting, vector };
 }  // namespace engine
 
 namespace testing {
