@@ -8,7 +8,8 @@
 // off; u: the next events' hot records and lists prefetched against not; c: a collision's calendar links
 // prefetched behind both predictions against not; l: the lazy-deletion calendar against the
 // doubly linked one; n: the neighbours' hot records prefetched an event ahead against not; v: the vector
-// pair test against the default scan), GRANMIX_BENCH_DETAIL=1 adds list statistics,
+// pair test against the default scan; r: the cost per collision at N > 10^4 against N = 10^4,
+// interleaved in one process), GRANMIX_BENCH_DETAIL=1 adds list statistics,
 // GRANMIX_SHELL=d sets the list shell of the elastic row, GRANMIX_PAIR_SCAN=branching its
 // pair scan (profiling aids).
 #include <chrono>
@@ -51,9 +52,11 @@ struct Slices {
   double wall = 0;
   std::uint64_t collisions = 0, kicks = 0;
 };
-// `before_a`, `before_b` run before each of a's and b's slices (untimed).
+// `before_a`, `before_b` run before each of a's and b's slices (untimed). b's slices are
+// `b_scale` times a's in simulated time: N_a / N_b gives two sizes slices of equal collisions.
 void interleaved_run(Simulation& a, Simulation& b, double seconds, Slices& sa, Slices& sb,
-                     const std::function<void()>& before_a = [] {}, const std::function<void()>& before_b = [] {}) {
+                     const std::function<void()>& before_a = [] {}, const std::function<void()>& before_b = [] {},
+                     double b_scale = 1.0) {
   before_a();
   a.run_until(a.time() + 0.05);
   before_b();
@@ -62,10 +65,11 @@ void interleaved_run(Simulation& a, Simulation& b, double seconds, Slices& sa, S
   // A slice of ~10 ms: long enough to keep the caches warm, short against the drift.
   double slice = 0.001;
   before_a();
+  const double a_start = a.time();
   for (auto t0 = clock_type::now(); std::chrono::duration<double>(clock_type::now() - t0).count() < 0.01;)
     a.run_until(a.time() + slice), slice *= 1.2;
   before_b();
-  b.run_until(a.time());
+  b.run_until(b.time() + (a.time() - a_start) * b_scale);
   while (sa.wall + sb.wall < seconds) {
     before_a();
     auto t0 = clock_type::now();
@@ -73,7 +77,7 @@ void interleaved_run(Simulation& a, Simulation& b, double seconds, Slices& sa, S
     sa.wall += std::chrono::duration<double>(clock_type::now() - t0).count();
     before_b();
     t0 = clock_type::now();
-    b.run_until(b.time() + slice);
+    b.run_until(b.time() + slice * b_scale);
     sb.wall += std::chrono::duration<double>(clock_type::now() - t0).count();
   }
   sa.collisions = a.statistics().total_collisions() - a0.total_collisions();
@@ -236,6 +240,25 @@ int main(int argc, char** argv) {
                         "pages after the first run's set-up)",
                         N, phi, with_bath ? "seed bath" : "elastic", (a.collisions / a.wall) / (b.collisions / b.wall),
                         a.collisions / a.wall, b.collisions / b.wall, static_cast<double>(huge_bytes) / (1 << 20));
+          ab_lines.push_back(line);
+        }
+      }
+      if (row('r') && N > 10000) {
+        // The cost per collision at this N against N = 10^4 (issue 17: within 2x at 10^6), both in
+        // one process in interleaved slices of equal collisions (b's slices N_10^4 / N as long),
+        // so both see the same mix of the machine's fast and slow phases.
+        const Configuration small_start = prepare(elastic, 10000, phi);
+        for (int with_bath = 0; with_bath < 2; ++with_bath) {
+          const ModelParameters m = with_bath ? granmix::bench::seed_bath_model() : elastic;
+          Simulation small(m, small_start, 1), large(m, start, 1);
+          Slices a, b;
+          interleaved_run(small, large, 4.0 * seconds, a, b, [] {}, [] {}, 10000.0 / static_cast<double>(N));
+          char line[240];
+          std::snprintf(line, sizeof line,
+                        "per collision, N = %zu against N = 10000 in one process, phi = %.2f, %s: %.2f (%.3g vs %.3g "
+                        "collisions/s)",
+                        N, phi, with_bath ? "seed bath" : "elastic", (a.collisions / a.wall) / (b.collisions / b.wall),
+                        b.collisions / b.wall, a.collisions / a.wall);
           ab_lines.push_back(line);
         }
       }

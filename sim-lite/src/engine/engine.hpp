@@ -78,11 +78,14 @@ struct Simulation::Engine {
   engine::PairScan pair_scan = engine::PairScan::automatic;  // engine/testing.hpp
   // The compacting scan's first pass four candidates at a time (engine/vector_pair_scan.hpp):
   // set from pair_scan and the processor by choose_pair_scan().
-  // `automatic` takes it wherever the processor has AVX2, with or without a bath (fewer
-  // instructions, and as fast or faster than either scalar scan: bench/README.md, sixteenth session).
-  bool vector_scan = engine::vector_scan_available();
+  // `automatic` takes it without a bath where the processor has AVX2: a sixth fewer instructions
+  // than the scalar pass, as fast; with a bath the branching scan stays faster at N = 10^5
+  // (bench/README.md, sixteenth session). Set by choose_pair_scan() (from pair_scan, the bath
+  // and the processor) at construction and whenever the scan is forced.
+  bool vector_scan = false;
   void choose_pair_scan() {
-    vector_scan = (pair_scan == engine::PairScan::vector || pair_scan == engine::PairScan::automatic) &&
+    vector_scan = (pair_scan == engine::PairScan::vector ||
+                   (pair_scan == engine::PairScan::automatic && model.gamma <= 0.0)) &&
                   engine::vector_scan_available();
   }
   bool prefetch_upcoming_records = true;  // engine/testing.hpp: false, only their cold records
@@ -139,6 +142,7 @@ struct Simulation::Engine {
         kick_sd[a] = std::sqrt(model.bath_temperature / model.mass(a) * -std::expm1(-2.0 * model.gamma * model.bath_interval));
     }
     guard_velocity = model.elastic_threshold * std::sqrt(model.bath_temperature);
+    choose_pair_scan();  // it depends on the bath
   }
 
   void set_cells() {
@@ -416,7 +420,7 @@ struct Simulation::Engine {
 
   bool compacting_scan() const {
     return pair_scan == engine::PairScan::compacting || pair_scan == engine::PairScan::vector ||
-           (pair_scan == engine::PairScan::automatic && (vector_scan || model.gamma <= 0.0));
+           (pair_scan == engine::PairScan::automatic && model.gamma <= 0.0);
   }
 
   void predict(std::int32_t i) {
@@ -655,12 +659,12 @@ struct Simulation::Engine {
 
   // The speed scale of the run, sqrt(T / m_L) with T the larger of T_b and the kinetic
   // temperature: rates are judged in units of sigma_L / that speed, so the runaway test
-  // means the same at any T_b (velocities are in raw units of sqrt(T_b / m)).
+  // means the same at any T_b (velocities are in raw units of sqrt(T_b / m)). From the kinetic
+  // energies the events keep (exact up to round-off), not a pass over the particles: the rate
+  // check runs at the end of every run_until, and at N = 10^6 an O(N) pass there cost a short
+  // run several per cent. The check only decides whether a run is a runaway: no event depends on it.
   double thermal_speed() const {
-    double twice_kinetic = 0.0;
-    for (std::size_t i = 0; i < size(); ++i)
-      twice_kinetic += (H[i].vx * H[i].vx + H[i].vy * H[i].vy) / inv_mass[C[i].species];
-    const double T = std::max(model.bath_temperature, 0.5 * twice_kinetic / static_cast<double>(size()));
+    const double T = std::max(model.bath_temperature, (kinetic[0] + kinetic[1]) / static_cast<double>(size()));
     return std::sqrt(T * inv_mass[1]);
   }
 

@@ -68,8 +68,11 @@ __attribute__((target("avx2"))) int collect_hits_vector(const std::uint32_t* ent
   int hits = 0;
   for (int k = 0; k < n; k += 4) {
     const __m128i e = _mm_loadu_si128(reinterpret_cast<const __m128i*>(entries + k));
-    // Four 32-byte records (x, y, vx, vy), one load each, transposed to x, y, vx, vy of four.
-    const __m128i offset = _mm_and_si128(e, record_mask);
+    const __m128i inside = _mm_cmplt_epi32(lanes, _mm_set1_epi32(n - k));  // the lanes inside the list
+    // Four 32-byte records (x, y, vx, vy), one load each, transposed to x, y, vx, vy of four. A lane
+    // past the list's end reads the first lane's record again: a random one would cost a cache miss.
+    const __m128i offset = _mm_blendv_epi8(_mm_shuffle_epi32(_mm_and_si128(e, record_mask), 0),
+                                           _mm_and_si128(e, record_mask), inside);
     const __m256d r0 = load_record(base, _mm_cvtsi128_si32(offset));
     const __m256d r1 = load_record(base, _mm_extract_epi32(offset, 1));
     const __m256d r2 = load_record(base, _mm_extract_epi32(offset, 2));
@@ -97,7 +100,6 @@ __attribute__((target("avx2"))) int collect_hits_vector(const std::uint32_t* ent
     // may_collide_before, and only the lanes inside the list.
     __m256d hit = _mm256_and_pd(_mm256_cmp_pd(b, zero, _CMP_LT_OQ), _mm256_cmp_pd(disc, zero, _CMP_GT_OQ));
     hit = _mm256_and_pd(hit, _mm256_cmp_pd(c, _mm256_mul_pd(b, minus_2_bound), _CMP_LT_OQ));
-    const __m128i inside = _mm_cmplt_epi32(lanes, _mm_set1_epi32(n - k));
     hit = _mm256_and_pd(hit, _mm256_castsi256_pd(_mm256_cvtepi32_epi64(inside)));
     const int mask = _mm256_movemask_pd(hit);
     // The hits packed to the front, stored at the end of the hits so far.
