@@ -56,17 +56,17 @@ struct Slices {
 // `b_scale` times a's in simulated time: N_a / N_b gives two sizes slices of equal collisions.
 void interleaved_run(Simulation& a, Simulation& b, double seconds, Slices& sa, Slices& sb,
                      const std::function<void()>& before_a = [] {}, const std::function<void()>& before_b = [] {},
-                     double b_scale = 1.0) {
+                     double b_scale = 1.0, double slice_seconds = 0.01) {
   before_a();
   a.run_until(a.time() + 0.05);
   before_b();
   b.run_until(b.time() + 0.05);
   const auto a0 = a.statistics(), b0 = b.statistics();
-  // A slice of ~10 ms: long enough to keep the caches warm, short against the drift.
+  // A slice of ~10 ms (slice_seconds): long enough to keep the caches warm, short against the drift.
   double slice = 0.001;
   before_a();
   const double a_start = a.time();
-  for (auto t0 = clock_type::now(); std::chrono::duration<double>(clock_type::now() - t0).count() < 0.01;)
+  for (auto t0 = clock_type::now(); std::chrono::duration<double>(clock_type::now() - t0).count() < slice_seconds;)
     a.run_until(a.time() + slice), slice *= 1.2;
   before_b();
   b.run_until(b.time() + (a.time() - a_start) * b_scale);
@@ -246,13 +246,14 @@ int main(int argc, char** argv) {
       if (row('r') && N > 10000) {
         // The cost per collision at this N against N = 10^4 (issue 17: within 2x at 10^6), both in
         // one process in interleaved slices of equal collisions (b's slices N_10^4 / N as long),
-        // so both see the same mix of the machine's fast and slow phases.
+        // so both see the same mix of the machine's fast and slow phases; slices of ~0.2 s, so that
+        // refilling the caches after the other run's slice costs either < 1 %.
         const Configuration small_start = prepare(elastic, 10000, phi);
         for (int with_bath = 0; with_bath < 2; ++with_bath) {
           const ModelParameters m = with_bath ? granmix::bench::seed_bath_model() : elastic;
           Simulation small(m, small_start, 1), large(m, start, 1);
           Slices a, b;
-          interleaved_run(small, large, 4.0 * seconds, a, b, [] {}, [] {}, 10000.0 / static_cast<double>(N));
+          interleaved_run(small, large, 4.0 * seconds, a, b, [] {}, [] {}, 10000.0 / static_cast<double>(N), 0.2);
           char line[240];
           std::snprintf(line, sizeof line,
                         "per collision, N = %zu against N = 10000 in one process, phi = %.2f, %s: %.2f (%.3g vs %.3g "
