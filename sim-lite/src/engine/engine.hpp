@@ -477,6 +477,7 @@ struct Simulation::Engine {
     pc.event_type = type;
     pc.partner = partner;
     pc.predicted_at = stamp;
+    pc.runner_up = engine::kRunnerUpUnknown;
     pc.event_time = type == engine::kKick ? kick_time : now + best;
   }
 

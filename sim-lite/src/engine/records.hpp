@@ -39,11 +39,16 @@ struct alignas(64) Cold {
   std::uint32_t id;
   std::int32_t partner;
   std::uint32_t predicted_at;  // the stamp of the event that predicted this one (Engine::stale)
+  // The neighbour of the second-earliest collision found by the last full prediction (Engine::
+  // repredict_from_runner_up), kNoRunnerUp when none came before its starting bound (the kick),
+  // kRunnerUpUnknown when no full scan stands behind the event.
+  std::int32_t runner_up;
   std::int32_t slot;  // index within the cell's member array
   std::uint8_t event_type;
   std::uint8_t species;
 };
 static_assert(sizeof(Cold) == 64);
+constexpr std::int32_t kNoRunnerUp = -1, kRunnerUpUnknown = -2;
 
 // Transparent huge pages for the engine's large arrays (records, lists, calendar links):
 // past ~10^5 particles they span more 4 KiB pages than the TLB holds, and every event
