@@ -108,7 +108,7 @@ double Simulation::thermal_speed() const { return engine_->thermal_speed(); }
 std::size_t Simulation::memory_bytes() const {
   const Engine& e = *engine_;
   return e.H.capacity() * sizeof(Hot) + e.C.capacity() * sizeof(Cold) + (e.lazy_calendar_on ? e.lazy_calendar.memory_bytes() : e.list_calendar.memory_bytes()) +
-         e.lists.memory_bytes() + e.changed.capacity() * sizeof(std::uint32_t) + e.species_of.capacity();
+         e.lists.memory_bytes();
 }
 
 double Simulation::mean_list_length() const { return engine_->lists.mean_length(engine_->size()); }
@@ -241,8 +241,7 @@ void EngineAccess::set_event_stamps(Simulation& simulation, std::uint32_t stamp,
     throw ParameterError("stamp horizon", static_cast<double>(horizon), "[1, 2^30 - 1]");
   // Shift every stamp in use by the same amount: the same comparisons.
   const std::uint32_t shift = stamp - e.stamp;
-  for (auto& c : e.C) c.predicted_at += shift;
-  for (auto& c : e.changed) c += shift;
+  for (auto& c : e.C) c.changed_at += shift, c.predicted_at += shift;
   e.stamp = stamp;
   e.stamp_horizon = horizon;
 }

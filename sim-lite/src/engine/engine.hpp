@@ -54,15 +54,10 @@ struct Simulation::Engine {
   engine::AlignedVector<Cold> C;
   // Event stamps (docs/sampler.md §2, "Stale events"): every event gets the next stamp; a
   // prediction records the stamp of its event (Cold::predicted_at), a velocity change that of
-  // its own (changed[i]). An event with partner j is stale when j's velocity changed in a
+  // its own (Cold::changed_at). An event with partner j is stale when j's velocity changed in a
   // later event. 32 bits, compared modulo 2^32: normalize_stamps() keeps every stamp within
   // 2^30 events of the current one, so differences never reach 2^31.
   std::uint32_t stamp = 0;
-  // Each particle's last velocity change (its stamp) and its species, dense: the stale test and the
-  // collision read them for the partner without touching its cold record (64 MiB of them at N =
-  // 10^6, 4 and 1 MiB of these), whose load then overlaps the collision and the first prediction.
-  engine::AlignedVector<std::uint32_t> changed;
-  engine::AlignedVector<std::uint8_t> species_of;
   std::uint32_t events_since_normalized = 0;
   std::uint32_t stamp_horizon = engine::tuning::kStampHorizon;  // engine/testing.hpp
   // The time the hot records' positions refer to: particle i is at H[i].x + H[i].vx (t - t_origin)
@@ -203,10 +198,10 @@ struct Simulation::Engine {
   // event's stamp: an event with partner j is stale exactly when j changed in a later event.
   // This reads only j's cold record, which the collision needs anyway, and a prediction reads
   // nothing of its partner (a counter compared at both ends would cost a random line each).
-  bool stale(const Cold& c, std::int32_t partner) const {
-    return static_cast<std::int32_t>(changed[partner] - c.predicted_at) > 0;
+  bool stale(const Cold& c, const Cold& partner) const {
+    return static_cast<std::int32_t>(partner.changed_at - c.predicted_at) > 0;
   }
-  void velocity_changed(std::int32_t i) { changed[i] = stamp; }
+  void velocity_changed(std::int32_t i) { C[i].changed_at = stamp; }
   // Every stamp within stamp_horizon (2^30 - 1) events of the current one, once every
   // stamp_horizon events: a prediction older than that is made anew (the same event, up to the
   // round-off of its time: in practice never, since it takes ~1000 events per particle at N =
@@ -217,7 +212,7 @@ struct Simulation::Engine {
     const std::uint32_t oldest = stamp - stamp_horizon;
     for (std::int32_t i = 0; i < static_cast<std::int32_t>(size()); ++i) {
       Cold& c = C[i];
-      if (stamp - changed[i] > stamp_horizon) changed[i] = oldest;
+      if (stamp - c.changed_at > stamp_horizon) c.changed_at = oldest;
       if (stamp - c.predicted_at > stamp_horizon) {
         predict(i);
         queue_update(calendar, i);
@@ -477,7 +472,6 @@ struct Simulation::Engine {
     pc.event_type = type;
     pc.partner = partner;
     pc.predicted_at = stamp;
-    pc.runner_up = engine::kRunnerUpUnknown;
     pc.event_time = type == engine::kKick ? kick_time : now + best;
   }
 
@@ -510,7 +504,7 @@ struct Simulation::Engine {
     if (dx > 0.5 * Lx) dx -= Lx; else if (dx < -0.5 * Lx) dx += Lx;
     if (dy > 0.5 * Ly) dy -= Ly; else if (dy < -0.5 * Ly) dy += Ly;
     const double r = std::sqrt(dx * dx + dy * dy);
-    const int a = species_of[i], b = species_of[j];
+    const int a = C[i].species, b = C[j].species;
     // Every collision is at contact (up to the round-off of its predicted time). A pair elsewhere
     // means an event taken as current that was not (a broken stale test): nothing later would
     // notice, so the run stops here rather than carry on with a wrong trajectory.
@@ -717,13 +711,6 @@ struct Simulation::Engine {
     for (size_t k = 0; k < order.size(); ++k) H2[k] = H[order[k]], C2[k] = C[order[k]];
     H.swap(H2);
     C.swap(C2);
-    if (changed.size() == order.size()) {  // (a first rebuild sets them up after its permutation)
-      engine::AlignedVector<std::uint32_t> changed2(order.size());
-      engine::AlignedVector<std::uint8_t> species2(order.size());
-      for (size_t k = 0; k < order.size(); ++k) changed2[k] = changed[order[k]], species2[k] = species_of[order[k]];
-      changed.swap(changed2);
-      species_of.swap(species2);
-    }
   }
 
   void renumber() {
@@ -782,7 +769,7 @@ struct Simulation::Engine {
           __builtin_prefetch(&C[j], 1);
           calendar.prefetch(i);
           calendar.prefetch(j);
-          if (stale(pc, j)) {  // the partner moved differently since
+          if (stale(pc, C[j])) {  // the partner moved differently since
             ++stats.stale_events;
             predict(i);
             queue_update(calendar, i);
@@ -892,9 +879,7 @@ struct Simulation::Engine {
     // Fresh stamps: every change before the predictions below.
     stamp = 0;
     events_since_normalized = 0;
-    changed.assign(size(), 0);
-    species_of.resize(size());
-    for (std::size_t k = 0; k < size(); ++k) species_of[k] = C[k].species;
+    for (Cold& c : C) c.changed_at = 0;
     for (std::int32_t i = 0; i < n; ++i) predict(i);
     queue_build();
     integrate_kinetic();  // with the energies of the interval that ends here

@@ -23,8 +23,7 @@ enum EventType : std::uint8_t { kNoEvent = 0, kCollision = 1, kListUpdate = 2, k
 // those at the engine's common origin time (Engine::t_origin), not at a time per
 // particle: the position now is x + vx (now - t_origin), and a velocity change at `now`
 // moves x so that the position now is kept (docs/sampler.md §2, "Positions at a common origin"). The species
-// travels in the list entries; stale events are judged by event stamps (the prediction's in the
-// cold record, each particle's last velocity change in a dense array of its own, Engine::changed).
+// travels in the list entries; stale events are judged by event stamps in the cold record.
 struct Hot {
   double x, y, vx, vy;
 };
@@ -39,16 +38,12 @@ struct alignas(64) Cold {
   std::uint32_t id;
   std::int32_t partner;
   std::uint32_t predicted_at;  // the stamp of the event that predicted this one (Engine::stale)
-  // The neighbour of the second-earliest collision found by the last full prediction (Engine::
-  // repredict_from_runner_up), kNoRunnerUp when none came before its starting bound (the kick),
-  // kRunnerUpUnknown when no full scan stands behind the event.
-  std::int32_t runner_up;
+  std::uint32_t changed_at;    // the stamp of the event that last changed the velocity
   std::int32_t slot;  // index within the cell's member array
   std::uint8_t event_type;
   std::uint8_t species;
 };
 static_assert(sizeof(Cold) == 64);
-constexpr std::int32_t kNoRunnerUp = -1, kRunnerUpUnknown = -2;
 
 // Transparent huge pages for the engine's large arrays (records, lists, calendar links):
 // past ~10^5 particles they span more 4 KiB pages than the TLB holds, and every event
