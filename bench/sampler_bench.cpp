@@ -8,10 +8,10 @@
 // off; u: the next events' hot records and lists prefetched against not; c: a collision's calendar links
 // prefetched behind both predictions against not; l: the lazy-deletion calendar against the
 // doubly linked one; n: the neighbours' hot records prefetched an event ahead against not; v: the vector
-// pair test against the default scan; r: the cost per collision at N > 10^4 against N = 10^4,
+// pair test against the scalar scans; r: the cost per collision at N > 10^4 against N = 10^4,
 // interleaved in one process), GRANMIX_BENCH_DETAIL=1 adds list statistics,
-// GRANMIX_SHELL=d sets the list shell of the elastic row, GRANMIX_PAIR_SCAN=branching its
-// pair scan (profiling aids).
+// GRANMIX_SHELL=d sets the list shell of the elastic row, GRANMIX_PAIR_SCAN=branching | compacting |
+// vector its pair scan (profiling aids).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -130,10 +130,12 @@ int main(int argc, char** argv) {
       if (row('e')) {
         Simulation sim(elastic, start, 1);
         if (const char* shell = std::getenv("GRANMIX_SHELL")) sim.set_list_shell(std::atof(shell));
-        if (const char* scan = std::getenv("GRANMIX_PAIR_SCAN"))  // branching | compacting (the default here)
+        if (const char* scan = std::getenv("GRANMIX_PAIR_SCAN")) {  // branching | compacting | vector (the default here)
+          using granmix::sim::testing::PairScan;
+          const std::string name = scan;
           granmix::sim::testing::EngineAccess::set_pair_scan(
-              sim, std::string(scan) == "branching" ? granmix::sim::testing::PairScan::branching
-                                                    : granmix::sim::testing::PairScan::compacting);
+              sim, name == "branching" ? PairScan::branching : name == "compacting" ? PairScan::compacting : PairScan::vector);
+        }
         timed_run(sim, seconds, wall, coll, kicks);
         std::printf("| %zu | %.2f | %s | none, alpha = 1 | %.3g | 0 | %.0f |\n", N, phi, state, coll / wall,
                       static_cast<double>(sim.memory_bytes()) / N);
@@ -286,8 +288,8 @@ int main(int argc, char** argv) {
         ghost.gamma = 1e-12;
         ghost.kick_schedule = schedule;
         Simulation reference(elastic, start, 1), sim(ghost, start, 1);
-        // the elastic row's scan, so only the kicks differ
-        granmix::sim::testing::EngineAccess::set_pair_scan(sim, granmix::sim::testing::PairScan::compacting);
+        // the elastic row's scan (the vector pass, the scalar compacting one without AVX2), so only the kicks differ
+        granmix::sim::testing::EngineAccess::set_pair_scan(sim, granmix::sim::testing::PairScan::vector);
         Slices e, g;
         interleaved_run(reference, sim, 2.0 * seconds, e, g);
         const double per_elastic = e.wall / static_cast<double>(e.collisions);

@@ -31,8 +31,8 @@ int main(int argc, char** argv) {
   if (const char* sync = std::getenv("GRANMIX_SYNCHRONOUS_KICKS"); sync && std::atoi(sync) != 0)
     m.kick_schedule = KickSchedule::synchronous;
   Simulation sim(m, start, 1);
-  if (bath == 2)  // the elastic run's scan, so only the kicks differ
-    granmix::sim::testing::EngineAccess::set_pair_scan(sim, granmix::sim::testing::PairScan::compacting);
+  if (bath == 2)  // the elastic run's scan (engine/testing.hpp, PairScan), so only the kicks differ
+    granmix::sim::testing::EngineAccess::set_pair_scan(sim, granmix::sim::testing::PairScan::vector);
   if (const char* scan = std::getenv("GRANMIX_PAIR_SCAN"); scan && *scan) {
     const std::string s = scan;
     granmix::sim::testing::EngineAccess::set_pair_scan(
