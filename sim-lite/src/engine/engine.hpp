@@ -76,8 +76,7 @@ struct Simulation::Engine {
   bool prefetch_neighbours = true;  // see prefetched_list
   int prefetch_request = -1;        // engine/testing.hpp: -1 by size (tuning.hpp), 0 never, 1 always
   engine::PairScan pair_scan = engine::PairScan::automatic;  // engine/testing.hpp
-  // The compacting scan's first pass four candidates at a time (engine/vector_pair_scan.hpp):
-  // set from pair_scan and the processor by choose_pair_scan().
+  // The compacting scan's first pass four candidates at a time (engine/vector_pair_scan.hpp).
   // `automatic` takes it without a bath where the processor has AVX2: a sixth fewer instructions
   // than the scalar pass, as fast; with a bath the branching scan stays faster at N = 10^5
   // (bench/README.md, sixteenth session). Set by choose_pair_scan() (from pair_scan, the bath
