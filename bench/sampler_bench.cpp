@@ -130,12 +130,7 @@ int main(int argc, char** argv) {
       if (row('e')) {
         Simulation sim(elastic, start, 1);
         if (const char* shell = std::getenv("GRANMIX_SHELL")) sim.set_list_shell(std::atof(shell));
-        if (const char* scan = std::getenv("GRANMIX_PAIR_SCAN")) {  // branching | compacting | vector (the default here)
-          using granmix::sim::testing::PairScan;
-          const std::string name = scan;
-          granmix::sim::testing::EngineAccess::set_pair_scan(
-              sim, name == "branching" ? PairScan::branching : name == "compacting" ? PairScan::compacting : PairScan::vector);
-        }
+        granmix::bench::apply_pair_scan_from_environment(sim);  // profiling aid; the default here: vector
         timed_run(sim, seconds, wall, coll, kicks);
         std::printf("| %zu | %.2f | %s | none, alpha = 1 | %.3g | 0 | %.0f |\n", N, phi, state, coll / wall,
                       static_cast<double>(sim.memory_bytes()) / N);

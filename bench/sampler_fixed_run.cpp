@@ -5,17 +5,15 @@
 // bath = 2: a bath so weak it changes nothing (gamma = 1e-12), whose extra instructions over
 // bath = 0 are the kicks' own; GRANMIX_SYNCHRONOUS_KICKS=1 kicks every particle at k dt
 // (docs/sampler.md §3); GRANMIX_LAZY_CALENDAR=0 or 1 orders events with the doubly linked or the
-// lazy calendar whatever N (engine/testing.hpp). Prints "collisions C events E kicks K" of the production run.
+// lazy calendar whatever N (engine/testing.hpp); GRANMIX_PAIR_SCAN names the pair scan (sampler_states.hpp). Prints "collisions C events E kicks K" of the production run.
 #include <cstdio>
 #include <cstdlib>
-#include <string>
 
 #include "engine/testing.hpp"
 #include "granmix/sim/simulation.hpp"
 #include "sampler_states.hpp"
 
 using namespace granmix::sim;
-using granmix::sim::testing::PairScan;
 
 int main(int argc, char** argv) {
   if (argc < 4) {
@@ -33,11 +31,7 @@ int main(int argc, char** argv) {
   Simulation sim(m, start, 1);
   if (bath == 2)  // the elastic run's scan (engine/testing.hpp, PairScan), so only the kicks differ
     granmix::sim::testing::EngineAccess::set_pair_scan(sim, granmix::sim::testing::PairScan::vector);
-  if (const char* scan = std::getenv("GRANMIX_PAIR_SCAN"); scan && *scan) {
-    const std::string s = scan;
-    granmix::sim::testing::EngineAccess::set_pair_scan(
-        sim, s == "branching" ? PairScan::branching : s == "vector" ? PairScan::vector : s == "compacting" ? PairScan::compacting : PairScan::automatic);
-  }
+  granmix::bench::apply_pair_scan_from_environment(sim);
   if (const char* lazy = std::getenv("GRANMIX_LAZY_CALENDAR"); lazy && *lazy)
     granmix::sim::testing::EngineAccess::set_lazy_calendar(sim, std::atoi(lazy) != 0 ? 1 : 0);
   sim.run_until(0.05);

@@ -6,10 +6,30 @@
 #include <filesystem>
 #include <string>
 
+#include "engine/testing.hpp"
 #include "granmix/sim/initial_states.hpp"
 #include "granmix/sim/model.hpp"
 
 namespace granmix::bench {
+
+// GRANMIX_PAIR_SCAN=branching | compacting | vector | automatic forces `sim`'s pair scan
+// (engine/testing.hpp); unset or empty leaves it. Any other value ends the benchmark.
+inline void apply_pair_scan_from_environment(sim::Simulation& sim) {
+  const char* scan = std::getenv("GRANMIX_PAIR_SCAN");
+  if (!scan || !*scan) return;
+  using sim::testing::PairScan;
+  const std::string name = scan;
+  PairScan chosen;
+  if (name == "branching") chosen = PairScan::branching;
+  else if (name == "compacting") chosen = PairScan::compacting;
+  else if (name == "vector") chosen = PairScan::vector;
+  else if (name == "automatic") chosen = PairScan::automatic;
+  else {
+    std::fprintf(stderr, "GRANMIX_PAIR_SCAN = '%s': one of branching, compacting, vector, automatic\n", scan);
+    std::exit(2);
+  }
+  sim::testing::EngineAccess::set_pair_scan(sim, chosen);
+}
 
 // Elastic disks without bath (alpha = 1, gamma = 0), T_b = 34.175 for the start's velocities.
 inline sim::ModelParameters elastic_model() {
